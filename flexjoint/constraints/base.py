@@ -1,0 +1,56 @@
+"""The constraint interface: ``Phi(X)``, its gradient and Hessian in the world frame."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..exceptions import ConstraintError
+
+
+def as_vector3(value: Any, what: str) -> np.ndarray:
+    """A finite float (3,) array, or a clear error."""
+    arr = np.asarray(value, dtype=float)
+    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
+        raise ConstraintError(f"{what} must be 3 finite numbers [m], got {value!r}")
+    return arr
+
+
+@dataclass(frozen=True)
+class Constraint(ABC):
+    """A holonomic constraint ``Phi(X) = 0`` on the world position X of a frame origin.
+
+    Subclasses give ``residual``, ``gradient`` and ``hessian``; the frame is
+    any frame of the URDF (add a frame for a point off a link origin).
+
+    Attributes
+    ----------
+    frame
+        Name of the frame whose origin X [m] (world frame) is constrained.
+    """
+
+    frame: str
+
+    @property
+    @abstractmethod
+    def dim(self) -> int:
+        """Number of scalar constraints (kappa contribution)."""
+
+    @abstractmethod
+    def residual(self, X: np.ndarray) -> np.ndarray:
+        """``Phi(X)`` (dim,)."""
+
+    @abstractmethod
+    def gradient(self, X: np.ndarray) -> np.ndarray:
+        """``dPhi/dX`` (dim, 3), world frame."""
+
+    @abstractmethod
+    def hessian(self, X: np.ndarray) -> np.ndarray:
+        """``d^2 Phi/dX^2`` (dim, 3, 3), world frame."""
+
+    def describe(self) -> dict[str, Any]:
+        """A JSON-ready description (used by run logs and the viewer)."""
+        return {"type": type(self).__name__.lower(), "frame": self.frame}

@@ -1,0 +1,1 @@
+"""Controllers of the paper: motion stages, torque stages, their composition and baselines."""

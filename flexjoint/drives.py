@@ -1,0 +1,294 @@
+"""Joint drives: rotor inertia, rotor damping and joint spring of each joint.
+
+A drive turns a rigid URDF joint into the flexible joint of the paper's
+eqs. (2)-(3): ``I_m q_m'' + B_m q_m' + tau_s = u`` and ``tau_s = K_s (q_m - q_l)``.
+All values are **link side**: ``q_m`` is the rotor angle divided by the gear
+ratio. URDF has no field for them, so they live in a TOML *sidecar* file beside
+the URDF (``robot.drives.toml``) or are given in code.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+
+from .exceptions import DriveError
+
+ReflectionFormula = Literal["gamma^2", "paper"]
+FORMULAS: tuple[str, ...] = ("gamma^2", "paper")
+
+
+def reflect(value: float, gear_ratio: float, formula: str = "gamma^2") -> float:
+    """Reflect a motor-side inertia or damping to the link side.
+
+    Parameters
+    ----------
+    value
+        Motor-side rotor inertia J_m [kg m^2] or damping b_m [N m s/rad].
+    gear_ratio
+        Gear ratio gamma [-], > 0.
+    formula
+        ``"gamma^2"`` gives ``gamma^2 value`` (the common formula);
+        ``"paper"`` gives ``gamma (gamma + 1) value`` (the paper's harmonic drive).
+
+    Returns
+    -------
+    float
+        Link-side value [kg m^2] or [N m s/rad].
+    """
+    if not (math.isfinite(gear_ratio) and gear_ratio > 0):
+        raise DriveError(f"gear ratio must be a finite number > 0, got {gear_ratio!r}")
+    if formula == "gamma^2":
+        return gear_ratio**2 * value
+    if formula == "paper":
+        return gear_ratio * (gear_ratio + 1.0) * value
+    raise DriveError(f"unknown reflected-inertia formula {formula!r}; use one of {FORMULAS}")
+
+
+@dataclass(frozen=True)
+class JointDrive:
+    """Link-side drive parameters of one joint.
+
+    Attributes
+    ----------
+    inertia
+        Rotor inertia I_m seen from the link side [kg m^2], > 0.
+    damping
+        Rotor viscous damping B_m seen from the link side [N m s/rad], >= 0.
+    stiffness
+        Joint spring stiffness K_s [N m/rad], > 0.
+    """
+
+    inertia: float
+    damping: float
+    stiffness: float
+
+    def __post_init__(self) -> None:
+        for name, value, strict in (
+            ("inertia", self.inertia, True),
+            ("damping", self.damping, False),
+            ("stiffness", self.stiffness, True),
+        ):
+            try:
+                v = float(value)
+            except (TypeError, ValueError):
+                raise DriveError(f"drive {name} must be a number, got {value!r}") from None
+            ok = math.isfinite(v) and (v > 0 if strict else v >= 0)
+            if not ok:
+                bound = "> 0" if strict else ">= 0"
+                raise DriveError(
+                    f"drive {name} must be finite and {bound}, got {value!r}; "
+                    f"give a physical {name} (a rigid joint is not supported: use a stiff spring)"
+                )
+            object.__setattr__(self, name, v)
+
+    @classmethod
+    def from_motor(
+        cls,
+        motor_inertia: float,
+        gear_ratio: float,
+        stiffness: float,
+        motor_damping: float = 0.0,
+        formula: str = "gamma^2",
+    ) -> JointDrive:
+        """Build a drive from motor-side values and a gear ratio.
+
+        Parameters
+        ----------
+        motor_inertia
+            Rotor (and gear) inertia J_m [kg m^2] on the motor side.
+        gear_ratio
+            gamma [-].
+        stiffness
+            Joint stiffness K_s [N m/rad].
+        motor_damping
+            Rotor damping b_m [N m s/rad] on the motor side.
+        formula
+            Reflection formula, see :func:`reflect`.
+        """
+        return cls(
+            inertia=reflect(motor_inertia, gear_ratio, formula),
+            damping=reflect(motor_damping, gear_ratio, formula),
+            stiffness=stiffness,
+        )
+
+    def scaled(
+        self, inertia: float = 1.0, damping: float = 1.0, stiffness: float = 1.0
+    ) -> JointDrive:
+        """Return a copy with each parameter multiplied by a factor (e.g. a wrong model)."""
+        return JointDrive(
+            self.inertia * inertia, self.damping * damping, self.stiffness * stiffness
+        )
+
+
+@dataclass(frozen=True)
+class Drives:
+    """The drives of a robot, by joint name (immutable).
+
+    Attributes
+    ----------
+    joints
+        Pairs ``(joint_name, JointDrive)``; build from a mapping with :meth:`of`.
+    """
+
+    joints: tuple[tuple[str, JointDrive], ...] = field(default_factory=tuple)
+
+    def __post_init__(self) -> None:
+        names = [n for n, _ in self.joints]
+        if len(set(names)) != len(names):
+            dup = sorted({n for n in names if names.count(n) > 1})
+            raise DriveError(f"drives given twice for joints {dup}; give one drive per joint")
+        for name, drive in self.joints:
+            if not isinstance(drive, JointDrive):
+                raise DriveError(f"drive of joint {name!r} must be a JointDrive, got {drive!r}")
+
+    @classmethod
+    def of(cls, mapping: Mapping[str, JointDrive]) -> Drives:
+        """Build from a ``{joint_name: JointDrive}`` mapping."""
+        return cls(tuple(mapping.items()))
+
+    @classmethod
+    def uniform(cls, joint_names: Iterable[str], drive: JointDrive) -> Drives:
+        """The same drive on every named joint."""
+        return cls(tuple((n, drive) for n in joint_names))
+
+    def as_dict(self) -> dict[str, JointDrive]:
+        """A ``{joint_name: JointDrive}`` copy."""
+        return dict(self.joints)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Joint names that have a drive."""
+        return tuple(n for n, _ in self.joints)
+
+    def __getitem__(self, name: str) -> JointDrive:
+        for n, d in self.joints:
+            if n == name:
+                return d
+        raise DriveError(f"no drive for joint {name!r}; drives exist for {list(self.names)}")
+
+    def __contains__(self, name: object) -> bool:
+        return any(n == name for n, _ in self.joints)
+
+    def arrays(self, joint_names: Iterable[str]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Link-side ``(I_m, B_m, K_s)`` as (n,) arrays in the order of ``joint_names``."""
+        ds = [self[n] for n in joint_names]
+        return (
+            np.array([d.inertia for d in ds]),
+            np.array([d.damping for d in ds]),
+            np.array([d.stiffness for d in ds]),
+        )
+
+    def scaled(self, inertia: float = 1.0, damping: float = 1.0, stiffness: float = 1.0) -> Drives:
+        """Every drive scaled, see :meth:`JointDrive.scaled`."""
+        return Drives(tuple((n, d.scaled(inertia, damping, stiffness)) for n, d in self.joints))
+
+    def with_drive(self, name: str, drive: JointDrive) -> Drives:
+        """A copy with one joint's drive set or replaced."""
+        items = dict(self.joints)
+        items[name] = drive
+        return replace(self, joints=tuple(items.items()))
+
+    # ------------------------------------------------------------------ I/O
+    @classmethod
+    def load(cls, path: str | Path, gear_ratios: Mapping[str, float] | None = None) -> Drives:
+        """Read a drive sidecar file (TOML).
+
+        The file has an optional top-level ``formula`` (``"gamma^2"`` or ``"paper"``)
+        and one table ``[joints.NAME]`` per joint with either ``inertia``,
+        ``damping`` (link side) or ``motor_inertia``, ``motor_damping``,
+        ``gear_ratio`` (motor side), and ``stiffness``.
+        """
+        path = Path(path)
+        try:
+            data = tomllib.loads(path.read_text())
+        except FileNotFoundError:
+            raise DriveError(f"drive sidecar file {str(path)!r} does not exist") from None
+        except tomllib.TOMLDecodeError as exc:
+            raise DriveError(f"drive sidecar file {str(path)!r} is not valid TOML: {exc}") from None
+        return cls.from_dict(data, where=str(path), gear_ratios=gear_ratios)
+
+    @classmethod
+    def from_dict(
+        cls,
+        data: Mapping[str, object],
+        where: str = "drive table",
+        gear_ratios: Mapping[str, float] | None = None,
+    ) -> Drives:
+        """Build from the parsed sidecar structure (see :meth:`load`).
+
+        ``gear_ratios`` gives default gear ratios by joint (e.g. from a URDF's
+        ``<transmission>`` elements) for entries with ``motor_inertia`` but no
+        ``gear_ratio``.
+        """
+        gear_ratios = dict(gear_ratios or {})
+        formula = str(data.get("formula", "gamma^2"))
+        if formula not in FORMULAS:
+            raise DriveError(f"{where}: unknown formula {formula!r}; use one of {FORMULAS}")
+        joints = data.get("joints")
+        if not isinstance(joints, Mapping) or not joints:
+            raise DriveError(f"{where}: needs a [joints.NAME] table for each joint")
+        out = []
+        known = {"inertia", "damping", "stiffness", "motor_inertia", "motor_damping", "gear_ratio"}
+        for name, entry in joints.items():
+            if not isinstance(entry, Mapping):
+                raise DriveError(f"{where}: joints.{name} must be a table")
+            extra = set(entry) - known
+            if extra:
+                raise DriveError(
+                    f"{where}: joints.{name} has unknown keys {sorted(extra)}; "
+                    f"allowed are {sorted(known)}"
+                )
+            if "stiffness" not in entry:
+                raise DriveError(f"{where}: joints.{name} needs a stiffness [N m/rad]")
+            if "gear_ratio" in entry and "motor_inertia" not in entry:
+                raise DriveError(f"{where}: joints.{name} has gear_ratio but no motor_inertia")
+            if "motor_inertia" in entry:
+                ratio = entry.get("gear_ratio", gear_ratios.get(str(name)))
+                if ratio is None:
+                    raise DriveError(
+                        f"{where}: joints.{name} has motor_inertia but no gear_ratio, and the "
+                        "URDF has no <transmission> reduction for it; add gear_ratio"
+                    )
+                drive = JointDrive.from_motor(
+                    motor_inertia=float(entry["motor_inertia"]),
+                    gear_ratio=float(ratio),
+                    stiffness=float(entry["stiffness"]),
+                    motor_damping=float(entry.get("motor_damping", 0.0)),
+                    formula=formula,
+                )
+            else:
+                if "inertia" not in entry:
+                    raise DriveError(
+                        f"{where}: joints.{name} needs inertia (link side) or "
+                        "motor_inertia with gear_ratio"
+                    )
+                drive = JointDrive(
+                    float(entry["inertia"]),
+                    float(entry.get("damping", 0.0)),
+                    float(entry["stiffness"]),
+                )
+            out.append((str(name), drive))
+        return cls(tuple(out))
+
+    def save(self, path: str | Path) -> None:
+        """Write a sidecar file with link-side values (readable by :meth:`load`)."""
+        lines = ["# flexjoint drive sidecar: link-side values", ""]
+        for name, d in self.joints:
+            lines += [
+                f'[joints."{name}"]',
+                f"inertia = {d.inertia!r}",
+                f"damping = {d.damping!r}",
+                f"stiffness = {d.stiffness!r}",
+                "",
+            ]
+        Path(path).write_text("\n".join(lines))
+
+
+__all__ = ["Drives", "JointDrive", "reflect"]

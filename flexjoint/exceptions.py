@@ -1,0 +1,102 @@
+"""The flexjoint exception hierarchy.
+
+Every error that flexjoint raises on purpose derives from :class:`FlexJointError`,
+so a caller can catch one type. Messages name the bad value and the fix.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+
+class FlexJointError(Exception):
+    """Base class of every flexjoint error."""
+
+
+class RobotModelError(FlexJointError):
+    """A robot description (URDF, example-robot-data name) cannot be used."""
+
+
+class UnknownNameError(RobotModelError, KeyError):
+    """A joint or frame name does not exist in the model."""
+
+    def __str__(self) -> str:  # KeyError would repr() the message
+        return str(self.args[0]) if self.args else ""
+
+
+class DriveError(FlexJointError):
+    """Drive parameters (rotor inertia, damping, stiffness) are invalid."""
+
+
+class ConstraintError(FlexJointError):
+    """A constraint is ill-defined or cannot be satisfied."""
+
+
+class UnreachableConstraintError(ConstraintError):
+    """Newton's method could not put the arm on the constraint."""
+
+
+class SingularConstraintError(ConstraintError):
+    """The constraint Jacobian has lost rank (e.g. elbow straight on a circle)."""
+
+
+class OffConstraintError(ConstraintError):
+    """A configuration that must lie on the constraint does not."""
+
+
+class SimulationError(FlexJointError):
+    """A simulation could not be run or continued."""
+
+
+class DivergenceError(SimulationError):
+    """A simulation diverged; the run log up to that point is kept in ``log``."""
+
+    def __init__(self, message: str, *, time: float, signal: str, log: Any = None):
+        super().__init__(message)
+        self.time = time
+        self.signal = signal
+        self.log = log
+
+
+class RunLogError(FlexJointError):
+    """A run log file is damaged, of another format version, or inconsistent."""
+
+
+class ControllerError(FlexJointError):
+    """A controller is misconfigured (gains, shapes, model)."""
+
+
+class GainError(ControllerError):
+    """Controller gains have the wrong shape or sign, or violate Lemma 1."""
+
+
+class TrajectoryError(FlexJointError):
+    """A reference trajectory is invalid or leaves the reachable set."""
+
+
+class ScenarioError(FlexJointError):
+    """A named scenario does not exist or cannot be built."""
+
+
+class ViewerError(FlexJointError):
+    """The browser viewer cannot start or show what was asked."""
+
+
+__all__ = [
+    "ConstraintError",
+    "ControllerError",
+    "DivergenceError",
+    "DriveError",
+    "FlexJointError",
+    "GainError",
+    "OffConstraintError",
+    "RobotModelError",
+    "RunLogError",
+    "ScenarioError",
+    "SimulationError",
+    "SingularConstraintError",
+    "TrajectoryError",
+    "UnknownNameError",
+    "UnreachableConstraintError",
+    "ViewerError",
+]

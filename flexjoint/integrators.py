@@ -1,0 +1,74 @@
+"""Integrate the plant between control ticks with the input held (zero-order hold).
+
+``"rk4"``: fixed-step classical Runge-Kutta, at most ``max_step`` [s] per step
+(the interval is split into equal steps). ``"adaptive"``: SciPy's DOP853 with
+``rtol``/``atol``, restarted at every tick because the input jumps there.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from .exceptions import SimulationError
+
+Derivative = Callable[[np.ndarray], np.ndarray]
+INTEGRATORS: tuple[str, ...] = ("rk4", "adaptive")
+
+
+def rk4_step(f: Derivative, x: np.ndarray, h: float) -> np.ndarray:
+    """One classical RK4 step of ``x' = f(x)`` with step ``h`` [s]."""
+    k1 = f(x)
+    k2 = f(x + (0.5 * h) * k1)
+    k3 = f(x + (0.5 * h) * k2)
+    k4 = f(x + h * k3)
+    return x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+
+def integrate_interval(
+    f: Derivative,
+    x: np.ndarray,
+    duration: float,
+    *,
+    method: str = "rk4",
+    max_step: float = 1e-4,
+    rtol: float = 1e-9,
+    atol: float = 1e-11,
+) -> np.ndarray:
+    """State after ``duration`` [s] of ``x' = f(x)``.
+
+    Parameters
+    ----------
+    method
+        ``"rk4"`` or ``"adaptive"``.
+    max_step
+        Largest RK4 step [s].
+    rtol, atol
+        Tolerances of the adaptive integrator.
+    """
+    if method == "rk4":
+        steps = max(1, math.ceil(duration / max_step - 1e-9))
+        h = duration / steps
+        for _ in range(steps):
+            x = rk4_step(f, x, h)
+        return x
+    if method == "adaptive":
+        sol = solve_ivp(
+            lambda _t, y: f(y),
+            (0.0, duration),
+            x,
+            method="DOP853",
+            rtol=rtol,
+            atol=atol,
+            max_step=duration,
+        )
+        if not sol.success:
+            raise SimulationError(f"adaptive integrator failed: {sol.message}")
+        return np.asarray(sol.y[:, -1])
+    raise SimulationError(f"unknown integrator {method!r}; use one of {INTEGRATORS}")
+
+
+__all__ = ["INTEGRATORS", "integrate_interval", "rk4_step"]

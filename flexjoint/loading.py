@@ -1,0 +1,316 @@
+"""Load robots: URDF files or strings, example-robot-data arms, the IRIS arm.
+
+URDF text is checked before Pinocchio sees it (well-formed XML, positive link
+masses) so that errors are readable; Pinocchio's own ``ValueError`` is turned
+into a :class:`~flexjoint.exceptions.RobotModelError`. Drives come from a
+sidecar ``<urdf stem>.drives.toml`` next to the URDF, from ``drives=``, or
+(for arms without either) from :func:`~flexjoint.robot.default_drive` when
+``default_drives=True``.
+"""
+
+from __future__ import annotations
+
+import io
+import xml.etree.ElementTree as ET
+from collections.abc import Mapping, Sequence
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from .drives import Drives, JointDrive
+from .exceptions import DriveError, RobotModelError, UnknownNameError
+from .robot import FlexibleJointRobot, RobotSource, default_drive
+
+DriveSpec = Drives | Mapping[str, JointDrive] | str | Path | None
+
+
+def data_path(name: str) -> Path:
+    """Path of a file shipped in flexjoint's ``urdf/`` folder (e.g. ``"iris.urdf"``)."""
+    return Path(str(resources.files("flexjoint.data").joinpath(name)))
+
+
+def _check_urdf_text(text: str, where: str) -> tuple[str, dict[str, float]]:
+    """Check well-formedness and link masses; return robot name and transmission ratios."""
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as exc:
+        raise RobotModelError(f"{where} is not well-formed XML ({exc}); fix the URDF") from None
+    if root.tag != "robot":
+        raise RobotModelError(f"{where}: the root element is <{root.tag}>, a URDF needs <robot>")
+    for link in root.findall("link"):
+        mass = link.find("inertial/mass")
+        if mass is None:
+            continue
+        try:
+            value = float(mass.get("value", "nan"))
+        except ValueError:
+            value = float("nan")
+        if not value >= 0:  # zero is checked per moving body, once links are merged
+            raise RobotModelError(
+                f"{where}: link {link.get('name')!r} has mass {mass.get('value')!r}; "
+                "masses must be >= 0 and every moving body needs a positive total mass"
+            )
+    ratios: dict[str, float] = {}
+    try:
+        import yourdfpy
+
+        urdf = yourdfpy.URDF.load(
+            io.BytesIO(text.encode()),
+            build_scene_graph=False,
+            load_meshes=False,
+            build_collision_scene_graph=False,
+        )
+        for tr in urdf.robot.transmission:
+            red = next(
+                (a.mechanical_reduction for a in tr.actuators if a.mechanical_reduction), None
+            )
+            if red:
+                for j in tr.joints:
+                    ratios[j.name] = float(red)
+    except Exception:  # noqa: BLE001 - yourdfpy is optional help, Pinocchio decides
+        pass
+    return str(root.get("name", "robot")), ratios
+
+
+def _resolve_drives(
+    drives: DriveSpec,
+    joint_names: Sequence[str],
+    sidecar: Path | None,
+    gear_ratios: Mapping[str, float],
+    default_drives: bool,
+) -> Drives:
+    if isinstance(drives, Drives):
+        return drives
+    if isinstance(drives, Mapping):
+        return Drives.of(drives)
+    if isinstance(drives, (str, Path)):
+        return Drives.load(drives, gear_ratios=gear_ratios)
+    if sidecar is not None and sidecar.exists():
+        return Drives.load(sidecar, gear_ratios=gear_ratios)
+    if default_drives:
+        return Drives.uniform(joint_names, default_drive())
+    where = f" (looked for {str(sidecar)!r})" if sidecar is not None else ""
+    raise DriveError(
+        f"no drive parameters for joints {list(joint_names)}{where}; pass drives=..., write a "
+        "sidecar <urdf>.drives.toml, or default_drives=True for generic ones"
+    )
+
+
+def _lock(
+    model: pin.Model, locked: Sequence[str], q_lock: np.ndarray | None
+) -> tuple[pin.Model, np.ndarray]:
+    if not locked:
+        return model, np.zeros(0)
+    ids = []
+    for name in locked:
+        if not model.existJointName(name):
+            raise UnknownNameError(
+                f"cannot lock joint {name!r}: it does not exist; joints are {list(model.names[1:])}"
+            )
+        ids.append(model.getJointId(name))
+    q_ref = pin.neutral(model) if q_lock is None else np.asarray(q_lock, dtype=float)
+    if q_ref.shape != (model.nq,):
+        raise RobotModelError(
+            f"lock_configuration must have shape ({model.nq},) for the full model, got {q_ref.shape}"
+        )
+    return pin.buildReducedModel(model, ids, q_ref), q_ref
+
+
+def load_urdf(
+    urdf: str | Path,
+    drives: DriveSpec = None,
+    *,
+    locked_joints: Sequence[str] = (),
+    lock_configuration: np.ndarray | None = None,
+    package_dirs: Sequence[str] = (),
+    default_drives: bool = False,
+    name: str | None = None,
+) -> FlexibleJointRobot:
+    """Load a URDF (a path, or the URDF text itself) into a flexible-joint robot.
+
+    Parameters
+    ----------
+    urdf
+        Path to a ``.urdf`` file, or a string holding URDF XML.
+    drives
+        :class:`Drives`, a ``{joint: JointDrive}`` mapping, or a sidecar path.
+        ``None`` looks for ``<stem>.drives.toml`` next to the file.
+    locked_joints
+        Joints to remove, fixed at ``lock_configuration`` (full-model q; neutral if None).
+    package_dirs
+        Folders searched for ``package://`` meshes (visuals only).
+    default_drives
+        Use :func:`default_drive` on every joint when no drives are found.
+    name
+        Display name (default: the URDF's robot name).
+    """
+    text: str
+    path: Path | None = None
+    if isinstance(urdf, Path) or (isinstance(urdf, str) and "<" not in urdf):
+        path = Path(urdf)
+        if not path.exists():
+            raise RobotModelError(f"URDF file {str(path)!r} does not exist")
+        text = path.read_text()
+        where = f"URDF file {str(path)!r}"
+    else:
+        text = str(urdf)
+        where = "URDF string"
+    robot_name, ratios = _check_urdf_text(text, where)
+    try:
+        model = pin.buildModelFromXML(text)
+    except (ValueError, RuntimeError) as exc:
+        raise RobotModelError(f"{where}: Pinocchio cannot build it: {exc}") from None
+    model, q_ref = _lock(model, locked_joints, lock_configuration)
+    sidecar = path.with_name(path.stem + ".drives.toml") if path is not None else None
+    resolved = _resolve_drives(drives, list(model.names[1:]), sidecar, ratios, default_drives)
+    source = RobotSource(
+        kind="urdf-file" if path is not None else "urdf-string",
+        location=str(path.resolve()) if path is not None else text,
+        locked_joints=tuple(locked_joints),
+        package_dirs=tuple(package_dirs),
+        lock_configuration=tuple(float(x) for x in q_ref),
+    )
+    return FlexibleJointRobot(model, resolved, name=name or robot_name, source=source)
+
+
+def load_iris(formula: str = "paper") -> FlexibleJointRobot:
+    """The IRIS two-link arm of the paper's Section 4 (``urdf/iris.urdf`` + sidecar).
+
+    Parameters
+    ----------
+    formula
+        Reflected-inertia formula for the drives: ``"paper"`` (default, the
+        paper's ``gamma (gamma + 1) J_m``) or ``"gamma^2"``.
+    """
+    import tomllib
+
+    sidecar = data_path("iris.drives.toml")
+    data = tomllib.loads(sidecar.read_text())
+    data["formula"] = formula
+    drives = Drives.from_dict(data, where=str(sidecar))
+    robot = load_urdf(data_path("iris.urdf"), drives, name="iris")
+    robot.source = RobotSource(kind="iris", location=formula)
+    return robot
+
+
+EXAMPLE_ROBOT_LOCKS: dict[str, tuple[str, ...]] = {
+    "panda": ("panda_finger_joint1", "panda_finger_joint2"),
+}
+
+
+def example_robot_urdf(name: str) -> tuple[Path, tuple[str, ...]]:
+    """URDF path and mesh package folders of an ``example-robot-data`` robot (offline)."""
+    import example_robot_data as erd
+
+    loader = erd.robots_loader.ROBOTS.get(name)
+    if loader is None:
+        known = sorted(erd.robots_loader.ROBOTS)
+        raise RobotModelError(f"example-robot-data has no robot {name!r}; known are {known}")
+    if not getattr(loader, "urdf_filename", ""):
+        raise RobotModelError(f"example-robot-data robot {name!r} has no URDF (SDF only?)")
+    root = Path(erd.getModelPath(loader.path))
+    urdf = (root / loader.path / loader.urdf_subpath / loader.urdf_filename).resolve()
+    return urdf, (str((root / "../..").resolve()), str(root.resolve()))
+
+
+def load_example_robot(
+    name: str,
+    drives: DriveSpec = None,
+    *,
+    locked_joints: Sequence[str] | None = None,
+    lock_configuration: np.ndarray | None = None,
+) -> FlexibleJointRobot:
+    """Load an arm from ``example-robot-data`` by name (offline).
+
+    Parameters
+    ----------
+    name
+        e.g. ``"panda"``, ``"ur5"``, ``"double_pendulum"``, ``"talos_arm"``.
+    drives
+        As for :func:`load_urdf`; ``None`` gives :func:`~flexjoint.robot.default_drive`
+        on every joint.
+    locked_joints
+        Defaults: Panda's two finger joints; none otherwise.
+    lock_configuration
+        Full-model configuration the locked joints are fixed at (neutral if None).
+    """
+    urdf_path, package_dirs = example_robot_urdf(name)
+    locks = EXAMPLE_ROBOT_LOCKS.get(name, ()) if locked_joints is None else tuple(locked_joints)
+    robot = load_urdf(
+        urdf_path,
+        drives,
+        locked_joints=locks,
+        lock_configuration=lock_configuration,
+        package_dirs=package_dirs,
+        default_drives=drives is None,
+        name=name,
+    )
+    robot.source = RobotSource(
+        kind="example-robot-data",
+        location=name,
+        locked_joints=locks,
+        package_dirs=package_dirs,
+        lock_configuration=robot.source.lock_configuration if robot.source else (),
+    )
+    return robot
+
+
+def load_robot(
+    source: RobotSource | Mapping[str, Any], drives: DriveSpec = None
+) -> FlexibleJointRobot:
+    """Rebuild a robot from a :class:`RobotSource` (or its dictionary form)."""
+    src = source if isinstance(source, RobotSource) else RobotSource.from_dict(source)
+    q_lock = np.array(src.lock_configuration) if src.lock_configuration else None
+    if src.kind == "iris":
+        return load_iris(src.location or "paper")
+    if src.kind == "example-robot-data":
+        return load_example_robot(
+            src.location, drives, locked_joints=src.locked_joints, lock_configuration=q_lock
+        )
+    if src.kind in ("urdf-file", "urdf-string"):
+        return load_urdf(
+            src.location,
+            drives,
+            locked_joints=src.locked_joints,
+            lock_configuration=q_lock,
+            package_dirs=src.package_dirs,
+            default_drives=drives is None,
+        )
+    raise RobotModelError(f"unknown robot source kind {src.kind!r}")
+
+
+def build_visual_model(robot: FlexibleJointRobot) -> pin.GeometryModel:
+    """Visual geometry (meshes, shapes) of ``robot``, matching its (reduced) model."""
+    src = robot.source
+    if src is None:
+        raise RobotModelError("robot has no source to read visuals from; load it from a URDF")
+    if src.kind == "iris":
+        text = data_path("iris.urdf").read_text()
+    elif src.kind == "example-robot-data":
+        text = example_robot_urdf(src.location)[0].read_text()
+    elif src.kind == "urdf-file":
+        text = Path(src.location).read_text()
+    else:
+        text = src.location
+    full = pin.buildModelFromXML(text)
+    dirs = list(src.package_dirs)
+    geom = pin.buildGeomFromUrdfString(full, text, pin.GeometryType.VISUAL, package_dirs=dirs)
+    if src.locked_joints:
+        ids = [full.getJointId(n) for n in src.locked_joints]
+        q_ref = np.array(src.lock_configuration) if src.lock_configuration else pin.neutral(full)
+        _, geom = pin.buildReducedModel(full, geom, ids, q_ref)
+    return geom
+
+
+__all__ = [
+    "build_visual_model",
+    "data_path",
+    "example_robot_urdf",
+    "load_example_robot",
+    "load_iris",
+    "load_robot",
+    "load_urdf",
+]

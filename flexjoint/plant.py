@@ -1,0 +1,165 @@
+"""The true flexible-joint robot in constrained motion: eqs. (1)-(3) with (8).
+
+State ``x = (q_l, q_l', q_m, q_m')`` (4 n,). Link accelerations and lambda
+solve the KKT system
+
+``D a - J_c^T lambda = tau_s - C q' - G``, ``J_c a = -J_c' q' - 2 w Psi' - w^2 Psi``
+
+(Baumgarte stabilisation at rate ``w`` [1/s]), rotors follow
+``I_m q_m'' + B_m q_m' + tau_s = u`` and ``tau_s = K_s (q_m - q_l)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+import scipy.linalg
+
+from .exceptions import SimulationError
+from .measurement import Measurement, RotorMeasurement
+from .reduced import ConstrainedRobot
+
+
+@dataclass(frozen=True)
+class PlantState:
+    """A state split into its parts (views of one (4 n,) array)."""
+
+    q: np.ndarray
+    v: np.ndarray
+    qm: np.ndarray
+    vm: np.ndarray
+
+
+class Plant:
+    """The truth: a constrained flexible-joint robot, integrated by the simulator.
+
+    Parameters
+    ----------
+    system
+        The robot and its constraints (the true parameters).
+    stabilization
+        Baumgarte rate w [1/s] that pulls drift of ``Psi`` back to zero.
+    """
+
+    def __init__(self, system: ConstrainedRobot, *, stabilization: float = 100.0) -> None:
+        if not (np.isfinite(stabilization) and stabilization >= 0):
+            raise SimulationError(f"stabilization must be finite and >= 0, got {stabilization!r}")
+        self.system = system
+        self.robot = system.robot
+        self.stabilization = float(stabilization)
+        self._data = self.robot.model.createData()
+        n = self.robot.n
+        self.n = n
+        self.kappa = system.kappa
+        self._Im_inv = 1.0 / self.robot.rotor_inertia
+
+    def split(self, x: np.ndarray) -> PlantState:
+        """Views ``(q, q', q_m, q_m')`` of a state (4 n,)."""
+        n = self.n
+        return PlantState(x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n :])
+
+    # --------------------------------------------------------------- dynamics
+    def link_dynamics(
+        self, q: np.ndarray, v: np.ndarray, tau_s: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Link accelerations q_l'' (n,) [rad/s^2] and lambda (kappa,) from the KKT system."""
+        model, data = self.robot.model, self._data
+        D = pin.crba(model, data, q)
+        b = pin.nonLinearEffects(model, data, q, v)
+        kin = self.system.kinematics(q, v)
+        J, Jdot = kin.J, kin.Jdot
+        assert Jdot is not None
+        w = self.stabilization
+        gamma = Jdot @ v + 2.0 * w * (J @ v) + w * w * kin.psi
+        cho = scipy.linalg.cho_factor(D)
+        Dinv_rhs = scipy.linalg.cho_solve(cho, np.column_stack([tau_s - b, J.T]))
+        a0, DinvJt = Dinv_rhs[:, 0], Dinv_rhs[:, 1:]
+        S = J @ DinvJt
+        lam = np.linalg.solve(S, -gamma - J @ a0)
+        return a0 + DinvJt @ lam, lam
+
+    def derivative(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """State derivative ``x'`` (4 n,) for input torque ``u`` (n,) [N m]."""
+        n = self.n
+        q, v, qm, vm = x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n :]
+        tau_s = self.robot.stiffness * (qm - q)
+        a, _ = self.link_dynamics(q, v, tau_s)
+        am = self._Im_inv * (u - self.robot.rotor_damping * vm - tau_s)
+        return np.concatenate([v, a, vm, am])
+
+    def constraint_force(self, x: np.ndarray) -> np.ndarray:
+        """Lambda (kappa,) at state ``x`` (it does not depend on u)."""
+        s = self.split(x)
+        return self.link_dynamics(s.q, s.v, self.robot.stiffness * (s.qm - s.q))[1]
+
+    def measure(
+        self, t: float, x: np.ndarray, u: np.ndarray, *, rotor: bool = False, fd_step: float = 1e-6
+    ) -> Measurement:
+        """Sensor readings (A1) at state ``x`` with input ``u`` held.
+
+        ``lambda'`` is the derivative of lambda along the motion, by a central
+        difference of step ``fd_step`` [s] along ``x'``.
+        """
+        s = self.split(x)
+        K = self.robot.stiffness
+        tau_s = K * (s.qm - s.q)
+        xd = self.derivative(x, u)
+        lam = self.constraint_force(x)
+        dlam = (
+            self.constraint_force(x + fd_step * xd) - self.constraint_force(x - fd_step * xd)
+        ) / (2 * fd_step)
+        args = (t, s.q.copy(), s.v.copy(), tau_s, K * (s.vm - s.v), lam, dlam)
+        if rotor:
+            return RotorMeasurement(*args, qm=s.qm.copy(), dqm=s.vm.copy())
+        return Measurement(*args)
+
+    # ------------------------------------------------------------------ setup
+    def energy(self, x: np.ndarray) -> float:
+        """Total mechanical energy [J]: links (kinetic + gravity), rotors, springs."""
+        s = self.split(x)
+        r = self.robot
+        return (
+            r.kinetic_energy(s.q, s.v) + r.potential_energy(s.q) + r.drive_energy(s.q, s.qm, s.vm)
+        )
+
+    def state(
+        self,
+        q: np.ndarray,
+        v: np.ndarray | None = None,
+        qm: np.ndarray | None = None,
+        vm: np.ndarray | None = None,
+        *,
+        tol: float = 1e-8,
+    ) -> np.ndarray:
+        """A checked initial state (4 n,).
+
+        ``q`` must lie on the constraint (see :meth:`ConstrainedRobot.project`).
+        Defaults: ``v = 0``; ``q_m = q + K_s^-1 G(q)`` (springs at static gravity
+        equilibrium, so lambda starts near 0); ``q_m' = v``.
+
+        Raises
+        ------
+        OffConstraintError
+            ``q`` is off the constraint or ``v`` leaves it.
+        """
+        r = self.robot
+        q = r.check_q(q, "q")
+        v = np.zeros(self.n) if v is None else r.check_q(v, "v")
+        self.system.check_on_constraint(q, v, tol=tol)
+        if qm is None:
+            qm = q + r.gravity(q) / r.stiffness
+        if vm is None:
+            vm = v.copy()
+        return np.concatenate([q, v, r.check_q(qm, "qm"), r.check_q(vm, "vm")])
+
+    def check_state(self, x: np.ndarray) -> np.ndarray:
+        """Return ``x`` as a (4 n,) float array or raise."""
+        x = np.asarray(x, dtype=float)
+        if x.shape != (4 * self.n,):
+            raise SimulationError(f"state must have shape ({4 * self.n},), got {x.shape}")
+        return x
+
+
+__all__ = ["Plant", "PlantState"]

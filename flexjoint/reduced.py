@@ -1,0 +1,321 @@
+"""A robot under end-effector constraints: J_c, partition, sigma, L, L' and eqs. (9)-(15).
+
+``Psi(q) = Phi(H(q))`` stacks every constraint (kappa rows). ``J_c = dPhi/dX dH/dq``
+uses Pinocchio frame Jacobians (LOCAL_WORLD_ALIGNED, linear rows), and
+``J_c'`` uses Pinocchio's Jacobian time variation plus the constraint Hessian:
+``J_c' = (H X')^T J + dPhi/dX J'``.
+
+The partition ``q = (q^1, q^2)`` puts the ``n - kappa`` independent joints in
+``q^1``; then ``L = [I; -(dPsi/dq^2)^-1 dPsi/dq^1]`` (rows in joint order) and
+``L' = [0; -(dPsi/dq^2)^-1 J_c' L]``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+import scipy.linalg
+
+from .constraints import Constraint
+from .exceptions import (
+    ConstraintError,
+    OffConstraintError,
+    SingularConstraintError,
+    UnreachableConstraintError,
+)
+from .robot import FlexibleJointRobot
+
+LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+@dataclass(frozen=True)
+class ConstraintKinematics:
+    """Constraint quantities at one state (q, q').
+
+    Attributes
+    ----------
+    psi
+        ``Psi(q)`` (kappa,).
+    J
+        ``J_c(q)`` (kappa, n).
+    Jdot
+        ``J_c'(q, q')`` (kappa, n); None when only positions were evaluated.
+    """
+
+    psi: np.ndarray
+    J: np.ndarray
+    Jdot: np.ndarray | None
+
+
+class ConstrainedRobot:
+    """A :class:`FlexibleJointRobot` whose end effector obeys ``Phi(X) = 0``.
+
+    Parameters
+    ----------
+    robot
+        The robot (link model + drives).
+    constraints
+        One or more constraints; their rows stack to kappa.
+    independent
+        Joint names or indices of ``q^1`` (n - kappa of them). ``None`` picks
+        them automatically at ``q_ref`` (pivoted QR of J_c: the kappa columns
+        that make ``dPsi/dq^2`` best conditioned become ``q^2``).
+    q_ref
+        Configuration used for the automatic partition (default neutral).
+    singular_tol
+        Smallest allowed ``sigma_min(dPsi/dq^2) / max(1, sigma_max(J_c))``.
+    """
+
+    def __init__(
+        self,
+        robot: FlexibleJointRobot,
+        constraints: Constraint | Sequence[Constraint],
+        *,
+        independent: Sequence[str | int] | None = None,
+        q_ref: np.ndarray | None = None,
+        singular_tol: float = 1e-8,
+    ) -> None:
+        if isinstance(constraints, Constraint):
+            constraints = [constraints]
+        constraints = list(constraints)
+        if not constraints:
+            raise ConstraintError("give at least one constraint")
+        for c in constraints:
+            if not isinstance(c, Constraint):
+                raise ConstraintError(f"not a Constraint: {c!r}")
+        self.robot = robot
+        self.constraints: tuple[Constraint, ...] = tuple(constraints)
+        self.frame_ids = tuple(robot.frame_id(c.frame) for c in constraints)
+        self.kappa = int(sum(c.dim for c in constraints))
+        n = robot.n
+        if self.kappa >= n:
+            raise ConstraintError(
+                f"{self.kappa} constraint rows leave no free motion for {n} joints; "
+                "remove constraints or use an arm with more joints"
+            )
+        self.singular_tol = float(singular_tol)
+        self._data = robot.model.createData()
+        if independent is None:
+            q0 = robot.neutral() if q_ref is None else robot.check_q(q_ref, "q_ref")
+            J = self.kinematics(q0).J
+            _, _, piv = scipy.linalg.qr(J, pivoting=True)
+            dep = np.sort(piv[: self.kappa])
+            indep = np.array([i for i in range(n) if i not in set(dep.tolist())])
+        else:
+            idx = [robot.joint_index(j) if isinstance(j, str) else int(j) for j in independent]
+            if (
+                len(idx) != n - self.kappa
+                or len(set(idx)) != len(idx)
+                or any(not 0 <= i < n for i in idx)
+            ):
+                raise ConstraintError(
+                    f"independent joints must be {n - self.kappa} distinct joints of "
+                    f"{list(robot.joint_names)}, got {list(independent)}"
+                )
+            indep = np.array(sorted(idx))
+            dep = np.array([i for i in range(n) if i not in set(idx)])
+        self.independent: np.ndarray = indep
+        self.dependent: np.ndarray = dep
+
+    # ----------------------------------------------------------- basics
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+        return self.robot.n
+
+    @property
+    def n_free(self) -> int:
+        """Degrees of freedom left by the constraints, ``n - kappa``."""
+        return self.robot.n - self.kappa
+
+    def __repr__(self) -> str:
+        names = [self.robot.joint_names[i] for i in self.independent]
+        return (
+            f"ConstrainedRobot({self.robot.name!r}, kappa={self.kappa}, independent={names}, "
+            f"constraints={[type(c).__name__ for c in self.constraints]})"
+        )
+
+    def describe(self) -> list[dict]:
+        """JSON-ready description of the constraints."""
+        return [c.describe() for c in self.constraints]
+
+    # ------------------------------------------------------- kinematics (6)-(7)
+    def points(self, q: np.ndarray) -> np.ndarray:
+        """World positions of the constrained points (m, 3) [m]."""
+        model, data = self.robot.model, self._data
+        pin.forwardKinematics(model, data, q)
+        out = np.empty((len(self.frame_ids), 3))
+        for i, fid in enumerate(self.frame_ids):
+            out[i] = pin.updateFramePlacement(model, data, fid).translation
+        return out
+
+    def kinematics(self, q: np.ndarray, v: np.ndarray | None = None) -> ConstraintKinematics:
+        """``Psi``, ``J_c`` and (if ``v`` is given) ``J_c'`` at ``(q, v)``."""
+        model, data = self.robot.model, self._data
+        if v is None:
+            pin.computeJointJacobians(model, data, q)
+        else:
+            pin.computeJointJacobiansTimeVariation(model, data, q, v)
+        pin.updateFramePlacements(model, data)
+        psi = np.empty(self.kappa)
+        J = np.empty((self.kappa, self.n))
+        Jdot = None if v is None else np.empty((self.kappa, self.n))
+        row = 0
+        for c, fid in zip(self.constraints, self.frame_ids, strict=True):
+            X = data.oMf[fid].translation
+            Jp = pin.getFrameJacobian(model, data, fid, LWA)[:3]
+            g = c.gradient(X)
+            k = c.dim
+            psi[row : row + k] = c.residual(X)
+            J[row : row + k] = g @ Jp
+            if Jdot is not None:
+                assert v is not None
+                dJp = pin.getFrameJacobianTimeVariation(model, data, fid, LWA)[:3]
+                Xd = Jp @ v
+                HXd = c.hessian(X) @ Xd  # (k, 3)
+                Jdot[row : row + k] = HXd @ Jp + g @ dJp
+            row += k
+        return ConstraintKinematics(psi, J, Jdot)
+
+    # ----------------------------------------------------- partition (9)-(11)
+    def _dependent_block(self, J: np.ndarray, q: np.ndarray) -> np.ndarray:
+        A2 = J[:, self.dependent]
+        s = np.linalg.svd(A2, compute_uv=False)
+        scale = max(1.0, float(np.linalg.svd(J, compute_uv=False)[0]))
+        if s[-1] < self.singular_tol * scale:
+            raise SingularConstraintError(
+                f"the constraint Jacobian dPsi/dq^2 is singular at q={np.round(q, 6).tolist()} "
+                f"(smallest singular value {s[-1]:.3g}); move away from the singular pose "
+                "(e.g. a straight elbow on the circle) or choose other independent joints"
+            )
+        return A2
+
+    def L(self, q: np.ndarray, J: np.ndarray | None = None) -> np.ndarray:
+        """``L(q)`` (n, n - kappa) with ``q' = L q^1'``, eq. (11); rows in joint order."""
+        if J is None:
+            J = self.kinematics(q).J
+        A2 = self._dependent_block(J, q)
+        L = np.zeros((self.n, self.n_free))
+        L[self.independent, np.arange(self.n_free)] = 1.0
+        L[self.dependent] = -np.linalg.solve(A2, J[:, self.independent])
+        return L
+
+    def L_and_Ldot(
+        self, q: np.ndarray, v: np.ndarray, kin: ConstraintKinematics | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``L(q)`` and ``L'(q, q')`` (n, n - kappa) each."""
+        if kin is None or kin.Jdot is None:
+            kin = self.kinematics(q, v)
+        assert kin.Jdot is not None
+        L = self.L(q, kin.J)
+        Ld = np.zeros_like(L)
+        Ld[self.dependent] = -np.linalg.solve(kin.J[:, self.dependent], kin.Jdot @ L)
+        return L, Ld
+
+    def full(self, q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
+        """Assemble ``q`` (n,) from ``q^1`` (n - kappa,) and ``q^2`` (kappa,)."""
+        q = np.empty(self.n)
+        q[self.independent] = q1
+        q[self.dependent] = q2
+        return q
+
+    def sigma(
+        self,
+        q1: np.ndarray,
+        guess: np.ndarray | None = None,
+        *,
+        tol: float = 1e-12,
+        max_iter: int = 50,
+    ) -> np.ndarray:
+        """``q^2 = sigma(q^1)`` by Newton's method on ``Psi(q^1, q^2) = 0``, eq. (10).
+
+        Parameters
+        ----------
+        q1
+            Independent coordinates (n - kappa,).
+        guess
+            Start for ``q^2`` (kappa,) (default: the neutral configuration's).
+        tol
+            Stop when ``|Psi|_inf < tol``.
+
+        Raises
+        ------
+        UnreachableConstraintError
+            Newton did not converge (the constraint is out of reach for this q^1).
+        SingularConstraintError
+            ``dPsi/dq^2`` became singular.
+        """
+        q1 = np.asarray(q1, dtype=float)
+        if q1.shape != (self.n_free,):
+            raise ConstraintError(f"q1 must have shape ({self.n_free},), got {q1.shape}")
+        q2 = (
+            self.robot.neutral()[self.dependent]
+            if guess is None
+            else np.asarray(guess, dtype=float).copy()
+        )
+        res = np.inf
+        for _ in range(max_iter):
+            q = self.full(q1, q2)
+            kin = self.kinematics(q)
+            res = float(np.max(np.abs(kin.psi)))
+            if res < tol:
+                return q2
+            A2 = self._dependent_block(kin.J, q)
+            step = np.linalg.solve(A2, kin.psi)
+            # damp steps that would throw the joint around
+            size = float(np.max(np.abs(step)))
+            q2 = q2 - (step if size < 0.5 else step * (0.5 / size))
+            if not np.all(np.isfinite(q2)):
+                break
+        raise UnreachableConstraintError(
+            f"Newton's method could not reach the constraint from q1={np.round(q1, 6).tolist()} "
+            f"(|Psi| = {res:.3g} after {max_iter} iterations); the surface is out of the arm's "
+            "reach there: move it closer or give a better guess"
+        )
+
+    def project(self, q: np.ndarray, **kwargs: float) -> np.ndarray:
+        """The configuration on the constraint with the same ``q^1`` as ``q`` (n,)."""
+        q = self.robot.check_q(q)
+        return self.full(
+            q[self.independent], self.sigma(q[self.independent], q[self.dependent], **kwargs)
+        )  # type: ignore[arg-type]
+
+    def check_on_constraint(
+        self, q: np.ndarray, v: np.ndarray | None = None, tol: float = 1e-8
+    ) -> None:
+        """Raise :class:`OffConstraintError` unless ``|Psi(q)| <= tol`` (and ``|J_c v| <= tol``)."""
+        kin = self.kinematics(q)
+        err = float(np.max(np.abs(kin.psi)))
+        if err > tol:
+            raise OffConstraintError(
+                f"q={np.round(q, 6).tolist()} is off the constraint (|Psi| = {err:.3g} > {tol:g}); "
+                "start on it, e.g. with ConstrainedRobot.project(q)"
+            )
+        if v is not None:
+            verr = float(np.max(np.abs(kin.J @ v)))
+            if verr > tol * max(1.0, float(np.max(np.abs(v)))):
+                raise OffConstraintError(
+                    f"velocity {np.round(v, 6).tolist()} leaves the constraint "
+                    f"(|J_c q'| = {verr:.3g}); use q' = L q1'"
+                )
+
+    # ---------------------------------------------------- reduced dynamics (12)
+    def reduced_terms(
+        self, q: np.ndarray, v: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(D L, B, G, L, L')`` of eq. (12) at ``(q, q')``.
+
+        ``B = D L' + C L`` (n, n - kappa); ``D L`` (n, n - kappa); ``G`` (n,).
+        """
+        robot = self.robot
+        L, Ld = self.L_and_Ldot(q, v)
+        D = robot.mass_matrix(q)
+        C = robot.coriolis_matrix(q, v)
+        G = robot.gravity(q)
+        return D @ L, D @ Ld + C @ L, G, L, Ld
+
+
+__all__ = ["ConstrainedRobot", "ConstraintKinematics"]

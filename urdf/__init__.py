@@ -1,0 +1,1 @@
+"""Robot description files shipped with flexjoint (the top-level ``urdf/`` folder)."""
