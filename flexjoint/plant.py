@@ -49,10 +49,14 @@ class Plant:
         self.system = system
         self.robot = system.robot
         self.stabilization = float(stabilization)
+        self._model = self.robot.model
         self._data = self.robot.model.createData()
+        self._ref_data = self.robot.model.createData()
         n = self.robot.n
         self.n = n
         self.kappa = system.kappa
+        self._K = self.robot.stiffness
+        self._Bm = self.robot.rotor_damping
         self._Im_inv = 1.0 / self.robot.rotor_inertia
 
     def split(self, x: np.ndarray) -> PlantState:
@@ -66,6 +70,31 @@ class Plant:
     ) -> tuple[np.ndarray, np.ndarray]:
         """Link accelerations q_l'' (n,) [rad/s^2] and lambda (kappa,) from the KKT system."""
         model, data = self.robot.model, self._data
+        pin.computeAllTerms(model, data, q, v)
+        J, gamma = self.system._stabilized_terms(data, v, self.stabilization)
+        a = pin.forwardDynamics(model, data, tau_s, J, gamma)
+        return a, data.lambda_c.copy()  # lambda_c is a view into data
+
+    def derivative(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """State derivative ``x'`` (4 n,) for input torque ``u`` (n,) [N m]."""
+        n = self.n
+        q, v, qm, vm = x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n :]
+        tau_s = self._K * (qm - q)
+        model, data = self._model, self._data
+        # one pass for M, C q' + G, joint Jacobians and the zero-acceleration drift
+        pin.computeAllTerms(model, data, q, v)
+        J, gamma = self.system._stabilized_terms(data, v, self.stabilization)
+        # KKT in C++: D a - J^T lambda = tau_s - C q' - G, J a = -gamma
+        a = pin.forwardDynamics(model, data, tau_s, J, gamma)
+        am = self._Im_inv * (u - self._Bm * vm - tau_s)
+        return np.concatenate((v, a, vm, am))
+
+    # -------------------------------------------------- reference (slow, obvious)
+    def _link_dynamics_reference(
+        self, q: np.ndarray, v: np.ndarray, tau_s: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The KKT system solved in numpy, term by term (reference for tests)."""
+        model, data = self.robot.model, self._ref_data
         D = pin.crba(model, data, q)
         b = pin.nonLinearEffects(model, data, q, v)
         kin = self.system.kinematics(q, v)
@@ -80,13 +109,13 @@ class Plant:
         lam = np.linalg.solve(S, -gamma - J @ a0)
         return a0 + DinvJt @ lam, lam
 
-    def derivative(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """State derivative ``x'`` (4 n,) for input torque ``u`` (n,) [N m]."""
+    def _derivative_reference(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """:meth:`derivative` through :meth:`_link_dynamics_reference` (for tests)."""
         n = self.n
         q, v, qm, vm = x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n :]
         tau_s = self.robot.stiffness * (qm - q)
-        a, _ = self.link_dynamics(q, v, tau_s)
-        am = self._Im_inv * (u - self.robot.rotor_damping * vm - tau_s)
+        a, _ = self._link_dynamics_reference(q, v, tau_s)
+        am = (u - self.robot.rotor_damping * vm - tau_s) / self.robot.rotor_inertia
         return np.concatenate([v, a, vm, am])
 
     def constraint_force(self, x: np.ndarray) -> np.ndarray:

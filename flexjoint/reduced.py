@@ -89,6 +89,7 @@ class ConstrainedRobot:
         self.robot = robot
         self.constraints: tuple[Constraint, ...] = tuple(constraints)
         self.frame_ids = tuple(robot.frame_id(c.frame) for c in constraints)
+        self._pairs = tuple(zip(self.constraints, self.frame_ids, strict=True))
         self.kappa = int(sum(c.dim for c in constraints))
         n = robot.n
         if self.kappa >= n:
@@ -154,31 +155,60 @@ class ConstrainedRobot:
 
     def kinematics(self, q: np.ndarray, v: np.ndarray | None = None) -> ConstraintKinematics:
         """``Psi``, ``J_c`` and (if ``v`` is given) ``J_c'`` at ``(q, v)``."""
+        return ConstraintKinematics(*self._kinematics_tuple(q, v))
+
+    def _kinematics_tuple(
+        self, q: np.ndarray, v: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """``(Psi (kappa,), J_c (kappa, n), J_c' (kappa, n) or None)``, no dataclass."""
         model, data = self.robot.model, self._data
         if v is None:
             pin.computeJointJacobians(model, data, q)
         else:
             pin.computeJointJacobiansTimeVariation(model, data, q, v)
-        pin.updateFramePlacements(model, data)
         psi = np.empty(self.kappa)
         J = np.empty((self.kappa, self.n))
         Jdot = None if v is None else np.empty((self.kappa, self.n))
         row = 0
-        for c, fid in zip(self.constraints, self.frame_ids, strict=True):
-            X = data.oMf[fid].translation
+        for c, fid in self._pairs:
+            X = pin.updateFramePlacement(model, data, fid).translation
             Jp = pin.getFrameJacobian(model, data, fid, LWA)[:3]
             g = c.gradient(X)
             k = c.dim
             psi[row : row + k] = c.residual(X)
             J[row : row + k] = g @ Jp
             if Jdot is not None:
-                assert v is not None
                 dJp = pin.getFrameJacobianTimeVariation(model, data, fid, LWA)[:3]
-                Xd = Jp @ v
-                HXd = c.hessian(X) @ Xd  # (k, 3)
+                HXd = c.hessian(X) @ (Jp @ v)  # (k, 3)
                 Jdot[row : row + k] = HXd @ Jp + g @ dJp
             row += k
-        return ConstraintKinematics(psi, J, Jdot)
+        return psi, J, Jdot
+
+    def _stabilized_terms(
+        self, data: pin.Data, v: np.ndarray, rate: float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``(J_c (kappa, n), gamma (kappa,))`` with ``gamma = J_c' q' + 2 w Psi' + w^2 Psi``.
+
+        Hot path of the plant: ``data`` must hold ``pin.computeAllTerms(model, data, q, v)``
+        (joint placements, Jacobians, velocities and zero-acceleration drift), so
+        no kinematics is repeated here.
+        """
+        model = self.robot.model
+        if len(self._pairs) == 1:
+            c, fid = self._pairs[0]
+            X = pin.updateFramePlacement(model, data, fid).translation
+            Jp = pin.getFrameJacobian(model, data, fid, LWA)[:3]
+            acc = pin.getFrameClassicalAcceleration(model, data, fid, LWA).linear
+            return c._stabilized_terms(X, Jp, Jp @ v, acc, rate)
+        Js, gammas = [], []
+        for c, fid in self._pairs:
+            X = pin.updateFramePlacement(model, data, fid).translation
+            Jp = pin.getFrameJacobian(model, data, fid, LWA)[:3]
+            acc = pin.getFrameClassicalAcceleration(model, data, fid, LWA).linear
+            Ji, gi = c._stabilized_terms(X, Jp, Jp @ v, acc, rate)
+            Js.append(Ji)
+            gammas.append(gi)
+        return np.vstack(Js), np.concatenate(gammas)
 
     # ----------------------------------------------------- partition (9)-(11)
     def _dependent_block(self, J: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -276,12 +306,14 @@ class ConstrainedRobot:
             "reach there: move it closer or give a better guess"
         )
 
-    def project(self, q: np.ndarray, **kwargs: float) -> np.ndarray:
-        """The configuration on the constraint with the same ``q^1`` as ``q`` (n,)."""
+    def project(self, q: np.ndarray, *, tol: float = 1e-12, max_iter: int = 50) -> np.ndarray:
+        """The configuration on the constraint with the same ``q^1`` as ``q`` (n,).
+
+        ``q^2`` starts from ``q``'s own; ``tol`` and ``max_iter`` go to :meth:`sigma`.
+        """
         q = self.robot.check_q(q)
-        return self.full(
-            q[self.independent], self.sigma(q[self.independent], q[self.dependent], **kwargs)
-        )  # type: ignore[arg-type]
+        q2 = self.sigma(q[self.independent], q[self.dependent], tol=tol, max_iter=max_iter)
+        return self.full(q[self.independent], q2)
 
     def check_on_constraint(
         self, q: np.ndarray, v: np.ndarray | None = None, tol: float = 1e-8

@@ -51,6 +51,37 @@ class Constraint(ABC):
     def hessian(self, X: np.ndarray) -> np.ndarray:
         """``d^2 Phi/dX^2`` (dim, 3, 3), world frame."""
 
+    def _stabilized_terms(
+        self, X: np.ndarray, Jp: np.ndarray, Xd: np.ndarray, acc: np.ndarray, rate: float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Jacobian rows and Baumgarte-stabilised drift of this constraint (plant hot path).
+
+        Parameters
+        ----------
+        X
+            World position of the point (3,) [m].
+        Jp
+            Linear rows of its world-aligned frame Jacobian (3, n) [m/rad].
+        Xd
+            Point velocity ``Jp q'`` (3,) [m/s].
+        acc
+            Point acceleration at zero joint acceleration, ``Jp' q'`` (3,) [m/s^2].
+        rate
+            Baumgarte rate w [1/s].
+
+        Returns
+        -------
+        J : np.ndarray
+            ``dPhi/dX Jp`` (dim, n).
+        gamma : np.ndarray
+            ``J' q' + 2 w J q' + w^2 Phi`` (dim,), so that ``J q'' = -gamma`` gives
+            ``Psi'' + 2 w Psi' + w^2 Psi = 0``.
+        """
+        g = self.gradient(X)
+        H = self.hessian(X)
+        jdv = np.einsum("kij,i,j->k", H, Xd, Xd) + g @ acc
+        return g @ Jp, jdv + (2.0 * rate) * (g @ Xd) + (rate * rate) * self.residual(X)
+
     def describe(self) -> dict[str, Any]:
         """A JSON-ready description (used by run logs and the viewer)."""
         return {"type": type(self).__name__.lower(), "frame": self.frame}

@@ -29,12 +29,16 @@ class Sphere(Constraint):
 
     center: Any = (0.0, 0.0, 0.0)
     radius: float = 1.0
+    _center_tuple: tuple[float, float, float] = field(init=False, repr=False, compare=False)
+    _r2: float = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "center", as_vector3(self.center, "sphere center"))
         if not (np.isfinite(self.radius) and self.radius > 0):
             raise ConstraintError(f"sphere radius must be finite and > 0 [m], got {self.radius!r}")
         object.__setattr__(self, "radius", float(self.radius))
+        object.__setattr__(self, "_center_tuple", tuple(self.center.tolist()))
+        object.__setattr__(self, "_r2", self.radius**2)
 
     @property
     def dim(self) -> int:  # noqa: D102
@@ -49,6 +53,23 @@ class Sphere(Constraint):
 
     def hessian(self, X: np.ndarray) -> np.ndarray:  # noqa: D102
         return 2.0 * np.eye(3)[None, :, :]
+
+    def _stabilized_terms(
+        self, X: np.ndarray, Jp: np.ndarray, Xd: np.ndarray, acc: np.ndarray, rate: float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        # Phi = d.d - r^2, J = 2 d^T Jp, J' q' = 2 (Xd.Xd + d.acc), J q' = 2 d.Xd.
+        # Python floats: for 3-vectors they beat numpy's per-call overhead.
+        x, y, z = X.tolist()
+        cx, cy, cz = self._center_tuple
+        dx, dy, dz = x - cx, y - cy, z - cz
+        vx, vy, vz = Xd.tolist()
+        ax, ay, az = acc.tolist()
+        gamma = (
+            2.0 * (vx * vx + vy * vy + vz * vz + dx * ax + dy * ay + dz * az)
+            + (4.0 * rate) * (dx * vx + dy * vy + dz * vz)
+            + (rate * rate) * (dx * dx + dy * dy + dz * dz - self._r2)
+        )
+        return np.dot((dx + dx, dy + dy, dz + dz), Jp)[None, :], np.array([gamma])
 
     def describe(self) -> dict[str, Any]:  # noqa: D102
         return {**super().describe(), "center": self.center.tolist(), "radius": self.radius}
@@ -70,6 +91,8 @@ class Plane(Constraint):
 
     point: Any = (0.0, 0.0, 0.0)
     normal: Any = (0.0, 0.0, 1.0)
+    _normal_tuple: tuple[float, float, float] = field(init=False, repr=False, compare=False)
+    _point_tuple: tuple[float, float, float] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "point", as_vector3(self.point, "plane point"))
@@ -78,6 +101,8 @@ class Plane(Constraint):
         if length < 1e-12:
             raise ConstraintError(f"plane normal must be non-zero, got {self.normal!r}")
         object.__setattr__(self, "normal", nrm / length)
+        object.__setattr__(self, "_normal_tuple", tuple(self.normal.tolist()))
+        object.__setattr__(self, "_point_tuple", tuple(self.point.tolist()))
 
     @property
     def dim(self) -> int:  # noqa: D102
@@ -91,6 +116,24 @@ class Plane(Constraint):
 
     def hessian(self, X: np.ndarray) -> np.ndarray:  # noqa: D102
         return np.zeros((1, 3, 3))
+
+    def _stabilized_terms(
+        self, X: np.ndarray, Jp: np.ndarray, Xd: np.ndarray, acc: np.ndarray, rate: float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        # linear Phi: J' q' = n.acc, no Hessian term; Python floats for 3-vectors
+        nx, ny, nz = self._normal_tuple
+        x, y, z = X.tolist()
+        px, py, pz = self._point_tuple
+        vx, vy, vz = Xd.tolist()
+        ax, ay, az = acc.tolist()
+        gamma = (
+            nx * ax
+            + ny * ay
+            + nz * az
+            + (2.0 * rate) * (nx * vx + ny * vy + nz * vz)
+            + (rate * rate) * (nx * (x - px) + ny * (y - py) + nz * (z - pz))
+        )
+        return np.dot(self._normal_tuple, Jp)[None, :], np.array([gamma])
 
     def describe(self) -> dict[str, Any]:  # noqa: D102
         return {**super().describe(), "point": self.point.tolist(), "normal": self.normal.tolist()}
@@ -138,6 +181,12 @@ class Line(Constraint):
 
     def hessian(self, X: np.ndarray) -> np.ndarray:  # noqa: D102
         return np.zeros((2, 3, 3))
+
+    def _stabilized_terms(
+        self, X: np.ndarray, Jp: np.ndarray, Xd: np.ndarray, acc: np.ndarray, rate: float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        drift = acc + (2.0 * rate) * Xd + (rate * rate) * (X - self.point)
+        return self._basis @ Jp, self._basis @ drift
 
     def describe(self) -> dict[str, Any]:  # noqa: D102
         return {
