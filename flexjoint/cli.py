@@ -1,0 +1,176 @@
+"""The ``flexjoint`` command: scenarios, simulate, reproduce, replay, bench."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+from ._version import __version__
+from .exceptions import FlexJointError
+
+
+def _cmd_scenarios(args: argparse.Namespace) -> int:
+    from .scenarios import SCENARIOS
+
+    width = max(len(n) for n in SCENARIOS)
+    for name, s in SCENARIOS.items():
+        fig = f" [{s.figure}]" if s.figure else ""
+        print(f"{name:<{width}}  {s.duration:4.1f} s  {s.description}{fig}")
+    return 0
+
+
+def _run(name: str, duration: float | None, *, progress: bool | None, on_tick=None,
+         integrator: str = "rk4", max_step: float = 1e-4, builder_options=None):
+    from .scenarios import build
+    from .simulation import simulate
+
+    built = build(name, duration, **(builder_options or {}))
+    tick = on_tick(built.plant) if callable(on_tick) else None
+    start = time.perf_counter()
+    log = simulate(
+        built.plant, built.controller, built.x0, built.duration, integrator=integrator,
+        max_step=max_step, progress=progress, metadata=built.metadata, on_tick=tick,
+        raise_on_divergence=False,
+    )
+    log.metadata["wall_time"] = time.perf_counter() - start
+    return log
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from .metrics import markdown_table, run_metrics
+
+    live = None
+    if getattr(args, "viz", False):
+        from .viewer.cli import make_live_callback
+
+        def live(plant):  # noqa: ANN001, ANN202
+            return make_live_callback(args, plant)
+
+    log = _run(args.scenario, args.duration, progress=None, on_tick=live,
+               integrator=args.integrator, max_step=args.max_step)
+    if args.out:
+        print(f"run log: {log.save(args.out)}")
+    if args.plot:
+        from .plots import plot_parameters, plot_response
+
+        folder = Path(args.plot)
+        print(f"figure: {plot_response(log, folder / f'{args.scenario}.png')}")
+        p = plot_parameters(log, folder / f"{args.scenario}_parameters.png")
+        if p:
+            print(f"figure: {p}")
+    print(markdown_table([run_metrics(log)]), end="")
+    print(f"wall time {log.metadata['wall_time']:.2f} s for {log.t[-1]:.2f} s simulated")
+    return 0
+
+
+FIGURE_FILES = {
+    "iris-known": "fig3_iris-known",
+    "iris-adaptive-robust": "fig4_iris-adaptive-robust",
+    "iris-adaptive-robust-single": "fig4b_iris-adaptive-robust-single",
+    "iris-nonadaptive": "fig6_iris-nonadaptive",
+    "iris-rigid-link": "fig7_iris-rigid-link",
+    "iris-rigid-rotor": "fig8_iris-rigid-rotor",
+}
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from .metrics import run_metrics, write_metrics
+    from .plots import plot_parameters, plot_response
+    from .scenarios import IRIS_SCENARIOS
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    names = args.only or list(IRIS_SCENARIOS)
+    rows = []
+    for name in names:
+        print(f"== {name}", flush=True)
+        log = _run(name, args.duration, progress=None)
+        stem = FIGURE_FILES.get(name, name)
+        log.save(out / f"{name}.npz")
+        plot_response(log, out / f"{stem}.png")
+        if name == "iris-adaptive-robust":
+            plot_parameters(log, out / "fig5_iris-adaptive-robust_parameters.png")
+        elif "P_hat" in log.extras:
+            plot_parameters(log, out / f"{stem}_parameters.png")
+        if not args.no_html:
+            try:
+                from .viewer import write_replay_html
+
+                write_replay_html(log, out / f"{name}.html")
+            except FlexJointError as exc:
+                print(f"   (no HTML replay: {exc})")
+        m = run_metrics(log)
+        rows.append(m)
+        print(f"   {m.status}; max|q-q_d| after 3 s = {m.max_tracking_error:.3g} rad, "
+              f"max|lambda-lambda_d| = {m.max_force_error:.3g}, max|u| = {m.max_input:.3g} N m, "
+              f"wall {log.metadata['wall_time']:.1f} s", flush=True)
+    md, js = write_metrics(rows, out)
+    print(md.read_text(), end="")
+    print(f"figures, run logs and replays in {out.resolve()}; metrics in {md.name}, {js.name}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``flexjoint`` command."""
+    parser = argparse.ArgumentParser(
+        prog="flexjoint", description="Flexible-joint robots in constrained motion."
+    )
+    parser.add_argument("--version", action="version", version=f"flexjoint {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("scenarios", help="list the named scenarios")
+    p.set_defaults(func=_cmd_scenarios)
+
+    p = sub.add_parser("simulate", help="run one scenario")
+    p.add_argument("--scenario", required=True, help="a name from `flexjoint scenarios`")
+    p.add_argument("--duration", type=float, default=None, help="simulated time [s]")
+    p.add_argument("--out", default=None, help="save the run log (.npz)")
+    p.add_argument("--plot", default=None, help="write figures into this folder")
+    p.add_argument("--integrator", default="rk4", choices=("rk4", "adaptive"))
+    p.add_argument("--max-step", type=float, default=1e-4, help="largest RK4 step [s]")
+    try:
+        from .viewer.cli import add_viz_arguments
+
+        add_viz_arguments(p)
+    except ImportError:  # the viewer is optional at import time
+        pass
+    p.set_defaults(func=_cmd_simulate)
+
+    p = sub.add_parser("reproduce", help="the paper's Section 4 on IRIS: figures and metrics")
+    p.add_argument("--out", default="results", help="output folder (default: results)")
+    p.add_argument("--only", nargs="+", default=None, help="run only these scenarios")
+    p.add_argument("--duration", type=float, default=None, help="override every duration [s]")
+    p.add_argument("--no-html", action="store_true", help="skip the HTML replays")
+    p.set_defaults(func=_cmd_reproduce)
+
+    try:
+        from .viewer.cli import add_replay_parser
+
+        add_replay_parser(sub)
+    except ImportError:
+        pass
+    try:
+        from .bench import add_bench_parser
+
+        add_bench_parser(sub)
+    except ImportError:
+        pass
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``flexjoint`` console script."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except FlexJointError as exc:
+        print(f"flexjoint: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,130 @@
+"""Controller gains, validated against the robot, and the Lemma 1 gain check."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..exceptions import GainError
+
+
+def diagonal(value: Any, size: int, name: str, *, allow_zero: bool = False) -> np.ndarray:
+    """A gain as its diagonal (size,): a scalar, a (size,) vector or a diagonal matrix.
+
+    Raises
+    ------
+    GainError
+        Wrong shape, a non-diagonal matrix, or a non-positive/non-finite entry.
+    """
+    arr = np.asarray(value, dtype=float)
+    if arr.ndim == 2:
+        if arr.shape != (size, size) or np.any(arr - np.diag(np.diag(arr))):
+            raise GainError(f"{name} must be diagonal ({size}, {size}), got shape {arr.shape}")
+        arr = np.diag(arr).copy()
+    elif arr.ndim == 0:
+        arr = np.full(size, float(arr))
+    if arr.shape != (size,):
+        raise GainError(
+            f"{name} must be a scalar or have {size} entries (one per "
+            f"{'joint' if name in ('K_lD', 'K_tD', 'Lambda_t') else 'coordinate'}), got shape "
+            f"{arr.shape}"
+        )
+    ok = np.isfinite(arr) & ((arr >= 0) if allow_zero else (arr > 0))
+    if not np.all(ok):
+        bound = ">= 0" if allow_zero else "> 0"
+        raise GainError(f"{name} entries must be finite and {bound}, got {arr.tolist()}")
+    return arr
+
+
+@dataclass(frozen=True)
+class MotionGains:
+    """Gains of the constrained motion controller (17)/(25).
+
+    Attributes
+    ----------
+    K_lD
+        Velocity-error gain (n,) [N m s/rad] (diagonal of the n x n K_lD).
+    Lambda_l
+        Position-error gain (n - kappa,) [1/s].
+    k_I
+        Force-integral gain (kappa,) [1/s].
+    """
+
+    K_lD: np.ndarray
+    Lambda_l: np.ndarray
+    k_I: np.ndarray
+
+    @classmethod
+    def make(cls, n: int, kappa: int, K_lD: Any, Lambda_l: Any, k_I: Any = 0.0) -> MotionGains:
+        """Validate and broadcast gains for an arm of n joints and kappa constraint rows."""
+        return cls(
+            diagonal(K_lD, n, "K_lD"),
+            diagonal(Lambda_l, n - kappa, "Lambda_l"),
+            diagonal(k_I, kappa, "k_I", allow_zero=True),
+        )
+
+
+@dataclass(frozen=True)
+class TorqueGains:
+    """Gains of the joint torque controller (20)/(28).
+
+    Attributes
+    ----------
+    K_tD
+        Torque-rate error gain (n,) [N m s/(N m)] = [s].
+    Lambda_t
+        Torque error gain (n,) [1/s].
+    """
+
+    K_tD: np.ndarray
+    Lambda_t: np.ndarray
+
+    @classmethod
+    def make(cls, n: int, K_tD: Any, Lambda_t: Any) -> TorqueGains:
+        """Validate and broadcast gains for an arm of n joints."""
+        return cls(diagonal(K_tD, n, "K_tD"), diagonal(Lambda_t, n, "Lambda_t"))
+
+
+@dataclass(frozen=True)
+class GainCheck:
+    """Result of the Lemma 1 check ``Lambda_t K_tD Lambda_t > 1/4 K_lD^-1``.
+
+    Attributes
+    ----------
+    margins
+        Per joint ``Lambda_t,i^2 K_tD,i - 1 / (4 K_lD,i)`` (n,); all > 0 passes.
+    q_min_eig
+        Smallest eigenvalue of Q of eq. (24) (> 0 iff the check passes).
+    """
+
+    margins: np.ndarray
+    q_min_eig: float
+
+    @property
+    def ok(self) -> bool:
+        """True when Q > 0."""
+        return bool(np.all(self.margins > 0))
+
+    def __str__(self) -> str:
+        verdict = "passes" if self.ok else "FAILS"
+        return (
+            f"Lemma 1 {verdict}: margins Lambda_t K_tD Lambda_t - K_lD^-1/4 = "
+            f"{np.array2string(self.margins, precision=4)}, lambda_min(Q) = {self.q_min_eig:.4g}"
+        )
+
+
+def check_gains(motion: MotionGains, torque: TorqueGains) -> GainCheck:
+    """Lemma 1: is ``Q = [[K_lD, -I/2], [-I/2, Lambda_t K_tD Lambda_t]]`` positive definite?"""
+    if motion.K_lD.shape != torque.K_tD.shape:
+        raise GainError(
+            f"K_lD has {motion.K_lD.size} entries but K_tD has {torque.K_tD.size}; use one per joint"
+        )
+    n = motion.K_lD.size
+    Q22 = torque.Lambda_t**2 * torque.K_tD
+    Q = np.block([[np.diag(motion.K_lD), -0.5 * np.eye(n)], [-0.5 * np.eye(n), np.diag(Q22)]])
+    return GainCheck(Q22 - 0.25 / motion.K_lD, float(np.linalg.eigvalsh(Q)[0]))
+
+
+__all__ = ["GainCheck", "MotionGains", "TorqueGains", "check_gains", "diagonal"]

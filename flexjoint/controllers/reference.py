@@ -1,0 +1,107 @@
+"""References on the constraint: ``q_d^1(t)`` for the independent joints and ``lambda_d(t)``."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..exceptions import ConstraintError, TrajectoryError
+from ..reduced import ConstrainedRobot
+from ..trajectories import Trajectory
+
+
+class ConstrainedReference:
+    """Desired motion ``q_d^1(t)`` (n - kappa) and force ``lambda_d(t)`` (kappa) on a constraint.
+
+    Parameters
+    ----------
+    system
+        The constrained robot whose partition the reference follows (the
+        controller's model; only its kinematics are used).
+    trajectory
+        Trajectory of dimension n - kappa for ``q^1`` [rad].
+    lam_d
+        Desired multipliers: a constant (kappa,) or a :class:`Trajectory` of dimension kappa.
+    q_guess
+        A configuration near the start, to seed ``sigma`` for ``q_d^2``.
+    check_samples
+        The trajectory is checked at this many times over ``check_duration``
+        [s]: every sample must map onto the constraint by ``sigma``.
+    """
+
+    def __init__(
+        self,
+        system: ConstrainedRobot,
+        trajectory: Trajectory,
+        lam_d: Any,
+        *,
+        q_guess: np.ndarray | None = None,
+        check_duration: float | None = None,
+        check_samples: int = 101,
+    ) -> None:
+        if trajectory.dim != system.n_free:
+            raise TrajectoryError(
+                f"trajectory has dimension {trajectory.dim}, but {system.n_free} independent "
+                f"joints {system.independent.tolist()} need one entry each"
+            )
+        self.system = system
+        self.trajectory = trajectory
+        if isinstance(lam_d, Trajectory):
+            if lam_d.dim != system.kappa:
+                raise TrajectoryError(f"lam_d trajectory must have dimension {system.kappa}")
+            self._lam_traj: Trajectory | None = lam_d
+            self._lam_const = np.zeros(system.kappa)
+        else:
+            arr = np.broadcast_to(np.asarray(lam_d, dtype=float), (system.kappa,)).copy()
+            if not np.all(np.isfinite(arr)):
+                raise TrajectoryError(f"lam_d must be finite, got {lam_d!r}")
+            self._lam_traj = None
+            self._lam_const = arr
+        q0 = system.robot.neutral() if q_guess is None else np.asarray(q_guess, dtype=float)
+        self._q2_guess = q0[system.dependent].copy()
+        self._q2_start = self._q2_guess.copy()
+        duration = check_duration if check_duration is not None else _duration(trajectory)
+        guess = self._q2_guess.copy()
+        for t in np.linspace(0.0, duration, check_samples):
+            q1 = trajectory.evaluate(float(t))[0]
+            try:
+                guess = system.sigma(q1, guess)
+            except ConstraintError as exc:
+                raise TrajectoryError(
+                    f"the reference leaves the constraint's reachable set at t = {t:.3f} s "
+                    f"(q1_d = {np.round(q1, 4).tolist()}): {exc}"
+                ) from None
+        self._q2_start = system.sigma(trajectory.evaluate(0.0)[0], self._q2_start)
+        self.reset()
+
+    def reset(self) -> None:
+        """Restart the warm start of ``sigma``."""
+        self._q2_guess = self._q2_start.copy()
+
+    def motion(self, t: float) -> np.ndarray:
+        """``q_d^1`` and derivatives 1..4 at t, shape (5, n - kappa)."""
+        return self.trajectory.evaluate(t)
+
+    def force(self, t: float) -> np.ndarray:
+        """``lambda_d(t)`` (kappa,)."""
+        if self._lam_traj is None:
+            return self._lam_const
+        return self._lam_traj.evaluate(t)[0]
+
+    def full_configuration(self, t: float) -> np.ndarray:
+        """Desired ``q_d = [q_d^1; sigma(q_d^1)]`` (n,) at t (for logs and views)."""
+        q1 = self.trajectory.evaluate(t)[0]
+        self._q2_guess = self.system.sigma(q1, self._q2_guess)
+        return self.system.full(q1, self._q2_guess)
+
+
+def _duration(trajectory: Trajectory) -> float:
+    for name in ("duration",):
+        if hasattr(trajectory, name):
+            return float(getattr(trajectory, name))
+    times = getattr(trajectory, "times", None)
+    return float(times[-1]) if times is not None else 1.0
+
+
+__all__ = ["ConstrainedReference"]

@@ -1,0 +1,58 @@
+"""The rigid-model baseline of Section 4: ``u = tau_sd`` from (17) on ``D + I_m``, ``C + B_m``.
+
+Fed the link angles (Fig. 7: the paper reports instability) or the rotor
+angles (Fig. 8: stable, oscillating) as "q".
+"""
+
+from __future__ import annotations
+
+from ..exceptions import ControllerError
+from ..measurement import Measurement, RotorMeasurement
+from .base import ControlOutput, Controller
+from .motion import RigidMotionController
+
+FEEDBACKS: tuple[str, ...] = ("link", "rotor")
+
+
+class RigidBaselineController(Controller):
+    """Apply the rigid-model motion controller's torque directly (no torque loop).
+
+    Parameters
+    ----------
+    motion
+        A :class:`RigidMotionController`.
+    feedback
+        ``"link"`` (q_l, q_l') or ``"rotor"`` (q_m, q_m') as the "q" of the rigid law.
+    period
+        Control period [s].
+    """
+
+    def __init__(self, motion: RigidMotionController, feedback: str = "link", period: float = 1e-3):
+        if feedback not in FEEDBACKS:
+            raise ControllerError(f"unknown feedback {feedback!r}; use one of {FEEDBACKS}")
+        if not isinstance(motion, RigidMotionController):
+            raise ControllerError("the rigid baseline needs a RigidMotionController")
+        self.motion = motion
+        self.feedback = feedback
+        self.uses_rotor_angles = feedback == "rotor"
+        self.period = float(period)
+
+    def reset(self) -> None:  # noqa: D102
+        self.motion.reset()
+
+    def step(self, measurement: Measurement) -> ControlOutput:  # noqa: D102
+        m = measurement
+        if self.uses_rotor_angles:
+            if not isinstance(m, RotorMeasurement):
+                raise ControllerError("rotor feedback needs a RotorMeasurement (q_m, q_m')")
+            q, dq = m.qm, m.dqm
+        else:
+            q, dq = m.q, m.dq
+        terms = self.motion.desired_torque(m.t, q, dq, self.motion.z)
+        q_des = self.motion.reference.full_configuration(m.t)
+        extras = {"z": self.motion.z.copy()}
+        self.motion.advance(self.period, m.lam, terms)
+        return ControlOutput(terms.tau_sd, terms.tau_sd, q_des, terms.lam_d, extras)
+
+
+__all__ = ["FEEDBACKS", "RigidBaselineController"]

@@ -1,0 +1,176 @@
+"""Torque stages: make the spring torque ``tau_s`` follow ``tau_sd``.
+
+* :class:`JointTorqueController` -- eq. (20), drive parameters from its own model.
+* :class:`RobustTorqueController` -- eq. (28) with the single-bound law (30) or
+  the per-parameter law (40) of Remark 3.
+
+With ``e_t = tau_s - tau_sd``, ``v_t = tau_sd' - Lambda_t e_t``, ``r_t = tau_s' - v_t``:
+``u = I_ts v_t' + B_ts v_t + h_ts - K_tD r_t`` with
+``h_ts = I_m q_l'' + B_m q_l' + tau_s`` and ``q_l''`` the model estimate (Remark 2).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..exceptions import ControllerError
+from ..measurement import Measurement
+from ..regressors import torque_parameters
+from ..robot import FlexibleJointRobot
+from .gains import TorqueGains, diagonal
+
+LAWS: tuple[str, ...] = ("per-parameter", "single")
+
+
+@dataclass(frozen=True)
+class TorqueSignals:
+    """The torque-loop reference signals at one tick (n,) each.
+
+    Attributes
+    ----------
+    v_t, dv_t
+        ``v_t`` [N m/s] and ``v_t'`` [N m/s^2].
+    r_t
+        ``tau_s' - v_t`` [N m/s].
+    """
+
+    v_t: np.ndarray
+    dv_t: np.ndarray
+    r_t: np.ndarray
+
+
+class JointTorqueController:
+    """The joint torque controller (20).
+
+    Parameters
+    ----------
+    model
+        The controller's model of the robot (only its drives are used).
+    gains
+        :class:`TorqueGains` (K_tD, Lambda_t).
+    """
+
+    def __init__(self, model: FlexibleJointRobot, gains: TorqueGains) -> None:
+        n = model.n
+        if gains.K_tD.shape != (n,) or gains.Lambda_t.shape != (n,):
+            raise ControllerError(
+                f"torque gains K_tD {gains.K_tD.shape}, Lambda_t {gains.Lambda_t.shape} do not fit "
+                f"{n} joints: build them with TorqueGains.make({n}, ...)"
+            )
+        self.model = model
+        self.gains = gains
+        self.P_t = torque_parameters(model)
+
+    def reset(self) -> None:
+        """No internal state."""
+
+    def signals(
+        self, m: Measurement, tau_sd: np.ndarray, d1: np.ndarray, d2: np.ndarray
+    ) -> TorqueSignals:
+        """``v_t``, ``v_t'``, ``r_t`` from the measurement and ``tau_sd, tau_sd', tau_sd''``."""
+        lam_t = self.gains.Lambda_t
+        v_t = d1 - lam_t * (m.tau_s - tau_sd)
+        dv_t = d2 - lam_t * (m.dtau_s - d1)
+        return TorqueSignals(v_t, dv_t, m.dtau_s - v_t)
+
+    def control(
+        self,
+        m: Measurement,
+        tau_sd: np.ndarray,
+        d1: np.ndarray,
+        d2: np.ndarray,
+        ddq: np.ndarray,
+    ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """Input torque u (n,) [N m] and values to log."""
+        s = self.signals(m, tau_sd, d1, d2)
+        n = self.model.n
+        P = self.P_t
+        u = (
+            P[:n] * s.dv_t
+            + P[n : 2 * n] * s.v_t
+            + P[2 * n : 3 * n] * ddq
+            + P[3 * n : 4 * n] * m.dq
+            + m.tau_s
+            - self.gains.K_tD * s.r_t
+        )
+        return u, {}
+
+
+class RobustTorqueController(JointTorqueController):
+    """The robust joint torque controller (28) with law (40) or (30).
+
+    ``u = Y_t(v_t', v_t) P_t_hat - K_tD r_t + Y_t Delta_u``.
+
+    Parameters
+    ----------
+    law
+        ``"per-parameter"`` (40): bounds ``rho_i`` and layers ``epsilon_i`` per
+        component of ``P_t``; ``"single"`` (30): one bound ``rho`` and one ``epsilon``.
+    rho
+        Bounds: (4 n + 1,) or scalar for ``"per-parameter"``; a scalar for ``"single"``.
+        Default ``0.5 |P_t_hat|`` component-wise, or ``0.5 ||P_t_hat||`` (SPEC 4.1).
+    epsilon
+        Boundary layer(s), same shapes as ``rho``; default 0.3.
+    """
+
+    def __init__(
+        self,
+        model: FlexibleJointRobot,
+        gains: TorqueGains,
+        law: str = "per-parameter",
+        rho: Any = None,
+        epsilon: Any = 0.3,
+    ) -> None:
+        super().__init__(model, gains)
+        if law not in LAWS:
+            raise ControllerError(f"unknown robust law {law!r}; use one of {LAWS}")
+        self.law = law
+        p = self.P_t.size
+        if law == "single":
+            rho_v = 0.5 * float(np.linalg.norm(self.P_t)) if rho is None else rho
+            self.rho = diagonal(rho_v, 1, "rho", allow_zero=True)
+            self.epsilon = diagonal(epsilon, 1, "epsilon")
+        else:
+            rho_v = 0.5 * np.abs(self.P_t) if rho is None else rho
+            self.rho = diagonal(rho_v, p, "rho", allow_zero=True)
+            self.epsilon = diagonal(epsilon, p, "epsilon")
+
+    def delta_u(self, w: np.ndarray) -> np.ndarray:
+        """``Delta_u`` (4 n + 1,) from ``w = Y_t^T r_t``, law (30) or (40)."""
+        if self.law == "single":
+            norm = float(np.linalg.norm(w))
+            rho, eps = float(self.rho[0]), float(self.epsilon[0])
+            return -rho * w / norm if norm > eps else -(rho / eps) * w
+        a = np.abs(w)
+        return np.where(a > self.epsilon, -self.rho * np.sign(w), -(self.rho / self.epsilon) * w)
+
+    def control(  # noqa: D102
+        self,
+        m: Measurement,
+        tau_sd: np.ndarray,
+        d1: np.ndarray,
+        d2: np.ndarray,
+        ddq: np.ndarray,
+    ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        s = self.signals(m, tau_sd, d1, d2)
+        n = self.model.n
+        cols = (s.dv_t, s.v_t, ddq, m.dq)
+        r = s.r_t
+        w = np.concatenate([c * r for c in cols] + [np.array([m.tau_s @ r])])
+        du = self.delta_u(w)
+        P = self.P_t + du  # Y_t (P_hat + Delta_u)
+        u = (
+            P[:n] * s.dv_t
+            + P[n : 2 * n] * s.v_t
+            + P[2 * n : 3 * n] * ddq
+            + P[3 * n : 4 * n] * m.dq
+            + P[4 * n] * m.tau_s
+            - self.gains.K_tD * r
+        )
+        return u, {"delta_u": du}
+
+
+__all__ = ["LAWS", "JointTorqueController", "RobustTorqueController", "TorqueSignals"]

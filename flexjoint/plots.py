@@ -1,0 +1,96 @@
+"""Figures of a run (matplotlib, Agg): tracking, force, torques, parameter estimates."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .runlog import RunLog
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _title(log: RunLog) -> str:
+    name = log.metadata.get("scenario", log.metadata.get("robot_name", "run"))
+    fig = log.metadata.get("figure", "")
+    status = ""
+    if log.diverged:
+        status = f" -- diverged at t = {float(log.metadata.get('diverged_at', log.t[-1])):.3f} s"
+    return f"{name}{f' ({fig})' if fig else ''}{status}"
+
+
+def plot_response(log: RunLog, path: str | Path) -> Path:
+    """Tracking error, force error, torques and constraint drift in one PNG."""
+    plt = _pyplot()
+    t = log.t
+    fig, ax = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
+    idx = [int(i) for i in log.metadata.get("independent", range(log.q.shape[1]))]
+    names = log.metadata.get("joint_names", [f"q{i + 1}" for i in range(log.q.shape[1])])
+    for i in idx:
+        ax[0, 0].plot(t, np.rad2deg(log.q[:, i] - log.q_des[:, i]), label=f"{names[i]}")
+    ax[0, 0].set_ylabel("q - q_d [deg] (independent joints)")
+    ax[0, 0].legend(fontsize=7)
+    for j in range(log.lam.shape[1]):
+        ax[0, 1].plot(t, log.lam[:, j] - log.lam_des[:, j], label=f"lambda{j + 1} - lambda_d")
+    ax[0, 1].set_ylabel("force error lambda - lambda_d")
+    ax[0, 1].legend(fontsize=7)
+    for i in range(log.u.shape[1]):
+        line = ax[1, 0].plot(t, log.u[:, i], label=f"u {names[i]}")[0]
+        ax[1, 0].plot(t, log.tau_s[:, i], "--", color=line.get_color(), lw=0.8)
+    ax[1, 0].set_ylabel("u (solid), tau_s (dashed) [N m]")
+    ax[1, 0].legend(fontsize=7)
+    ax[1, 1].semilogy(t, np.maximum(np.abs(log.tau_s - log.tau_sd).max(axis=1), 1e-16), label="|tau_s - tau_sd|")
+    ax[1, 1].semilogy(t, np.maximum(np.abs(log.psi).max(axis=1), 1e-18), label="|Psi| (drift)")
+    ax[1, 1].set_ylabel("torque error [N m], drift")
+    ax[1, 1].legend(fontsize=7)
+    for a in ax[1]:
+        a.set_xlabel("t [s]")
+    for a in ax.flat:
+        a.grid(alpha=0.3)
+    fig.suptitle(_title(log))
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_parameters(log: RunLog, path: str | Path) -> Path | None:
+    """Parameter estimates over time, each divided by its true value (Fig. 5); None if none."""
+    if "P_hat" not in log.extras:
+        return None
+    plt = _pyplot()
+    P = log.extras["P_hat"]
+    true = np.asarray(log.metadata.get("true_parameters", []), dtype=float)
+    fig, ax = plt.subplots(figsize=(9, 5))
+    if true.size == P.shape[1]:
+        keep = np.abs(true) > 1e-9
+        for i in np.flatnonzero(keep):
+            ax.plot(log.t, P[:, i] / true[i], lw=0.9, label=f"P{i}")
+        ax.axhline(1.0, color="k", lw=0.8, ls=":")
+        ax.set_ylabel("estimate / true value (nonzero true parameters)")
+    else:
+        ax.plot(log.t, P, lw=0.9)
+        ax.set_ylabel("estimate")
+    ax.set_xlabel("t [s]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=6, ncol=4)
+    ax.set_title(_title(log) + ": parameter estimates")
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+__all__ = ["plot_parameters", "plot_response"]

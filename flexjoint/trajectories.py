@@ -1,0 +1,154 @@
+"""Reference trajectories with derivatives up to the 4th (assumption A2).
+
+:class:`Polynomial` is a point-to-point move: order 5 (the paper's quintic,
+zero velocity and acceleration at both ends, C^2 where it starts and stops) or
+order 9 (also zero jerk and snap there, C^4 as A2 asks), constant afterwards.
+:class:`Spline` interpolates samples with a quintic B-spline (C^4).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from math import comb
+
+import numpy as np
+from scipy.interpolate import BSpline, make_interp_spline
+
+from .exceptions import TrajectoryError
+
+#: Number of derivatives returned by ``evaluate`` besides the value.
+ORDER = 4
+
+
+def _smoothstep_coefficients(order: int) -> np.ndarray:
+    """Coefficients c_k of s(x) = sum_k c_k x^k, s(0)=0, s(1)=1, derivatives 1..m zero at ends."""
+    m = (order - 1) // 2  # number of vanishing derivatives at each end
+    # s(x) = x^(m+1) * sum_{j=0}^{m} C(m+j, j) (1-x)^j  (the classic smoothstep)
+    coeffs = np.zeros(order + 1)
+    for j in range(m + 1):
+        c = comb(m + j, j)
+        # expand (1-x)^j
+        for i in range(j + 1):
+            coeffs[m + 1 + i] += c * comb(j, i) * (-1) ** i
+    return coeffs
+
+
+class Trajectory:
+    """Base class: ``evaluate(t)`` gives an array (ORDER + 1, dim) of derivatives 0..4."""
+
+    dim: int
+
+    def evaluate(self, t: float) -> np.ndarray:
+        """Value and derivatives 1..4 at time t [s], shape (5, dim)."""
+        raise NotImplementedError
+
+
+@dataclass(frozen=True)
+class Polynomial(Trajectory):
+    """A rest-to-rest polynomial move from ``start`` to ``goal`` over ``duration``.
+
+    Attributes
+    ----------
+    start, goal
+        (dim,) positions [rad or m].
+    duration
+        Move time T [s] > 0; the trajectory holds ``goal`` for t > T and
+        ``start`` for t < 0.
+    order
+        5 (quintic, the paper's default) or 9 (C^4).
+    """
+
+    start: Sequence[float] | np.ndarray
+    goal: Sequence[float] | np.ndarray
+    duration: float
+    order: int = 5
+    _coeffs: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        start = np.atleast_1d(np.asarray(self.start, dtype=float))
+        goal = np.atleast_1d(np.asarray(self.goal, dtype=float))
+        if start.shape != goal.shape or start.ndim != 1:
+            raise TrajectoryError(f"start {start.shape} and goal {goal.shape} must be equal (dim,)")
+        if not (np.all(np.isfinite(start)) and np.all(np.isfinite(goal))):
+            raise TrajectoryError("start and goal must be finite")
+        if not (np.isfinite(self.duration) and self.duration > 0):
+            raise TrajectoryError(f"duration must be finite and > 0 [s], got {self.duration!r}")
+        if self.order not in (5, 9):
+            raise TrajectoryError(f"order must be 5 (quintic) or 9 (C^4), got {self.order!r}")
+        object.__setattr__(self, "start", start)
+        object.__setattr__(self, "goal", goal)
+        object.__setattr__(self, "_coeffs", _smoothstep_coefficients(self.order))
+
+    @property
+    def dim(self) -> int:  # type: ignore[override]  # noqa: D102
+        return int(np.asarray(self.start).size)
+
+    def evaluate(self, t: float) -> np.ndarray:  # noqa: D102
+        T = self.duration
+        out = np.zeros((ORDER + 1, self.dim))
+        start = np.asarray(self.start)
+        delta = np.asarray(self.goal) - start
+        if t <= 0:
+            out[0] = start
+            return out
+        if t >= T:
+            out[0] = start + delta
+            return out
+        x = t / T
+        c = self._coeffs
+        for d in range(ORDER + 1):
+            # d-th derivative of s(x) w.r.t. x, times T^-d
+            s = 0.0
+            for k in range(d, len(c)):
+                if c[k]:
+                    s += c[k] * np.prod(np.arange(k - d + 1, k + 1)) * x ** (k - d)
+            out[d] = (start if d == 0 else 0.0) + delta * s / T**d
+        return out
+
+
+class Spline(Trajectory):
+    """A C^4 quintic interpolating spline through samples, constant outside them.
+
+    Parameters
+    ----------
+    times
+        (N,) increasing sample times [s].
+    values
+        (N, dim) samples.
+    """
+
+    def __init__(self, times: np.ndarray, values: np.ndarray) -> None:
+        times = np.asarray(times, dtype=float)
+        values = np.asarray(values, dtype=float)
+        if values.ndim == 1:
+            values = values[:, None]
+        if times.ndim != 1 or len(times) < 6 or values.shape[0] != len(times):
+            raise TrajectoryError(
+                f"need >= 6 sample times (N,) and values (N, dim), got {times.shape}, {values.shape}"
+            )
+        if np.any(np.diff(times) <= 0):
+            raise TrajectoryError("sample times must increase strictly")
+        if not np.all(np.isfinite(values)):
+            raise TrajectoryError("samples must be finite")
+        self.times = times
+        self.dim = values.shape[1]
+        self._spline: BSpline = make_interp_spline(times, values, k=5)
+        self._derivs = [self._spline.derivative(d) for d in range(1, ORDER + 1)]
+        self._ends = (values[0].copy(), values[-1].copy())
+
+    def evaluate(self, t: float) -> np.ndarray:  # noqa: D102
+        out = np.zeros((ORDER + 1, self.dim))
+        if t <= self.times[0]:
+            out[0] = self._ends[0]
+            return out
+        if t >= self.times[-1]:
+            out[0] = self._ends[1]
+            return out
+        out[0] = self._spline(t)
+        for d, spl in enumerate(self._derivs, start=1):
+            out[d] = spl(t)
+        return out
+
+
+__all__ = ["ORDER", "Polynomial", "Spline", "Trajectory"]
