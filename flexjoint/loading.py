@@ -32,6 +32,50 @@ def data_path(name: str) -> Path:
     return Path(str(resources.files("flexjoint.data").joinpath(name)))
 
 
+def _transmission_ratios(root: ET.Element) -> dict[str, float]:
+    """Gear ratios by joint from ``<transmission>`` elements (ROS 1 formats).
+
+    Reads ``<actuator><mechanicalReduction>`` and the older form with
+    ``<mechanicalReduction>`` directly under ``<transmission>``. (yourdfpy 0.0.56
+    does not parse transmissions at all, so this is done here.)
+    """
+    ratios: dict[str, float] = {}
+    for tr in root.findall("transmission"):
+        node = tr.find("actuator/mechanicalReduction")
+        if node is None:
+            node = tr.find("mechanicalReduction")
+        if node is None or not (node.text or "").strip():
+            continue
+        try:
+            reduction = float((node.text or "").strip())
+        except ValueError:
+            raise RobotModelError(
+                f"transmission {tr.get('name')!r} has mechanicalReduction {node.text!r}; "
+                "it must be a number: fix the URDF"
+            ) from None
+        for joint in tr.findall("joint"):
+            if joint.get("name"):
+                ratios[str(joint.get("name"))] = reduction
+    return ratios
+
+
+def _yourdfpy_errors(text: str) -> list[str]:
+    """Readable validation errors from yourdfpy (empty if it finds none or fails)."""
+    try:
+        import yourdfpy
+
+        urdf = yourdfpy.URDF.load(
+            io.BytesIO(text.encode()),
+            build_scene_graph=False,
+            load_meshes=False,
+            build_collision_scene_graph=False,
+        )
+        urdf.validate()
+        return [str(e) for e in urdf.errors]
+    except Exception:  # noqa: BLE001 - yourdfpy is optional help, Pinocchio decides
+        return []
+
+
 def _check_urdf_text(text: str, where: str) -> tuple[str, dict[str, float]]:
     """Check well-formedness and link masses; return robot name and transmission ratios."""
     try:
@@ -53,26 +97,7 @@ def _check_urdf_text(text: str, where: str) -> tuple[str, dict[str, float]]:
                 f"{where}: link {link.get('name')!r} has mass {mass.get('value')!r}; "
                 "masses must be >= 0 and every moving body needs a positive total mass"
             )
-    ratios: dict[str, float] = {}
-    try:
-        import yourdfpy
-
-        urdf = yourdfpy.URDF.load(
-            io.BytesIO(text.encode()),
-            build_scene_graph=False,
-            load_meshes=False,
-            build_collision_scene_graph=False,
-        )
-        for tr in urdf.robot.transmission:
-            red = next(
-                (a.mechanical_reduction for a in tr.actuators if a.mechanical_reduction), None
-            )
-            if red:
-                for j in tr.joints:
-                    ratios[j.name] = float(red)
-    except Exception:  # noqa: BLE001 - yourdfpy is optional help, Pinocchio decides
-        pass
-    return str(root.get("name", "robot")), ratios
+    return str(root.get("name", "robot")), _transmission_ratios(root)
 
 
 def _resolve_drives(
@@ -114,7 +139,8 @@ def _lock(
     q_ref = pin.neutral(model) if q_lock is None else np.asarray(q_lock, dtype=float)
     if q_ref.shape != (model.nq,):
         raise RobotModelError(
-            f"lock_configuration must have shape ({model.nq},) for the full model, got {q_ref.shape}"
+            f"lock_configuration must have shape ({model.nq},) for the full model, "
+            f"got {q_ref.shape}"
         )
     return pin.buildReducedModel(model, ids, q_ref), q_ref
 
@@ -162,7 +188,11 @@ def load_urdf(
     try:
         model = pin.buildModelFromXML(text)
     except (ValueError, RuntimeError) as exc:
-        raise RobotModelError(f"{where}: Pinocchio cannot build it: {exc}") from None
+        details = _yourdfpy_errors(text)
+        hint = f" ({'; '.join(details)})" if details else ""
+        raise RobotModelError(
+            f"{where}: Pinocchio cannot build it: {exc}{hint}; fix the URDF"
+        ) from None
     model, q_ref = _lock(model, locked_joints, lock_configuration)
     sidecar = path.with_name(path.stem + ".drives.toml") if path is not None else None
     resolved = _resolve_drives(drives, list(model.names[1:]), sidecar, ratios, default_drives)

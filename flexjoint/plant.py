@@ -172,11 +172,15 @@ class Plant:
         ------
         OffConstraintError
             ``q`` is off the constraint or ``v`` leaves it.
+        SingularConstraintError
+            The constraint Jacobian has lost rank at ``q`` (e.g. elbow straight on a
+            circle of radius ``l1 + l2``).
         """
         r = self.robot
         q = r.check_q(q, "q")
         v = np.zeros(self.n) if v is None else r.check_q(v, "v")
         self.system.check_on_constraint(q, v, tol=tol)
+        self.system.L(q)  # raises SingularConstraintError where the KKT system is singular
         if qm is None:
             qm = q + r.gravity(q) / r.stiffness
         if vm is None:

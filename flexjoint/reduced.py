@@ -274,9 +274,10 @@ class ConstrainedRobot:
         Raises
         ------
         UnreachableConstraintError
-            Newton did not converge (the constraint is out of reach for this q^1).
-        SingularConstraintError
-            ``dPsi/dq^2`` became singular.
+            Newton did not converge (the constraint is out of reach for this q^1),
+            including when it keeps running into a pose where ``dPsi/dq^2`` is
+            singular (the arm's maximum reach); it steps off an isolated singular
+            pose (such as a guess with the elbow straight) by itself.
         """
         q1 = np.asarray(q1, dtype=float)
         if q1.shape != (self.n_free,):
@@ -287,14 +288,25 @@ class ConstrainedRobot:
             else np.asarray(guess, dtype=float).copy()
         )
         res = np.inf
+        nudges = 0
         for _ in range(max_iter):
             q = self.full(q1, q2)
-            kin = self.kinematics(q)
-            res = float(np.max(np.abs(kin.psi)))
+            psi, J, _ = self._kinematics_tuple(q)
+            res = float(np.max(np.abs(psi)))
             if res < tol:
                 return q2
-            A2 = self._dependent_block(kin.J, q)
-            step = np.linalg.solve(A2, kin.psi)
+            try:
+                A2 = self._dependent_block(J, q)
+            except SingularConstraintError:
+                # Newton cannot step from a singular pose (e.g. IRIS's neutral, elbow
+                # straight): nudge q^2 off it; if it keeps coming back, the surface is
+                # out of reach (max reach is where dPsi/dq^2 vanishes)
+                nudges += 1
+                if nudges > 5:
+                    break
+                q2 = q2 + 1e-2
+                continue
+            step = np.linalg.solve(A2, psi)
             # damp steps that would throw the joint around
             size = float(np.max(np.abs(step)))
             q2 = q2 - (step if size < 0.5 else step * (0.5 / size))
@@ -302,8 +314,9 @@ class ConstrainedRobot:
                 break
         raise UnreachableConstraintError(
             f"Newton's method could not reach the constraint from q1={np.round(q1, 6).tolist()} "
-            f"(|Psi| = {res:.3g} after {max_iter} iterations); the surface is out of the arm's "
-            "reach there: move it closer or give a better guess"
+            f"(|Psi| = {res:.3g} after {max_iter} iterations, {nudges} nudges off a singular "
+            "pose); the surface is out of the arm's reach there: move it closer, choose "
+            "another q1, or give a better guess"
         )
 
     def project(self, q: np.ndarray, *, tol: float = 1e-12, max_iter: int = 50) -> np.ndarray:
