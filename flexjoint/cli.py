@@ -22,8 +22,16 @@ def _cmd_scenarios(args: argparse.Namespace) -> int:
     return 0
 
 
-def _run(name: str, duration: float | None, *, progress: bool | None, on_tick=None,
-         integrator: str = "rk4", max_step: float = 1e-4, builder_options=None):
+def _run(
+    name: str,
+    duration: float | None,
+    *,
+    progress: bool | None,
+    on_tick=None,
+    integrator: str = "rk4",
+    max_step: float = 1e-4,
+    builder_options=None,
+):
     from .scenarios import build
     from .simulation import simulate
 
@@ -31,8 +39,15 @@ def _run(name: str, duration: float | None, *, progress: bool | None, on_tick=No
     tick = on_tick(built.plant) if callable(on_tick) else None
     start = time.perf_counter()
     log = simulate(
-        built.plant, built.controller, built.x0, built.duration, integrator=integrator,
-        max_step=max_step, progress=progress, metadata=built.metadata, on_tick=tick,
+        built.plant,
+        built.controller,
+        built.x0,
+        built.duration,
+        integrator=integrator,
+        max_step=max_step,
+        progress=progress,
+        metadata=built.metadata,
+        on_tick=tick,
         raise_on_divergence=False,
     )
     log.metadata["wall_time"] = time.perf_counter() - start
@@ -49,8 +64,14 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         def live(plant):  # noqa: ANN001, ANN202
             return make_live_callback(args, plant)
 
-    log = _run(args.scenario, args.duration, progress=None, on_tick=live,
-               integrator=args.integrator, max_step=args.max_step)
+    log = _run(
+        args.scenario,
+        args.duration,
+        progress=None,
+        on_tick=live,
+        integrator=args.integrator,
+        max_step=args.max_step,
+    )
     if args.out:
         print(f"run log: {log.save(args.out)}")
     if args.plot:
@@ -104,9 +125,12 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
                 print(f"   (no HTML replay: {exc})")
         m = run_metrics(log)
         rows.append(m)
-        print(f"   {m.status}; max|q-q_d| after 3 s = {m.max_tracking_error:.3g} rad, "
-              f"max|lambda-lambda_d| = {m.max_force_error:.3g}, max|u| = {m.max_input:.3g} N m, "
-              f"wall {log.metadata['wall_time']:.1f} s", flush=True)
+        print(
+            f"   {m.status}; max|q-q_d| after 3 s = {m.max_tracking_error:.3g} rad, "
+            f"max|lambda-lambda_d| = {m.max_force_error:.3g}, max|u| = {m.max_input:.3g} N m, "
+            f"wall {log.metadata['wall_time']:.1f} s",
+            flush=True,
+        )
     md, js = write_metrics(rows, out)
     print(md.read_text(), end="")
     print(f"figures, run logs and replays in {out.resolve()}; metrics in {md.name}, {js.name}")

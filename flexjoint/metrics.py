@@ -83,14 +83,21 @@ def markdown_table(rows: Sequence[RunMetrics], settle: float = 3.0) -> str:
     return head + body
 
 
-def write_metrics(rows: Sequence[RunMetrics], folder: Path, settle: float = 3.0) -> tuple[Path, Path]:
+def write_metrics(
+    rows: Sequence[RunMetrics], folder: Path, settle: float = 3.0
+) -> tuple[Path, Path]:
     """Write ``metrics.md`` and ``metrics.json`` into ``folder``."""
     folder.mkdir(parents=True, exist_ok=True)
     md = folder / "metrics.md"
     md.write_text(markdown_table(rows, settle))
     js = folder / "metrics.json"
-    data = [{k: (None if isinstance(v, float) and not np.isfinite(v) else v)
-             for k, v in asdict(r).items()} for r in rows]
+    data = [
+        {
+            k: (None if isinstance(v, float) and not np.isfinite(v) else v)
+            for k, v in asdict(r).items()
+        }
+        for r in rows
+    ]
     js.write_text(json.dumps(data, indent=2))
     return md, js
 

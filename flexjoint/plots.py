@@ -47,7 +47,9 @@ def plot_response(log: RunLog, path: str | Path) -> Path:
         ax[1, 0].plot(t, log.tau_s[:, i], "--", color=line.get_color(), lw=0.8)
     ax[1, 0].set_ylabel("u (solid), tau_s (dashed) [N m]")
     ax[1, 0].legend(fontsize=7)
-    ax[1, 1].semilogy(t, np.maximum(np.abs(log.tau_s - log.tau_sd).max(axis=1), 1e-16), label="|tau_s - tau_sd|")
+    ax[1, 1].semilogy(
+        t, np.maximum(np.abs(log.tau_s - log.tau_sd).max(axis=1), 1e-16), label="|tau_s - tau_sd|"
+    )
     ax[1, 1].semilogy(t, np.maximum(np.abs(log.psi).max(axis=1), 1e-18), label="|Psi| (drift)")
     ax[1, 1].set_ylabel("torque error [N m], drift")
     ax[1, 1].legend(fontsize=7)

@@ -79,7 +79,12 @@ def torque_regressor(
 
 
 def torque_regressor_transpose_times(
-    d2: np.ndarray, d1: np.ndarray, ddq: np.ndarray, dq: np.ndarray, tau_s: np.ndarray, r: np.ndarray
+    d2: np.ndarray,
+    d1: np.ndarray,
+    ddq: np.ndarray,
+    dq: np.ndarray,
+    tau_s: np.ndarray,
+    r: np.ndarray,
 ) -> np.ndarray:
     """``Y_t^T r`` (4 n + 1,) without forming ``Y_t``."""
     return np.concatenate([d2 * r, d1 * r, ddq * r, dq * r, [tau_s @ r]])
@@ -88,7 +93,13 @@ def torque_regressor_transpose_times(
 def torque_parameters(robot: FlexibleJointRobot) -> np.ndarray:
     """``P_t = [I_ts, B_ts, I_m, B_m, 1]`` (4 n + 1,) of the robot's drives."""
     return np.concatenate(
-        [robot.torque_inertia, robot.torque_damping, robot.rotor_inertia, robot.rotor_damping, [1.0]]
+        [
+            robot.torque_inertia,
+            robot.torque_damping,
+            robot.rotor_inertia,
+            robot.rotor_damping,
+            [1.0],
+        ]
     )
 
 
@@ -153,7 +164,9 @@ def base_parameters(
         try:
             qs = system.full(q1, system.sigma(q1, q[system.dependent]))
         except Exception as exc:  # noqa: BLE001
-            raise ControllerError(f"cannot sample the constraint for base parameters: {exc}") from exc
+            raise ControllerError(
+                f"cannot sample the constraint for base parameters: {exc}"
+            ) from exc
         L = system.L(qs)
         dq = L @ rng.normal(size=n1)
         rows.append(constrained_regressor(system, qs, dq, rng.normal(size=n1), rng.normal(size=n1)))

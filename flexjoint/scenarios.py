@@ -40,13 +40,20 @@ IRIS_Q2_STAR = np.pi / 3  # elbow angle on the circle [rad]
 IRIS_RADIUS = float(np.sqrt(IRIS_L1**2 + IRIS_L2**2 + 2 * IRIS_L1 * IRIS_L2 * np.cos(IRIS_Q2_STAR)))
 IRIS_Q0 = np.array([-np.pi / 2, IRIS_Q2_STAR])
 IRIS_GAINS: dict[str, Any] = {
-    "K_lD": 2.0, "Lambda_l": 25.0, "k_I": 10.0, "K_tD": (0.015, 0.012), "Lambda_t": (20.0, 25.0),
+    "K_lD": 2.0,
+    "Lambda_l": 25.0,
+    "k_I": 10.0,
+    "K_tD": (0.015, 0.012),
+    "Lambda_t": (20.0, 25.0),
 }
 #: Adaptation gain Gamma^-1 of the IRIS adaptive scenarios (our choice, see docs/results.md).
 IRIS_ADAPTATION_GAIN = 0.1
 #: SPEC 4.1: link 1 x1.3, link 2 x0.7; J_m x1.3, b_m x0.7, K_s x1.3.
 IRIS_WRONG: dict[str, Any] = {
-    "link_factors": (1.3, 0.7), "inertia": 1.3, "damping": 0.7, "stiffness": 1.3,
+    "link_factors": (1.3, 0.7),
+    "inertia": 1.3,
+    "damping": 0.7,
+    "stiffness": 1.3,
 }
 
 
@@ -103,12 +110,23 @@ class Scenario:
         T = self.duration if duration is None else float(duration)
         if not T > 0:
             raise ScenarioError(f"duration must be > 0 [s], got {duration!r}")
-        meta = {"scenario": self.name, "description": self.description, "figure": self.figure, **meta}
+        meta = {
+            "scenario": self.name,
+            "description": self.description,
+            "figure": self.figure,
+            **meta,
+        }
         return Built(plant, controller, x0, T, meta)
 
 
-def _iris(kind: str, *, derivatives: str = "difference", order: int = 5,
-          adaptation_gain: float = IRIS_ADAPTATION_GAIN, base: bool = False):
+def _iris(
+    kind: str,
+    *,
+    derivatives: str = "difference",
+    order: int = 5,
+    adaptation_gain: float = IRIS_ADAPTATION_GAIN,
+    base: bool = False,
+):
     truth = iris_system()
     plant = Plant(truth)
     x0 = plant.state(IRIS_Q0)
@@ -116,14 +134,20 @@ def _iris(kind: str, *, derivatives: str = "difference", order: int = 5,
     model_robot = load_iris()
     if wrong:
         w = IRIS_WRONG
-        model_robot = model_robot.scaled(w["link_factors"], w["inertia"], w["damping"], w["stiffness"])
+        model_robot = model_robot.scaled(
+            w["link_factors"], w["inertia"], w["damping"], w["stiffness"]
+        )
     model = iris_system(model_robot)
     ref = iris_reference(model, order)
     g = IRIS_GAINS
     mg = MotionGains.make(2, 1, g["K_lD"], g["Lambda_l"], g["k_I"])
     tg = TorqueGains.make(2, g["K_tD"], g["Lambda_t"])
-    meta: dict[str, Any] = {"gains": g, "wrong_model": IRIS_WRONG if wrong else None,
-                            "derivatives": derivatives, "trajectory_order": order}
+    meta: dict[str, Any] = {
+        "gains": g,
+        "wrong_model": IRIS_WRONG if wrong else None,
+        "derivatives": derivatives,
+        "trajectory_order": order,
+    }
     controller: Controller
     if kind in ("rigid-link", "rigid-rotor"):
         controller = RigidBaselineController(
@@ -132,12 +156,15 @@ def _iris(kind: str, *, derivatives: str = "difference", order: int = 5,
     else:
         motion: ConstrainedMotionController
         if kind.startswith("adaptive"):
-            motion = AdaptiveMotionController(model, ref, mg, adaptation_gain, base=base, q_ref=IRIS_Q0)
+            motion = AdaptiveMotionController(
+                model, ref, mg, adaptation_gain, base=base, q_ref=IRIS_Q0
+            )
             meta.update(adaptation_gain=adaptation_gain, base_parameters=base)
             law = "single" if kind.endswith("single") else "per-parameter"
             torque: JointTorqueController = RobustTorqueController(model_robot, tg, law=law)
-            meta.update(robust_law=law, rho="0.5 |P_t_hat| (per component) or 0.5 ||P_t_hat||",
-                        epsilon=0.3)
+            meta.update(
+                robust_law=law, rho="0.5 |P_t_hat| (per component) or 0.5 ||P_t_hat||", epsilon=0.3
+            )
         else:
             motion = ConstrainedMotionController(model, ref, mg)
             torque = JointTorqueController(model_robot, tg)
@@ -151,10 +178,22 @@ PANDA_Q_START = np.array([0.0, -0.2, 0.0, -2.2, 0.0, 2.0, np.pi / 4])
 #: Documented Panda drives (link side): a harmonic-drive-like joint of the
 #: published Panda class: larger drives on joints 1-4 than on the wrist.
 PANDA_DRIVES = {
-    **{f"panda_joint{i}": JointDrive(inertia=0.3, damping=3.0, stiffness=5000.0) for i in (1, 2, 3, 4)},
-    **{f"panda_joint{i}": JointDrive(inertia=0.08, damping=1.0, stiffness=2000.0) for i in (5, 6, 7)},
+    **{
+        f"panda_joint{i}": JointDrive(inertia=0.3, damping=3.0, stiffness=5000.0)
+        for i in (1, 2, 3, 4)
+    },
+    **{
+        f"panda_joint{i}": JointDrive(inertia=0.08, damping=1.0, stiffness=2000.0)
+        for i in (5, 6, 7)
+    },
 }
-PANDA_GAINS: dict[str, Any] = {"K_lD": 5.0, "Lambda_l": 10.0, "k_I": 5.0, "K_tD": 0.01, "Lambda_t": 30.0}
+PANDA_GAINS: dict[str, Any] = {
+    "K_lD": 5.0,
+    "Lambda_l": 10.0,
+    "k_I": 5.0,
+    "K_tD": 0.01,
+    "Lambda_t": 30.0,
+}
 PANDA_CIRCLE_RADIUS = 0.05  # [m]
 PANDA_FORCE = 10.0  # desired normal force [N]
 
@@ -172,12 +211,15 @@ def panda_table(robot: FlexibleJointRobot | None = None) -> tuple[ConstrainedRob
     data = robot.model.createData()
     pin.framesForwardKinematics(robot.model, data, PANDA_Q_START)
     p = data.oMf[robot.frame_id("panda_hand_tcp")].translation.copy()
-    system = ConstrainedRobot(robot, Plane("panda_hand_tcp", p, (0.0, 0.0, 1.0)), q_ref=PANDA_Q_START)
+    system = ConstrainedRobot(
+        robot, Plane("panda_hand_tcp", p, (0.0, 0.0, 1.0)), q_ref=PANDA_Q_START
+    )
     return system, p
 
 
-def panda_circle_reference(system: ConstrainedRobot, centre: np.ndarray, period: float = 4.0,
-                           samples: int = 161) -> ConstrainedReference:
+def panda_circle_reference(
+    system: ConstrainedRobot, centre: np.ndarray, period: float = 4.0, samples: int = 161
+) -> ConstrainedReference:
     """``q1_d``: the tcp traces a circle on the table, rest to rest, orientation held (IK)."""
     import pinocchio as pin
 
@@ -228,32 +270,74 @@ def _panda(adaptive: bool = False, *, derivatives: str = "difference"):
         motion = ConstrainedMotionController(model, ref, mg)
         torque = JointTorqueController(model_robot, tg)
     controller = TwoStageController(motion, torque, derivatives=derivatives)
-    meta = {"gains": g, "drives": {k: vars(v) for k, v in PANDA_DRIVES.items()},
-            "wrong_model": adaptive, "true_parameters": truth.robot.inertial_parameters()}
+    meta = {
+        "gains": g,
+        "drives": {k: vars(v) for k, v in PANDA_DRIVES.items()},
+        "wrong_model": adaptive,
+        "true_parameters": truth.robot.inertial_parameters(),
+    }
     return plant, controller, x0, meta
 
 
 SCENARIOS: dict[str, Scenario] = {
     s.name: s
     for s in [
-        Scenario("iris-known", "IRIS, all parameters known: two-stage (17) + (20)", 5.0, "Fig. 3",
-                 lambda **o: _iris("known", **o)),
-        Scenario("iris-nonadaptive", "IRIS, wrong model (SPEC 4.1), no adaptation, no robust term",
-                 10.0, "Fig. 6", lambda **o: _iris("nonadaptive", **o)),
-        Scenario("iris-adaptive-robust", "IRIS, wrong model: adaptive (25),(31) + robust (28),(40)",
-                 10.0, "Figs. 4-5", lambda **o: _iris("adaptive-robust", **o)),
-        Scenario("iris-adaptive-robust-single",
-                 "IRIS, wrong model: adaptive (25),(31) + robust (28) with the single bound (30)",
-                 10.0, "Figs. 4-5 (law 30)", lambda **o: _iris("adaptive-robust-single", **o)),
-        Scenario("iris-rigid-link", "IRIS, rigid-model controller fed link angles", 5.0, "Fig. 7",
-                 lambda **o: _iris("rigid-link", **o)),
-        Scenario("iris-rigid-rotor", "IRIS, rigid-model controller fed rotor angles", 5.0, "Fig. 8",
-                 lambda **o: _iris("rigid-rotor", **o)),
-        Scenario("panda-table", "Panda pressing 10 N on a table while tracing a 5 cm circle, known",
-                 5.0, "", lambda **o: _panda(False, **o)),
-        Scenario("panda-table-adaptive",
-                 "Panda on the table with a wrong model: adaptive + robust", 5.0, "",
-                 lambda **o: _panda(True, **o)),
+        Scenario(
+            "iris-known",
+            "IRIS, all parameters known: two-stage (17) + (20)",
+            5.0,
+            "Fig. 3",
+            lambda **o: _iris("known", **o),
+        ),
+        Scenario(
+            "iris-nonadaptive",
+            "IRIS, wrong model (SPEC 4.1), no adaptation, no robust term",
+            10.0,
+            "Fig. 6",
+            lambda **o: _iris("nonadaptive", **o),
+        ),
+        Scenario(
+            "iris-adaptive-robust",
+            "IRIS, wrong model: adaptive (25),(31) + robust (28),(40)",
+            10.0,
+            "Figs. 4-5",
+            lambda **o: _iris("adaptive-robust", **o),
+        ),
+        Scenario(
+            "iris-adaptive-robust-single",
+            "IRIS, wrong model: adaptive (25),(31) + robust (28) with the single bound (30)",
+            10.0,
+            "Figs. 4-5 (law 30)",
+            lambda **o: _iris("adaptive-robust-single", **o),
+        ),
+        Scenario(
+            "iris-rigid-link",
+            "IRIS, rigid-model controller fed link angles",
+            5.0,
+            "Fig. 7",
+            lambda **o: _iris("rigid-link", **o),
+        ),
+        Scenario(
+            "iris-rigid-rotor",
+            "IRIS, rigid-model controller fed rotor angles",
+            5.0,
+            "Fig. 8",
+            lambda **o: _iris("rigid-rotor", **o),
+        ),
+        Scenario(
+            "panda-table",
+            "Panda pressing 10 N on a table while tracing a 5 cm circle, known",
+            5.0,
+            "",
+            lambda **o: _panda(False, **o),
+        ),
+        Scenario(
+            "panda-table-adaptive",
+            "Panda on the table with a wrong model: adaptive + robust",
+            5.0,
+            "",
+            lambda **o: _panda(True, **o),
+        ),
     ]
 }
 IRIS_SCENARIOS: tuple[str, ...] = tuple(n for n in SCENARIOS if n.startswith("iris-"))

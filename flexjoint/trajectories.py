@@ -125,7 +125,8 @@ class Spline(Trajectory):
             values = values[:, None]
         if times.ndim != 1 or len(times) < 6 or values.shape[0] != len(times):
             raise TrajectoryError(
-                f"need >= 6 sample times (N,) and values (N, dim), got {times.shape}, {values.shape}"
+                "need >= 6 sample times (N,) and values (N, dim), got "
+                f"{times.shape}, {values.shape}"
             )
         if np.any(np.diff(times) <= 0):
             raise TrajectoryError("sample times must increase strictly")

@@ -77,7 +77,8 @@ class ConstantTorque(Controller):
     def step(self, measurement: Measurement) -> ControlOutput:  # noqa: D102
         if measurement.q.shape != self.u.shape:
             raise ControllerError(
-                f"ConstantTorque has {self.u.size} torques but the robot has {measurement.q.size} joints"
+                f"ConstantTorque has {self.u.size} torques but the robot has "
+                f"{measurement.q.size} joints"
             )
         return ControlOutput(self.u, self.u, measurement.q, np.zeros(self.kappa))
 

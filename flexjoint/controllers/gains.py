@@ -116,10 +116,11 @@ class GainCheck:
 
 
 def check_gains(motion: MotionGains, torque: TorqueGains) -> GainCheck:
-    """Lemma 1: is ``Q = [[K_lD, -I/2], [-I/2, Lambda_t K_tD Lambda_t]]`` positive definite?"""
+    """Check Lemma 1: ``Q = [[K_lD, -I/2], [-I/2, Lambda_t K_tD Lambda_t]] > 0``."""
     if motion.K_lD.shape != torque.K_tD.shape:
         raise GainError(
-            f"K_lD has {motion.K_lD.size} entries but K_tD has {torque.K_tD.size}; use one per joint"
+            f"K_lD has {motion.K_lD.size} entries but K_tD has {torque.K_tD.size}; "
+            "use one per joint"
         )
     n = motion.K_lD.size
     Q22 = torque.Lambda_t**2 * torque.K_tD

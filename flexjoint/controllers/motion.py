@@ -204,7 +204,9 @@ class AdaptiveMotionController(ConstrainedMotionController):
             size = self.basis.size
         else:
             size = self._P0.size
-        self.gamma_inv = diagonal(adaptation_gain, size, "adaptation_gain (Gamma^-1)", allow_zero=True)
+        self.gamma_inv = diagonal(
+            adaptation_gain, size, "adaptation_gain (Gamma^-1)", allow_zero=True
+        )
         self.P_hat = self._initial()
 
     def _initial(self) -> np.ndarray:

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from ..exceptions import ControllerError
 from ..measurement import Measurement, RotorMeasurement
-from .base import ControlOutput, Controller
+from .base import Controller, ControlOutput
 from .motion import RigidMotionController
 
 FEEDBACKS: tuple[str, ...] = ("link", "rotor")

@@ -21,7 +21,7 @@ import numpy as np
 
 from ..exceptions import ControllerError, GainError
 from ..measurement import Measurement
-from .base import ControlOutput, Controller
+from .base import Controller, ControlOutput
 from .gains import GainCheck, check_gains
 from .motion import ConstrainedMotionController
 from .torque import JointTorqueController
@@ -59,9 +59,7 @@ class TwoStageController(Controller):
         allow_unstable_gains: bool = False,
     ) -> None:
         if derivatives not in DERIVATIVES:
-            raise ControllerError(
-                f"unknown derivatives={derivatives!r}; use one of {DERIVATIVES}"
-            )
+            raise ControllerError(f"unknown derivatives={derivatives!r}; use one of {DERIVATIVES}")
         if not (np.isfinite(period) and period > 0):
             raise ControllerError(f"period must be finite and > 0 [s], got {period!r}")
         if motion.model.n != torque.model.n:
@@ -92,8 +90,12 @@ class TwoStageController(Controller):
     ) -> tuple[np.ndarray, np.ndarray]:
         motion, h = self.motion, self.jet_step
         q, dq = m.q, m.dq
-        a_p = motion.link_acceleration(q + h * dq + 0.5 * h * h * ddq, dq + h * ddq, m.tau_s + h * m.dtau_s)
-        a_m = motion.link_acceleration(q - h * dq + 0.5 * h * h * ddq, dq - h * ddq, m.tau_s - h * m.dtau_s)
+        a_p = motion.link_acceleration(
+            q + h * dq + 0.5 * h * h * ddq, dq + h * ddq, m.tau_s + h * m.dtau_s
+        )
+        a_m = motion.link_acceleration(
+            q - h * dq + 0.5 * h * h * ddq, dq - h * ddq, m.tau_s - h * m.dtau_s
+        )
         dddq = (a_p - a_m) / (2 * h)
         dz = m.lam - lam_d
         P = motion.parameters

@@ -1,0 +1,71 @@
+"""The flexjoint command line."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+import flexjoint as fj
+from flexjoint.cli import main
+
+
+def test_scenarios_lists_every_scenario(capsys) -> None:
+    assert main(["scenarios"]) == 0
+    out = capsys.readouterr().out
+    from flexjoint.scenarios import SCENARIOS
+
+    for name in SCENARIOS:
+        assert name in out
+
+
+def test_simulate_writes_log_and_figures(tmp_path, capsys) -> None:
+    out = tmp_path / "run.npz"
+    rc = main(
+        [
+            "simulate",
+            "--scenario",
+            "iris-known",
+            "--duration",
+            "0.2",
+            "--out",
+            str(out),
+            "--plot",
+            str(tmp_path / "fig"),
+        ]
+    )
+    assert rc == 0
+    log = fj.RunLog.load(out)
+    assert log.metadata["scenario"] == "iris-known"
+    assert np.isclose(log.t[-1], 0.2)
+    assert (tmp_path / "fig" / "iris-known.png").stat().st_size > 10_000
+    assert "iris-known" in capsys.readouterr().out
+
+
+def test_unknown_scenario_is_a_clear_error(capsys) -> None:
+    assert main(["simulate", "--scenario", "nope"]) == 2
+    assert "unknown scenario 'nope'" in capsys.readouterr().err
+
+
+def test_reproduce_reports_divergence_in_the_table(tmp_path) -> None:
+    rc = main(
+        [
+            "reproduce",
+            "--out",
+            str(tmp_path),
+            "--only",
+            "iris-known",
+            "iris-rigid-link",
+            "--duration",
+            "3.0",
+            "--no-html",
+        ]
+    )
+    assert rc == 0
+    rows = {r["scenario"]: r for r in json.loads((tmp_path / "metrics.json").read_text())}
+    assert rows["iris-known"]["status"] == "stable"
+    assert rows["iris-rigid-link"]["status"].startswith("diverged at t = ")
+    assert "diverged at t = " in (tmp_path / "metrics.md").read_text()
+    assert (tmp_path / "fig3_iris-known.png").exists()
+    assert (tmp_path / "fig7_iris-rigid-link.png").exists()
+    assert fj.RunLog.load(tmp_path / "iris-rigid-link.npz").diverged

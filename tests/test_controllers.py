@@ -1,0 +1,180 @@
+"""Controllers: gain check, bad input, A1 structure, and closed-loop behaviour on IRIS."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+import flexjoint as fj
+from flexjoint.controllers.gains import MotionGains, TorqueGains, check_gains
+from flexjoint.controllers.motion import ConstrainedMotionController
+from flexjoint.controllers.reference import ConstrainedReference
+from flexjoint.controllers.torque import JointTorqueController
+from flexjoint.controllers.two_stage import TwoStageController
+from flexjoint.exceptions import ControllerError, GainError, TrajectoryError
+from flexjoint.measurement import A1_FIELDS, Measurement
+from flexjoint.scenarios import IRIS_GAINS, IRIS_Q0, build, iris_reference, iris_system
+from flexjoint.trajectories import Polynomial
+
+
+def _run(name: str, duration: float, **options):
+    b = build(name, duration, **options)
+    return b, fj.simulate(
+        b.plant, b.controller, b.x0, b.duration, metadata=b.metadata, raise_on_divergence=False
+    )
+
+
+# ------------------------------------------------------------------ gains
+def test_paper_gains_pass_lemma_1() -> None:
+    g = IRIS_GAINS
+    check = check_gains(
+        MotionGains.make(2, 1, g["K_lD"], g["Lambda_l"], g["k_I"]),
+        TorqueGains.make(2, g["K_tD"], g["Lambda_t"]),
+    )
+    assert check.ok and check.q_min_eig > 0
+    # Lambda_t^2 K_tD - 1/(4 K_lD), computed by hand
+    assert np.allclose(check.margins, [20**2 * 0.015 - 0.125, 25**2 * 0.012 - 0.125])
+
+
+def test_gains_violating_lemma_1_are_refused() -> None:
+    system = iris_system()
+    ref = iris_reference(system)
+    mg = MotionGains.make(2, 1, 0.01, 25.0, 10.0)  # 1/(4 K_lD) = 25 > Lambda_t^2 K_tD
+    tg = TorqueGains.make(2, (0.015, 0.012), (20.0, 25.0))
+    motion = ConstrainedMotionController(system, ref, mg)
+    torque = JointTorqueController(system.robot, tg)
+    with pytest.raises(GainError, match="Lemma 1 FAILS"):
+        TwoStageController(motion, torque)
+    c = TwoStageController(motion, torque, allow_unstable_gains=True)
+    assert not c.gain_check.ok and c.gain_check.q_min_eig < 0
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"K_lD": [1.0, 2.0, 3.0]}, "K_lD must be a scalar or have 2 entries"),
+        ({"K_lD": -1.0}, "K_lD entries must be finite and > 0"),
+        ({"Lambda_l": [1.0, 2.0]}, "Lambda_l must be a scalar or have 1 entries"),
+        ({"k_I": -3.0}, "k_I entries must be finite and >= 0"),
+    ],
+)
+def test_bad_motion_gains(kwargs: dict, match: str) -> None:
+    args = {"K_lD": 2.0, "Lambda_l": 25.0, "k_I": 10.0, **kwargs}
+    with pytest.raises(GainError, match=match):
+        MotionGains.make(2, 1, **args)
+
+
+def test_bad_torque_gains_and_mismatched_arm() -> None:
+    with pytest.raises(GainError, match="K_tD"):
+        TorqueGains.make(2, [0.1, 0.1, 0.1], 20.0)
+    with pytest.raises(GainError, match="Lambda_t entries"):
+        TorqueGains.make(2, 0.1, np.nan)
+    system = iris_system()
+    with pytest.raises(ControllerError, match="MotionGains.make"):
+        ConstrainedMotionController(system, iris_reference(system), MotionGains.make(3, 1, 1, 1, 1))
+
+
+def test_trajectory_leaving_reachable_set() -> None:
+    robot = fj.load_iris()
+    system = fj.ConstrainedRobot(
+        robot, fj.Plane("tool", (0.3, 0.0, 0.0), (1.0, 0.0, 0.0)), independent=["joint1"]
+    )
+    q = system.project(np.array([0.0, 0.5]))
+    traj = Polynomial([q[0]], [np.pi / 2], 1.0)  # x = 0.3 m is out of reach at q1 = 90 deg
+    with pytest.raises(TrajectoryError, match="leaves the constraint's reachable set"):
+        ConstrainedReference(system, traj, 1.0, q_guess=q)
+
+
+# --------------------------------------------------------------- structure
+def test_measurement_is_a1_only() -> None:
+    assert tuple(f.name for f in dataclasses.fields(Measurement)) == A1_FIELDS
+    assert "qm" not in A1_FIELDS
+
+
+def test_controller_sees_measurements_and_its_own_model() -> None:
+    b = build("iris-adaptive-robust", 0.01)
+    c = b.controller
+    assert isinstance(c, TwoStageController)
+    assert c.motion.model is not b.plant.system
+    assert c.motion.robot is not b.plant.robot
+    assert c.torque.model is not b.plant.robot
+    # SPEC 4.1: the model starts wrong
+    assert not np.allclose(c.motion.parameters, b.plant.robot.inertial_parameters())
+    assert not np.allclose(c.torque.model.stiffness, b.plant.robot.stiffness)
+    seen = []
+
+    class Spy(fj.Controller):
+        def step(self, measurement):
+            seen.append(measurement)
+            return c.step(measurement)
+
+    spy = Spy()
+    spy.period = c.period
+    fj.simulate(b.plant, spy, b.x0, 0.005)
+    assert seen and all(type(m) is Measurement for m in seen)
+
+
+# ----------------------------------------------------------- closed loop
+def test_known_parameters_converge() -> None:
+    # Theorem 1: r_l, r_t, e_f -> 0 exponentially once q_d is constant (t > 2 s).
+    # The slowest closed-loop rates here are about k_I = 10 /s and the torque loop
+    # (B_ts + K_tD) / I_ts ~ 60 /s, so by t = 4.5 s the errors left at t = 2 s
+    # (< 0.1 rad, < 1) have shrunk by e^-25: 1e-6 leaves room for the 1 ms sampling.
+    _, log = _run("iris-known", 5.0)
+    assert log.status == "completed"
+    late = log.t > 4.5
+    assert np.abs(log.q[late] - log.q_des[late]).max() < 1e-6
+    assert np.abs(log.lam[late] - log.lam_des[late]).max() < 1e-4
+    assert np.abs(log.tau_s[late] - log.tau_sd[late]).max() < 1e-4
+
+
+def test_model_derivatives_match_the_logged_torque() -> None:
+    b, log = _run("iris-known", 1.0, derivatives="model")
+    assert log.status == "completed"
+    d1 = log.extras["tau_sd_dot"]
+    fd = np.gradient(log.tau_sd, log.t, axis=0)
+    inner = slice(50, -50)
+    scale = np.abs(d1[inner]).max()
+    assert np.abs(d1[inner] - fd[inner]).max() < 2e-2 * scale
+
+
+def test_adaptive_robust_beats_nonadaptive_with_the_same_wrong_model() -> None:
+    _, adaptive = _run("iris-adaptive-robust", 6.0)
+    _, fixed = _run("iris-nonadaptive", 6.0)
+    assert adaptive.status == fixed.status == "completed"
+    late = adaptive.t > 4.0
+    e_ad = np.abs(adaptive.q[late] - adaptive.q_des[late]).max()
+    e_fx = np.abs(fixed.q[late] - fixed.q_des[late]).max()
+    # the non-adaptive controller keeps the gravity-model offset L^T (G_hat - G) / (K_lD Lambda_l)
+    assert e_fx > 5e-3
+    assert e_ad < 0.1 * e_fx
+    assert not np.allclose(adaptive.extras["P_hat"][-1], adaptive.extras["P_hat"][0])
+
+
+def test_rigid_baselines() -> None:
+    _, link = _run("iris-rigid-link", 5.0)
+    assert link.status == "diverged"
+    assert 0.0 < link.metadata["diverged_at"] < 5.0
+    _, rotor = _run("iris-rigid-rotor", 5.0)
+    assert rotor.status == "completed"
+    late = rotor.t > 3.0
+    err = rotor.lam[late, 0] - rotor.lam_des[late, 0]
+    assert np.abs(rotor.q).max() < 2 * np.pi  # bounded
+    assert err.max() - err.min() > 1.0  # but it keeps oscillating
+    assert np.count_nonzero(np.diff(np.sign(err - err.mean()))) >= 4
+
+
+def test_controller_state_is_reset_between_runs() -> None:
+    b = build("iris-known", 0.05)
+    a = fj.simulate(b.plant, b.controller, b.x0, b.duration)
+    c = fj.simulate(b.plant, b.controller, b.x0, b.duration)
+    assert np.array_equal(a.u, c.u)
+
+
+def test_q_ref_unused_warning_free_reference() -> None:
+    system = iris_system()
+    ref = iris_reference(system)
+    q = ref.full_configuration(0.0)
+    assert np.allclose(q, IRIS_Q0, atol=1e-10)
