@@ -1,0 +1,18 @@
+"""Browser views (meshcat) of constrained motion: live, replayed, exported to HTML.
+
+- :class:`Viewer`: the scene (URDF visuals, rotor ghost, constraint surfaces,
+  end-effector paths, contact-force arrows) on a meshcat server bound to
+  127.0.0.1, or offline (``server=False``) for HTML export.
+- :class:`LiveView`: ``simulate(..., on_tick=LiveView(plant))`` draws a run as
+  it is computed, paced to real time.
+- :func:`replay`, :func:`write_replay_html`: play a saved :class:`~flexjoint.RunLog`.
+
+meshcat is imported only when a viewer is created, so ``import flexjoint``
+and ``import flexjoint.viewer`` work without it.
+"""
+
+from .live import LiveView
+from .replay import animate, replay, viewer_for_log, write_replay_html
+from .viewer import Viewer
+
+__all__ = ["LiveView", "Viewer", "animate", "replay", "viewer_for_log", "write_replay_html"]

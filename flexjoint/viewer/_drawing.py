@@ -1,0 +1,88 @@
+"""Meshcat objects of the scene: constraint surfaces and force arrows."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from ..constraints import Constraint, Line, Plane, Sphere
+from . import _geometry as geo
+
+SURFACE_RGBA = (0.2, 0.7, 0.35, 0.25)
+RING_RGB = (0.15, 0.6, 0.3)
+FORCE_RGB = (1.0, 0.8, 0.0)
+ACTUAL_RGB = (0.1, 0.1, 0.1)
+DESIRED_RGB = (0.1, 0.75, 0.95)
+GHOST_RGBA = (0.55, 0.55, 0.62, 0.35)
+
+
+def hex_color(rgb: Sequence[float]) -> int:
+    """``0xRRGGBB`` of an RGB(A) triple in [0, 1]."""
+    r, g, b = (int(round(255 * float(c))) for c in rgb[:3])
+    return (r << 16) + (g << 8) + b
+
+
+def translation(x: float, y: float, z: float) -> np.ndarray:
+    """Homogeneous translation (4, 4) [m]."""
+    T = np.eye(4)
+    T[:3, 3] = (x, y, z)
+    return T
+
+
+def draw_arrow(node: Any, radius: float) -> None:
+    """A unit arrow along the local y axis under meshcat ``node`` (shaft + cone) [m]."""
+    import meshcat.geometry as mg
+
+    mat = mg.MeshLambertMaterial(color=hex_color(FORCE_RGB))
+    node["shaft"].set_object(mg.Cylinder(0.8, radius), mat)
+    node["shaft"].set_transform(translation(0, 0.4, 0))
+    node["head"].set_object(mg.Cylinder(0.2, 0.0, 0.0, 2.5 * radius), mat)
+    node["head"].set_transform(translation(0, 0.9, 0))
+
+
+def draw_constraint(
+    node: Any, c: Constraint | None, X0: np.ndarray, plane: Any, reach: float
+) -> None:
+    """Draw constraint ``c`` under meshcat ``node``; nothing for a user constraint.
+
+    A sphere becomes a ring when the point moves in a plane (``plane = (n, d)``
+    from :func:`~flexjoint.viewer._geometry.plane_of_motion`), a translucent
+    ball otherwise; a plane a translucent slab through the projection of
+    ``X0`` (the point at the neutral pose) [m]; a line a thin cylinder. Sizes
+    follow the arm's ``reach`` [m].
+    """
+    import meshcat.geometry as mg
+
+    surface = mg.MeshLambertMaterial(
+        color=hex_color(SURFACE_RGBA), transparent=True, opacity=SURFACE_RGBA[3]
+    )
+    thin = max(0.002, 0.006 * reach)
+    size = 1.5 * reach
+    T = np.eye(4)
+    if isinstance(c, Sphere):
+        d = None if plane is None else float(plane[0] @ c.center - plane[1])
+        if plane is not None and d is not None and abs(d) < c.radius:
+            n = plane[0]
+            verts, faces = geo.torus_mesh(float(np.sqrt(c.radius**2 - d * d)), thin)
+            node.set_object(
+                mg.TriangularMeshGeometry(verts, faces),
+                mg.MeshLambertMaterial(color=hex_color(RING_RGB)),
+            )
+            T[:3, :3] = geo.rotation_from_axis(n, 2)
+            T[:3, 3] = c.center - d * n
+        else:
+            node.set_object(mg.Sphere(c.radius), surface)
+            T[:3, 3] = c.center
+    elif isinstance(c, Plane):
+        node.set_object(mg.Box([size, size, thin]), surface)
+        T[:3, :3] = geo.rotation_from_axis(c.normal, 2)
+        T[:3, 3] = X0 - float(c.normal @ (X0 - c.point)) * c.normal
+    elif isinstance(c, Line):
+        node.set_object(mg.Cylinder(size, thin), mg.MeshLambertMaterial(color=hex_color(RING_RGB)))
+        T[:3, :3] = geo.rotation_from_axis(c.direction, 1)
+        T[:3, 3] = c.point + float(c.direction @ (X0 - c.point)) * c.direction
+    else:
+        return  # a user constraint: nothing to draw
+    node.set_transform(T)

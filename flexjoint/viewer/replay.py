@@ -1,0 +1,228 @@
+"""Replays of saved runs: in the browser, or as a self-contained HTML file.
+
+Both build the same meshcat ``Animation`` of the whole motion (links,
+rotor ghost, force arrows) over a static scene (constraint surfaces, the
+desired and actual end-effector paths). The HTML file is meshcat's static
+page with that animation inside; it opens from ``file://`` without Python.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..exceptions import FlexJointError, ViewerError
+from ..runlog import RunLog
+from .viewer import GHOST, ROOT, Viewer
+
+
+def _as_log(log: RunLog | str | Path) -> RunLog:
+    if isinstance(log, RunLog):
+        return log
+    if isinstance(log, (str, Path)):
+        return RunLog.load(log)
+    raise ViewerError(f"expected a RunLog or the path of a .npz run log, got {type(log).__name__}")
+
+
+def viewer_for_log(log: RunLog | str | Path, **viewer_kwargs: Any) -> Viewer:
+    """A :class:`Viewer` of the robot and constraints recorded in a run log.
+
+    Parameters
+    ----------
+    log
+        The run (or its ``.npz`` path); its metadata must hold ``"robot"`` (a
+        :class:`~flexjoint.RobotSource` dictionary) and ``"constraints"``.
+    **viewer_kwargs
+        Passed to :class:`Viewer` (``server``, ``port``, ``open_browser`` ...).
+
+    Raises
+    ------
+    ViewerError
+        The log does not say which robot it ran, or that robot cannot be rebuilt.
+    """
+    from ..loading import load_robot
+
+    log = _as_log(log)
+    meta = log.metadata
+    source = meta.get("robot")
+    if not isinstance(source, Mapping) or source.get("kind") in (None, "unknown"):
+        raise ViewerError(
+            f"the run log has no usable robot source (metadata 'robot' = {source!r}); record runs "
+            "of robots loaded with load_iris/load_example_robot/load_urdf to replay them"
+        )
+    try:
+        robot = load_robot(source)
+    except FlexJointError as exc:
+        raise ViewerError(
+            f"cannot rebuild the run's robot from {dict(source)!r}: {exc}; is the URDF still there?"
+        ) from None
+    names = meta.get("joint_names")
+    if names is not None and list(names) != list(robot.joint_names):
+        raise ViewerError(
+            f"the run log's joints {list(names)} differ from the rebuilt robot's "
+            f"{list(robot.joint_names)}; replay it with the flexjoint version that wrote it"
+        )
+    kappa = int(log.lam.shape[1]) if log.lam.ndim == 2 else None
+    constraints = list(meta.get("constraints", []))
+    return Viewer(robot, constraints=constraints, kappa=kappa, **viewer_kwargs)
+
+
+def _frame_rows(t: np.ndarray, fps: float, speed: float) -> np.ndarray:
+    """Log row shown at each animation frame (frame k shows run time ``t0 + k speed / fps``)."""
+    if len(t) == 0:
+        raise ViewerError("the run log is empty; there is nothing to replay")
+    duration = float(t[-1] - t[0])
+    frames = int(math.floor(duration * fps / speed + 1e-9)) + 1
+    times = t[0] + np.arange(frames) * (speed / fps)
+    rows = np.searchsorted(t, times - 1e-12)
+    rows = np.minimum(rows, len(t) - 1)
+    if rows[-1] != len(t) - 1:  # always end on the final state
+        rows = np.append(rows, len(t) - 1)
+    return rows
+
+
+def _quaternion_xyzw(R: np.ndarray) -> list[float]:
+    import pinocchio as pin
+
+    q = pin.Quaternion(R)
+    return [float(q.x), float(q.y), float(q.z), float(q.w)]
+
+
+def animate(
+    viewer: Viewer,
+    log: RunLog | str | Path,
+    *,
+    fps: float = 30.0,
+    speed: float = 1.0,
+    play: bool = True,
+    loop: bool = False,
+) -> Any:
+    """Put the whole run into ``viewer`` as a meshcat animation; returns the ``Animation``.
+
+    Also draws the desired and actual end-effector paths, shows the first
+    state, and aims the camera at the motion.
+
+    Parameters
+    ----------
+    fps
+        Animation frames per second of playback [1/s].
+    speed
+        Run seconds per playback second (2 plays twice as fast).
+    play
+        Start playing when the page loads.
+    loop
+        Repeat (many times) instead of playing once.
+    """
+    from meshcat.animation import Animation
+
+    log = _as_log(log)
+    if not (np.isfinite(fps) and fps > 0):
+        raise ViewerError(f"fps must be finite and > 0 [1/s], got {fps!r}")
+    if not (speed is not None and np.isfinite(speed) and speed > 0):
+        raise ViewerError(f"replay speed must be finite and > 0, got {speed!r} (1 = real time)")
+    t, q, qm, lam = log.t, log.q, log.qm, log.lam
+    rows = _frame_rows(t, float(fps), float(speed))
+    stride = max(1, len(t) // 4000)
+    viewer.set_paths(viewer.path_points(q[::stride]), viewer.path_points(log.q_des[::stride]))
+    viewer.fit_camera(q[rows[:: max(1, len(rows) // 50)]])
+    viewer.display(q[0], qm[0], lam[0])
+    anim = Animation(default_framerate=fps)
+    scaled = {n for n in viewer.force_nodes if n is not None}
+    for obj, node in zip(
+        viewer.visual_model.geometryObjects, viewer.visual_nodes, strict=True
+    ):
+        if not np.allclose(obj.meshScale, 1.0):
+            scaled.update({node, node.replace(f"{ROOT}/robot", GHOST)})
+    for k, row in enumerate(rows):
+        frame = anim.at_frame(viewer.vis, k)
+        for node, T in viewer.placements(q[row], qm[row], lam[row]).items():
+            fv = frame[node]
+            scale = np.linalg.norm(T[:3, :3], axis=0)
+            fv.set_property("position", "vector3", [float(x) for x in T[:3, 3]])
+            fv.set_property("quaternion", "quaternion", _quaternion_xyzw(T[:3, :3] / scale))
+            if node in scaled:
+                fv.set_property("scale", "vector3", [float(s) for s in scale])
+    viewer.vis.set_animation(anim, play=play, repetitions=1000 if loop else 1)
+    return anim
+
+
+def write_replay_html(
+    log: RunLog | str | Path,
+    path: str | Path,
+    *,
+    fps: float = 30.0,
+    speed: float = 1.0,
+    loop: bool = False,
+    **viewer_kwargs: Any,
+) -> Path:
+    """Write a self-contained HTML replay of a run (opens from ``file://``, no Python).
+
+    Parameters
+    ----------
+    log
+        The run, or its ``.npz`` path.
+    path
+        Output ``.html`` file (folders are created).
+    fps
+        Animation frames per second [1/s].
+    speed
+        Run seconds per playback second.
+    loop
+        Repeat the animation instead of playing it once.
+    **viewer_kwargs
+        Passed to :class:`Viewer` (``ghost``, ``ghost_exaggeration``, ``force_scale``).
+
+    Returns
+    -------
+    Path
+        The written file.
+    """
+    viewer = viewer_for_log(log, server=False, open_browser=False, **viewer_kwargs)
+    animate(viewer, log, fps=fps, speed=speed, loop=loop)
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(viewer.static_html(), encoding="utf-8")
+    return out
+
+
+def replay(
+    log: RunLog | str | Path,
+    *,
+    speed: float = 1.0,
+    fps: float = 30.0,
+    port: int | None = None,
+    open_browser: bool = True,
+    loop: bool = False,
+    **viewer_kwargs: Any,
+) -> Viewer:
+    """Play a saved run in the browser; returns the :class:`Viewer` (close it when done).
+
+    The page plays the run as a meshcat animation from the moment it opens
+    (its "Animations" controls pause, rewind and scrub). The page is served
+    while the returned viewer (and this Python process) lives.
+
+    Parameters
+    ----------
+    speed
+        Run seconds per playback second.
+    port, open_browser
+        As for :class:`Viewer`.
+    """
+    viewer = viewer_for_log(log, port=port, open_browser=False, **viewer_kwargs)
+    try:
+        animate(viewer, log, fps=fps, speed=speed, loop=loop)
+    except BaseException:
+        viewer.close()
+        raise
+    if open_browser and viewer.url:
+        import webbrowser
+
+        webbrowser.open(viewer.url, new=2)
+    return viewer
+
+
+__all__ = ["animate", "replay", "viewer_for_log", "write_replay_html"]

@@ -1,0 +1,354 @@
+"""The meshcat scene of a constrained flexible-joint robot.
+
+Scene tree (under meshcat's ``/meshcat``)::
+
+    flexjoint/robot/visuals/<geometry>   the links at q_l (URDF visuals)
+    flexjoint/ghost/visuals/<geometry>   translucent "rotor ghost" at q_m
+    flexjoint/constraints/<i>            surface of constraint i
+    flexjoint/force/<i>                  contact-force arrow of constraint i
+    flexjoint/paths/actual_<k>, desired_<k>   end-effector paths of frame k
+
+The robot visuals are loaded by Pinocchio's ``MeshcatVisualizer``; their
+placements, the ghost and the arrows are computed here so that the live view
+and the exported animation share one code path (:meth:`Viewer.placements`).
+"""
+
+from __future__ import annotations
+
+import sys
+import webbrowser
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from ..constraints import Constraint
+from ..exceptions import ViewerError
+from ..reduced import ConstrainedRobot
+from ..robot import FlexibleJointRobot
+from . import _geometry as geo
+from ._drawing import (
+    ACTUAL_RGB,
+    DESIRED_RGB,
+    GHOST_RGBA,
+    draw_arrow,
+    draw_constraint,
+    hex_color,
+    translation,
+)
+
+ROOT = "flexjoint"
+ROBOT = f"{ROOT}/robot"
+GHOST = f"{ROOT}/ghost"
+
+
+def _import_meshcat() -> Any:
+    try:
+        import meshcat
+        import meshcat.geometry  # noqa: F401
+    except ImportError as exc:
+        raise ViewerError(
+            f"the viewer needs meshcat ({exc}); install it with pip install meshcat"
+        ) from None
+    return meshcat
+
+
+class Viewer:
+    """A browser view (meshcat) of a robot on its constraint surfaces.
+
+    Parameters
+    ----------
+    system
+        A :class:`~flexjoint.ConstrainedRobot` (robot + constraints) or a bare
+        :class:`~flexjoint.FlexibleJointRobot`.
+    constraints
+        Constraints to draw instead of ``system``'s: objects or ``describe()``
+        dictionaries (as stored in a run log); None entries draw nothing.
+    port
+        Web port on 127.0.0.1; None takes the first free one from 7000 on.
+        A given busy port raises :class:`~flexjoint.ViewerError`.
+    open_browser
+        Open the page in the default browser (False on headless machines).
+    server
+        False: no server, the scene is kept in this process (for
+        :meth:`static_html` only, e.g. an HTML export).
+    ghost
+        Show the rotor ghost (switch later with :meth:`show_ghost`).
+    ghost_exaggeration
+        The ghost is drawn at ``q_l + g (q_m - q_l)``; 1 draws the true rotor angles.
+    force_scale
+        Arrow length per newton of contact force [m/N].
+    kappa
+        Number of lambda columns (only needed for a user constraint read from a log).
+    quiet
+        Do not print the URL.
+    """
+
+    def __init__(
+        self,
+        system: ConstrainedRobot | FlexibleJointRobot,
+        *,
+        constraints: Sequence[Constraint | Mapping[str, Any] | None] | None = None,
+        port: int | None = None,
+        open_browser: bool = True,
+        server: bool = True,
+        ghost: bool = True,
+        ghost_exaggeration: float = 1.0,
+        force_scale: float = 0.01,
+        kappa: int | None = None,
+        quiet: bool = False,
+    ) -> None:
+        meshcat = _import_meshcat()
+        if isinstance(system, ConstrainedRobot):
+            robot = system.robot
+            given: Sequence[Any] = system.constraints if constraints is None else constraints
+        elif isinstance(system, FlexibleJointRobot):
+            robot, given = system, constraints or ()
+        else:
+            raise ViewerError(
+                "Viewer needs a ConstrainedRobot or FlexibleJointRobot, got "
+                f"{type(system).__name__}"
+            )
+        if not (np.isfinite(force_scale) and force_scale > 0):
+            raise ViewerError(f"force_scale must be finite and > 0 [m/N], got {force_scale!r}")
+        if not np.isfinite(ghost_exaggeration):
+            raise ViewerError(f"ghost_exaggeration must be finite, got {ghost_exaggeration!r}")
+        self.robot = robot
+        self.model = robot.model
+        self.data = robot.model.createData()
+        descs = [c if isinstance(c, Mapping) else {} for c in given]
+        self.constraints: list[Constraint | None] = [
+            geo.constraint_from_description(c) if isinstance(c, Mapping) else c for c in given
+        ]
+        self.constraint_frames = [
+            str(c.frame if isinstance(c, Constraint) else (c or {}).get("frame", "")) for c in given
+        ]
+        self.constraint_ids = [robot.frame_id(f) for f in self.constraint_frames]
+        self.dims = geo.constraint_dims(self.constraints, kappa, descs)
+        self.force_scale = float(force_scale)
+        self.ghost_exaggeration = float(ghost_exaggeration)
+        frames = list(dict.fromkeys(self.constraint_frames)) or [self.model.frames[-1].name]
+        self.path_frames = frames
+        self.path_ids = [robot.frame_id(f) for f in frames]
+
+        if server:
+            from ._server import start_server
+            from ._window import server_window
+
+            self.window: Any = server_window(start_server(port))
+        else:
+            from ._window import RecordingWindow
+
+            self.window = RecordingWindow()
+        self.vis = meshcat.Visualizer(window=self.window)
+        self._closed = False
+        try:
+            self._build(ghost)
+        except BaseException:
+            self.close()
+            raise
+        self.q = robot.neutral()
+        self.display(self.q)
+        if self.url and not quiet:
+            print(f"flexjoint viewer: {self.url}", file=sys.stderr)
+        if self.url and open_browser:
+            webbrowser.open(self.url, new=2)
+
+    # ------------------------------------------------------------ building
+    def _build(self, ghost: bool) -> None:
+        from pinocchio.visualize import MeshcatVisualizer
+
+        self.vis[ROOT].delete()
+        self.visual_model = self.robot.visual_model()
+        self.visual_data = self.visual_model.createData()
+        viz = MeshcatVisualizer(self.model, None, self.visual_model)
+        viz.initViewer(viewer=self.vis)
+        viz.loadViewerModel(rootNodeName=ROBOT)
+        ghost_model = self.visual_model.copy()
+        for obj in ghost_model.geometryObjects:
+            obj.meshColor = np.array(GHOST_RGBA)
+            obj.overrideMaterial = True
+        gviz = MeshcatVisualizer(self.model, None, ghost_model)
+        gviz.initViewer(viewer=self.vis)
+        gviz.loadViewerModel(rootNodeName=GHOST)
+        self.visual_nodes = [f"{ROBOT}/visuals/{o.name}" for o in self.visual_model.geometryObjects]
+        self.ghost_nodes = [f"{GHOST}/visuals/{o.name}" for o in ghost_model.geometryObjects]
+        self.ghost_visible = True
+        self.show_ghost(ghost)
+
+        self.reach_center, self.reach = self._reach()
+        plane = geo.plane_of_motion(self.model, self.path_ids[0]) if self.model.nv else None
+        self.plane_normal = None if plane is None else plane[0]
+        X0 = geo.frame_positions(self.model, self.data, self.robot.neutral(), self.constraint_ids)
+        for i, c in enumerate(self.constraints):
+            draw_constraint(self.vis[f"{ROOT}/constraints/{i}"], c, X0[i], plane, self.reach)
+        self.force_nodes: list[str | None] = []
+        for i, c in enumerate(self.constraints):
+            if self.dims[i] is None or c is None:
+                self.force_nodes.append(None)
+                continue
+            self.force_nodes.append(f"{ROOT}/force/{i}")
+            draw_arrow(self.vis[f"{ROOT}/force/{i}"], max(0.004, 0.01 * self.reach))
+        target, position = geo.camera_for(
+            self.reach_center, self.reach, geo.view_direction(self.plane_normal)
+        )
+        self.set_camera(target, position)
+
+    def _reach(self) -> tuple[np.ndarray, float]:
+        pin.forwardKinematics(self.model, self.data, self.robot.neutral())
+        base = self.data.oMi[min(1, self.model.njoints - 1)].translation.copy()
+        rng = np.random.default_rng(1)
+        ids = range(len(self.model.frames))
+        best = 0.0
+        for k in range(12):
+            q = self.robot.neutral() if k == 0 else rng.uniform(-np.pi, np.pi, self.model.nq)
+            X = geo.frame_positions(self.model, self.data, q, ids)
+            best = max(best, float(np.max(np.linalg.norm(X - base, axis=1))))
+        return base, max(best, 0.05)
+
+    # ------------------------------------------------------------ state
+    @property
+    def url(self) -> str | None:
+        """The page's address (``http://127.0.0.1:PORT/static/``), None offline."""
+        return getattr(self.window, "web_url", None)
+
+    def points(self, q: np.ndarray) -> np.ndarray:
+        """Constrained points (m, 3) [m] at ``q``, one per constraint."""
+        return geo.frame_positions(self.model, self.data, q, self.constraint_ids)
+
+    def path_points(self, qs: np.ndarray) -> np.ndarray:
+        """Path-frame positions (N, k, 3) [m] for configurations ``qs`` (N, n)."""
+        qs = np.atleast_2d(np.asarray(qs, dtype=float))
+        return np.array([geo.frame_positions(self.model, self.data, q, self.path_ids) for q in qs])
+
+    def forces(self, q: np.ndarray, lam: np.ndarray) -> list[np.ndarray | None]:
+        """Contact forces (3,) [N] per constraint at ``q`` for multipliers ``lam`` (kappa,)."""
+        return geo.force_vectors(self.constraints, self.dims, self.points(q), lam)
+
+    def placements(
+        self, q: np.ndarray, qm: np.ndarray | None = None, lam: np.ndarray | None = None
+    ) -> dict[str, np.ndarray]:
+        """Node transforms (4, 4) for links at ``q``, ghost at ``qm``, arrows for ``lam``.
+
+        Parameters
+        ----------
+        q
+            Link angles (n,) [rad or m].
+        qm
+            Link-side rotor angles (n,); None leaves the ghost out.
+        lam
+            Multipliers (kappa,); None leaves the arrows out.
+        """
+        out: dict[str, np.ndarray] = {}
+        model, data, gm, gd = self.model, self.data, self.visual_model, self.visual_data
+        q = np.asarray(q, dtype=float)
+        pin.forwardKinematics(model, data, q)
+        pin.updateGeometryPlacements(model, data, gm, gd)
+        for node, obj, M in zip(self.visual_nodes, gm.geometryObjects, gd.oMg, strict=True):
+            out[node] = M.homogeneous @ np.diag([*obj.meshScale, 1.0])
+        if lam is not None:
+            pin.updateFramePlacements(model, data)
+            X = np.array([data.oMf[i].translation for i in self.constraint_ids]).reshape(-1, 3)
+            forces = geo.force_vectors(self.constraints, self.dims, X, lam)
+            for arrow, x, f in zip(self.force_nodes, X, forces, strict=True):
+                if arrow is not None:
+                    out[arrow] = geo.arrow_matrix(x, f, self.force_scale)
+        if qm is not None:
+            qg = q + self.ghost_exaggeration * (np.asarray(qm, dtype=float) - q)
+            pin.forwardKinematics(model, data, qg)
+            pin.updateGeometryPlacements(model, data, gm, gd)
+            for node, obj, M in zip(self.ghost_nodes, gm.geometryObjects, gd.oMg, strict=True):
+                out[node] = M.homogeneous @ np.diag([*obj.meshScale, 1.0])
+        return out
+
+    def display(
+        self, q: np.ndarray, qm: np.ndarray | None = None, lam: np.ndarray | None = None
+    ) -> None:
+        """Show links at ``q`` (n,), the ghost at ``qm`` (n,) and force arrows for ``lam``.
+
+        ``qm`` defaults to ``q`` (no deflection); ``lam`` to zero (no arrows).
+        """
+        q = self.robot.check_q(q, "q")
+        qm = q if qm is None else self.robot.check_q(qm, "qm")
+        lam = np.zeros(sum(d or 0 for d in self.dims)) if lam is None else np.asarray(lam, float)
+        self.q, self.qm, self.lam = q, qm, lam
+        for node, T in self.placements(q, qm if self.ghost_visible else None, lam).items():
+            self.vis[node].set_transform(T)
+
+    def show_ghost(self, visible: bool = True) -> None:
+        """Switch the rotor ghost on or off."""
+        self.ghost_visible = bool(visible)
+        self.vis[GHOST].set_property("visible", self.ghost_visible)
+        if self.ghost_visible and hasattr(self, "q"):
+            for node, T in self.placements(self.q, self.qm).items():
+                if node.startswith(GHOST):
+                    self.vis[node].set_transform(T)
+
+    def set_paths(self, actual: np.ndarray | None, desired: np.ndarray | None = None) -> None:
+        """Draw end-effector paths: arrays (N, k, 3) or (N, 3) [m] (k path frames)."""
+        import meshcat.geometry as mg
+
+        for name, pts, rgb in (("actual", actual, ACTUAL_RGB), ("desired", desired, DESIRED_RGB)):
+            if pts is None:
+                continue
+            arr = np.asarray(pts, dtype=float)
+            arr = arr[:, None, :] if arr.ndim == 2 else arr
+            for k in range(arr.shape[1]):
+                node = self.vis[f"{ROOT}/paths/{name}_{k}"]
+                if len(arr) < 2:
+                    node.delete()
+                    continue
+                geom = mg.PointsGeometry(arr[:, k, :].T.astype(np.float32))
+                material = mg.LineBasicMaterial(color=hex_color(rgb), linewidth=2)
+                node.set_object(mg.Line(geom, material))
+
+    def set_camera(self, target: np.ndarray, position: np.ndarray) -> None:
+        """Look from ``position`` at ``target`` (world frame, z up) [m]; orbiting stays possible.
+
+        meshcat's orbit controls always look at the origin of the page, so the
+        scene (with the grid and axes) is shifted by ``-target`` instead.
+        """
+        shift = translation(*(-np.asarray(target, dtype=float)))
+        for node in ("/meshcat", "/Grid", "/Axes"):
+            self.vis[node].set_transform(shift)
+        self.camera = (np.asarray(target, dtype=float), np.asarray(position, dtype=float))
+        self.vis["/Cameras/default/rotated/<object>"].set_property(
+            "position", geo.meshcat_camera_position(target, position)
+        )
+
+    def fit_camera(self, qs: np.ndarray) -> None:
+        """Aim the camera at the motion of configurations ``qs`` (N, n)."""
+        ids = list(range(1, len(self.model.frames)))
+        pts = np.concatenate(
+            [geo.frame_positions(self.model, self.data, q, ids) for q in np.atleast_2d(qs)]
+        )
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        radius = max(0.6 * float(np.linalg.norm(hi - lo)), 0.5 * self.reach)
+        target, position = geo.camera_for(
+            0.5 * (lo + hi), radius, geo.view_direction(self.plane_normal)
+        )
+        self.set_camera(target, position)
+
+    # ------------------------------------------------------------ output
+    def static_html(self) -> str:
+        """A self-contained HTML page of the current scene (and animation, if set)."""
+        return str(self.window.get_scene())
+
+    def close(self) -> None:
+        """Stop the server (if any); the browser page stops updating."""
+        if not self._closed:
+            self._closed = True
+            self.window.close()
+
+    def __enter__(self) -> Viewer:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        return f"Viewer({self.robot.name!r}, url={self.url!r}, ghost={self.ghost_visible})"
+
+
+__all__ = ["Viewer"]
