@@ -58,11 +58,13 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from .metrics import markdown_table, run_metrics
 
     live = None
+    views: list = []
     if getattr(args, "viz", False):
         from .viewer.cli import make_live_callback
 
         def live(plant):  # noqa: ANN001, ANN202
-            return make_live_callback(args, plant)
+            views.append(make_live_callback(args, plant))
+            return views[-1]
 
     log = _run(
         args.scenario,
@@ -84,6 +86,10 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             print(f"figure: {p}")
     print(markdown_table([run_metrics(log)]), end="")
     print(f"wall time {log.metadata['wall_time']:.2f} s for {log.t[-1]:.2f} s simulated")
+    if views:
+        from .viewer.cli import finish_live
+
+        finish_live(views[-1])
     return 0
 
 
