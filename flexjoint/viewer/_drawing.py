@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -15,7 +16,7 @@ RING_RGB = (0.15, 0.6, 0.3)
 FORCE_RGB = (1.0, 0.8, 0.0)
 ACTUAL_RGB = (0.1, 0.1, 0.1)
 DESIRED_RGB = (0.1, 0.75, 0.95)
-GHOST_RGBA = (0.55, 0.55, 0.62, 0.35)
+GHOST_RGBA = (0.45, 0.55, 0.85, 0.4)
 
 
 def hex_color(rgb: Sequence[float]) -> int:
@@ -42,6 +43,26 @@ def draw_arrow(node: Any, radius: float) -> None:
     node["head"].set_transform(translation(0, 0.9, 0))
 
 
+def ghost_mesh(node: Any, mesh_path: str, rgba: Sequence[float]) -> None:
+    """Give meshcat ``node`` the mesh file at ``mesh_path`` in one translucent colour.
+
+    Pinocchio's visualizer keeps a Collada file's own materials (its material
+    override does not reach meshcat 0.3's loader), so a translucent copy
+    loads the file as a plain geometry with its own material. Other files
+    (and primitives, ``mesh_path == ""``) are left as they are.
+    """
+    import meshcat.geometry as mg
+
+    loaders = {".dae": mg.DaeMeshGeometry, ".stl": mg.StlMeshGeometry, ".obj": mg.ObjMeshGeometry}
+    loader = loaders.get(Path(mesh_path).suffix.lower()) if mesh_path else None
+    if loader is None or not Path(mesh_path).is_file():
+        return
+    material = mg.MeshLambertMaterial(
+        color=hex_color(rgba), transparent=True, opacity=float(rgba[3])
+    )
+    node.set_object(loader.from_file(mesh_path), material)
+
+
 def draw_constraint(
     node: Any, c: Constraint | None, X0: np.ndarray, plane: Any, reach: float
 ) -> None:
@@ -59,7 +80,7 @@ def draw_constraint(
         color=hex_color(SURFACE_RGBA), transparent=True, opacity=SURFACE_RGBA[3]
     )
     thin = max(0.002, 0.006 * reach)
-    size = 1.5 * reach
+    size = 1.0 * reach
     T = np.eye(4)
     if isinstance(c, Sphere):
         d = None if plane is None else float(plane[0] @ c.center - plane[1])

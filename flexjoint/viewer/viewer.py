@@ -34,6 +34,7 @@ from ._drawing import (
     GHOST_RGBA,
     draw_arrow,
     draw_constraint,
+    ghost_mesh,
     hex_color,
     translation,
 )
@@ -172,6 +173,8 @@ class Viewer:
         gviz = MeshcatVisualizer(self.model, None, ghost_model)
         gviz.initViewer(viewer=self.vis)
         gviz.loadViewerModel(rootNodeName=GHOST)
+        for obj in ghost_model.geometryObjects:  # meshes: Pinocchio drops the ghost material
+            ghost_mesh(self.vis[f"{GHOST}/visuals/{obj.name}"], obj.meshPath, GHOST_RGBA)
         self.visual_nodes = [f"{ROBOT}/visuals/{o.name}" for o in self.visual_model.geometryObjects]
         self.ghost_nodes = [f"{GHOST}/visuals/{o.name}" for o in ghost_model.geometryObjects]
         self.ghost_visible = True

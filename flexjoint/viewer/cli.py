@@ -1,0 +1,161 @@
+"""Command-line glue: ``flexjoint replay`` and the ``--viz`` options of ``flexjoint simulate``.
+
+``flexjoint/cli.py`` calls :func:`add_replay_parser` and
+:func:`add_viz_arguments` while it builds its parser, and
+:func:`make_live_callback` when ``simulate --viz`` starts a run. This module
+imports neither meshcat nor the viewer until a command needs them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import atexit
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from ..exceptions import ViewerError
+
+
+def _speed(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"speed must be a number, got {text!r}") from None
+    if not value >= 0:
+        raise argparse.ArgumentTypeError(f"speed must be >= 0, got {text!r}")
+    return value
+
+
+def add_viz_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add ``--viz``, ``--speed S`` and ``--no-browser`` to the ``simulate`` command."""
+    group = parser.add_argument_group("live view")
+    group.add_argument(
+        "--viz", action="store_true", help="show the run in the browser while it is computed"
+    )
+    group.add_argument(
+        "--speed",
+        type=_speed,
+        default=1.0,
+        help="run seconds per wall second for --viz (default 1 = real time; 0 = as fast as "
+        "possible)",
+    )
+    group.add_argument(
+        "--no-browser",
+        action="store_true",
+        help="do not open a browser (print the viewer's URL only)",
+    )
+
+
+def hold(url: str | None, *, enabled: bool | None = None) -> None:
+    """Keep the viewer's page served until Ctrl-C (only on a terminal unless ``enabled``)."""
+    if enabled is None:
+        enabled = sys.stdin is not None and sys.stdin.isatty()
+    if not enabled or not url:
+        return
+    print(f"flexjoint viewer: scene kept at {url}; press Ctrl-C to quit", file=sys.stderr)
+    try:
+        while True:
+            time.sleep(3600)
+    except KeyboardInterrupt:
+        print("", file=sys.stderr)
+
+
+def finish_live(live: Any, *, wait: bool | None = None) -> None:
+    """After a ``--viz`` run: draw the final state and paths, then :func:`hold` the page."""
+    if live is None or getattr(live, "_finished", False):
+        return
+    live._finished = True
+    live.finish()
+    hold(live.url, enabled=wait)
+
+
+def make_live_callback(args: argparse.Namespace, plant: Any) -> Any:
+    """The ``on_tick`` callback for ``simulate --viz`` (a :class:`LiveView`), or None.
+
+    Reads ``args.viz``, ``args.speed`` and ``args.no_browser``. When the
+    command ends, the final state is drawn and, on a terminal, the page stays
+    served until Ctrl-C (an exit hook calls :func:`finish_live`; calling it
+    yourself after ``simulate`` does the same earlier).
+    """
+    if not getattr(args, "viz", False):
+        return None
+    from .live import LiveView
+
+    speed = getattr(args, "speed", 1.0)
+    live = LiveView(
+        plant,
+        speed=speed,
+        open_browser=not getattr(args, "no_browser", False),
+        port=getattr(args, "port", None),
+    )
+    atexit.register(finish_live, live)
+    return live
+
+
+def add_replay_parser(subparsers: Any) -> argparse.ArgumentParser:
+    """Register ``replay RUN.npz [--html OUT.html] [--no-browser] [--speed S]``.
+
+    The parser's ``func`` default is :func:`run_replay`.
+    """
+    p = subparsers.add_parser(
+        "replay",
+        help="play a saved run in the browser, or write it as a self-contained HTML file",
+        description="Play a run log (.npz) in the browser (meshcat), or with --html write a "
+        "self-contained page that opens from disk without Python.",
+    )
+    p.add_argument("run", metavar="RUN.npz", help="run log written by `simulate --out`")
+    p.add_argument("--html", metavar="OUT.html", default=None, help="write an HTML replay here")
+    p.add_argument("--no-browser", action="store_true", help="do not open a browser")
+    p.add_argument(
+        "--speed",
+        type=_speed,
+        default=1.0,
+        help="run seconds per playback second (default 1 = real time)",
+    )
+    p.add_argument("--fps", type=float, default=30.0, help="animation frames per second")
+    p.add_argument("--port", type=int, default=None, help="web port (default: first free >= 7000)")
+    p.set_defaults(func=run_replay)
+    return p
+
+
+def run_replay(args: argparse.Namespace, *, wait: bool | None = None) -> int:
+    """Carry out ``flexjoint replay`` (see :func:`add_replay_parser`); returns the exit status.
+
+    With ``--html`` only the file is written (no server). Otherwise the run
+    plays in the browser and the page stays served until Ctrl-C (on a terminal).
+    """
+    from .replay import replay, write_replay_html
+
+    speed = float(args.speed)
+    if speed <= 0:
+        raise ViewerError(f"replay speed must be > 0 (1 = real time), got {speed:g}")
+    if args.html:
+        out = write_replay_html(args.run, Path(args.html), fps=args.fps, speed=speed)
+        print(f"HTML replay: {out.resolve()} ({out.stat().st_size / 1e6:.1f} MB)")
+        return 0
+    viewer = replay(
+        args.run,
+        speed=speed,
+        fps=args.fps,
+        port=getattr(args, "port", None),
+        open_browser=not args.no_browser,
+        quiet=True,
+    )
+    print(f"replay of {args.run}: {viewer.url}")
+    try:
+        hold(viewer.url, enabled=wait)
+    finally:
+        viewer.close()
+    return 0
+
+
+__all__ = [
+    "add_replay_parser",
+    "add_viz_arguments",
+    "finish_live",
+    "hold",
+    "make_live_callback",
+    "run_replay",
+]
