@@ -1,0 +1,79 @@
+"""The benchmarks run (``flexjoint bench --quick``) and write well-formed rows.
+
+No timing is asserted: the machine is shared and noisy.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+
+import pytest
+
+from flexjoint import bench
+
+NUMERIC = ("median_us", "iqr_us", "p90_us", "n", "ratio")
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    out = tmp_path_factory.mktemp("bench")
+    parser = argparse.ArgumentParser()
+    bench.add_bench_parser(parser.add_subparsers(dest="command"))
+    args = parser.parse_args(
+        ["bench", "--quick", "--json", str(out / "bench.json"), "--plot", str(out / "scaling.png")]
+    )
+    assert args.func is bench.run_bench
+    assert bench.run_bench(args) == 0
+    return json.loads((out / "bench.json").read_text()), out
+
+
+def test_rows_cover_every_robot_controller_and_metric(quick):
+    result, _ = quick
+    assert result["meta"]["mode"] == "quick"
+    rows = result["rows"]
+    keys = {(r["robot"], r["controller"], r["metric"]) for r in rows}
+    assert len(keys) == len(rows), "one row per (robot, controller, metric)"
+    for robot in bench.ROBOTS:
+        for ctrl in bench.CONTROLLERS:
+            assert (robot, ctrl, "step") in keys
+            assert (robot, ctrl, "floor") in keys
+    sims = [r for r in rows if r["metric"] == "sim"]
+    assert {r["controller"] for r in sims} >= {"iris-known", "iris-adaptive-robust"}
+    chains = {r["n_joints"] for r in rows if r["robot"].startswith("chain-")}
+    assert len(chains) >= 2
+
+
+def test_every_value_is_finite_and_positive(quick):
+    result, _ = quick
+    for row in result["rows"]:
+        for key in NUMERIC:
+            assert key in row, (row, key)
+        for key, value in row.items():
+            if isinstance(value, (int, float)) and not isinstance(value, bool):
+                assert math.isfinite(value) and value > 0, (row["robot"], row["controller"], key)
+        assert isinstance(row["n"], int) and row["n"] >= 1
+
+
+def test_ratio_is_step_over_floor(quick):
+    result, _ = quick
+    rows = {(r["robot"], r["controller"], r["metric"]): r for r in result["rows"]}
+    for (robot, ctrl, metric), row in rows.items():
+        if metric == "step":
+            floor = rows[robot, ctrl, "floor"]
+            assert row["ratio"] == pytest.approx(row["median_us"] / floor["median_us"])
+
+
+def test_markdown_and_figure(quick):
+    result, out = quick
+    text = bench.markdown(result)
+    assert "| iris | two-stage |" in text and "| joints |" in text
+    png = (out / "scaling.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_chain_urdf_is_a_valid_robot():
+    case = bench.chain_case(3)
+    assert case.n == 3 and case.kappa == 1
+    assert all(case.plant.robot.model.inertias[j].mass > 0 for j in range(1, 4))
