@@ -132,9 +132,7 @@ def animate(
     viewer.display(q[0], qm[0], lam[0])
     anim = Animation(default_framerate=fps)
     scaled = {n for n in viewer.force_nodes if n is not None}
-    for obj, node in zip(
-        viewer.visual_model.geometryObjects, viewer.visual_nodes, strict=True
-    ):
+    for obj, node in zip(viewer.visual_model.geometryObjects, viewer.visual_nodes, strict=True):
         if not np.allclose(obj.meshScale, 1.0):
             scaled.update({node, node.replace(f"{ROOT}/robot", GHOST)})
     for k, row in enumerate(rows):
