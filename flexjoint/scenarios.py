@@ -254,7 +254,7 @@ def _panda(adaptive: bool = False, *, derivatives: str = "difference"):
     centre = centre_start + np.array([PANDA_CIRCLE_RADIUS, 0.0, 0.0])
     model_robot = panda_robot()
     if adaptive:
-        model_robot = model_robot.scaled(np.where(np.arange(7) % 2 == 0, 1.3, 0.7), 1.3, 0.7, 1.3)
+        model_robot = model_robot.scaled([1.3, 0.7] * 3 + [1.3], 1.3, 0.7, 1.3)
     model, _ = panda_table(model_robot)
     ref = panda_circle_reference(model, centre)
     g = PANDA_GAINS

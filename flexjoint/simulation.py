@@ -76,12 +76,14 @@ def simulate(
     if not (max_step > 0 and math.isfinite(max_step)):
         raise SimulationError(f"max_step must be finite and > 0 [s], got {max_step!r}")
     limits = dict(DEFAULT_BOUNDS)
-    for name, value in (bounds or {}).items():
+    for name, bound in (bounds or {}).items():
         if name not in BOUND_SIGNALS:
             raise SimulationError(
                 f"cannot bound unknown signal {name!r}; use one of {BOUND_SIGNALS}"
             )
-        limits[name] = float(value)
+        if not float(bound) > 0:
+            raise SimulationError(f"bound of {name!r} must be > 0, got {bound!r}")
+        limits[name] = float(bound)
 
     n, k = plant.n, plant.kappa
     N = int(round(duration / period)) + 1
@@ -108,7 +110,6 @@ def simulate(
     }
     meta.update(metadata or {})
     controller.reset()
-    K = plant.robot.stiffness
     u = np.zeros(n)
 
     def diverge(row: int, t: float, signal: str, detail: str) -> RunLog:
@@ -161,23 +162,27 @@ def simulate(
         sig["t"][i] = t
         for name, value in row.items():
             sig[name][i] = value
-        sig["q_des"][i] = out.q_des
+        q_des = out.q_des if out.q_des is not None else controller.desired_configuration(t)
+        sig["q_des"][i] = np.nan if q_des is None else q_des
         sig["tau_sd"][i] = out.tau_sd
         sig["lam_des"][i] = out.lam_des
-        for name, value in out.extras.items():
+        for name, extra in out.extras.items():
             arr = extras.get(name)
             if arr is None:
-                value = np.asarray(value, dtype=float)
-                arr = extras[name] = np.zeros((N, *value.shape))
-            arr[i] = value
+                arr = extras[name] = np.zeros((N, *np.shape(extra)))
+            arr[i] = extra
         if on_tick is not None:
             on_tick(t, x, out)
         bar.update(t)
         if i == N - 1:
             break
         held = u.copy()
+
+        def rhs(y: np.ndarray, _u: np.ndarray = held) -> np.ndarray:
+            return plant.derivative(y, _u)
+
         x = integrate_interval(
-            lambda y, _u=held: plant.derivative(y, _u),
+            rhs,
             x,
             period,
             method=integrator,
@@ -186,7 +191,6 @@ def simulate(
         if not np.all(np.isfinite(x)):
             return diverge(i + 1, t + period, "state", "the plant state became non-finite")
     bar.close()
-    del K
     return RunLog(sig, extras, {**meta, "status": "completed"})
 
 

@@ -64,6 +64,9 @@ class Polynomial(Trajectory):
     duration: float
     order: int = 5
     _coeffs: np.ndarray = field(init=False, repr=False, compare=False)
+    _exponents: np.ndarray = field(init=False, repr=False, compare=False)
+    _derivative_rows: np.ndarray = field(init=False, repr=False, compare=False)
+    _delta: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         start = np.atleast_1d(np.asarray(self.start, dtype=float))
@@ -78,31 +81,49 @@ class Polynomial(Trajectory):
             raise TrajectoryError(f"order must be 5 (quintic) or 9 (C^4), got {self.order!r}")
         object.__setattr__(self, "start", start)
         object.__setattr__(self, "goal", goal)
-        object.__setattr__(self, "_coeffs", _smoothstep_coefficients(self.order))
+        coeffs = _smoothstep_coefficients(self.order)
+        object.__setattr__(self, "_coeffs", coeffs)
+        # rows[d, j]: coefficient of x^j in d^d s / dt^d  (x = t / T)
+        rows = np.zeros((ORDER + 1, self.order + 1))
+        for d in range(ORDER + 1):
+            for k in range(d, self.order + 1):
+                rows[d, k - d] = coeffs[k] * np.prod(np.arange(k - d + 1, k + 1)) / self.duration**d
+        object.__setattr__(self, "_exponents", np.arange(self.order + 1, dtype=float))
+        object.__setattr__(self, "_derivative_rows", rows)
+        object.__setattr__(self, "_delta", goal - start)
 
     @property
     def dim(self) -> int:  # type: ignore[override]  # noqa: D102
         return int(np.asarray(self.start).size)
 
     def evaluate(self, t: float) -> np.ndarray:  # noqa: D102
+        out = np.zeros((ORDER + 1, self.dim))
+        if t <= 0:
+            out[0] = self.start
+            return out
+        if t >= self.duration:
+            out[0] = self.goal
+            return out
+        powers = (t / self.duration) ** self._exponents
+        out[:] = np.outer(self._derivative_rows @ powers, self._delta)
+        out[0] += self.start
+        return out
+
+    def evaluate_reference(self, t: float) -> np.ndarray:
+        """Slow, obvious evaluation term by term (a check for :meth:`evaluate`)."""
         T = self.duration
         out = np.zeros((ORDER + 1, self.dim))
         start = np.asarray(self.start)
         delta = np.asarray(self.goal) - start
-        if t <= 0:
-            out[0] = start
-            return out
-        if t >= T:
-            out[0] = start + delta
-            return out
+        t = min(max(t, 0.0), T)
         x = t / T
         c = self._coeffs
         for d in range(ORDER + 1):
-            # d-th derivative of s(x) w.r.t. x, times T^-d
             s = 0.0
-            for k in range(d, len(c)):
-                if c[k]:
-                    s += c[k] * np.prod(np.arange(k - d + 1, k + 1)) * x ** (k - d)
+            if 0 < t < T or d == 0:
+                for k in range(d, len(c)):
+                    if c[k]:
+                        s += c[k] * np.prod(np.arange(k - d + 1, k + 1)) * x ** (k - d)
             out[d] = (start if d == 0 else 0.0) + delta * s / T**d
         return out
 

@@ -47,3 +47,12 @@ def test_bad_trajectories() -> None:
         Polynomial([0.0, 1.0], [1.0], 1.0)
     with pytest.raises(TrajectoryError, match="increase"):
         Spline(np.array([0, 1, 1, 2, 3, 4.0]), np.zeros(6))
+
+
+@pytest.mark.parametrize("order", [5, 9])
+def test_fast_polynomial_matches_term_by_term_reference(order: int) -> None:
+    p = Polynomial([0.3, -1.0], [1.2, 0.5], 1.7, order=order)
+    # rounding scale of each derivative: its polynomial's coefficients times the step
+    scale = np.array([1.0, 1.7**-1, 1.7**-2, 1.7**-3, 1.7**-4])[:, None] * 1e3 * 1.5
+    for t in np.linspace(-0.5, 2.2, 57):
+        assert np.all(np.abs(p.evaluate(t) - p.evaluate_reference(t)) <= 1e-13 * scale)

@@ -23,7 +23,8 @@ class ControlOutput:
     tau_sd
         Desired joint torque (n,) [N m] (equal to ``u`` for the rigid baseline).
     q_des
-        Desired link angles (n,) [rad] (for the log).
+        Desired link angles (n,) [rad] for the log, or None: then the simulator
+        asks :meth:`Controller.desired_configuration` (outside the timed step).
     lam_des
         Desired multipliers (kappa,).
     extras
@@ -32,7 +33,7 @@ class ControlOutput:
 
     u: np.ndarray
     tau_sd: np.ndarray
-    q_des: np.ndarray
+    q_des: np.ndarray | None
     lam_des: np.ndarray
     extras: Mapping[str, np.ndarray] = field(default_factory=dict)
 
@@ -55,6 +56,10 @@ class Controller(ABC):
     @abstractmethod
     def step(self, measurement: Measurement) -> ControlOutput:
         """Compute the input for the coming control period."""
+
+    def desired_configuration(self, t: float) -> np.ndarray | None:
+        """Desired link angles (n,) [rad] at t for the log (None if the controller has none)."""
+        return None
 
 
 class ConstantTorque(Controller):

@@ -46,6 +46,9 @@ class MotionTerms:
         Desired multipliers (kappa,).
     Y
         The regressor used (adaptive only), else None.
+    D, b
+        The model's ``D(q)`` (n, n) and ``C(q, q') q' + G(q)`` (n,) when the
+        stage computed them (reused by :meth:`link_acceleration`), else None.
     """
 
     tau_sd: np.ndarray
@@ -55,6 +58,8 @@ class MotionTerms:
     r: np.ndarray
     lam_d: np.ndarray
     Y: np.ndarray | None = None
+    D: np.ndarray | None = None
+    b: np.ndarray | None = None
 
 
 class ConstrainedMotionController:
@@ -102,13 +107,17 @@ class ConstrainedMotionController:
     # -------------------------------------------------------------- the law
     def feedforward(
         self, q: np.ndarray, dq: np.ndarray, w: np.ndarray, dw: np.ndarray, params: Any = None
-    ) -> tuple[np.ndarray, np.ndarray | None]:
-        """``D w' + C(q, q') w + G`` (n,) [N m] with ``w = L v^1``, ``w' = L v^1' + L' v^1``."""
+    ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None, np.ndarray | None]:
+        """``D w' + C(q, q') w + G`` (n,) [N m] with ``w = L v^1``, ``w' = L v^1' + L' v^1``.
+
+        Returns ``(feedforward, Y, D, b)``: the regressor if one was used, and
+        ``D``, ``b = C q' + G`` if they were computed (else None).
+        """
         model, data = self.robot.model, self._data
         D = pin.crba(model, data, q)
         C = pin.computeCoriolisMatrix(model, data, q, dq)
         G = pin.computeGeneralizedGravity(model, data, q)
-        return D @ dw + C @ w + G, None
+        return D @ dw + C @ w + G, None, D, C @ dq + G
 
     def desired_torque(
         self, t: float, q: np.ndarray, dq: np.ndarray, z: np.ndarray, params: Any = None
@@ -125,19 +134,31 @@ class ConstrainedMotionController:
         v1 = ref[1] - g.Lambda_l * e1
         dv1 = ref[2] - g.Lambda_l * (dq1 - ref[1])
         r = dq1 - v1
-        ff, Y = self.feedforward(q, dq, L @ v1, L @ dv1 + Ld @ v1, params)
+        ff, Y, D, b = self.feedforward(q, dq, L @ v1, L @ dv1 + Ld @ v1, params)
         F_c = kin.J.T @ (lam_d - g.k_I * z)
         tau_sd = ff - g.K_lD * (L @ r) - F_c
-        return MotionTerms(tau_sd, L, Ld, kin.J, r, lam_d, Y)
+        return MotionTerms(tau_sd, L, Ld, kin.J, r, lam_d, Y, D, b)
 
-    def link_acceleration(self, q: np.ndarray, dq: np.ndarray, tau_s: np.ndarray) -> np.ndarray:
-        """Model estimate of ``q_l''`` (n,) [rad/s^2] from (15) (Remark 2)."""
+    def link_acceleration(
+        self, q: np.ndarray, dq: np.ndarray, tau_s: np.ndarray, terms: MotionTerms | None = None
+    ) -> np.ndarray:
+        """Model estimate of ``q_l''`` (n,) [rad/s^2] from (15) (Remark 2).
+
+        ``terms`` from :meth:`desired_torque` at the same ``(q, q')`` lets it
+        reuse ``L``, ``L'``, ``D`` and ``C q' + G``.
+        """
         system = self.model
         model, data = self.robot.model, self._data
-        L, Ld = system.L_and_Ldot(q, dq)
+        if terms is not None:
+            L, Ld = terms.L, terms.Ld
+        else:
+            L, Ld = system.L_and_Ldot(q, dq)
+        if terms is not None and terms.D is not None and terms.b is not None:
+            D, b = terms.D, terms.b
+        else:
+            D = pin.crba(model, data, q)
+            b = pin.nonLinearEffects(model, data, q, dq)
         dq1 = dq[system.independent]
-        D = pin.crba(model, data, q)
-        b = pin.nonLinearEffects(model, data, q, dq)
         rhs = L.T @ (tau_s - D @ (Ld @ dq1) - b)
         ddq1 = np.linalg.solve(L.T @ D @ L, rhs)
         return L @ ddq1 + Ld @ dq1
@@ -156,10 +177,10 @@ class RigidMotionController(ConstrainedMotionController):
 
     def feedforward(  # noqa: D102
         self, q: np.ndarray, dq: np.ndarray, w: np.ndarray, dw: np.ndarray, params: Any = None
-    ) -> tuple[np.ndarray, np.ndarray | None]:
-        ff, _ = super().feedforward(q, dq, w, dw)
+    ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None, np.ndarray | None]:
+        ff, _, D, b = super().feedforward(q, dq, w, dw)
         r = self.robot
-        return ff + r.rotor_inertia * dw + r.rotor_damping * w, None
+        return ff + r.rotor_inertia * dw + r.rotor_damping * w, None, D, b
 
 
 class AdaptiveMotionController(ConstrainedMotionController):
@@ -236,12 +257,12 @@ class AdaptiveMotionController(ConstrainedMotionController):
 
     def feedforward(  # noqa: D102
         self, q: np.ndarray, dq: np.ndarray, w: np.ndarray, dw: np.ndarray, params: Any = None
-    ) -> tuple[np.ndarray, np.ndarray | None]:
+    ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None, np.ndarray | None]:
         P = self.P_hat if params is None else params
         Y = slotine_li_regressor(self.robot, q, dq, w, dw, self._data)
         if self.basis is not None:
             Y = Y[:, self.basis.independent]
-        return Y @ P, Y
+        return Y @ P, Y, None, None
 
     def parameter_rate(self, t: float, terms: MotionTerms) -> np.ndarray:
         """``P_hat' = -Gamma^-1 Y^T L r_l``, eq. (31)."""

@@ -6,6 +6,8 @@ angles (Fig. 8: stable, oscillating) as "q".
 
 from __future__ import annotations
 
+import numpy as np
+
 from ..exceptions import ControllerError
 from ..measurement import Measurement, RotorMeasurement
 from .base import Controller, ControlOutput
@@ -49,10 +51,13 @@ class RigidBaselineController(Controller):
         else:
             q, dq = m.q, m.dq
         terms = self.motion.desired_torque(m.t, q, dq, self.motion.z)
-        q_des = self.motion.reference.full_configuration(m.t)
         extras = {"z": self.motion.z.copy()}
         self.motion.advance(self.period, m.lam, terms)
-        return ControlOutput(terms.tau_sd, terms.tau_sd, q_des, terms.lam_d, extras)
+        return ControlOutput(terms.tau_sd, terms.tau_sd, None, terms.lam_d, extras)
+
+    def desired_configuration(self, t: float) -> np.ndarray:
+        """``q_d = [q_d^1; sigma(q_d^1)]`` (n,) [rad] at t."""
+        return self.motion.reference.full_configuration(t)
 
 
 __all__ = ["FEEDBACKS", "RigidBaselineController"]

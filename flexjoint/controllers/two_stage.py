@@ -127,7 +127,7 @@ class TwoStageController(Controller):
         m = measurement
         motion = self.motion
         terms = motion.desired_torque(m.t, m.q, m.dq, motion.z)
-        ddq = motion.link_acceleration(m.q, m.dq, m.tau_s)
+        ddq = motion.link_acceleration(m.q, m.dq, m.tau_s, terms)
         P_rate = motion.parameter_rate(m.t, terms)
         if self.derivatives == "model":
             d1, d2 = self._model_derivatives(m, ddq, terms.tau_sd, terms.lam_d, P_rate)
@@ -137,9 +137,12 @@ class TwoStageController(Controller):
         extras = {**extras, "z": motion.z.copy(), "tau_sd_dot": d1, "tau_sd_ddot": d2}
         if motion.parameters is not None:
             extras["P_hat"] = motion.parameters.copy()
-        q_des = motion.reference.full_configuration(m.t)
         motion.advance(self.period, m.lam, terms)
-        return ControlOutput(u, terms.tau_sd, q_des, terms.lam_d, extras)
+        return ControlOutput(u, terms.tau_sd, None, terms.lam_d, extras)
+
+    def desired_configuration(self, t: float) -> np.ndarray:
+        """``q_d = [q_d^1; sigma(q_d^1)]`` (n,) [rad] at t."""
+        return self.motion.reference.full_configuration(t)
 
 
 __all__ = ["DERIVATIVES", "TwoStageController"]
