@@ -50,7 +50,9 @@ MODES: dict[str, dict[str, Any]] = {
     "quick": dict(ticks=30, passes=2, sim_s=0.5, chain=(2, 5, 10), chain_ticks=20, chain_passes=2)}
 IRIS_Q0 = np.array([-np.pi / 2, np.pi / 3])
 IRIS_RADIUS = 0.3313305483867716
-ARM_GAINS = {"K_lD": 5.0, "Lambda_l": 10.0, "k_I": 5.0, "K_tD": 0.02, "Lambda_t": 30.0}
+#: K_tD = 0.02 with the default drives (I_m / K_s = 1e-5 s^2) puts the sampled torque-loop
+#: pole at K_tD T / I_ts = 2 (unstable at 1 kHz: UR5 and Panda diverge at 0.29 s); 0.01 is stable.
+ARM_GAINS = {"K_lD": 5.0, "Lambda_l": 10.0, "k_I": 5.0, "K_tD": 0.01, "Lambda_t": 30.0}
 ARMS: dict[str, tuple[str, tuple[float, ...]]] = {  # constrained frame, start configuration
     "panda": ("panda_hand_tcp", (0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785)),
     "ur5": ("tool0", (0.0, -1.2, 1.5, -1.9, -1.57, 0.3))}
