@@ -64,9 +64,16 @@ class ConstrainedRobot:
         them automatically at ``q_ref`` (pivoted QR of J_c: the kappa columns
         that make ``dPsi/dq^2`` best conditioned become ``q^2``).
     q_ref
-        Configuration used for the automatic partition (default neutral).
+        Configuration used for the automatic partition (default neutral); the
+        constraint Jacobian must have full rank there.
     singular_tol
         Smallest allowed ``sigma_min(dPsi/dq^2) / max(1, sigma_max(J_c))``.
+
+    Raises
+    ------
+    SingularConstraintError
+        The automatic partition was asked for at a ``q_ref`` where ``J_c`` has
+        lost rank (e.g. IRIS's neutral pose, elbow straight, on a circle).
     """
 
     def __init__(
@@ -120,6 +127,17 @@ class ConstrainedRobot:
             dep = np.array([i for i in range(n) if i not in set(idx)])
         self.independent: np.ndarray = indep
         self.dependent: np.ndarray = dep
+        if independent is None:
+            try:
+                self._dependent_block(J, q0)
+            except SingularConstraintError:
+                raise SingularConstraintError(
+                    f"cannot choose the independent joints automatically at "
+                    f"q_ref={np.round(q0, 6).tolist()}: the constraint Jacobian "
+                    f"{np.round(J, 6).tolist()} has lost rank there (the default q_ref is the "
+                    "neutral configuration); pass q_ref= a configuration on the constraint "
+                    "away from singular poses, or independent=[...]"
+                ) from None
 
     # ----------------------------------------------------------- basics
     @property

@@ -261,6 +261,14 @@ def test_partition_errors(iris, panda):
         fj.ConstrainedRobot(iris, sphere, independent=[0]).sigma(np.zeros(2))
 
 
+def test_automatic_partition_needs_a_regular_q_ref(iris):
+    # IRIS's neutral pose has the elbow straight: J_c = 0 there, no partition can be chosen
+    with pytest.raises(fj.SingularConstraintError) as info:
+        fj.ConstrainedRobot(iris, fj.Sphere("tool", radius=IRIS_RADIUS))
+    msg = str(info.value)
+    assert "q_ref=[0.0, 0.0]" in msg and "lost rank" in msg and "pass q_ref=" in msg
+
+
 def test_explicit_partition_by_index(iris):
     system = fj.ConstrainedRobot(iris, fj.Sphere("tool", radius=IRIS_RADIUS), independent=[0])
     assert system.independent.tolist() == [0] and system.dependent.tolist() == [1]
