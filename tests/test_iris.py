@@ -1,6 +1,7 @@
 """The IRIS arm against SPEC's closed form (section 2, with H11 = a1 + 2 a3 cos q2)."""
 
 import numpy as np
+import pinocchio as pin
 import pytest
 from conftest import IRIS_RADIUS, L1, L2, Q2_STAR, point
 
@@ -76,6 +77,25 @@ def test_gravity_equals_closed_form(iris, states):
             iris.nonlinear_effects(q, v),
             closed_form_C(q, v) @ v + closed_form_G(q),
             rtol=0,
+            atol=1e-12,
+        )
+
+
+def test_pinocchio_algorithms_directly(iris, states):
+    # the same closed form straight from Pinocchio's crba / computeCoriolisMatrix / gravity
+    model, data = iris.model, iris.model.createData()
+    for q, v in states:
+        np.testing.assert_allclose(pin.crba(model, data, q), closed_form_D(q), atol=1e-12)
+        np.testing.assert_allclose(
+            pin.computeCoriolisMatrix(model, data, q, v), closed_form_C(q, v), atol=1e-12
+        )
+        np.testing.assert_allclose(
+            pin.computeGeneralizedGravity(model, data, q), closed_form_G(q), atol=1e-12
+        )
+        a = np.array([0.3, -1.1])
+        np.testing.assert_allclose(
+            pin.rnea(model, data, q, v, a),
+            closed_form_D(q) @ a + closed_form_C(q, v) @ v + closed_form_G(q),
             atol=1e-12,
         )
 
