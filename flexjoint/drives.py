@@ -9,6 +9,7 @@ the URDF (``robot.drives.toml``) or are given in code.
 
 from __future__ import annotations
 
+import json
 import math
 import tomllib
 from collections.abc import Iterable, Mapping
@@ -257,10 +258,10 @@ class Drives:
                         "URDF has no <transmission> reduction for it; add gear_ratio"
                     )
                 drive = JointDrive.from_motor(
-                    motor_inertia=float(entry["motor_inertia"]),
-                    gear_ratio=float(ratio),
-                    stiffness=float(entry["stiffness"]),
-                    motor_damping=float(entry.get("motor_damping", 0.0)),
+                    motor_inertia=_number(entry, "motor_inertia", where, name),
+                    gear_ratio=_number({"gear_ratio": ratio}, "gear_ratio", where, name),
+                    stiffness=_number(entry, "stiffness", where, name),
+                    motor_damping=_number(entry, "motor_damping", where, name, 0.0),
                     formula=formula,
                 )
             else:
@@ -270,9 +271,9 @@ class Drives:
                         "motor_inertia with gear_ratio"
                     )
                 drive = JointDrive(
-                    float(entry["inertia"]),
-                    float(entry.get("damping", 0.0)),
-                    float(entry["stiffness"]),
+                    _number(entry, "inertia", where, name),
+                    _number(entry, "damping", where, name, 0.0),
+                    _number(entry, "stiffness", where, name),
                 )
             out.append((str(name), drive))
         return cls(tuple(out))
@@ -282,13 +283,26 @@ class Drives:
         lines = ["# flexjoint drive sidecar: link-side values", ""]
         for name, d in self.joints:
             lines += [
-                f'[joints."{name}"]',
+                f"[joints.{json.dumps(name)}]",  # a TOML basic string
                 f"inertia = {d.inertia!r}",
                 f"damping = {d.damping!r}",
                 f"stiffness = {d.stiffness!r}",
                 "",
             ]
         Path(path).write_text("\n".join(lines))
+
+
+def _number(
+    entry: Mapping[str, object], key: str, where: str, joint: object, default: float | None = None
+) -> float:
+    """``entry[key]`` as a float, or a :class:`DriveError` naming the value."""
+    value = entry.get(key, default)
+    try:
+        return float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise DriveError(
+            f"{where}: joints.{joint}.{key} must be a number, got {value!r}; write e.g. {key} = 1.5"
+        ) from None
 
 
 __all__ = ["Drives", "JointDrive", "reflect"]

@@ -303,8 +303,13 @@ class ConstrainedRobot:
         q2 = (
             self.robot.neutral()[self.dependent]
             if guess is None
-            else np.asarray(guess, dtype=float).copy()
+            else np.array(guess, dtype=float).reshape(-1)
         )
+        if q2.shape != (self.kappa,) or not np.all(np.isfinite(q2)):
+            raise ConstraintError(
+                f"guess for q2 must be {self.kappa} finite numbers (the dependent joints "
+                f"{[self.robot.joint_names[i] for i in self.dependent]}), got {guess!r}"
+            )
         res = np.inf
         nudges = 0
         for _ in range(max_iter):

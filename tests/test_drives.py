@@ -119,7 +119,9 @@ def test_drives_scaled_and_with_drive():
 
 
 def test_sidecar_round_trip(tmp_path):
-    drives = Drives.of({"j1": JointDrive(0.1, 0.2, 30.0), "j 2": JointDrive(0.4, 0.0, 5.5)})
+    drives = Drives.of(
+        {"j1": JointDrive(0.1, 0.2, 30.0), 'j "2"': JointDrive(0.4, 0.0, 5.5 + 1e-12)}
+    )
     path = tmp_path / "arm.drives.toml"
     drives.save(path)
     assert Drives.load(path) == drives
@@ -151,6 +153,11 @@ def test_sidecar_motor_side_with_urdf_gear_ratio(tmp_path):
         ("title = 'no joints'\n", "needs a \\[joints.NAME\\] table"),
         ("[joints.j1]\ninertia = 1.0\nstiffness = -2.0\n", "stiffness.*-2.0"),
         ("this is = = not toml", "not valid TOML"),
+        ('[joints.j1]\ninertia = "heavy"\nstiffness = 1.0\n', "inertia must be a number.*'heavy'"),
+        (
+            "[joints.j1]\nmotor_inertia = 1e-5\ngear_ratio = 'x'\nstiffness = 1.0\n",
+            "gear_ratio.*'x'",
+        ),
     ],
 )
 def test_sidecar_errors_name_the_problem(tmp_path, text, pattern):

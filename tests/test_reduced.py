@@ -257,8 +257,11 @@ def test_partition_errors(iris, panda):
         fj.ConstrainedRobot(iris, [])
     with pytest.raises(fj.ConstraintError, match="not a Constraint"):
         fj.ConstrainedRobot(iris, ["tool"])  # type: ignore[list-item]
+    system = fj.ConstrainedRobot(iris, sphere, independent=[0])
     with pytest.raises(fj.ConstraintError, match="q1 must have shape \\(1,\\)"):
-        fj.ConstrainedRobot(iris, sphere, independent=[0]).sigma(np.zeros(2))
+        system.sigma(np.zeros(2))
+    with pytest.raises(fj.ConstraintError, match="guess for q2 must be 1 finite.*'joint2'"):
+        system.sigma(np.zeros(1), np.zeros(3))
 
 
 def test_automatic_partition_needs_a_regular_q_ref(iris):
