@@ -32,6 +32,9 @@ class RobotSource:
         Joints locked at ``lock_configuration``.
     package_dirs
         Folders searched for ``package://`` meshes.
+    lock_configuration
+        Full-model configuration (nq,) [rad or m] the locked joints are fixed at
+        (empty: neutral).
     """
 
     kind: str
