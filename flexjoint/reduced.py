@@ -127,6 +127,8 @@ class ConstrainedRobot:
             dep = np.array([i for i in range(n) if i not in set(idx)])
         self.independent: np.ndarray = indep
         self.dependent: np.ndarray = dep
+        self._L_template = np.zeros((n, n - self.kappa))
+        self._L_template[indep, np.arange(n - self.kappa)] = 1.0
         if independent is None:
             try:
                 self._dependent_block(J, q0)
@@ -256,11 +258,52 @@ class ConstrainedRobot:
     ) -> tuple[np.ndarray, np.ndarray]:
         """``L(q)`` and ``L'(q, q')`` (n, n - kappa) each."""
         if kin is None or kin.Jdot is None:
-            kin = self.kinematics(q, v)
-        assert kin.Jdot is not None
-        L = self.L(q, kin.J)
+            _, J, Jdot = self._kinematics_tuple(q, v)
+        else:
+            J, Jdot = kin.J, kin.Jdot
+        assert Jdot is not None
+        return self._L_and_Ldot(q, J, Jdot)
+
+    def reduced_kinematics(
+        self, q: np.ndarray, v: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(J_c, J_c', L, L')`` at ``(q, q')`` in one kinematics pass (controller hot path)."""
+        _, J, Jdot = self._kinematics_tuple(q, v)
+        assert Jdot is not None
+        L, Ld = self._L_and_Ldot(q, J, Jdot)
+        return J, Jdot, L, Ld
+
+    def _dependent_inverse(self, J: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """``(dPsi/dq^2)^-1`` (kappa, kappa), with :meth:`_dependent_block`'s singularity test.
+
+        The common, well-conditioned case needs no SVD: ``1/||A2^-1||_F`` bounds
+        the smallest singular value from below and ``||J||_F`` bounds the largest
+        from above, so the exact test runs only when these bounds are inconclusive.
+        """
+        A2 = J[:, self.dependent]
+        tol = self.singular_tol
+        if self.kappa == 1:
+            a = float(A2[0, 0])
+            if abs(a) < tol * max(1.0, float(np.sqrt(J[0] @ J[0]))):
+                self._dependent_block(J, q)  # raises with the full message
+            return np.array([[1.0 / a]])
+        try:
+            inv = np.linalg.inv(A2)
+        except np.linalg.LinAlgError:
+            self._dependent_block(J, q)
+            raise
+        if 1.0 / float(np.linalg.norm(inv)) < tol * max(1.0, float(np.linalg.norm(J))):
+            self._dependent_block(J, q)
+        return inv
+
+    def _L_and_Ldot(
+        self, q: np.ndarray, J: np.ndarray, Jdot: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        inv = self._dependent_inverse(J, q)
+        L = self._L_template.copy()
+        L[self.dependent] = -inv @ J[:, self.independent]
         Ld = np.zeros_like(L)
-        Ld[self.dependent] = -np.linalg.solve(kin.J[:, self.dependent], kin.Jdot @ L)
+        Ld[self.dependent] = -inv @ (Jdot @ L)
         return L, Ld
 
     def full(self, q1: np.ndarray, q2: np.ndarray) -> np.ndarray:

@@ -278,3 +278,30 @@ def test_explicit_partition_by_index(iris):
     assert system.n_free == 1 and system.kappa == 1
     assert "independent=['joint1']" in repr(system)
     assert system.describe()[0]["type"] == "sphere"
+
+
+def test_fast_L_and_Ldot_match_the_svd_checked_reference(iris_system) -> None:
+    """The hot-path L, L' (no SVD) equal L() (SVD-checked solve) and FD of L."""
+    rng = np.random.default_rng(11)
+    for _ in range(5):
+        q = iris_system.project(np.array([rng.uniform(-2, 2), 1.0]))
+        v = iris_system.L(q) @ rng.normal(size=1)
+        J, Jdot, L, Ld = iris_system.reduced_kinematics(q, v)
+        assert np.allclose(L, iris_system.L(q), atol=1e-14)
+        kin = iris_system.kinematics(q, v)
+        assert np.allclose(J, kin.J) and np.allclose(Jdot, kin.Jdot)
+        h = 1e-7
+        fd = (
+            iris_system.L(iris_system.project(q + h * v))
+            - iris_system.L(iris_system.project(q - h * v))
+        ) / (2 * h)
+        assert np.allclose(Ld, fd, atol=1e-6)
+
+
+def test_fast_path_still_refuses_singular_poses(iris) -> None:
+    l1, l2 = 0.18245341614906832, 0.2
+    system = fj.ConstrainedRobot(
+        iris, fj.Sphere("tool", (0, 0, 0), l1 + l2), independent=["joint1"]
+    )
+    with pytest.raises(fj.SingularConstraintError, match="singular"):
+        system.reduced_kinematics(np.array([0.3, 0.0]), np.zeros(2))

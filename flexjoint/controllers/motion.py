@@ -127,17 +127,16 @@ class ConstrainedMotionController:
         ind = system.independent
         ref = self.reference.motion(t)
         lam_d = self.reference.force(t)
-        kin = system.kinematics(q, dq)
-        L, Ld = system.L_and_Ldot(q, dq, kin)
+        J, _, L, Ld = system.reduced_kinematics(q, dq)
         q1, dq1 = q[ind], dq[ind]
         e1 = q1 - ref[0]
         v1 = ref[1] - g.Lambda_l * e1
         dv1 = ref[2] - g.Lambda_l * (dq1 - ref[1])
         r = dq1 - v1
         ff, Y, D, b = self.feedforward(q, dq, L @ v1, L @ dv1 + Ld @ v1, params)
-        F_c = kin.J.T @ (lam_d - g.k_I * z)
+        F_c = J.T @ (lam_d - g.k_I * z)
         tau_sd = ff - g.K_lD * (L @ r) - F_c
-        return MotionTerms(tau_sd, L, Ld, kin.J, r, lam_d, Y, D, b)
+        return MotionTerms(tau_sd, L, Ld, J, r, lam_d, Y, D, b)
 
     def link_acceleration(
         self, q: np.ndarray, dq: np.ndarray, tau_s: np.ndarray, terms: MotionTerms | None = None
