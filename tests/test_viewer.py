@@ -56,6 +56,13 @@ def offline(system: fj.ConstrainedRobot) -> Viewer:
     return Viewer(system, server=False)
 
 
+def ghost_at(viewer: Viewer, q: np.ndarray, name: str = "link2_0") -> np.ndarray:
+    """Where the ghost of visual ``name`` must be for rotor angles ``q``."""
+    T = viewer.placements(q)[f"flexjoint/robot/visuals/{name}"].copy()
+    T[:3, 3] += viewer.ghost_offset
+    return T
+
+
 def matrix(window: RecordingWindow, path: str) -> np.ndarray:
     """The 4x4 transform last sent to ``path`` (meshcat stores it column-major)."""
     return np.array(window.decoded(path)["matrix"]).reshape(4, 4).T
@@ -132,18 +139,18 @@ def test_ghost_follows_rotor_angles_and_switches(offline: Viewer) -> None:
     offline.display(Q0, qm)
     node = f"{GHOST}/visuals/link2_0"
     np.testing.assert_allclose(
-        matrix(w, node), offline.placements(qm)["flexjoint/robot/visuals/link2_0"], atol=1e-12
+        matrix(w, node), ghost_at(offline, qm), atol=1e-12
     )
     offline.show_ghost(False)
     assert w.decoded(GHOST, "properties")[-1]["value"] is False
     offline.display(Q0, Q0 + 0.5)  # hidden: the ghost is not moved
     np.testing.assert_allclose(
-        matrix(w, node), offline.placements(qm)["flexjoint/robot/visuals/link2_0"], atol=1e-12
+        matrix(w, node), ghost_at(offline, qm), atol=1e-12
     )
     offline.show_ghost(True)
     assert w.decoded(GHOST, "properties")[-1]["value"] is True
     np.testing.assert_allclose(
-        matrix(w, node), offline.placements(Q0 + 0.5)["flexjoint/robot/visuals/link2_0"]
+        matrix(w, node), ghost_at(offline, Q0 + 0.5)
     )
 
 
@@ -151,7 +158,7 @@ def test_ghost_exaggeration(system: fj.ConstrainedRobot) -> None:
     viewer = Viewer(system, server=False, ghost_exaggeration=10.0)
     qm = Q0 + np.array([0.01, 0.0])
     viewer.display(Q0, qm)
-    expected = viewer.placements(Q0 + 10 * (qm - Q0))["flexjoint/robot/visuals/link2_0"]
+    expected = ghost_at(viewer, Q0 + 10 * (qm - Q0))
     np.testing.assert_allclose(matrix(viewer.window, f"{GHOST}/visuals/link2_0"), expected)
 
 
@@ -222,7 +229,7 @@ def test_replay_animation_covers_the_run(run: fj.RunLog, system: fj.ConstrainedR
     assert "scale" in clips[FORCE].tracks  # the arrow's length is animated
     ghost = clips[f"{GHOST}/visuals/link2_0"].tracks["position"].values[-1]
     np.testing.assert_allclose(
-        ghost, viewer.placements(run.qm[-1])["flexjoint/robot/visuals/link2_0"][:3, 3]
+        ghost, ghost_at(viewer, run.qm[-1])[:3, 3]
     )
     path = viewer.window.decoded("/meshcat/flexjoint/paths/actual_0", "object")
     data = path["object"]["geometries"][0]["data"]["attributes"]["position"]
@@ -278,15 +285,18 @@ def test_busy_port_error_and_next_free_port() -> None:
     finally:
         blocker.close()
     default = socket.socket()
+    default.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # bind despite TIME_WAIT
     try:
         default.bind(("127.0.0.1", DEFAULT_PORT))
         default.listen()
-    except OSError:
-        pass  # someone already holds it: busy either way
+        held = True
+    except OSError:  # taken by a listening program (then busy as well) or unusable
+        held = bool(_listening_addresses(DEFAULT_PORT))
     try:
         server = start_server(None)
         try:
-            assert server.port != DEFAULT_PORT
+            if held:
+                assert server.port != DEFAULT_PORT
             if Path("/proc/net/tcp").exists():
                 assert _listening_addresses(server.port) == {"127.0.0.1"}
         finally:
@@ -346,3 +356,9 @@ def test_bad_arguments(system: fj.ConstrainedRobot) -> None:
         Viewer(system, server=False, force_scale=0)
     with pytest.raises(fj.ViewerError, match="lacks 'type'"):
         geo.constraint_from_description({"frame": "tool"})
+
+
+def test_planar_ghost_sits_behind_the_plane_of_motion(offline: Viewer) -> None:
+    target, position = offline.camera
+    view = (target - position) / np.linalg.norm(target - position)
+    assert offline.ghost_offset @ view == pytest.approx(0.04 * offline.reach)

@@ -11,12 +11,12 @@ import numpy as np
 from ..constraints import Constraint, Line, Plane, Sphere
 from . import _geometry as geo
 
-SURFACE_RGBA = (0.2, 0.7, 0.35, 0.25)
+SURFACE_RGBA = (0.2, 0.7, 0.35, 0.2)
 RING_RGB = (0.15, 0.6, 0.3)
 FORCE_RGB = (1.0, 0.8, 0.0)
 ACTUAL_RGB = (0.1, 0.1, 0.1)
 DESIRED_RGB = (0.1, 0.75, 0.95)
-GHOST_RGBA = (0.45, 0.55, 0.85, 0.4)
+GHOST_RGBA = (0.85, 0.85, 0.85, 0.45)
 
 
 def hex_color(rgb: Sequence[float]) -> int:
@@ -80,17 +80,17 @@ def draw_constraint(
         color=hex_color(SURFACE_RGBA), transparent=True, opacity=SURFACE_RGBA[3]
     )
     thin = max(0.002, 0.006 * reach)
-    size = 1.0 * reach
+    size = 0.6 * reach
     T = np.eye(4)
     if isinstance(c, Sphere):
         d = None if plane is None else float(plane[0] @ c.center - plane[1])
         if plane is not None and d is not None and abs(d) < c.radius:
             n = plane[0]
             verts, faces = geo.torus_mesh(float(np.sqrt(c.radius**2 - d * d)), thin)
-            node.set_object(
-                mg.TriangularMeshGeometry(verts, faces),
-                mg.MeshLambertMaterial(color=hex_color(RING_RGB)),
+            ring = mg.MeshLambertMaterial(  # translucent: paths on the circle show through
+                color=hex_color(RING_RGB), transparent=True, opacity=0.5
             )
+            node.set_object(mg.TriangularMeshGeometry(verts, faces), ring)
             T[:3, :3] = geo.rotation_from_axis(n, 2)
             T[:3, 3] = c.center - d * n
         else:

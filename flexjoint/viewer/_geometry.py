@@ -187,6 +187,16 @@ def plane_of_motion(
     return n, float(offsets.mean())
 
 
+def sphere_outline(center: np.ndarray, radius: float, normal: np.ndarray | None) -> np.ndarray:
+    """Points (k, 3) [m] spanning a sphere, or only its great circle normal to ``normal``."""
+    c = np.asarray(center, dtype=float)
+    if normal is None:
+        return np.vstack([c + radius * np.eye(3), c - radius * np.eye(3)])
+    R = rotation_from_axis(np.asarray(normal, dtype=float), 2)
+    a = np.linspace(0, 2 * np.pi, 16, endpoint=False)
+    return c + radius * (np.outer(np.cos(a), R[:, 0]) + np.outer(np.sin(a), R[:, 1]))
+
+
 def camera_for(
     center: np.ndarray, radius: float, direction: np.ndarray, fov: float = CAMERA_FOV
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -230,6 +240,7 @@ __all__ = [
     "meshcat_camera_position",
     "plane_of_motion",
     "rotation_from_axis",
+    "sphere_outline",
     "torus_mesh",
     "view_direction",
 ]

@@ -19,6 +19,24 @@ from ..exceptions import FlexJointError, ViewerError
 from ..runlog import RunLog
 from .viewer import GHOST, ROOT, Viewer
 
+#: Restarts the animation after the page's first two frames (see write_replay_html).
+RESTART_JS = """<script>
+(function () {
+    var tries = 0;
+    var timer = setInterval(function () {
+        tries += 1;
+        if (tries > 1200) { clearInterval(timer); return; }
+        if (typeof viewer === "undefined" || !(viewer.animator.duration > 0)) { return; }
+        clearInterval(timer);
+        requestAnimationFrame(function () { requestAnimationFrame(function () {
+            viewer.animator.reset();
+            viewer.animator.play();
+        }); });
+    }, 50);
+})();
+</script>
+"""
+
 
 def _as_log(log: RunLog | str | Path) -> RunLog:
     if isinstance(log, RunLog):
@@ -183,7 +201,11 @@ def write_replay_html(
     animate(viewer, log, fps=fps, speed=speed, loop=loop)
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(viewer.static_html(), encoding="utf-8")
+    page = viewer.static_html()
+    # The first frame (shader compilation, mesh parsing) can take longer than a
+    # short run: restart the animation once the page has drawn itself.
+    page = page.replace("</body>", RESTART_JS + "</body>", 1)
+    out.write_text(page, encoding="utf-8")
     return out
 
 

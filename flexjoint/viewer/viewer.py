@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from ..constraints import Constraint
+from ..constraints import Constraint, Sphere
 from ..exceptions import ViewerError
 from ..reduced import ConstrainedRobot
 from ..robot import FlexibleJointRobot
@@ -78,6 +78,9 @@ class Viewer:
         Show the rotor ghost (switch later with :meth:`show_ghost`).
     ghost_exaggeration
         The ghost is drawn at ``q_l + g (q_m - q_l)``; 1 draws the true rotor angles.
+        For an arm moving in a plane the ghost sits a little behind that plane
+        (4 % of the reach, away from the default camera) so that it does not
+        flicker through the links it overlaps.
     force_scale
         Arrow length per newton of contact force [m/N].
     kappa
@@ -160,6 +163,16 @@ class Viewer:
     def _build(self, ghost: bool) -> None:
         from pinocchio.visualize import MeshcatVisualizer
 
+        self.reach_center, self.reach = self._reach()
+        plane = geo.plane_of_motion(self.model, self.path_ids[0]) if self.model.nv else None
+        self.plane_normal = None if plane is None else plane[0]
+        view = geo.view_direction(self.plane_normal)
+        self.ghost_offset = (
+            np.zeros(3) if plane is None else 0.04 * self.reach * view / np.linalg.norm(view)
+        )
+        # the camera first: a browser gets it before the (possibly large) meshes
+        target, position = geo.camera_for(self.reach_center, self.reach, view)
+        self.set_camera(target, position)
         self.vis[ROOT].delete()
         self.visual_model = self.robot.visual_model()
         self.visual_data = self.visual_model.createData()
@@ -180,9 +193,6 @@ class Viewer:
         self.ghost_visible = True
         self.show_ghost(ghost)
 
-        self.reach_center, self.reach = self._reach()
-        plane = geo.plane_of_motion(self.model, self.path_ids[0]) if self.model.nv else None
-        self.plane_normal = None if plane is None else plane[0]
         X0 = geo.frame_positions(self.model, self.data, self.robot.neutral(), self.constraint_ids)
         for i, c in enumerate(self.constraints):
             draw_constraint(self.vis[f"{ROOT}/constraints/{i}"], c, X0[i], plane, self.reach)
@@ -193,10 +203,6 @@ class Viewer:
                 continue
             self.force_nodes.append(f"{ROOT}/force/{i}")
             draw_arrow(self.vis[f"{ROOT}/force/{i}"], max(0.004, 0.01 * self.reach))
-        target, position = geo.camera_for(
-            self.reach_center, self.reach, geo.view_direction(self.plane_normal)
-        )
-        self.set_camera(target, position)
 
     def _reach(self) -> tuple[np.ndarray, float]:
         pin.forwardKinematics(self.model, self.data, self.robot.neutral())
@@ -263,6 +269,7 @@ class Viewer:
             pin.updateGeometryPlacements(model, data, gm, gd)
             for node, obj, M in zip(self.ghost_nodes, gm.geometryObjects, gd.oMg, strict=True):
                 out[node] = M.homogeneous @ np.diag([*obj.meshScale, 1.0])
+                out[node][:3, 3] += self.ghost_offset
         return out
 
     def display(
@@ -312,13 +319,13 @@ class Viewer:
         meshcat's orbit controls always look at the origin of the page, so the
         scene (with the grid and axes) is shifted by ``-target`` instead.
         """
-        shift = translation(*(-np.asarray(target, dtype=float)))
-        for node in ("/meshcat", "/Grid", "/Axes"):
-            self.vis[node].set_transform(shift)
         self.camera = (np.asarray(target, dtype=float), np.asarray(position, dtype=float))
         self.vis["/Cameras/default/rotated/<object>"].set_property(
             "position", geo.meshcat_camera_position(target, position)
         )
+        shift = translation(*(-np.asarray(target, dtype=float)))
+        for node in ("/meshcat", "/Grid", "/Axes"):
+            self.vis[node].set_transform(shift)
 
     def fit_camera(self, qs: np.ndarray) -> None:
         """Aim the camera at the motion of configurations ``qs`` (N, n)."""
@@ -326,11 +333,19 @@ class Viewer:
         pts = np.concatenate(
             [geo.frame_positions(self.model, self.data, q, ids) for q in np.atleast_2d(qs)]
         )
-        lo, hi = pts.min(axis=0), pts.max(axis=0)
-        radius = max(0.6 * float(np.linalg.norm(hi - lo)), 0.5 * self.reach)
-        target, position = geo.camera_for(
-            0.5 * (lo + hi), radius, geo.view_direction(self.plane_normal)
+        outline = [
+            geo.sphere_outline(c.center, c.radius, self.plane_normal)
+            for c in self.constraints  # a sphere (or the circle) the arm moves on stays in view
+            if isinstance(c, Sphere) and c.radius < 2 * self.reach
+        ]
+        every = np.vstack([pts, *outline])
+        center = 0.5 * (every.min(axis=0) + every.max(axis=0))
+        radius = max(
+            1.25 * float(np.max(np.linalg.norm(pts - center, axis=1))),  # links have thickness
+            max((float(np.max(np.linalg.norm(o - center, axis=1))) for o in outline), default=0),
+            0.5 * self.reach,
         )
+        target, position = geo.camera_for(center, radius, geo.view_direction(self.plane_normal))
         self.set_camera(target, position)
 
     # ------------------------------------------------------------ output
