@@ -123,7 +123,7 @@ def color(img: np.ndarray, px: tuple[int, int]) -> np.ndarray:
 
 
 def settle(page: Any, path: list[str], xyz: np.ndarray) -> None:
-    """Wait until scene node ``path`` has its geometry, sits at ``xyz``, and two frames were drawn."""
+    """Wait until node ``path`` has its geometry and sits at ``xyz``, then for two frames."""
     page.wait_for_function(
         """([path, xyz]) => {
             const node = viewer.scene_tree.find(path), p = node.object.position;
