@@ -22,7 +22,7 @@ import numpy as np
 import pinocchio as pin
 
 from .constraints import Plane, Sphere
-from .controllers.base import Controller
+from .controllers.base import Controller, ControlOutput
 from .controllers.gains import MotionGains, TorqueGains, check_gains
 from .controllers.motion import AdaptiveMotionController as Adaptive
 from .controllers.motion import ConstrainedMotionController as Known
@@ -58,7 +58,7 @@ ARMS: dict[str, tuple[str, tuple[float, ...]]] = {  # constrained frame, start c
     "ur5": ("tool0", (0.0, -1.2, 1.5, -1.9, -1.57, 0.3))}
 
 
-def summary(samples_ns: Sequence[float]) -> dict[str, float]:
+def summary(samples_ns: Sequence[float] | np.ndarray) -> dict[str, float]:
     """Median, interquartile range and 90th percentile [us] of timings given in [ns]."""
     a = np.asarray(samples_ns, dtype=float) * 1e-3
     p25, p50, p75, p90 = np.percentile(a, [25, 50, 75, 90])
@@ -130,16 +130,16 @@ def iris_case() -> Case:
 def plane_case(name: str, load: Callable[[], FlexibleJointRobot], frame: str,
                q_start: Sequence[float]) -> Case:
     """``frame`` on the horizontal plane through its position at ``q_start``; q^1 moves 0.1 rad."""
-    q_start = np.asarray(q_start, dtype=float)
+    q0 = np.asarray(q_start, dtype=float)
     probe = load()
     data = probe.model.createData()
-    pin.framesForwardKinematics(probe.model, data, q_start)
+    pin.framesForwardKinematics(probe.model, data, q0)
     point = data.oMf[probe.frame_id(frame)].translation.copy()
     factors = np.where(np.arange(probe.n) % 2 == 0, 1.3, 0.7)
     wrong = {"link_factors": factors, "inertia": 1.3, "damping": 0.7, "stiffness": 1.3}
     return Case(name, load,
-                lambda r: ConstrainedRobot(r, Plane(frame, point, (0, 0, 1)), q_ref=q_start),
-                q_start, ARM_GAINS, wrong, 0.01, lambda q1: Polynomial(q1, q1 + 0.1, 2.0))
+                lambda r: ConstrainedRobot(r, Plane(frame, point, (0, 0, 1)), q_ref=q0),
+                q0, ARM_GAINS, wrong, 0.01, lambda q1: Polynomial(q1, q1 + 0.1, 2.0))
 
 
 def arm_case(name: str) -> Case:
@@ -176,7 +176,11 @@ def record(case: Case, ticks: int) -> list[Measurement]:
     """Measurements (with rotor angles) of ``ticks`` ticks of a two-stage known closed loop."""
     ctrl, kept = case.controller("two-stage")[0], []
     inner = ctrl.step
-    ctrl.step = lambda m: (kept.append(m), inner(m))[1]  # type: ignore[method-assign]
+
+    def step(m: Measurement) -> ControlOutput:
+        kept.append(m)
+        return inner(m)
+    ctrl.step = step  # type: ignore[method-assign,assignment]
     ctrl.uses_rotor_angles = True  # RotorMeasurement is a Measurement: it feeds every controller
     simulate(case.plant, ctrl, case.x0, (ticks - 0.5) * ctrl.period, progress=False,
              raise_on_divergence=False)
@@ -253,13 +257,15 @@ def bench_simulation(sim_s: float, names: Sequence[str] | None = None) -> list[d
     """Rows ``sim`` (per-tick wall time, real-time factor) for each IRIS scenario."""
     from . import scenarios
 
-    rows = []
+    rows, stamps = [], []  # stamps: the start, then one per control tick
+
+    def on_tick(t: float, x: np.ndarray, out: ControlOutput) -> None:
+        stamps.append(time.perf_counter_ns())
     for name in names or scenarios.IRIS_SCENARIOS:
         built = scenarios.build(name, sim_s)
-        stamps = [time.perf_counter_ns()]  # then one per control tick
+        stamps[:] = [time.perf_counter_ns()]
         log = simulate(built.plant, built.controller, built.x0, built.duration, progress=False,
-                       on_tick=lambda t, x, out, s=stamps: s.append(time.perf_counter_ns()),
-                       raise_on_divergence=False)
+                       on_tick=on_tick, raise_on_divergence=False)
         wall = (time.perf_counter_ns() - stamps[0]) * 1e-9
         simulated = max(len(stamps) - 2, 1) * built.controller.period  # ticks at 0, T, ..., t_end
         stamps += [] if len(stamps) > 1 else [time.perf_counter_ns()]
