@@ -138,20 +138,14 @@ def test_ghost_follows_rotor_angles_and_switches(offline: Viewer) -> None:
     qm = Q0 + np.array([0.3, -0.2])
     offline.display(Q0, qm)
     node = f"{GHOST}/visuals/link2_0"
-    np.testing.assert_allclose(
-        matrix(w, node), ghost_at(offline, qm), atol=1e-12
-    )
+    np.testing.assert_allclose(matrix(w, node), ghost_at(offline, qm), atol=1e-12)
     offline.show_ghost(False)
     assert w.decoded(GHOST, "properties")[-1]["value"] is False
     offline.display(Q0, Q0 + 0.5)  # hidden: the ghost is not moved
-    np.testing.assert_allclose(
-        matrix(w, node), ghost_at(offline, qm), atol=1e-12
-    )
+    np.testing.assert_allclose(matrix(w, node), ghost_at(offline, qm), atol=1e-12)
     offline.show_ghost(True)
     assert w.decoded(GHOST, "properties")[-1]["value"] is True
-    np.testing.assert_allclose(
-        matrix(w, node), ghost_at(offline, Q0 + 0.5)
-    )
+    np.testing.assert_allclose(matrix(w, node), ghost_at(offline, Q0 + 0.5))
 
 
 def test_ghost_exaggeration(system: fj.ConstrainedRobot) -> None:
@@ -228,9 +222,7 @@ def test_replay_animation_covers_the_run(run: fj.RunLog, system: fj.ConstrainedR
     )
     assert "scale" in clips[FORCE].tracks  # the arrow's length is animated
     ghost = clips[f"{GHOST}/visuals/link2_0"].tracks["position"].values[-1]
-    np.testing.assert_allclose(
-        ghost, ghost_at(viewer, run.qm[-1])[:3, 3]
-    )
+    np.testing.assert_allclose(ghost, ghost_at(viewer, run.qm[-1])[:3, 3])
     path = viewer.window.decoded("/meshcat/flexjoint/paths/actual_0", "object")
     data = path["object"]["geometries"][0]["data"]["attributes"]["position"]
     assert data["itemSize"] == 3

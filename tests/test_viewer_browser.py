@@ -21,7 +21,7 @@ import pytest
 
 import flexjoint as fj
 
-CHROMIUM = "/usr/bin/chromium"
+CHROMIUM = os.environ.get("FLEXJOINT_CHROMIUM", "/usr/bin/chromium")  # Debian's package
 FLAGS = [  # SPEC section 6 (Playwright passes --user-data-dir itself)
     "--headless",
     "--no-sandbox",
@@ -49,9 +49,12 @@ def artifacts(request: pytest.FixtureRequest) -> Path:
     root = Path(__file__).resolve().parents[1]
     folder = Path(os.environ.get("FLEXJOINT_ARTIFACTS") or root / "artifacts" / "screenshots")
     folder.mkdir(parents=True, exist_ok=True)
-    reporter = request.config.pluginmanager.getplugin("terminalreporter")
-    if reporter is not None:
-        reporter.write_line(f"\nviewer screenshots: {folder.resolve()}")
+    capture = request.config.pluginmanager.getplugin("capturemanager")
+    if capture is not None:
+        with capture.global_and_fixture_disabled():  # shown even when the tests pass
+            print(f"\nviewer screenshots: {folder.resolve()}")
+    else:
+        print(f"viewer screenshots: {folder.resolve()}")
     return folder
 
 
