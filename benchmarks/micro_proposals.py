@@ -32,6 +32,10 @@ def med(fn, items, passes):
     return float(np.median(out)) * 1e-3
 
 
+def _parts(result):
+    return list(result) if isinstance(result, tuple) else [result]
+
+
 def compare(label, current, proposed, items, check=True):
     """Print current vs proposed medians (5 interleaved rounds) and the max difference."""
     a, b = [], []
@@ -43,7 +47,7 @@ def compare(label, current, proposed, items, check=True):
     if check:
         diff = 0.0
         for m in items[:50]:
-            for x, y in zip(np.atleast_1d(current(m)), np.atleast_1d(proposed(m)), strict=True):
+            for x, y in zip(_parts(current(m)), _parts(proposed(m)), strict=True):
                 diff = max(diff, float(np.max(np.abs(np.asarray(x) - np.asarray(y)))))
         err = f"  max|diff| {diff:.1e}"
     print(f"  {label:60s} {ca:7.2f} -> {cb:6.2f} us (saves {ca - cb:6.2f}){err}")
@@ -99,19 +103,26 @@ def proposals(name):
     step = med(known.step, items, 5)
     print(f"  two-stage known step now: {step:.1f} us")
     total = 0.0
-    kin = {id(m): system.kinematics(m.q, m.dq) for m in items}
 
-    # 1. kinematics: constant Hessian and gradient arrays allocated per call
-    total += compare("kinematics: generic loop -> one constraint, constant Hessian",
-                     lambda m: system._kinematics_tuple(m.q, m.dq)[1:], lean_kinematics(system),
-                     items)
+    # 1-3. J_c, J_c', L, L' (the motion stage's kinematics): generic constraint loop with
+    # per-call Hessian/gradient arrays, matrix inverse of the kappa x kappa block
+    LL, lk = lean_L(system), lean_kinematics(system)
+    if hasattr(system, "reduced_kinematics"):
+        def current(m):
+            J, Jd, L, Ld = system.reduced_kinematics(m.q, m.dq)
+            return J, Jd, L, Ld
+    else:  # before 540df87
+        def current(m):
+            kin = system.kinematics(m.q, m.dq)
+            return (kin.J, kin.Jdot, *system.L_and_Ldot(m.q, m.dq, kin))
 
-    # 2+3. L, L': two SVDs for the singular check, two tiny np.linalg.solve
+    def proposed(m):
+        J, Jd = lk(m)
+        return (J, Jd, *LL(J, Jd))
+
     if system.kappa == 1:
-        LL = lean_L(system)
-        total += compare("L, L': 2 SVDs + 2 solves (k x k) -> closed form, 1/a",
-                         lambda m: system.L_and_Ldot(m.q, m.dq, kin[id(m)]),
-                         lambda m: LL(kin[id(m)].J, kin[id(m)].Jdot), items)
+        total += compare("J, J', L, L': one constraint, constant Hessian, closed-form L",
+                         current, proposed, items)
 
     # 4. q'' estimate (15): numpy projection + solve -> pin.forwardDynamics (KKT in C++)
     terms = {}
@@ -196,7 +207,34 @@ def proposals(name):
     P = am.P_hat.copy()
     sav += compare("_sync_model: n x Inertia.FromDynamicParameters per step",
                    lambda m: am._sync_model(P), lambda m: None, items, False)
+    aterms = {id(m): am.desired_torque(m.t, m.q, m.dq, am.z) for m in items}
+    sav += compare("parameter_rate twice per step (step + advance) -> once",
+                   lambda m: (am.parameter_rate(0.0, aterms[id(m)]),
+                              am.parameter_rate(0.0, aterms[id(m)])),
+                   lambda m: am.parameter_rate(0.0, aterms[id(m)]), items, False)
     print(f"  adaptive: further saving {sav:.1f} us of {astep:.1f} us")
+
+    # simulation: Plant.measure solves the KKT at x twice (derivative, constraint_force)
+    plant = case.plant
+    x = case.x0
+    u = np.zeros(plant.n)
+
+    def measure_reuse(m):
+        xd = plant.derivative(x, u)
+        lam = plant._data.lambda_c.copy()
+        h = 1e-6
+        dlam = (plant.constraint_force(x + h * xd) - plant.constraint_force(x - h * xd)) / (2 * h)
+        return xd, lam, dlam
+
+    def measure_now(m):
+        me = plant.measure(0.0, x, u)
+        return plant.derivative(x, u), me.lam, me.dlam
+
+    compare("Plant.measure: lambda from the derivative's KKT (1 solve less)",
+            lambda m: plant.measure(0.0, x, u), measure_reuse, items[:50], False)
+    now, new = measure_now(None)[1:], measure_reuse(None)[1:]
+    diff = max(float(np.max(np.abs(a - b))) for a, b in zip(now, new, strict=True))
+    print(f"    (lambda, lambda' differ by {diff:.1e})")
 
 
 def main(names):
