@@ -354,3 +354,26 @@ def test_planar_ghost_sits_behind_the_plane_of_motion(offline: Viewer) -> None:
     target, position = offline.camera
     view = (target - position) / np.linalg.norm(target - position)
     assert offline.ghost_offset @ view == pytest.approx(0.04 * offline.reach)
+
+
+def test_line_is_a_cylinder_and_a_user_constraint_draws_nothing() -> None:
+    robot = fj.load_example_robot("ur5")
+    q0 = np.array([0.3, -1.2, 1.4, -1.6, -1.4, 0.4])
+    frame = robot.model.frames[-1].name
+    line = fj.Line(frame, (0.3, 0.1, 0.4), (0, 1, 0))
+    user = fj.UserConstraint(frame, fun=lambda X: X[:1], grad=lambda X: np.eye(3)[:1])
+    viewer = Viewer(robot, constraints=[line, user], server=False, ghost=False)
+    drawn = viewer.window.decoded("/meshcat/flexjoint/constraints/0", "object")
+    assert drawn["object"]["geometries"][0]["type"] == "CylinderGeometry"
+    with pytest.raises(KeyError):
+        viewer.window.node("/meshcat/flexjoint/constraints/1")
+    viewer.display(q0, lam=np.array([1.0, 2.0, 3.0]))  # the user constraint's arrow is live
+    T = matrix(viewer.window, "/meshcat/flexjoint/force/1")
+    assert geo.arrow_length(T) == pytest.approx(viewer.force_scale * 3.0)
+    # from a log only its description is left: no surface, no arrow, lambda rows inferred
+    logged = [line.describe(), user.describe()]
+    replayed = Viewer(robot, constraints=logged, kappa=3, server=False, ghost=False)
+    assert replayed.dims == [2, 1] and replayed.force_nodes[1] is None
+    replayed.display(q0, lam=np.array([1.0, 2.0, 3.0]))
+    T = matrix(replayed.window, FORCE)
+    assert geo.arrow_length(T) == pytest.approx(replayed.force_scale * np.sqrt(5.0))
