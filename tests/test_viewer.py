@@ -346,6 +346,9 @@ def test_bad_arguments(system: fj.ConstrainedRobot) -> None:
         Viewer("iris", server=False)  # type: ignore[arg-type]
     with pytest.raises(fj.ViewerError, match="force_scale"):
         Viewer(system, server=False, force_scale=0)
+    bare = fj.FlexibleJointRobot(system.robot.model, system.robot.drives, name="bare")
+    with pytest.raises(fj.ViewerError, match="cannot show robot 'bare'.*load_urdf"):
+        Viewer(bare, server=False)
     with pytest.raises(fj.ViewerError, match="lacks 'type'"):
         geo.constraint_from_description({"frame": "tool"})
 

@@ -198,7 +198,7 @@ def hide(viewer: Any, hidden: bool) -> None:
 def test_live_page_renders_iris_and_follows_the_configuration(
     page: Any, artifacts: Path, system: fj.ConstrainedRobot
 ) -> None:
-    from flexjoint.viewer import Viewer
+    from flexjoint.viewer import LiveView, Viewer
 
     robot = system.robot
     with Viewer(system, open_browser=False, quiet=True) as viewer:
@@ -223,6 +223,17 @@ def test_live_page_renders_iris_and_follows_the_configuration(
         assert_iris_drawn(moved, empty, viewer.camera, link_points(robot, q1))
         old = project(viewer.camera, link_points(robot, Q0)["link2"])
         assert np.abs(color(moved, old) - color(first, old)).sum() > 60, "old pose still drawn"
+
+        # the same page as a simulate(on_tick=...) callback: it ends on the run's last state
+        plant = fj.Plant(system)
+        live = LiveView(plant, viewer=viewer, speed=0)
+        torque = fj.ConstantTorque(np.array([30.0, 0.0]), kappa=1)
+        log = fj.simulate(plant, torque, plant.state(Q0), 0.3, on_tick=live)
+        live.finish()
+        last = viewer.placements(log.q[-1])["flexjoint/robot/visuals/link2_0"][:3, 3]
+        settle(page, link2, last)
+        after = shot(page, artifacts, "live_iris_after_run")
+        assert_iris_drawn(after, empty, viewer.camera, link_points(robot, log.q[-1]))
 
 
 def test_html_replay_opens_from_file_and_plays(

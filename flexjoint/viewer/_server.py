@@ -17,6 +17,7 @@ import subprocess
 import sys
 import time
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from ..exceptions import ViewerError
@@ -95,13 +96,16 @@ def start_server(port: int | None = None, *, timeout: float = 20.0) -> ServerPro
     args = [sys.executable, "-u", "-m", "flexjoint.viewer._server"]
     if port is not None:
         args += ["--port", str(port)]
+    env = dict(os.environ)  # make sure the subprocess imports this very flexjoint
+    package_root = str(Path(__file__).resolve().parents[2])
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (package_root, env.get("PYTHONPATH")) if p)
     proc = subprocess.Popen(
         args,
         bufsize=0,  # unbuffered: select() below must see every byte not yet read
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         stdin=subprocess.DEVNULL,
-        env=dict(os.environ),
+        env=env,
         start_new_session=True,
     )
     deadline = time.monotonic() + timeout

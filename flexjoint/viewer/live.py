@@ -88,7 +88,7 @@ class LiveView:
         self._last_t = -np.inf
         self.actual: list[np.ndarray] = []
         self.desired: list[np.ndarray] = []
-        self._pending: tuple[np.ndarray, np.ndarray] | None = None
+        self._pending: np.ndarray | None = None
 
     @property
     def url(self) -> str | None:
@@ -101,7 +101,7 @@ class LiveView:
             self._reset()
         self._last_t = t
         n = self.n
-        q, qm = x[:n], x[2 * n : 3 * n]
+        q = x[:n]
         if self._t0 is None:
             self._t0, self._w0 = t, self.clock()
         if t - self._last_path_t >= self.path_interval - 1e-12:
@@ -120,7 +120,7 @@ class LiveView:
             self._draw(x)
             self._pending = None
         else:
-            self._pending = (np.array(x, dtype=float), np.array(qm))
+            self._pending = np.array(x, dtype=float)
 
     def _draw(self, x: np.ndarray) -> None:
         n = self.n
@@ -135,7 +135,7 @@ class LiveView:
     def finish(self) -> None:
         """Draw the last state and the whole paths (call after the run); the scene stays."""
         if self._pending is not None:
-            self._draw(self._pending[0])
+            self._draw(self._pending)
             self._pending = None
         elif len(self.actual) >= 2:
             self.viewer.set_paths(

@@ -24,7 +24,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..constraints import Constraint, Sphere
-from ..exceptions import ViewerError
+from ..exceptions import RobotModelError, ViewerError
 from ..reduced import ConstrainedRobot
 from ..robot import FlexibleJointRobot
 from . import _geometry as geo
@@ -79,8 +79,8 @@ class Viewer:
     ghost_exaggeration
         The ghost is drawn at ``q_l + g (q_m - q_l)``; 1 draws the true rotor angles.
         For an arm moving in a plane the ghost sits a little behind that plane
-        (4 % of the reach, away from the default camera) so that it does not
-        flicker through the links it overlaps.
+        (4 % of the reach, away from the default camera; ``ghost_offset`` [m])
+        so that it does not flicker through the links it overlaps.
     force_scale
         Arrow length per newton of contact force [m/N].
     kappa
@@ -170,11 +170,18 @@ class Viewer:
         self.ghost_offset = (
             np.zeros(3) if plane is None else 0.04 * self.reach * view / np.linalg.norm(view)
         )
+        self.path_offset = -0.5 * self.ghost_offset  # in front of a circle's ring, not inside
         # the camera first: a browser gets it before the (possibly large) meshes
         target, position = geo.camera_for(self.reach_center, self.reach, view)
         self.set_camera(target, position)
         self.vis[ROOT].delete()
-        self.visual_model = self.robot.visual_model()
+        try:
+            self.visual_model = self.robot.visual_model()
+        except RobotModelError as exc:
+            raise ViewerError(
+                f"cannot show robot {self.robot.name!r}: {exc}; load it with load_urdf, "
+                "load_example_robot or load_iris so that its visuals can be found"
+            ) from None
         self.visual_data = self.visual_model.createData()
         viz = MeshcatVisualizer(self.model, None, self.visual_model)
         viz.initViewer(viewer=self.vis)
@@ -296,7 +303,11 @@ class Viewer:
                     self.vis[node].set_transform(T)
 
     def set_paths(self, actual: np.ndarray | None, desired: np.ndarray | None = None) -> None:
-        """Draw end-effector paths: arrays (N, k, 3) or (N, 3) [m] (k path frames)."""
+        """Draw end-effector paths: arrays (N, k, 3) or (N, 3) [m] (k path frames).
+
+        For a planar arm the lines are drawn 2 % of the reach towards the
+        default camera, so that a ring on the same circle does not hide them.
+        """
         import meshcat.geometry as mg
 
         for name, pts, rgb in (("actual", actual, ACTUAL_RGB), ("desired", desired, DESIRED_RGB)):
@@ -309,7 +320,8 @@ class Viewer:
                 if len(arr) < 2:
                     node.delete()
                     continue
-                geom = mg.PointsGeometry(arr[:, k, :].T.astype(np.float32))
+                xyz = arr[:, k, :] + self.path_offset
+                geom = mg.PointsGeometry(xyz.T.astype(np.float32))
                 material = mg.LineBasicMaterial(color=hex_color(rgb), linewidth=2)
                 node.set_object(mg.Line(geom, material))
 
