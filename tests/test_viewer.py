@@ -226,7 +226,9 @@ def test_replay_animation_covers_the_run(run: fj.RunLog, system: fj.ConstrainedR
     path = viewer.window.decoded("/meshcat/flexjoint/paths/actual_0", "object")
     data = path["object"]["geometries"][0]["data"]["attributes"]["position"]
     assert data["itemSize"] == 3
-    assert viewer.window.tree.animation is not None
+    tree = viewer.window.tree
+    assert list(tree)[-1] == "flexjoint_animation"  # walked (sent to a browser) last
+    assert tree["flexjoint_animation"].animation is not None
 
 
 def test_write_replay_html(run: fj.RunLog, tmp_path: Path) -> None:

@@ -16,6 +16,7 @@ import select
 import subprocess
 import sys
 import time
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -150,7 +151,9 @@ def start_server(port: int | None = None, *, timeout: float = 20.0) -> ServerPro
 
 
 def _bridge_class() -> Any:
-    from meshcat.servers.zmqserver import ZMQWebSocketBridge
+    with warnings.catch_warnings():  # meshcat imports a deprecated pyzmq API
+        warnings.simplefilter("ignore", DeprecationWarning)
+        from meshcat.servers.zmqserver import ZMQWebSocketBridge
 
     class LocalBridge(ZMQWebSocketBridge):
         """meshcat's bridge with its web server bound to 127.0.0.1."""
@@ -173,7 +176,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description="flexjoint's meshcat server on 127.0.0.1")
     parser.add_argument("--port", type=int, default=None)
     ns = parser.parse_args(argv)
-    import meshcat.servers.zmqserver as zs
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        import meshcat.servers.zmqserver as zs
 
     zs.DEFAULT_FILESERVER_PORT = DEFAULT_PORT
     try:

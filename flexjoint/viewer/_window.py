@@ -10,6 +10,7 @@ server raises :class:`~flexjoint.exceptions.ViewerError` instead of hanging.
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -52,7 +53,10 @@ def _split(path: str) -> list[str]:
 def scene_html(tree: Any) -> str:
     """The self-contained HTML page of a meshcat scene tree (meshcat's ``get_scene``)."""
     from meshcat.servers.tree import walk
-    from meshcat.servers.zmqserver import VIEWER_ROOT, create_command
+
+    with warnings.catch_warnings():  # meshcat's server module imports a deprecated pyzmq API
+        warnings.simplefilter("ignore", DeprecationWarning)
+        from meshcat.servers.zmqserver import VIEWER_ROOT, create_command
 
     commands = []
     for node in walk(tree):

@@ -19,6 +19,9 @@ from ..exceptions import FlexJointError, ViewerError
 from ..runlog import RunLog
 from .viewer import GHOST, ROOT, Viewer
 
+#: Scene node that holds the animation command (browsers ignore the path).
+ANIMATION_NODE = "/flexjoint_animation"
+
 #: Restarts the animation after the page's first two frames (see write_replay_html).
 RESTART_JS = """<script>
 (function () {
@@ -162,7 +165,19 @@ def animate(
             fv.set_property("quaternion", "quaternion", _quaternion_xyzw(T[:3, :3] / scale))
             if node in scaled:
                 fv.set_property("scale", "vector3", [float(s) for s in scale])
-    viewer.vis.set_animation(anim, play=play, repetitions=1000 if loop else 1)
+    from meshcat.commands import SetAnimation
+
+    class LateAnimation(SetAnimation):
+        """The animation command, kept at a scene node made last.
+
+        meshcat keeps an animation at the tree's root, which a browser gets
+        first, before the meshes it animates; this one arrives last.
+        """
+
+        def lower(self) -> dict[str, Any]:
+            return {**super().lower(), "path": ANIMATION_NODE}
+
+    viewer.window.send(LateAnimation(anim, play=play, repetitions=1000 if loop else 1))
     return anim
 
 
