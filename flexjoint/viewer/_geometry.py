@@ -158,6 +158,15 @@ def frame_positions(
     return np.array([data.oMf[i].translation for i in ids]).reshape(len(ids), 3)
 
 
+def sample_configurations(model: pin.Model, count: int, seed: int = 0) -> np.ndarray:
+    """``count`` random configurations (count, nq) within the joint limits, clipped to +-pi."""
+    rng = np.random.default_rng(seed)
+    lo = np.where(np.isfinite(model.lowerPositionLimit), model.lowerPositionLimit, -np.pi)
+    hi = np.where(np.isfinite(model.upperPositionLimit), model.upperPositionLimit, np.pi)
+    lo, hi = np.maximum(lo, -np.pi), np.minimum(hi, np.pi)
+    return rng.uniform(lo, np.maximum(hi, lo), size=(count, model.nq))
+
+
 def plane_of_motion(
     model: pin.Model, frame_id: int, samples: int = 8, tol: float = 1e-9
 ) -> tuple[np.ndarray, float] | None:
@@ -166,12 +175,8 @@ def plane_of_motion(
     Tested on ``samples`` random configurations within the joint limits (fixed seed).
     """
     data = model.createData()
-    rng = np.random.default_rng(0)
-    lo = np.where(np.isfinite(model.lowerPositionLimit), model.lowerPositionLimit, -np.pi)
-    hi = np.where(np.isfinite(model.upperPositionLimit), model.upperPositionLimit, np.pi)
     cols, pts = [], []
-    for _ in range(samples):
-        q = rng.uniform(np.maximum(lo, -np.pi), np.minimum(hi, np.pi))
+    for q in sample_configurations(model, samples, seed=0):
         pin.computeJointJacobians(model, data, q)
         pin.updateFramePlacements(model, data)
         J = pin.getFrameJacobian(model, data, frame_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
@@ -240,6 +245,7 @@ __all__ = [
     "meshcat_camera_position",
     "plane_of_motion",
     "rotation_from_axis",
+    "sample_configurations",
     "sphere_outline",
     "torus_mesh",
     "view_direction",

@@ -212,13 +212,13 @@ class Viewer:
             draw_arrow(self.vis[f"{ROOT}/force/{i}"], max(0.004, 0.01 * self.reach))
 
     def _reach(self) -> tuple[np.ndarray, float]:
+        """The first joint's origin and the farthest any frame gets from it [m]."""
         pin.forwardKinematics(self.model, self.data, self.robot.neutral())
         base = self.data.oMi[min(1, self.model.njoints - 1)].translation.copy()
-        rng = np.random.default_rng(1)
         ids = range(len(self.model.frames))
         best = 0.0
-        for k in range(12):
-            q = self.robot.neutral() if k == 0 else rng.uniform(-np.pi, np.pi, self.model.nq)
+        qs = [self.robot.neutral(), *geo.sample_configurations(self.model, 11, seed=1)]
+        for q in qs:
             X = geo.frame_positions(self.model, self.data, q, ids)
             best = max(best, float(np.max(np.linalg.norm(X - base, axis=1))))
         return base, max(best, 0.05)
