@@ -142,7 +142,7 @@ class Plant:
         K = self.robot.stiffness
         tau_s = K * (s.qm - s.q)
         xd = self.derivative(x, u)
-        lam = self.constraint_force(x)
+        lam = self._data.lambda_c.copy()  # the multiplier of the solve just done at x
         dlam = (
             self.constraint_force(x + fd_step * xd) - self.constraint_force(x - fd_step * xd)
         ) / (2 * fd_step)

@@ -97,6 +97,9 @@ class ConstrainedRobot:
         self.constraints: tuple[Constraint, ...] = tuple(constraints)
         self.frame_ids = tuple(robot.frame_id(c.frame) for c in constraints)
         self._pairs = tuple(zip(self.constraints, self.frame_ids, strict=True))
+        self._hessians = tuple(
+            c.hessian(np.zeros(3)) if c.constant_hessian else None for c in self.constraints
+        )
         self.kappa = int(sum(c.dim for c in constraints))
         n = robot.n
         if self.kappa >= n:
@@ -190,7 +193,7 @@ class ConstrainedRobot:
         J = np.empty((self.kappa, self.n))
         Jdot = None if v is None else np.empty((self.kappa, self.n))
         row = 0
-        for c, fid in self._pairs:
+        for (c, fid), H in zip(self._pairs, self._hessians, strict=True):
             X = pin.updateFramePlacement(model, data, fid).translation
             Jp = pin.getFrameJacobian(model, data, fid, LWA)[:3]
             g = c.gradient(X)
@@ -199,7 +202,7 @@ class ConstrainedRobot:
             J[row : row + k] = g @ Jp
             if Jdot is not None:
                 dJp = pin.getFrameJacobianTimeVariation(model, data, fid, LWA)[:3]
-                HXd = c.hessian(X) @ (Jp @ v)  # (k, 3)
+                HXd = (c.hessian(X) if H is None else H) @ (Jp @ v)  # (k, 3)
                 Jdot[row : row + k] = HXd @ Jp + g @ dJp
             row += k
         return psi, J, Jdot

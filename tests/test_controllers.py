@@ -178,3 +178,19 @@ def test_q_ref_unused_warning_free_reference() -> None:
     ref = iris_reference(system)
     q = ref.full_configuration(0.0)
     assert np.allclose(q, IRIS_Q0, atol=1e-10)
+
+
+def test_fast_link_acceleration_matches_the_reduced_solve() -> None:
+    """q'' by one KKT call (hot path) equals the solve of (15) term by term."""
+    b = build("iris-adaptive-robust", 0.01)
+    motion = b.controller.motion
+    rng = np.random.default_rng(5)
+    system = motion.model
+    for _ in range(5):
+        q = system.project(np.array([rng.uniform(-1.5, 0.5), 1.0]))
+        dq = system.L(q) @ rng.normal(size=1)
+        tau_s = rng.normal(size=2)
+        terms = motion.desired_torque(0.3, q, dq, np.zeros(1))
+        fast = motion.link_acceleration(q, dq, tau_s, terms)
+        slow = motion.link_acceleration(q, dq, tau_s)
+        assert np.allclose(fast, slow, rtol=1e-10, atol=1e-10)

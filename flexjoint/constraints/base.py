@@ -34,6 +34,9 @@ class Constraint(ABC):
 
     frame: str
 
+    #: True when ``hessian(X)`` does not depend on X (it is then cached).
+    constant_hessian = False
+
     @property
     @abstractmethod
     def dim(self) -> int:

@@ -27,6 +27,8 @@ class Sphere(Constraint):
         r [m], > 0.
     """
 
+    constant_hessian = True
+
     center: Any = (0.0, 0.0, 0.0)
     radius: float = 1.0
     _center_tuple: tuple[float, float, float] = field(init=False, repr=False, compare=False)
@@ -89,6 +91,8 @@ class Plane(Constraint):
         Normal n (3,), normalised on construction.
     """
 
+    constant_hessian = True
+
     point: Any = (0.0, 0.0, 0.0)
     normal: Any = (0.0, 0.0, 1.0)
     _normal_tuple: tuple[float, float, float] = field(init=False, repr=False, compare=False)
@@ -150,6 +154,8 @@ class Line(Constraint):
     direction
         Line direction (3,), normalised on construction.
     """
+
+    constant_hessian = True
 
     point: Any = (0.0, 0.0, 0.0)
     direction: Any = (1.0, 0.0, 0.0)

@@ -28,7 +28,7 @@ from .gains import MotionGains, diagonal
 from .reference import ConstrainedReference
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class MotionTerms:
     """Intermediate quantities of one evaluation of a motion stage.
 
@@ -148,16 +148,14 @@ class ConstrainedMotionController:
         """
         system = self.model
         model, data = self.robot.model, self._data
-        if terms is not None:
-            L, Ld = terms.L, terms.Ld
-        else:
-            L, Ld = system.L_and_Ldot(q, dq)
-        if terms is not None and terms.D is not None and terms.b is not None:
-            D, b = terms.D, terms.b
-        else:
-            D = pin.crba(model, data, q)
-            b = pin.nonLinearEffects(model, data, q, dq)
         dq1 = dq[system.independent]
+        if terms is not None:
+            # The KKT solution with J q'' = J L' q1' is (15)'s (J L = 0): one C++ call.
+            gamma = -(terms.J @ (terms.Ld @ dq1))
+            return np.array(pin.forwardDynamics(model, data, q, dq, tau_s, terms.J, gamma))
+        L, Ld = system.L_and_Ldot(q, dq)
+        D = pin.crba(model, data, q)
+        b = pin.nonLinearEffects(model, data, q, dq)
         rhs = L.T @ (tau_s - D @ (Ld @ dq1) - b)
         ddq1 = np.linalg.solve(L.T @ D @ L, rhs)
         return L @ ddq1 + Ld @ dq1
@@ -166,8 +164,17 @@ class ConstrainedMotionController:
         """Rate of the parameter estimate (adaptive stages), else None."""
         return None
 
-    def advance(self, period: float, lam: np.ndarray, terms: MotionTerms) -> None:
-        """Integrate the controller state over one period (rectangle rule)."""
+    def advance(
+        self,
+        period: float,
+        lam: np.ndarray,
+        terms: MotionTerms,
+        rate: np.ndarray | None = None,
+    ) -> None:
+        """Integrate the controller state over one period (rectangle rule).
+
+        ``rate`` is :meth:`parameter_rate` for these terms if already computed.
+        """
         self.z = self.z + period * (lam - terms.lam_d)
 
 
@@ -268,9 +275,17 @@ class AdaptiveMotionController(ConstrainedMotionController):
         assert terms.Y is not None
         return -self.gamma_inv * (terms.Y.T @ (terms.L @ terms.r))
 
-    def advance(self, period: float, lam: np.ndarray, terms: MotionTerms) -> None:  # noqa: D102
+    def advance(  # noqa: D102
+        self,
+        period: float,
+        lam: np.ndarray,
+        terms: MotionTerms,
+        rate: np.ndarray | None = None,
+    ) -> None:
         super().advance(period, lam, terms)
-        self.P_hat = self.P_hat + period * self.parameter_rate(0.0, terms)
+        if rate is None:
+            rate = self.parameter_rate(0.0, terms)
+        self.P_hat = self.P_hat + period * rate
         self._sync_model(self.P_hat)
 
 

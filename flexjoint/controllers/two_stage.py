@@ -137,7 +137,7 @@ class TwoStageController(Controller):
         extras = {**extras, "z": motion.z.copy(), "tau_sd_dot": d1, "tau_sd_ddot": d2}
         if motion.parameters is not None:
             extras["P_hat"] = motion.parameters.copy()
-        motion.advance(self.period, m.lam, terms)
+        motion.advance(self.period, m.lam, terms, P_rate)
         return ControlOutput(u, terms.tau_sd, None, terms.lam_d, extras)
 
     def desired_configuration(self, t: float) -> np.ndarray:
