@@ -16,6 +16,7 @@ and the exported animation share one code path (:meth:`Viewer.placements`).
 from __future__ import annotations
 
 import sys
+import warnings
 import webbrowser
 from collections.abc import Mapping, Sequence
 from typing import Any
@@ -46,8 +47,10 @@ GHOST = f"{ROOT}/ghost"
 
 def _import_meshcat() -> Any:
     try:
-        import meshcat
-        import meshcat.geometry  # noqa: F401
+        with warnings.catch_warnings():  # meshcat imports a deprecated pyzmq API
+            warnings.simplefilter("ignore", DeprecationWarning)
+            import meshcat
+            import meshcat.geometry  # noqa: F401
     except ImportError as exc:
         raise ViewerError(
             f"the viewer needs meshcat ({exc}); install it with pip install meshcat"
