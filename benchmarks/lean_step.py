@@ -33,7 +33,7 @@ class LeanTwoStage:
         mo, to = ctrl.motion, ctrl.torque
         system = mo.model
         assert system.kappa == 1 and len(system._pairs) == 1
-        (self.c, self.fid), = system._pairs
+        ((self.c, self.fid),) = system._pairs
         assert isinstance(self.c, (Sphere, Plane)), "constant constraint Hessian only"
         self.H = self.c.hessian(np.zeros(3))[0]
         self.model = mo.robot.model
@@ -47,7 +47,7 @@ class LeanTwoStage:
         self.Ll, self.KlD, self.kI = g.Lambda_l, g.K_lD, g.k_I
         self.Lt, self.KtD = tg.Lambda_t, tg.K_tD
         P = to.P_t
-        self.P0, self.P1, self.P2, self.P3 = P[:n], P[n:2 * n], P[2 * n:3 * n], P[3 * n:4 * n]
+        self.P0, self.P1, self.P2, self.P3 = P[:n], P[n : 2 * n], P[2 * n : 3 * n], P[3 * n : 4 * n]
         self.period = ctrl.period
         self.reset()
 
@@ -83,8 +83,13 @@ class LeanTwoStage:
         D = pin.crba(model, data, q)
         C = pin.computeCoriolisMatrix(model, data, q, dq)
         G = pin.computeGeneralizedGravity(model, data, q)
-        tau_sd = (D @ (L @ dv1 + Ld @ v1) + C @ (L @ v1) + G - self.KlD * (L @ r)
-                  - J.T @ (lam_d - self.kI * self.z))
+        tau_sd = (
+            D @ (L @ dv1 + Ld @ v1)
+            + C @ (L @ v1)
+            + G
+            - self.KlD * (L @ r)
+            - J.T @ (lam_d - self.kI * self.z)
+        )
         ddq = pin.forwardDynamics(model, data, q, dq, m.tau_s, J, -(J @ (Ld @ dq1))).copy()
         if self.prev is None:
             d1, d2 = np.zeros_like(tau_sd), np.zeros_like(tau_sd)
@@ -94,12 +99,17 @@ class LeanTwoStage:
         self.prev = (tau_sd, d1)
         v_t = d1 - self.Lt * (m.tau_s - tau_sd)
         dv_t = d2 - self.Lt * (m.dtau_s - d1)
-        u = (self.P0 * dv_t + self.P1 * v_t + self.P2 * ddq + self.P3 * dq + m.tau_s
-             - self.KtD * (m.dtau_s - v_t))
+        u = (
+            self.P0 * dv_t
+            + self.P1 * v_t
+            + self.P2 * ddq
+            + self.P3 * dq
+            + m.tau_s
+            - self.KtD * (m.dtau_s - v_t)
+        )
         z = self.z
         self.z = z + self.period * (m.lam - lam_d)
-        return ControlOutput(u, tau_sd, None, lam_d, {"z": z, "tau_sd_dot": d1,
-                                                       "tau_sd_ddot": d2})
+        return ControlOutput(u, tau_sd, None, lam_d, {"z": z, "tau_sd_dot": d1, "tau_sd_ddot": d2})
 
 
 def timed(ctrl, items):
@@ -135,9 +145,11 @@ def main(names):
         ts_floor: list[int] = []
         bench._timed(tuple(floor.values()), items * 10, ts_floor)
         sr, sl, sf = (float(np.median(x)) * 1e-3 for x in (ts_real, ts_lean, ts_floor))
-        print(f"{name}: two-stage step {sr:.1f} us, lean {sl:.1f} us, floor {sf:.1f} us; "
-              f"step/floor {sr / sf:.1f} -> {sl / sf:.1f}; max rel |du| {du:.1e}, "
-              f"max |d tau_sd| {dt:.1e}")
+        print(
+            f"{name}: two-stage step {sr:.1f} us, lean {sl:.1f} us, floor {sf:.1f} us; "
+            f"step/floor {sr / sf:.1f} -> {sl / sf:.1f}; max rel |du| {du:.1e}, "
+            f"max |d tau_sd| {dt:.1e}"
+        )
 
 
 if __name__ == "__main__":

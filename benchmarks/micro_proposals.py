@@ -57,7 +57,7 @@ def compare(label, current, proposed, items, check=True):
 def lean_kinematics(system):
     """``(J, Jdot)`` for one constraint without per-call allocations of constants."""
     model, data = system.robot.model, system.robot.model.createData()
-    (c, fid), = system._pairs
+    ((c, fid),) = system._pairs
     H = c.hessian(np.zeros(3))[0]  # constant for spheres and planes
 
     def kin(m):
@@ -108,10 +108,12 @@ def proposals(name):
     # per-call Hessian/gradient arrays, matrix inverse of the kappa x kappa block
     LL, lk = lean_L(system), lean_kinematics(system)
     if hasattr(system, "reduced_kinematics"):
+
         def current(m):
             J, Jd, L, Ld = system.reduced_kinematics(m.q, m.dq)
             return J, Jd, L, Ld
     else:  # before 540df87
+
         def current(m):
             kin = system.kinematics(m.q, m.dq)
             return (kin.J, kin.Jdot, *system.L_and_Ldot(m.q, m.dq, kin))
@@ -121,8 +123,12 @@ def proposals(name):
         return (J, Jd, *LL(J, Jd))
 
     if system.kappa == 1:
-        total += compare("J, J', L, L': one constraint, constant Hessian, closed-form L",
-                         current, proposed, items)
+        total += compare(
+            "J, J', L, L': one constraint, constant Hessian, closed-form L",
+            current,
+            proposed,
+            items,
+        )
 
     # 4. q'' estimate (15): numpy projection + solve -> pin.forwardDynamics (KKT in C++)
     terms = {}
@@ -136,23 +142,34 @@ def proposals(name):
         gamma = -(tm.J @ (tm.Ld @ m.dq[ind]))
         return pin.forwardDynamics(model, data, m.q, m.dq, m.tau_s, tm.J, gamma).copy()
 
-    total += compare("q'' (15): L^T D L solve in numpy -> pin.forwardDynamics",
-                     lambda m: known.motion.link_acceleration(m.q, m.dq, m.tau_s,
-                                                              terms[id(m)]), fd, items)
+    total += compare(
+        "q'' (15): L^T D L solve in numpy -> pin.forwardDynamics",
+        lambda m: known.motion.link_acceleration(m.q, m.dq, m.tau_s, terms[id(m)]),
+        fd,
+        items,
+    )
 
     # 5. MotionTerms: frozen dataclass (9 fields) per step -> tuple / slots
     from flexjoint.controllers.motion import MotionTerms
 
     z = np.zeros(1)
-    total += compare("MotionTerms frozen dataclass -> plain tuple",
-                     lambda m: MotionTerms(z, z, z, z, z, z, None, None, None),
-                     lambda m: (z, z, z, z, z, z, None, None, None), items[:20], False)
+    total += compare(
+        "MotionTerms frozen dataclass -> plain tuple",
+        lambda m: MotionTerms(z, z, z, z, z, z, None, None, None),
+        lambda m: (z, z, z, z, z, z, None, None, None),
+        items[:20],
+        False,
+    )
 
     # 6. polynomial reference: rows @ powers, outer -> same with Python floats (dim 1)
     traj = known.motion.reference.trajectory
     if traj.dim == 1:
-        rows, s0, dl, T = traj._derivative_rows, float(traj.start[0]), float(traj._delta[0]), \
-            traj.duration
+        rows, s0, dl, T = (
+            traj._derivative_rows,
+            float(traj.start[0]),
+            float(traj._delta[0]),
+            traj.duration,
+        )
 
         def poly(m):
             x = min(max(m.t / T, 0.0), 1.0)
@@ -163,8 +180,12 @@ def proposals(name):
             out[0] += s0
             return out
 
-        total += compare("polynomial reference (dim 1) -> column, no outer", lambda m:
-                         traj.evaluate(m.t), poly, items)
+        total += compare(
+            "polynomial reference (dim 1) -> column, no outer",
+            lambda m: traj.evaluate(m.t),
+            poly,
+            items,
+        )
     print(f"  two-stage known: estimated saving {total:.1f} us of {step:.1f} us")
 
     # adaptive: the regressor and the model sync
@@ -202,16 +223,23 @@ def proposals(name):
         return Y
 
     compare("Slotine-Li regressor: 5 calls + copies -> 3 calls in place", cur, three, items)
-    sav = compare("Slotine-Li regressor: 5 calls -> 2 (models with 4 g and 0 g)", cur, two,
-                  items)
+    sav = compare("Slotine-Li regressor: 5 calls -> 2 (models with 4 g and 0 g)", cur, two, items)
     P = am.P_hat.copy()
-    sav += compare("_sync_model: n x Inertia.FromDynamicParameters per step",
-                   lambda m: am._sync_model(P), lambda m: None, items, False)
+    sav += compare(
+        "_sync_model: n x Inertia.FromDynamicParameters per step",
+        lambda m: am._sync_model(P),
+        lambda m: None,
+        items,
+        False,
+    )
     aterms = {id(m): am.desired_torque(m.t, m.q, m.dq, am.z) for m in items}
-    sav += compare("parameter_rate twice per step (step + advance) -> once",
-                   lambda m: (am.parameter_rate(0.0, aterms[id(m)]),
-                              am.parameter_rate(0.0, aterms[id(m)])),
-                   lambda m: am.parameter_rate(0.0, aterms[id(m)]), items, False)
+    sav += compare(
+        "parameter_rate twice per step (step + advance) -> once",
+        lambda m: (am.parameter_rate(0.0, aterms[id(m)]), am.parameter_rate(0.0, aterms[id(m)])),
+        lambda m: am.parameter_rate(0.0, aterms[id(m)]),
+        items,
+        False,
+    )
     print(f"  adaptive: further saving {sav:.1f} us of {astep:.1f} us")
 
     # simulation: Plant.measure solves the KKT at x twice (derivative, constraint_force)
@@ -230,8 +258,13 @@ def proposals(name):
         me = plant.measure(0.0, x, u)
         return plant.derivative(x, u), me.lam, me.dlam
 
-    compare("Plant.measure: lambda from the derivative's KKT (1 solve less)",
-            lambda m: plant.measure(0.0, x, u), measure_reuse, items[:50], False)
+    compare(
+        "Plant.measure: lambda from the derivative's KKT (1 solve less)",
+        lambda m: plant.measure(0.0, x, u),
+        measure_reuse,
+        items[:50],
+        False,
+    )
     now, new = measure_now(None)[1:], measure_reuse(None)[1:]
     diff = max(float(np.max(np.abs(a - b))) for a, b in zip(now, new, strict=True))
     print(f"    (lambda, lambda' differ by {diff:.1e})")

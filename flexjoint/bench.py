@@ -45,9 +45,16 @@ CONTROLLERS: tuple[str, ...] = ("two-stage", "adaptive-robust", "rigid")
 ROBOTS: tuple[str, ...] = ("iris", "ur5", "panda")
 #: Settings per mode: recorded ticks, timing passes, simulated seconds, chain sizes.
 MODES: dict[str, dict[str, Any]] = {
-    "full": dict(ticks=300, passes=10, sim_s=10.0, chain=(2, 4, 7, 10, 15, 20, 25, 30),
-                 chain_ticks=100, chain_passes=5),
-    "quick": dict(ticks=30, passes=2, sim_s=0.5, chain=(2, 5, 10), chain_ticks=20, chain_passes=2)}
+    "full": dict(
+        ticks=300,
+        passes=10,
+        sim_s=10.0,
+        chain=(2, 4, 7, 10, 15, 20, 25, 30),
+        chain_ticks=100,
+        chain_passes=5,
+    ),
+    "quick": dict(ticks=30, passes=2, sim_s=0.5, chain=(2, 5, 10), chain_ticks=20, chain_passes=2),
+}
 IRIS_Q0 = np.array([-np.pi / 2, np.pi / 3])
 IRIS_RADIUS = 0.3313305483867716
 #: K_tD = 0.02 with the default drives (I_m / K_s = 1e-5 s^2) puts the sampled torque-loop
@@ -55,15 +62,20 @@ IRIS_RADIUS = 0.3313305483867716
 ARM_GAINS = {"K_lD": 5.0, "Lambda_l": 10.0, "k_I": 5.0, "K_tD": 0.01, "Lambda_t": 30.0}
 ARMS: dict[str, tuple[str, tuple[float, ...]]] = {  # constrained frame, start configuration
     "panda": ("panda_hand_tcp", (0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785)),
-    "ur5": ("tool0", (0.0, -1.2, 1.5, -1.9, -1.57, 0.3))}
+    "ur5": ("tool0", (0.0, -1.2, 1.5, -1.9, -1.57, 0.3)),
+}
 
 
 def summary(samples_ns: Sequence[float] | np.ndarray) -> dict[str, float]:
     """Median, interquartile range and 90th percentile [us] of timings given in [ns]."""
     a = np.asarray(samples_ns, dtype=float) * 1e-3
     p25, p50, p75, p90 = np.percentile(a, [25, 50, 75, 90])
-    return {"median_us": float(p50), "iqr_us": float(p75 - p25), "p90_us": float(p90),
-            "n": int(a.size)}
+    return {
+        "median_us": float(p50),
+        "iqr_us": float(p75 - p25),
+        "p90_us": float(p90),
+        "n": int(a.size),
+    }
 
 
 def _timed(fns: Sequence[Callable], items: Sequence[Any], out: list[int]) -> None:
@@ -84,10 +96,17 @@ class Case:
     keywords of the adaptive model, ``adaptation_gain`` its ``Gamma^-1``.
     """
 
-    def __init__(self, name: str, load: Callable[[], FlexibleJointRobot],
-                 system: Callable[[FlexibleJointRobot], ConstrainedRobot], q_start: np.ndarray,
-                 gains: dict[str, Any], wrong: dict[str, Any], adaptation_gain: float,
-                 trajectory: Callable[[np.ndarray], Polynomial]) -> None:
+    def __init__(
+        self,
+        name: str,
+        load: Callable[[], FlexibleJointRobot],
+        system: Callable[[FlexibleJointRobot], ConstrainedRobot],
+        q_start: np.ndarray,
+        gains: dict[str, Any],
+        wrong: dict[str, Any],
+        adaptation_gain: float,
+        trajectory: Callable[[np.ndarray], Polynomial],
+    ) -> None:
         self.name, self._load, self._system = name, load, system
         self.gains, self.wrong, self.adaptation_gain = gains, wrong, adaptation_gain
         truth = system(load())
@@ -108,11 +127,14 @@ class Case:
         tg = TorqueGains.make(self.n, g["K_tD"], g["Lambda_t"])
         assert check_gains(mg, tg).ok, f"{self.name}: {check_gains(mg, tg)}"
         if kind == "two-stage":
-            ctrl: Controller = TwoStageController(Known(system, ref, mg),
-                                                  JointTorqueController(robot, tg))
+            ctrl: Controller = TwoStageController(
+                Known(system, ref, mg), JointTorqueController(robot, tg)
+            )
         elif kind == "adaptive-robust":
-            ctrl = TwoStageController(Adaptive(system, ref, mg, self.adaptation_gain),
-                                      RobustTorqueController(robot, tg, law="per-parameter"))
+            ctrl = TwoStageController(
+                Adaptive(system, ref, mg, self.adaptation_gain),
+                RobustTorqueController(robot, tg, law="per-parameter"),
+            )
         else:
             ctrl = RigidBaselineController(Rigid(system, ref, mg), "link")
         return ctrl, system
@@ -123,12 +145,21 @@ def iris_case() -> Case:
     gains = dict(K_lD=2.0, Lambda_l=25.0, k_I=10.0, K_tD=(0.015, 0.012), Lambda_t=(20.0, 25.0))
     wrong = {"link_factors": [1.3, 0.7], "inertia": 1.3, "damping": 0.7, "stiffness": 1.3}
     circle = Sphere("tool", (0, 0, 0), IRIS_RADIUS)
-    return Case("iris", load_iris, lambda r: ConstrainedRobot(r, circle, q_ref=IRIS_Q0), IRIS_Q0,
-                gains, wrong, 0.1, lambda q1: Polynomial([-np.pi / 2], [np.deg2rad(10.0)], 2.0))
+    return Case(
+        "iris",
+        load_iris,
+        lambda r: ConstrainedRobot(r, circle, q_ref=IRIS_Q0),
+        IRIS_Q0,
+        gains,
+        wrong,
+        0.1,
+        lambda q1: Polynomial([-np.pi / 2], [np.deg2rad(10.0)], 2.0),
+    )
 
 
-def plane_case(name: str, load: Callable[[], FlexibleJointRobot], frame: str,
-               q_start: Sequence[float]) -> Case:
+def plane_case(
+    name: str, load: Callable[[], FlexibleJointRobot], frame: str, q_start: Sequence[float]
+) -> Case:
     """``frame`` on the horizontal plane through its position at ``q_start``; q^1 moves 0.1 rad."""
     q0 = np.asarray(q_start, dtype=float)
     probe = load()
@@ -137,9 +168,16 @@ def plane_case(name: str, load: Callable[[], FlexibleJointRobot], frame: str,
     point = data.oMf[probe.frame_id(frame)].translation.copy()
     factors = np.where(np.arange(probe.n) % 2 == 0, 1.3, 0.7)
     wrong = {"link_factors": factors, "inertia": 1.3, "damping": 0.7, "stiffness": 1.3}
-    return Case(name, load,
-                lambda r: ConstrainedRobot(r, Plane(frame, point, (0, 0, 1)), q_ref=q0),
-                q0, ARM_GAINS, wrong, 0.01, lambda q1: Polynomial(q1, q1 + 0.1, 2.0))
+    return Case(
+        name,
+        load,
+        lambda r: ConstrainedRobot(r, Plane(frame, point, (0, 0, 1)), q_ref=q0),
+        q0,
+        ARM_GAINS,
+        wrong,
+        0.01,
+        lambda q1: Polynomial(q1, q1 + 0.1, 2.0),
+    )
 
 
 def arm_case(name: str) -> Case:
@@ -158,9 +196,12 @@ def chain_urdf(n: int, length: float = 0.08, mass: float = 0.3) -> str:
             f'<inertia ixx="{ixx}" iyy="{iyy}" izz="{iyy}" ixy="0" ixz="0" iyz="0"/></inertial>'
             f'</link><joint name="j{i}" type="revolute"><parent link="l{i - 1}"/><child '
             f'link="l{i}"/><origin xyz="{length if i else 0} 0 0"/><axis xyz="0 {i % 2} '
-            f'{1 - i % 2}"/><limit lower="-3.14" upper="3.14" effort="100" velocity="10"/></joint>')
-    parts.append(f'<link name="tip"/><joint name="tip_joint" type="fixed"><parent link="l{n - 1}"/>'
-                 f'<child link="tip"/><origin xyz="{length} 0 0"/></joint></robot>')
+            f'{1 - i % 2}"/><limit lower="-3.14" upper="3.14" effort="100" velocity="10"/></joint>'
+        )
+    parts.append(
+        f'<link name="tip"/><joint name="tip_joint" type="fixed"><parent link="l{n - 1}"/>'
+        f'<child link="tip"/><origin xyz="{length} 0 0"/></joint></robot>'
+    )
     return "".join(parts)
 
 
@@ -180,10 +221,17 @@ def record(case: Case, ticks: int) -> list[Measurement]:
     def step(m: Measurement) -> ControlOutput:
         kept.append(m)
         return inner(m)
+
     ctrl.step = step  # type: ignore[method-assign,assignment]
     ctrl.uses_rotor_angles = True  # RotorMeasurement is a Measurement: it feeds every controller
-    simulate(case.plant, ctrl, case.x0, (ticks - 0.5) * ctrl.period, progress=False,
-             raise_on_divergence=False)
+    simulate(
+        case.plant,
+        ctrl,
+        case.x0,
+        (ticks - 0.5) * ctrl.period,
+        progress=False,
+        raise_on_divergence=False,
+    )
     return kept
 
 
@@ -207,10 +255,13 @@ def floor_calls(system: ConstrainedRobot, regressor: bool) -> dict[str, Callable
             pin.getFrameJacobianTimeVariation(model, data, fid, LWA)
 
     calls: dict[str, Callable] = {
-        "kinematics": kinematics, "crba": lambda m: pin.crba(model, data, m.q),
+        "kinematics": kinematics,
+        "crba": lambda m: pin.crba(model, data, m.q),
         "coriolis": lambda m: pin.computeCoriolisMatrix(model, data, m.q, m.dq),
-        "gravity": lambda m: pin.computeGeneralizedGravity(model, data, m.q)}
+        "gravity": lambda m: pin.computeGeneralizedGravity(model, data, m.q),
+    }
     if regressor:
+
         def regressors(m: Measurement) -> None:
             q, v = m.q, m.dq  # stand-ins for (q' + w, 2 w'), (q' - w, -2 w'): same cost
             pin.computeJointTorqueRegressor(model, data, q, v, v)
@@ -241,15 +292,29 @@ def bench_case(case: Case, ticks: int, passes: int, breakdown: bool = True) -> l
     base = {"robot": case.name, "n_joints": case.n}
     for kind in CONTROLLERS:
         s, f = summary(steps[kind]), summary(floor_t[kind])
-        rows.append({**base, "controller": kind, "metric": "step", **s,
-                     "ratio": s["median_us"] / f["median_us"]})
+        rows.append(
+            {
+                **base,
+                "controller": kind,
+                "metric": "step",
+                **s,
+                "ratio": s["median_us"] / f["median_us"],
+            }
+        )
         rows.append({**base, "controller": kind, "metric": "floor", **f, "ratio": 1.0})
     if breakdown:
         for name, fn in calls["adaptive-robust"].items():
             out: list[int] = []
             _timed((fn,), meas * passes, out)
-            rows.append({**base, "controller": "pinocchio", "metric": f"call:{name}",
-                         **summary(out), "ratio": 1.0})
+            rows.append(
+                {
+                    **base,
+                    "controller": "pinocchio",
+                    "metric": f"call:{name}",
+                    **summary(out),
+                    "ratio": 1.0,
+                }
+            )
     return rows
 
 
@@ -261,22 +326,44 @@ def bench_simulation(sim_s: float, names: Sequence[str] | None = None) -> list[d
 
     def on_tick(t: float, x: np.ndarray, out: ControlOutput) -> None:
         stamps.append(time.perf_counter_ns())
+
     for name in names or scenarios.IRIS_SCENARIOS:
         built = scenarios.build(name, sim_s)
         stamps[:] = [time.perf_counter_ns()]
-        log = simulate(built.plant, built.controller, built.x0, built.duration, progress=False,
-                       on_tick=on_tick, raise_on_divergence=False)
+        log = simulate(
+            built.plant,
+            built.controller,
+            built.x0,
+            built.duration,
+            progress=False,
+            on_tick=on_tick,
+            raise_on_divergence=False,
+        )
         wall = (time.perf_counter_ns() - stamps[0]) * 1e-9
         simulated = max(len(stamps) - 2, 1) * built.controller.period  # ticks at 0, T, ..., t_end
         stamps += [] if len(stamps) > 1 else [time.perf_counter_ns()]
-        rows.append({"robot": "iris", "controller": name, "metric": "sim", "n_joints": 2,
-                     **summary(np.diff(stamps)), "sim_s": simulated, "wall_s": wall,
-                     "ratio": simulated / wall, "status": log.metadata.get("status", "?")})
+        rows.append(
+            {
+                "robot": "iris",
+                "controller": name,
+                "metric": "sim",
+                "n_joints": 2,
+                **summary(np.diff(stamps)),
+                "sim_s": simulated,
+                "wall_s": wall,
+                "ratio": simulated / wall,
+                "status": log.metadata.get("status", "?"),
+            }
+        )
     return rows
 
 
-def run(quick: bool = False, robots: Sequence[str] | None = None, simulation: bool = True,
-        scaling: bool = True) -> dict[str, Any]:
+def run(
+    quick: bool = False,
+    robots: Sequence[str] | None = None,
+    simulation: bool = True,
+    scaling: bool = True,
+) -> dict[str, Any]:
     """Run the benchmarks; ``{"meta": {...}, "rows": [...]}`` (see the module docstring)."""
     robots = ROBOTS if robots is None else robots
     cfg = MODES["quick" if quick else "full"]
@@ -290,10 +377,16 @@ def run(quick: bool = False, robots: Sequence[str] | None = None, simulation: bo
     if scaling:
         for n in cfg["chain"]:
             rows += bench_case(chain_case(n), cfg["chain_ticks"], cfg["chain_passes"], False)
-    meta = {"mode": "quick" if quick else "full", **{k: v for k, v in cfg.items()},
-            "python": platform.python_version(), "pinocchio": pin.__version__,
-            "numpy": np.__version__, "machine": platform.machine(), "date": time.ctime(),
-            "elapsed_s": time.perf_counter() - started}
+    meta = {
+        "mode": "quick" if quick else "full",
+        **{k: v for k, v in cfg.items()},
+        "python": platform.python_version(),
+        "pinocchio": pin.__version__,
+        "numpy": np.__version__,
+        "machine": platform.machine(),
+        "date": time.ctime(),
+        "elapsed_s": time.perf_counter() - started,
+    }
     return {"meta": meta, "rows": rows}
 
 
@@ -301,22 +394,41 @@ def markdown(result: dict[str, Any]) -> str:
     """Markdown tables of :func:`run`'s result: steps, Pinocchio calls, simulation, scaling."""
     rows = result["rows"]
     floor = {(r["robot"], r["controller"]): r for r in rows if r["metric"] == "floor"}
-    out = [f"flexjoint bench ({result['meta']['mode']}): times per step [us]", "",
-           "| robot | controller | step median | IQR | p90 | floor median | step / floor | steps |",
-           "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |"]
-    out += [f"| {r['robot']} | {r['controller']} | {r['median_us']:.1f} | {r['iqr_us']:.1f} | "
-            f"{r['p90_us']:.1f} | {floor[r['robot'], r['controller']]['median_us']:.1f} | "
-            f"{r['ratio']:.2f} | {r['n']} |"
-            for r in rows if r["metric"] == "step" and not r["robot"].startswith("chain-")]
-    out += ["", "| robot | floor part (Pinocchio) | median [us] | IQR [us] |",
-            "| --- | --- | ---: | ---: |"]
-    out += [f"| {r['robot']} | {r['metric'][5:]} | {r['median_us']:.2f} | {r['iqr_us']:.2f} |"
-            for r in rows if r["metric"].startswith("call:")]
-    out += ["", "| scenario | simulated [s] | wall [s] | real-time factor | tick median [us] "
-            "| tick p90 [us] | status |", "| --- | ---: | ---: | ---: | ---: | ---: | --- |"]
-    out += [f"| {r['controller']} | {r['sim_s']:.3f} | {r['wall_s']:.2f} | {r['ratio']:.2f} | "
-            f"{r['median_us']:.0f} | {r['p90_us']:.0f} | {r['status']} |"
-            for r in rows if r["metric"] == "sim"]
+    out = [
+        f"flexjoint bench ({result['meta']['mode']}): times per step [us]",
+        "",
+        "| robot | controller | step median | IQR | p90 | floor median | step / floor | steps |",
+        "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |",
+    ]
+    out += [
+        f"| {r['robot']} | {r['controller']} | {r['median_us']:.1f} | {r['iqr_us']:.1f} | "
+        f"{r['p90_us']:.1f} | {floor[r['robot'], r['controller']]['median_us']:.1f} | "
+        f"{r['ratio']:.2f} | {r['n']} |"
+        for r in rows
+        if r["metric"] == "step" and not r["robot"].startswith("chain-")
+    ]
+    out += [
+        "",
+        "| robot | floor part (Pinocchio) | median [us] | IQR [us] |",
+        "| --- | --- | ---: | ---: |",
+    ]
+    out += [
+        f"| {r['robot']} | {r['metric'][5:]} | {r['median_us']:.2f} | {r['iqr_us']:.2f} |"
+        for r in rows
+        if r["metric"].startswith("call:")
+    ]
+    out += [
+        "",
+        "| scenario | simulated [s] | wall [s] | real-time factor | tick median [us] "
+        "| tick p90 [us] | status |",
+        "| --- | ---: | ---: | ---: | ---: | ---: | --- |",
+    ]
+    out += [
+        f"| {r['controller']} | {r['sim_s']:.3f} | {r['wall_s']:.2f} | {r['ratio']:.2f} | "
+        f"{r['median_us']:.0f} | {r['p90_us']:.0f} | {r['status']} |"
+        for r in rows
+        if r["metric"] == "sim"
+    ]
     return "\n".join(out + scaling_table(rows)) + "\n"
 
 
@@ -336,13 +448,25 @@ def scaling_table(rows: Sequence[dict]) -> list[str]:
     head = " | ".join(f"{c} step | floor | ratio" for c in CONTROLLERS)
     out = ["", f"| joints | {head} |", "| ---: |" + " ---: |" * (3 * len(CONTROLLERS))]
     for n, v in t.items():
-        out.append(f"| {n} | " + " | ".join(
-            f"{v[c + '/step']:.0f} | {v[c + '/floor']:.0f} | {v[c + '/step'] / v[c + '/floor']:.2f}"
-            for c in CONTROLLERS) + " |")
+        out.append(
+            f"| {n} | "
+            + " | ".join(
+                f"{v[c + '/step']:.0f} | {v[c + '/floor']:.0f} | "
+                f"{v[c + '/step'] / v[c + '/floor']:.2f}"
+                for c in CONTROLLERS
+            )
+            + " |"
+        )
     lo, hi = t[min(t)], t[max(t)]
-    out.append(f"| growth {min(t)} -> {max(t)} | " + " | ".join(
-        f"x{hi[c + '/step'] / lo[c + '/step']:.1f} | x{hi[c + '/floor'] / lo[c + '/floor']:.1f} | "
-        for c in CONTROLLERS) + " |")
+    out.append(
+        f"| growth {min(t)} -> {max(t)} | "
+        + " | ".join(
+            f"x{hi[c + '/step'] / lo[c + '/step']:.1f} | "
+            f"x{hi[c + '/floor'] / lo[c + '/floor']:.1f} | "
+            for c in CONTROLLERS
+        )
+        + " |"
+    )
     return out
 
 
@@ -357,10 +481,20 @@ def plot_scaling(rows: Sequence[dict], path: str) -> None:
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     for i, c in enumerate(CONTROLLERS):
         ax.plot(list(t), [v[c + "/step"] for v in t.values()], "o-", color=f"C{i}", label=c)
-        ax.plot(list(t), [v[c + "/floor"] for v in t.values()], "s--", color=f"C{i}", alpha=0.6,
-                label=f"{c} floor")
-    ax.set(yscale="log", xlabel="joints n", ylabel="median time per step [us]",
-           title="controller step vs Pinocchio floor (serial chain, plane on the tip)")
+        ax.plot(
+            list(t),
+            [v[c + "/floor"] for v in t.values()],
+            "s--",
+            color=f"C{i}",
+            alpha=0.6,
+            label=f"{c} floor",
+        )
+    ax.set(
+        yscale="log",
+        xlabel="joints n",
+        ylabel="median time per step [us]",
+        title="controller step vs Pinocchio floor (serial chain, plane on the tip)",
+    )
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, ncol=2)
     fig.tight_layout()
@@ -383,8 +517,12 @@ def add_bench_parser(subparsers: Any) -> argparse.ArgumentParser:
 
 def run_bench(args: argparse.Namespace) -> int:
     """Run ``flexjoint bench`` from parsed arguments; print Markdown; return 0."""
-    result = run(args.quick, getattr(args, "robots", None), not getattr(args, "no_sim", False),
-                 not getattr(args, "no_scaling", False) or bool(args.plot))
+    result = run(
+        args.quick,
+        getattr(args, "robots", None),
+        not getattr(args, "no_sim", False),
+        not getattr(args, "no_scaling", False) or bool(args.plot),
+    )
     print(markdown(result), end="")
     if args.json:
         with open(args.json, "w") as fh:
@@ -394,6 +532,22 @@ def run_bench(args: argparse.Namespace) -> int:
     return 0
 
 
-__all__ = ["CONTROLLERS", "ROBOTS", "Case", "add_bench_parser", "arm_case", "bench_case",
-           "bench_simulation", "chain_case", "chain_urdf", "floor_calls",
-           "iris_case", "markdown", "plot_scaling", "record", "run", "run_bench", "summary"]
+__all__ = [
+    "CONTROLLERS",
+    "ROBOTS",
+    "Case",
+    "add_bench_parser",
+    "arm_case",
+    "bench_case",
+    "bench_simulation",
+    "chain_case",
+    "chain_urdf",
+    "floor_calls",
+    "iris_case",
+    "markdown",
+    "plot_scaling",
+    "record",
+    "run",
+    "run_bench",
+    "summary",
+]

@@ -194,6 +194,8 @@ PANDA_GAINS: dict[str, Any] = {
     "K_tD": 0.01,
     "Lambda_t": 30.0,
 }
+#: Gamma^-1 for Panda: 0.01 makes the estimate run away (NaN at about 3 s); see docs/results.md.
+PANDA_ADAPTATION_GAIN = 1e-3
 PANDA_CIRCLE_RADIUS = 0.05  # [m]
 PANDA_FORCE = 10.0  # desired normal force [N]
 
@@ -264,7 +266,7 @@ def _panda(adaptive: bool = False, *, derivatives: str = "difference"):
     x0 = plant.state(q0)
     motion: ConstrainedMotionController
     if adaptive:
-        motion = AdaptiveMotionController(model, ref, mg, 0.01)
+        motion = AdaptiveMotionController(model, ref, mg, PANDA_ADAPTATION_GAIN)
         torque: JointTorqueController = RobustTorqueController(model_robot, tg)
     else:
         motion = ConstrainedMotionController(model, ref, mg)
@@ -274,6 +276,7 @@ def _panda(adaptive: bool = False, *, derivatives: str = "difference"):
         "gains": g,
         "drives": {k: vars(v) for k, v in PANDA_DRIVES.items()},
         "wrong_model": adaptive,
+        "adaptation_gain": PANDA_ADAPTATION_GAIN if adaptive else None,
         "true_parameters": truth.robot.inertial_parameters(),
     }
     return plant, controller, x0, meta
