@@ -77,6 +77,8 @@ class Plant:
     ) -> tuple[np.ndarray, np.ndarray]:
         """Link accelerations q_l'' (n,) [rad/s^2] and lambda (kappa,) from the KKT system."""
         model, data = self.robot.model, self._data
+        if self.kappa == 0:
+            return np.array(pin.aba(model, data, q, v, tau_s)), np.zeros(0)
         pin.computeAllTerms(model, data, q, v)
         J, gamma = self.system._stabilized_terms(data, v, self.stabilization)
         a = pin.forwardDynamics(model, data, tau_s, J, gamma)
@@ -88,11 +90,14 @@ class Plant:
         q, v, qm, vm = x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n :]
         tau_s = self._K * (qm - q)
         model, data = self._model, self._data
-        # one pass for M, C q' + G, joint Jacobians and the zero-acceleration drift
-        pin.computeAllTerms(model, data, q, v)
-        J, gamma = self.system._stabilized_terms(data, v, self.stabilization)
-        # KKT in C++: D a - J^T lambda = tau_s - C q' - G, J a = -gamma
-        a = pin.forwardDynamics(model, data, tau_s, J, gamma)
+        if self.kappa == 0:  # no constraint: articulated-body algorithm
+            a = pin.aba(model, data, q, v, tau_s)
+        else:
+            # one pass for M, C q' + G, joint Jacobians and the zero-acceleration drift
+            pin.computeAllTerms(model, data, q, v)
+            J, gamma = self.system._stabilized_terms(data, v, self.stabilization)
+            # KKT in C++: D a - J^T lambda = tau_s - C q' - G, J a = -gamma
+            a = pin.forwardDynamics(model, data, tau_s, J, gamma)
         am = self._Im_inv * (u - self._Bm * vm - tau_s)
         return np.concatenate((v, a, vm, am))
 
@@ -142,7 +147,8 @@ class Plant:
         K = self.robot.stiffness
         tau_s = K * (s.qm - s.q)
         xd = self.derivative(x, u)
-        lam = self._data.lambda_c.copy()  # the multiplier of the solve just done at x
+        # the multiplier of the solve just done at x
+        lam = self._data.lambda_c.copy() if self.kappa else np.zeros(0)
         dlam = (
             self.constraint_force(x + fd_step * xd) - self.constraint_force(x - fd_step * xd)
         ) / (2 * fd_step)

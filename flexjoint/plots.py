@@ -41,7 +41,8 @@ def plot_response(log: RunLog, path: str | Path) -> Path:
     for j in range(log.lam.shape[1]):
         ax[0, 1].plot(t, log.lam[:, j] - log.lam_des[:, j], label=f"lambda{j + 1} - lambda_d")
     ax[0, 1].set_ylabel("force error lambda - lambda_d")
-    ax[0, 1].legend(fontsize=7)
+    if log.lam.shape[1]:
+        ax[0, 1].legend(fontsize=7)
     for i in range(log.u.shape[1]):
         line = ax[1, 0].plot(t, log.u[:, i], label=f"u {names[i]}")[0]
         ax[1, 0].plot(t, log.tau_s[:, i], "--", color=line.get_color(), lw=0.8)
@@ -50,7 +51,9 @@ def plot_response(log: RunLog, path: str | Path) -> Path:
     ax[1, 1].semilogy(
         t, np.maximum(np.abs(log.tau_s - log.tau_sd).max(axis=1), 1e-16), label="|tau_s - tau_sd|"
     )
-    ax[1, 1].semilogy(t, np.maximum(np.abs(log.psi).max(axis=1), 1e-18), label="|Psi| (drift)")
+    if log.psi.shape[1]:
+        drift = np.maximum(np.abs(log.psi).max(axis=1), 1e-18)
+        ax[1, 1].semilogy(t, drift, label="|Psi| (drift)")
     ax[1, 1].set_ylabel("torque error [N m], drift")
     ax[1, 1].legend(fontsize=7)
     for a in ax[1]:

@@ -88,8 +88,6 @@ class ConstrainedRobot:
         if isinstance(constraints, Constraint):
             constraints = [constraints]
         constraints = list(constraints)
-        if not constraints:
-            raise ConstraintError("give at least one constraint")
         for c in constraints:
             if not isinstance(c, Constraint):
                 raise ConstraintError(f"not a Constraint: {c!r}")
@@ -109,6 +107,8 @@ class ConstrainedRobot:
             )
         self.singular_tol = float(singular_tol)
         self._data = robot.model.createData()
+        if independent is None and self.kappa == 0:
+            independent = list(range(n))  # no constraint: every joint is free
         if independent is None:
             q0 = robot.neutral() if q_ref is None else robot.check_q(q_ref, "q_ref")
             J = self.kinematics(q0).J
@@ -126,8 +126,8 @@ class ConstrainedRobot:
                     f"independent joints must be {n - self.kappa} distinct joints of "
                     f"{list(robot.joint_names)}, got {list(independent)}"
                 )
-            indep = np.array(sorted(idx))
-            dep = np.array([i for i in range(n) if i not in set(idx)])
+            indep = np.array(sorted(idx), dtype=int)
+            dep = np.array([i for i in range(n) if i not in set(idx)], dtype=int)
         self.independent: np.ndarray = indep
         self.dependent: np.ndarray = dep
         self._L_template = np.zeros((n, n - self.kappa))
@@ -236,6 +236,8 @@ class ConstrainedRobot:
     # ----------------------------------------------------- partition (9)-(11)
     def _dependent_block(self, J: np.ndarray, q: np.ndarray) -> np.ndarray:
         A2 = J[:, self.dependent]
+        if self.kappa == 0:
+            return A2
         s = np.linalg.svd(A2, compute_uv=False)
         scale = max(1.0, float(np.linalg.svd(J, compute_uv=False)[0]))
         if s[-1] < self.singular_tol * scale:
@@ -250,6 +252,8 @@ class ConstrainedRobot:
         """``L(q)`` (n, n - kappa) with ``q' = L q^1'``, eq. (11); rows in joint order."""
         if J is None:
             J = self.kinematics(q).J
+        if self.kappa == 0:
+            return self._L_template.copy()
         A2 = self._dependent_block(J, q)
         L = np.zeros((self.n, self.n_free))
         L[self.independent, np.arange(self.n_free)] = 1.0
@@ -285,6 +289,8 @@ class ConstrainedRobot:
         """
         A2 = J[:, self.dependent]
         tol = self.singular_tol
+        if self.kappa == 0:
+            return np.zeros((0, 0))
         if self.kappa == 1:
             a = float(A2[0, 0])
             if abs(a) < tol * max(1.0, float(np.sqrt(J[0] @ J[0]))):
@@ -356,6 +362,8 @@ class ConstrainedRobot:
                 f"guess for q2 must be {self.kappa} finite numbers (the dependent joints "
                 f"{[self.robot.joint_names[i] for i in self.dependent]}), got {guess!r}"
             )
+        if self.kappa == 0:
+            return q2
         res = np.inf
         nudges = 0
         for _ in range(max_iter):
@@ -402,14 +410,14 @@ class ConstrainedRobot:
     ) -> None:
         """Raise :class:`OffConstraintError` unless ``|Psi(q)| <= tol`` (and ``|J_c v| <= tol``)."""
         kin = self.kinematics(q)
-        err = float(np.max(np.abs(kin.psi)))
+        err = float(np.max(np.abs(kin.psi), initial=0.0))
         if err > tol:
             raise OffConstraintError(
                 f"q={np.round(q, 6).tolist()} is off the constraint (|Psi| = {err:.3g} > {tol:g}); "
                 "start on it, e.g. with ConstrainedRobot.project(q)"
             )
         if v is not None:
-            verr = float(np.max(np.abs(kin.J @ v)))
+            verr = float(np.max(np.abs(kin.J @ v), initial=0.0))
             if verr > tol * max(1.0, float(np.max(np.abs(v)))):
                 raise OffConstraintError(
                     f"velocity {np.round(v, 6).tolist()} leaves the constraint "

@@ -194,3 +194,40 @@ def test_fast_link_acceleration_matches_the_reduced_solve() -> None:
         fast = motion.link_acceleration(q, dq, tau_s, terms)
         slow = motion.link_acceleration(q, dq, tau_s)
         assert np.allclose(fast, slow, rtol=1e-10, atol=1e-10)
+
+
+def test_two_stage_on_a_free_arm_kappa_0() -> None:
+    """No constraint: the same controllers track a joint-space reference (F_c = 0)."""
+    truth = fj.ConstrainedRobot(fj.load_iris(), [])
+    model = fj.ConstrainedRobot(fj.load_iris(), [])
+    plant = fj.Plant(truth)
+    x0 = plant.state(np.array([-0.45, 0.55]))  # 0.05 rad off the reference's start
+    ref = ConstrainedReference(model, Polynomial([-0.5, 0.5], [0.5, 1.0], 2.0), np.zeros(0))
+    motion = ConstrainedMotionController(model, ref, MotionGains.make(2, 0, 2.0, 25.0))
+    torque = JointTorqueController(model.robot, TorqueGains.make(2, (0.015, 0.012), (20, 25)))
+    log = fj.simulate(plant, TwoStageController(motion, torque), x0, 4.0)
+    assert np.abs(log.q[0] - log.q_des[0]).max() == pytest.approx(0.05)
+    assert np.abs(log.q[log.t > 3.5] - log.q_des[log.t > 3.5]).max() < 1e-6
+    assert log.lam.shape == (len(log), 0)
+
+
+@pytest.mark.parametrize(
+    ("name", "tol"),
+    [
+        ("iris-known", 1e-10),
+        ("iris-nonadaptive", 1e-10),
+        # the robust law switches (sign of Y_t^T r_t) at the ticks: a step change can
+        # move a switch by one tick, so the runs agree to a small part of the error
+        ("iris-adaptive-robust", 1e-2),
+    ],
+)
+def test_closed_loop_halving_the_step_changes_nothing_material(name: str, tol: float) -> None:
+    """SPEC 4: RK4 at 1e-4 s vs 5e-5 s under the 1 kHz controller."""
+    runs = []
+    for step in (1e-4, 5e-5):
+        b = build(name, 1.0)
+        runs.append(fj.simulate(b.plant, b.controller, b.x0, b.duration, max_step=step))
+    a, h = runs
+    scale = 1.0 if tol < 1e-6 else np.abs(a.q - a.q_des).max()
+    assert np.abs(a.q - h.q).max() < tol * scale
+    assert np.abs(a.lam - h.lam).max() < max(tol, 1e-8) * max(1.0, np.abs(a.lam - a.lam_des).max())

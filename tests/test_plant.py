@@ -272,3 +272,22 @@ def test_plant_setup_errors(iris):
     x = np.arange(8.0)
     s = plant.split(x)
     np.testing.assert_array_equal(np.concatenate([s.q, s.v, s.qm, s.vm]), x)
+
+
+def test_energy_conserved_without_a_constraint():
+    """The same undamped arm with no constraint (kappa = 0, ABA): energy is conserved too."""
+    robot = zero_damping(fj.load_iris())
+    plant = fj.Plant(fj.ConstrainedRobot(robot, []))
+    assert plant.kappa == 0
+    x0 = plant.state(Q_START, np.array([1.0, -0.5]))
+    x = x0.copy()
+    x[2:4] += 0.05  # spring deflection
+    assert np.allclose(
+        plant.derivative(x, np.zeros(2)), plant._derivative_reference(x, np.zeros(2))
+    )
+    log = run(plant, x, 5.0)
+    assert log.lam.shape == (len(log), 0)
+    assert np.ptp(log.q[:, 1]) > 0.3  # the elbow moves freely now
+    drift, scale = energy_check(plant, log)
+    assert scale > 0.05
+    assert drift < 1e-10 * scale

@@ -253,8 +253,9 @@ def test_partition_errors(iris, panda):
         fj.ConstrainedRobot(iris, sphere, independent=["shoulder"])
     with pytest.raises(fj.ConstraintError, match="leave no free motion"):
         fj.ConstrainedRobot(iris, fj.Line("tool"))
-    with pytest.raises(fj.ConstraintError, match="at least one"):
-        fj.ConstrainedRobot(iris, [])
+    free = fj.ConstrainedRobot(iris, [])  # no constraint: kappa = 0, every joint free
+    assert free.kappa == 0 and free.independent.tolist() == [0, 1]
+    assert np.array_equal(free.L(np.zeros(2)), np.eye(2))
     with pytest.raises(fj.ConstraintError, match="not a Constraint"):
         fj.ConstrainedRobot(iris, ["tool"])  # type: ignore[list-item]
     system = fj.ConstrainedRobot(iris, sphere, independent=[0])

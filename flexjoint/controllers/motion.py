@@ -149,6 +149,8 @@ class ConstrainedMotionController:
         system = self.model
         model, data = self.robot.model, self._data
         dq1 = dq[system.independent]
+        if system.kappa == 0:
+            return np.array(pin.aba(model, data, q, dq, tau_s))
         if terms is not None:
             # The KKT solution with J q'' = J L' q1' is (15)'s (J L = 0): one C++ call.
             gamma = -(terms.J @ (terms.Ld @ dq1))
