@@ -119,6 +119,11 @@ class RunLog:
         path = Path(path)
         if not path.exists():
             raise RunLogError(f"run log {str(path)!r} does not exist")
+        if not zipfile.is_zipfile(path):
+            raise RunLogError(
+                f"run log {str(path)!r} is damaged or not an .npz file (no zip directory); "
+                "write run logs with RunLog.save or `flexjoint simulate --out`"
+            )
         try:
             with np.load(path, allow_pickle=False) as z:
                 contents = {k: z[k] for k in z.files}
