@@ -66,6 +66,13 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             views.append(make_live_callback(args, plant))
             return views[-1]
 
+    options: dict = {}
+    if args.derivatives is not None:
+        options["derivatives"] = args.derivatives
+    if args.order is not None:
+        options["order"] = args.order
+    if args.base_parameters:
+        options["base"] = True
     log = _run(
         args.scenario,
         args.duration,
@@ -73,6 +80,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         on_tick=live,
         integrator=args.integrator,
         max_step=args.max_step,
+        builder_options=options,
     )
     if args.out:
         print(f"run log: {log.save(args.out)}")
@@ -161,6 +169,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", default=None, help="write figures into this folder")
     p.add_argument("--integrator", default="rk4", choices=("rk4", "adaptive"))
     p.add_argument("--max-step", type=float, default=1e-4, help="largest RK4 step [s]")
+    p.add_argument(
+        "--derivatives",
+        choices=("difference", "model"),
+        default=None,
+        help="how the torque stage gets tau_sd', tau_sd'' (default: difference)",
+    )
+    p.add_argument(
+        "--order", type=int, choices=(5, 9), default=None, help="IRIS reference polynomial order"
+    )
+    p.add_argument(
+        "--base-parameters",
+        action="store_true",
+        help="adaptive IRIS scenarios: adapt the identifiable base parameters only",
+    )
     try:
         from .viewer.cli import add_viz_arguments
 

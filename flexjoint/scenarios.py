@@ -105,8 +105,21 @@ class Scenario:
     builder: Callable[..., tuple[Plant, Controller, np.ndarray, dict[str, Any]]]
 
     def build(self, duration: float | None = None, **options: Any) -> Built:
-        """Build fresh objects (``duration`` overrides the default)."""
-        plant, controller, x0, meta = self.builder(**options)
+        """Build fresh objects (``duration`` overrides the default).
+
+        ``options`` go to the builder: IRIS scenarios take ``derivatives``
+        (``"difference"`` or ``"model"``), ``order`` (5 or 9, the reference) and,
+        for the adaptive ones, ``adaptation_gain`` and ``base`` (base parameters);
+        Panda scenarios take ``derivatives``.
+        """
+        try:
+            plant, controller, x0, meta = self.builder(**options)
+        except TypeError as exc:
+            if "unexpected keyword argument" not in str(exc):
+                raise
+            raise ScenarioError(
+                f"scenario {self.name!r} does not take option(s) {sorted(options)}: {exc}"
+            ) from None
         T = self.duration if duration is None else float(duration)
         if not T > 0:
             raise ScenarioError(f"duration must be > 0 [s], got {duration!r}")

@@ -69,3 +69,35 @@ def test_reproduce_reports_divergence_in_the_table(tmp_path) -> None:
     assert (tmp_path / "fig3_iris-known.png").exists()
     assert (tmp_path / "fig7_iris-rigid-link.png").exists()
     assert fj.RunLog.load(tmp_path / "iris-rigid-link.npz").diverged
+
+
+def test_simulate_options_reach_the_scenario(tmp_path) -> None:
+    out = tmp_path / "base.npz"
+    rc = main(
+        [
+            "simulate",
+            "--scenario",
+            "iris-adaptive-robust",
+            "--duration",
+            "0.05",
+            "--base-parameters",
+            "--derivatives",
+            "model",
+            "--order",
+            "9",
+            "--out",
+            str(out),
+        ]
+    )
+    assert rc == 0
+    log = fj.RunLog.load(out)
+    assert log.metadata["base_parameters"] is True
+    assert log.metadata["derivatives"] == "model" and log.metadata["trajectory_order"] == 9
+    assert log.extras["P_hat"].shape[1] < 20  # base parameters, not all 20
+
+
+def test_option_a_scenario_does_not_take(capsys) -> None:
+    assert (
+        main(["simulate", "--scenario", "panda-table", "--duration", "0.01", "--order", "9"]) == 2
+    )
+    assert "does not take option" in capsys.readouterr().err

@@ -231,3 +231,13 @@ def test_closed_loop_halving_the_step_changes_nothing_material(name: str, tol: f
     scale = 1.0 if tol < 1e-6 else np.abs(a.q - a.q_des).max()
     assert np.abs(a.q - h.q).max() < tol * scale
     assert np.abs(a.lam - h.lam).max() < max(tol, 1e-8) * max(1.0, np.abs(a.lam - a.lam_des).max())
+
+
+def test_adaptive_with_base_parameters_beats_nonadaptive() -> None:
+    b, adaptive = _run("iris-adaptive-robust", 5.0, base=True)
+    assert b.controller.motion.parameters.size < 20
+    _, fixed = _run("iris-nonadaptive", 5.0)
+    late = adaptive.t > 4.0
+    e_ad = np.abs(adaptive.q[late] - adaptive.q_des[late]).max()
+    e_fx = np.abs(fixed.q[late] - fixed.q_des[late]).max()
+    assert e_ad < 0.1 * e_fx
