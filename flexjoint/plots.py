@@ -27,6 +27,15 @@ def _title(log: RunLog) -> str:
     return f"{name}{f' ({fig})' if fig else ''}{status}"
 
 
+def _save(plt, fig, path: str | Path) -> Path:  # noqa: ANN001
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def plot_response(log: RunLog, path: str | Path) -> Path:
     """Tracking error, force error, torques and constraint drift in one PNG."""
     plt = _pyplot()
@@ -61,12 +70,7 @@ def plot_response(log: RunLog, path: str | Path) -> Path:
     for a in ax.flat:
         a.grid(alpha=0.3)
     fig.suptitle(_title(log))
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
 
 
 def plot_parameters(log: RunLog, path: str | Path) -> Path | None:
@@ -84,18 +88,14 @@ def plot_parameters(log: RunLog, path: str | Path) -> Path | None:
         ax.axhline(1.0, color="k", lw=0.8, ls=":")
         ax.set_ylabel("estimate / true value (nonzero true parameters)")
     else:
-        ax.plot(log.t, P, lw=0.9)
-        ax.set_ylabel("estimate")
+        for j in range(P.shape[1]):
+            ax.plot(log.t, P[:, j], lw=0.9, label=f"P{j}")
+        ax.set_ylabel("estimate (base parameters)")
     ax.set_xlabel("t [s]")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=6, ncol=4)
     ax.set_title(_title(log) + ": parameter estimates")
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
 
 
 __all__ = ["plot_parameters", "plot_response"]

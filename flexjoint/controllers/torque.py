@@ -86,17 +86,19 @@ class JointTorqueController:
     ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """Input torque u (n,) [N m] and values to log."""
         s = self.signals(m, tau_sd, d1, d2)
+        return self._law(self.P_t, s, ddq, m), {}
+
+    def _law(self, P: np.ndarray, s: TorqueSignals, ddq: np.ndarray, m: Measurement) -> np.ndarray:
+        """``Y_t(v_t', v_t, q'', q', tau_s) P - K_tD r_t`` without forming ``Y_t``."""
         n = self.model.n
-        P = self.P_t
-        u = (
+        return (
             P[:n] * s.dv_t
             + P[n : 2 * n] * s.v_t
             + P[2 * n : 3 * n] * ddq
             + P[3 * n : 4 * n] * m.dq
-            + m.tau_s
+            + P[4 * n] * m.tau_s
             - self.gains.K_tD * s.r_t
         )
-        return u, {}
 
 
 class RobustTorqueController(JointTorqueController):
@@ -156,20 +158,11 @@ class RobustTorqueController(JointTorqueController):
         ddq: np.ndarray,
     ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         s = self.signals(m, tau_sd, d1, d2)
-        n = self.model.n
         cols = (s.dv_t, s.v_t, ddq, m.dq)
         r = s.r_t
         w = np.concatenate([c * r for c in cols] + [np.array([m.tau_s @ r])])
         du = self.delta_u(w)
-        P = self.P_t + du  # Y_t (P_hat + Delta_u)
-        u = (
-            P[:n] * s.dv_t
-            + P[n : 2 * n] * s.v_t
-            + P[2 * n : 3 * n] * ddq
-            + P[3 * n : 4 * n] * m.dq
-            + P[4 * n] * m.tau_s
-            - self.gains.K_tD * r
-        )
+        u = self._law(self.P_t + du, s, ddq, m)  # Y_t (P_hat + Delta_u) - K_tD r_t
         return u, {"delta_u": du}
 
 
