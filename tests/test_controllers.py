@@ -241,3 +241,17 @@ def test_adaptive_with_base_parameters_beats_nonadaptive() -> None:
     e_ad = np.abs(adaptive.q[late] - adaptive.q_des[late]).max()
     e_fx = np.abs(fixed.q[late] - fixed.q_des[late]).max()
     assert e_ad < 0.1 * e_fx
+
+
+def test_gains_are_validated_and_immutable_even_without_make() -> None:
+    with pytest.raises(GainError, match="K_lD entries must be finite and > 0"):
+        MotionGains(np.array([1.0, -1.0]), np.array([1.0]), np.array([0.0]))
+    with pytest.raises(GainError, match="add up"):
+        MotionGains(np.array([1.0, 1.0]), np.array([1.0, 1.0]), np.array([1.0]))
+    with pytest.raises(GainError, match="one per joint"):
+        TorqueGains(np.array([0.1, 0.1]), np.array([20.0]))
+    g = MotionGains.make(2, 1, 2.0, 25.0, 10.0)
+    with pytest.raises(ValueError, match="read-only"):
+        g.K_lD[0] = 5.0
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        g.K_lD = np.ones(2)  # type: ignore[misc]

@@ -38,6 +38,19 @@ def diagonal(value: Any, size: int, name: str, *, allow_zero: bool = False) -> n
     return arr
 
 
+def _frozen_vector(value: Any, name: str, *, allow_zero: bool = False) -> np.ndarray:
+    """A read-only copy of a 1-D gain vector, validated like :func:`diagonal`."""
+    arr = np.asarray(value, dtype=float)
+    if arr.ndim != 1:
+        raise GainError(
+            f"{name} must be a 1-D array of diagonal entries, got shape {arr.shape}; "
+            "build gains with MotionGains.make / TorqueGains.make to broadcast scalars"
+        )
+    arr = diagonal(arr, arr.size, name, allow_zero=allow_zero).copy()
+    arr.setflags(write=False)
+    return arr
+
+
 @dataclass(frozen=True)
 class MotionGains:
     """Gains of the constrained motion controller (17)/(25).
@@ -55,6 +68,16 @@ class MotionGains:
     K_lD: np.ndarray
     Lambda_l: np.ndarray
     k_I: np.ndarray
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "K_lD", _frozen_vector(self.K_lD, "K_lD"))
+        object.__setattr__(self, "Lambda_l", _frozen_vector(self.Lambda_l, "Lambda_l"))
+        object.__setattr__(self, "k_I", _frozen_vector(self.k_I, "k_I", allow_zero=True))
+        if self.Lambda_l.size + self.k_I.size != self.K_lD.size:
+            raise GainError(
+                f"Lambda_l ({self.Lambda_l.size}) and k_I ({self.k_I.size}) entries must add up "
+                f"to the {self.K_lD.size} joints of K_lD (n - kappa and kappa)"
+            )
 
     @classmethod
     def make(cls, n: int, kappa: int, K_lD: Any, Lambda_l: Any, k_I: Any = 0.0) -> MotionGains:
@@ -80,6 +103,15 @@ class TorqueGains:
 
     K_tD: np.ndarray
     Lambda_t: np.ndarray
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "K_tD", _frozen_vector(self.K_tD, "K_tD"))
+        object.__setattr__(self, "Lambda_t", _frozen_vector(self.Lambda_t, "Lambda_t"))
+        if self.K_tD.size != self.Lambda_t.size:
+            raise GainError(
+                f"K_tD has {self.K_tD.size} entries but Lambda_t {self.Lambda_t.size}; "
+                "give one per joint"
+            )
 
     @classmethod
     def make(cls, n: int, K_tD: Any, Lambda_t: Any) -> TorqueGains:

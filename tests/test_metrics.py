@@ -1,0 +1,50 @@
+"""Run metrics on hand-made logs (values known by construction)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+from flexjoint.metrics import markdown_table, run_metrics, write_metrics
+from flexjoint.runlog import SIGNALS, RunLog
+
+
+def _log(N: int = 11, diverged_at: float | None = None) -> RunLog:
+    t = np.linspace(0.0, 5.0, N)
+    sig = {s: np.zeros((N, 2)) for s in SIGNALS if s not in ("t", "lam", "lam_des", "psi")}
+    sig["t"] = t
+    sig["lam"] = np.full((N, 1), 10.0)
+    sig["lam_des"] = np.full((N, 1), 10.0)
+    sig["psi"] = np.zeros((N, 1))
+    sig["q"][:, 0] = np.where(t > 3.0, 0.01, 1.0)  # large error early, 0.01 rad late
+    sig["lam"][t > 3.0, 0] = 10.5
+    sig["u"][:, 1] = -7.0
+    sig["psi"][4, 0] = -2e-9
+    meta = {"scenario": "hand-made"}
+    if diverged_at is not None:
+        meta.update(status="diverged", diverged_at=diverged_at)
+    return RunLog(sig, {}, meta)
+
+
+def test_metrics_of_a_known_log() -> None:
+    m = run_metrics(_log())
+    assert m.scenario == "hand-made"
+    assert m.max_tracking_error == 0.01
+    assert m.max_force_error == 0.5
+    assert m.max_input == 7.0
+    assert m.max_drift == 2e-9
+    assert m.status == "stable" and m.duration == 5.0
+
+
+def test_diverged_and_short_runs(tmp_path) -> None:
+    short = _log().truncated(3)  # ends at t = 1 s, before the 3 s window
+    short.metadata.update(status="diverged", diverged_at=1.25)
+    m = run_metrics(short)
+    assert np.isnan(m.max_tracking_error) and m.status == "diverged at t = 1.250 s"
+    md, js = write_metrics([run_metrics(_log()), m], tmp_path)
+    rows = json.loads(js.read_text())
+    assert rows[1]["max_tracking_error"] is None  # NaN becomes null in JSON
+    text = md.read_text()
+    assert "diverged at t = 1.250 s" in text and "n/a" in text
+    assert text == markdown_table([run_metrics(_log()), m])
