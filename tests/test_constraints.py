@@ -87,6 +87,7 @@ def test_sphere_values():
     assert s.describe() == {
         "type": "sphere",
         "frame": "tool",
+        "dim": 1,
         "center": [1.0, 0.0, 0.0],
         "radius": 2.0,
     }

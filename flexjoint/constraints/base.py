@@ -87,4 +87,4 @@ class Constraint(ABC):
 
     def describe(self) -> dict[str, Any]:
         """A JSON-ready description (used by run logs and the viewer)."""
-        return {"type": type(self).__name__.lower(), "frame": self.frame}
+        return {"type": type(self).__name__.lower(), "frame": self.frame, "dim": self.dim}
