@@ -7,6 +7,7 @@ import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from ._version import __version__
 from .exceptions import FlexJointError
@@ -62,7 +63,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     if getattr(args, "viz", False):
         from .viewer.cli import make_live_callback
 
-        def live(plant):  # noqa: ANN001, ANN202
+        def live(plant: Any) -> Any:
             views.append(make_live_callback(args, plant))
             return views[-1]
 

@@ -72,7 +72,7 @@ def _yourdfpy_errors(text: str) -> list[str]:
         )
         urdf.validate()
         return [str(e) for e in urdf.errors]
-    except Exception:  # noqa: BLE001 - yourdfpy is optional help, Pinocchio decides
+    except Exception:  # yourdfpy only adds detail; Pinocchio decides
         return []
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -27,7 +28,7 @@ def _title(log: RunLog) -> str:
     return f"{name}{f' ({fig})' if fig else ''}{status}"
 
 
-def _save(plt, fig, path: str | Path) -> Path:  # noqa: ANN001
+def _save(plt: Any, fig: Any, path: str | Path) -> Path:
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

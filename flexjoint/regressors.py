@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from .exceptions import ControllerError
+from .exceptions import ControllerError, FlexJointError
 from .reduced import ConstrainedRobot
 from .robot import FlexibleJointRobot
 
@@ -163,7 +163,7 @@ def base_parameters(
         q1 = q[system.independent] + rng.uniform(-spread, spread, n1)
         try:
             qs = system.full(q1, system.sigma(q1, q[system.dependent]))
-        except Exception as exc:  # noqa: BLE001
+        except FlexJointError as exc:
             raise ControllerError(
                 f"cannot sample the constraint for base parameters: {exc}"
             ) from exc

@@ -173,7 +173,7 @@ def test_controller_state_is_reset_between_runs() -> None:
     assert np.array_equal(a.u, c.u)
 
 
-def test_q_ref_unused_warning_free_reference() -> None:
+def test_reference_starts_at_the_initial_configuration() -> None:
     system = iris_system()
     ref = iris_reference(system)
     q = ref.full_configuration(0.0)
