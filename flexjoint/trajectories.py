@@ -158,8 +158,34 @@ class Spline(Trajectory):
         self._spline: BSpline = make_interp_spline(times, values, k=5)
         self._derivs = [self._spline.derivative(d) for d in range(1, ORDER + 1)]
         self._ends = (values[0].copy(), values[-1].copy())
+        # Each polynomial piece as Taylor coefficients at its left breakpoint:
+        # f(t) = sum_j D_j(x_i) (t - x_i)^j / j!, so evaluation is one small matmul.
+        knots = np.unique(self._spline.t)
+        self._breaks = knots[(knots >= times[0]) & (knots < times[-1])]
+        degree = 5
+        taylor = [self._spline(self._breaks)] + [
+            self._spline.derivative(j)(self._breaks) for j in range(1, degree + 1)
+        ]
+        self._taylor = np.stack(taylor, axis=1)  # (pieces, degree + 1, dim)
+        j = np.arange(degree + 1)
+        shift = j[None, :] - np.arange(ORDER + 1)[:, None]  # j - d
+        self._shift = np.clip(shift, 0, degree)
+        self._mask = shift >= 0
+        self._inv_fact = 1.0 / np.array([float(np.prod(np.arange(1, k + 1))) for k in j])
+        self._powers = j.astype(float)
 
     def evaluate(self, t: float) -> np.ndarray:  # noqa: D102
+        if t <= self.times[0] or t >= self.times[-1]:
+            out = np.zeros((ORDER + 1, self.dim))
+            out[0] = self._ends[0] if t <= self.times[0] else self._ends[1]
+            return out
+        i = int(np.searchsorted(self._breaks, t, side="right")) - 1
+        w = (t - self._breaks[i]) ** self._powers * self._inv_fact  # s^k / k!
+        M = np.where(self._mask, w[self._shift], 0.0)  # M[d, j] = s^(j-d) / (j-d)!
+        return M @ self._taylor[i]
+
+    def evaluate_reference(self, t: float) -> np.ndarray:
+        """Evaluation through SciPy's B-spline objects (a check for :meth:`evaluate`)."""
         out = np.zeros((ORDER + 1, self.dim))
         if t <= self.times[0]:
             out[0] = self._ends[0]
