@@ -373,7 +373,7 @@ class ConstrainedRobot:
             if res < tol:
                 return q2
             try:
-                A2 = self._dependent_block(J, q)
+                A2_inv = self._dependent_inverse(J, q)  # same singularity test, no SVD
             except SingularConstraintError:
                 # Newton cannot step from a singular pose (e.g. IRIS's neutral, elbow
                 # straight): nudge q^2 off it; if it keeps coming back, the surface is
@@ -383,7 +383,7 @@ class ConstrainedRobot:
                     break
                 q2 = q2 + 1e-2
                 continue
-            step = np.linalg.solve(A2, psi)
+            step = A2_inv @ psi
             # damp steps that would throw the joint around
             size = float(np.max(np.abs(step)))
             q2 = q2 - (step if size < 0.5 else step * (0.5 / size))
