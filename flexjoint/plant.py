@@ -76,28 +76,27 @@ class Plant:
         self, q: np.ndarray, v: np.ndarray, tau_s: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
         """Link accelerations q_l'' (n,) [rad/s^2] and lambda (kappa,) from the KKT system."""
-        model, data = self.robot.model, self._data
-        if self.kappa == 0:
-            return np.array(pin.aba(model, data, q, v, tau_s)), np.zeros(0)
+        a = np.array(self._accelerations(q, v, tau_s))
+        lam = self._data.lambda_c.copy() if self.kappa else np.zeros(0)  # a view into data
+        return a, lam
+
+    def _accelerations(self, q: np.ndarray, v: np.ndarray, tau_s: np.ndarray) -> np.ndarray:
+        """q_l'' (n,) (a view into Pinocchio's data); lambda is left in ``data.lambda_c``."""
+        model, data = self._model, self._data
+        if self.kappa == 0:  # no constraint: articulated-body algorithm
+            return pin.aba(model, data, q, v, tau_s)
+        # one pass for M, C q' + G, joint Jacobians and the zero-acceleration drift
         pin.computeAllTerms(model, data, q, v)
         J, gamma = self.system._stabilized_terms(data, v, self.stabilization)
-        a = pin.forwardDynamics(model, data, tau_s, J, gamma)
-        return a, data.lambda_c.copy()  # lambda_c is a view into data
+        # KKT in C++: D a - J^T lambda = tau_s - C q' - G, J a = -gamma
+        return pin.forwardDynamics(model, data, tau_s, J, gamma)
 
     def derivative(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """State derivative ``x'`` (4 n,) for input torque ``u`` (n,) [N m]."""
         n = self.n
         q, v, qm, vm = x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n :]
         tau_s = self._K * (qm - q)
-        model, data = self._model, self._data
-        if self.kappa == 0:  # no constraint: articulated-body algorithm
-            a = pin.aba(model, data, q, v, tau_s)
-        else:
-            # one pass for M, C q' + G, joint Jacobians and the zero-acceleration drift
-            pin.computeAllTerms(model, data, q, v)
-            J, gamma = self.system._stabilized_terms(data, v, self.stabilization)
-            # KKT in C++: D a - J^T lambda = tau_s - C q' - G, J a = -gamma
-            a = pin.forwardDynamics(model, data, tau_s, J, gamma)
+        a = self._accelerations(q, v, tau_s)
         am = self._Im_inv * (u - self._Bm * vm - tau_s)
         return np.concatenate((v, a, vm, am))
 

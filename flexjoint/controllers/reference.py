@@ -97,9 +97,8 @@ class ConstrainedReference:
 
 
 def _duration(trajectory: Trajectory) -> float:
-    for name in ("duration",):
-        if hasattr(trajectory, name):
-            return float(getattr(trajectory, name))
+    if hasattr(trajectory, "duration"):
+        return float(trajectory.duration)
     times = getattr(trajectory, "times", None)
     return float(times[-1]) if times is not None else 1.0
 

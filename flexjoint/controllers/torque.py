@@ -18,7 +18,7 @@ import numpy as np
 
 from ..exceptions import ControllerError
 from ..measurement import Measurement
-from ..regressors import torque_parameters
+from ..regressors import torque_parameters, torque_regressor_transpose_times
 from ..robot import FlexibleJointRobot
 from .gains import TorqueGains, diagonal
 
@@ -158,9 +158,7 @@ class RobustTorqueController(JointTorqueController):
         ddq: np.ndarray,
     ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         s = self.signals(m, tau_sd, d1, d2)
-        cols = (s.dv_t, s.v_t, ddq, m.dq)
-        r = s.r_t
-        w = np.concatenate([c * r for c in cols] + [np.array([m.tau_s @ r])])
+        w = torque_regressor_transpose_times(s.dv_t, s.v_t, ddq, m.dq, m.tau_s, s.r_t)
         du = self.delta_u(w)
         u = self._law(self.P_t + du, s, ddq, m)  # Y_t (P_hat + Delta_u) - K_tD r_t
         return u, {"delta_u": du}
