@@ -12,6 +12,7 @@ percentiles [us]; the machine is shared: compare ratios from one run only.
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import platform
 import time
@@ -116,8 +117,11 @@ class Case:
         self.n, self.kappa = truth.n, truth.kappa
         self.trajectory = trajectory(self.q0[truth.independent])
 
-    def controller(self, kind: str) -> tuple[Controller, ConstrainedRobot]:
-        """A fresh controller of ``kind`` (one of :data:`CONTROLLERS`) and its model."""
+    def controller(self, kind: str, backend: str = "auto") -> tuple[Controller, ConstrainedRobot]:
+        """A fresh controller of ``kind`` (one of :data:`CONTROLLERS`) and its model.
+
+        ``backend`` goes to the controller (``"python"``: the reference step).
+        """
         robot = self._load()
         robot = robot.scaled(**self.wrong) if kind == "adaptive-robust" else robot
         system = self._system(robot)
@@ -128,15 +132,16 @@ class Case:
         assert check_gains(mg, tg).ok, f"{self.name}: {check_gains(mg, tg)}"
         if kind == "two-stage":
             ctrl: Controller = TwoStageController(
-                Known(system, ref, mg), JointTorqueController(robot, tg)
+                Known(system, ref, mg), JointTorqueController(robot, tg), backend=backend
             )
         elif kind == "adaptive-robust":
             ctrl = TwoStageController(
                 Adaptive(system, ref, mg, self.adaptation_gain),
                 RobustTorqueController(robot, tg, law="per-parameter"),
+                backend=backend,
             )
         else:
-            ctrl = RigidBaselineController(Rigid(system, ref, mg), "link")
+            ctrl = RigidBaselineController(Rigid(system, ref, mg), "link", backend=backend)
         return ctrl, system
 
 
@@ -272,22 +277,35 @@ def floor_calls(system: ConstrainedRobot, regressor: bool) -> dict[str, Callable
     return calls
 
 
-def bench_case(case: Case, ticks: int, passes: int, breakdown: bool = True) -> list[dict]:
-    """Rows ``step``, ``floor`` (and ``call:*``) for every controller on one case."""
+def bench_case(
+    case: Case, ticks: int, passes: int, breakdown: bool = True, python: bool = True
+) -> list[dict]:
+    """Rows ``step``, ``floor`` (and ``call:*``, ``step:python``) for every controller on one case.
+
+    ``step`` is the controller as built by default (``backend="auto"``: the compiled
+    step where available); with ``python``, ``step:python`` times the Python reference
+    step in the same passes (its ``ratio``: python median / step median).
+    """
     meas = record(case, ticks)
-    ctrls, calls = {}, {}
+    ctrls, slow, calls = {}, {}, {}
     steps: dict[str, list[int]] = {k: [] for k in CONTROLLERS}
+    slow_t: dict[str, list[int]] = {k: [] for k in CONTROLLERS}
     floor_t: dict[str, list[int]] = {k: [] for k in CONTROLLERS}  # interleaved with the steps
     for kind in CONTROLLERS:
         ctrls[kind], system = case.controller(kind)
+        if python:
+            slow[kind] = case.controller(kind, backend="python")[0]
         calls[kind] = floor_calls(system, regressor=kind == "adaptive-robust")
     for p in range(passes + 1):  # pass 0 warms up and is dropped
         for kind in CONTROLLERS:
             ctrls[kind].reset()
             _timed((ctrls[kind].step,), meas, steps[kind])
             _timed(tuple(calls[kind].values()), meas, floor_t[kind])
+            if python:
+                slow[kind].reset()
+                _timed((slow[kind].step,), meas, slow_t[kind])
             if p == 0:
-                steps[kind], floor_t[kind] = [], []
+                steps[kind], floor_t[kind], slow_t[kind] = [], [], []
     rows = []
     base = {"robot": case.name, "n_joints": case.n}
     for kind in CONTROLLERS:
@@ -302,6 +320,17 @@ def bench_case(case: Case, ticks: int, passes: int, breakdown: bool = True) -> l
             }
         )
         rows.append({**base, "controller": kind, "metric": "floor", **f, "ratio": 1.0})
+        if python:
+            ps = summary(slow_t[kind])
+            rows.append(
+                {
+                    **base,
+                    "controller": kind,
+                    "metric": "step:python",
+                    **ps,
+                    "ratio": ps["median_us"] / s["median_us"],
+                }
+            )
     if breakdown:
         for name, fn in calls["adaptive-robust"].items():
             out: list[int] = []
@@ -318,8 +347,17 @@ def bench_case(case: Case, ticks: int, passes: int, breakdown: bool = True) -> l
     return rows
 
 
-def bench_simulation(sim_s: float, names: Sequence[str] | None = None) -> list[dict]:
-    """Rows ``sim`` (per-tick wall time, real-time factor) for each IRIS scenario."""
+def bench_simulation(
+    sim_s: float,
+    names: Sequence[str] | None = None,
+    integrators: Sequence[str] = ("rk4", "dopri5"),
+) -> list[dict]:
+    """Rows ``sim`` (per-tick wall time, real-time factor) for each IRIS scenario.
+
+    One row per scenario and integrator: metric ``sim`` for ``"rk4"`` at 1e-4 s (the
+    default), ``sim:dopri5`` for ``"dopri5"``; ``backend`` says whether the plant ran
+    natively.
+    """
     from . import scenarios
 
     rows, stamps = [], []  # stamps: the start, then one per control tick
@@ -327,7 +365,7 @@ def bench_simulation(sim_s: float, names: Sequence[str] | None = None) -> list[d
     def on_tick(t: float, x: np.ndarray, out: ControlOutput) -> None:
         stamps.append(time.perf_counter_ns())
 
-    for name in names or scenarios.IRIS_SCENARIOS:
+    for name, integrator in itertools.product(names or scenarios.IRIS_SCENARIOS, integrators):
         built = scenarios.build(name, sim_s)
         stamps[:] = [time.perf_counter_ns()]
         log = simulate(
@@ -335,6 +373,7 @@ def bench_simulation(sim_s: float, names: Sequence[str] | None = None) -> list[d
             built.controller,
             built.x0,
             built.duration,
+            integrator=integrator,
             progress=False,
             on_tick=on_tick,
             raise_on_divergence=False,
@@ -346,13 +385,15 @@ def bench_simulation(sim_s: float, names: Sequence[str] | None = None) -> list[d
             {
                 "robot": "iris",
                 "controller": name,
-                "metric": "sim",
+                "metric": "sim" if integrator == "rk4" else f"sim:{integrator}",
                 "n_joints": 2,
                 **summary(np.diff(stamps)),
                 "sim_s": simulated,
                 "wall_s": wall,
                 "ratio": simulated / wall,
                 "status": log.metadata.get("status", "?"),
+                "integrator": integrator,
+                "backend": built.plant.backend,
             }
         )
     return rows
@@ -376,7 +417,9 @@ def run(
         rows += bench_simulation(cfg["sim_s"])
     if scaling:
         for n in cfg["chain"]:
-            rows += bench_case(chain_case(n), cfg["chain_ticks"], cfg["chain_passes"], False)
+            rows += bench_case(
+                chain_case(n), cfg["chain_ticks"], cfg["chain_passes"], False, python=False
+            )
     meta = {
         "mode": "quick" if quick else "full",
         **{k: v for k, v in cfg.items()},
@@ -394,16 +437,23 @@ def markdown(result: dict[str, Any]) -> str:
     """Markdown tables of :func:`run`'s result: steps, Pinocchio calls, simulation, scaling."""
     rows = result["rows"]
     floor = {(r["robot"], r["controller"]): r for r in rows if r["metric"] == "floor"}
+    slow = {(r["robot"], r["controller"]): r for r in rows if r["metric"] == "step:python"}
+
+    def python_cells(r: dict) -> str:
+        ps = slow.get((r["robot"], r["controller"]))
+        return "- | -" if ps is None else f"{ps['median_us']:.1f} | {ps['ratio']:.1f}"
+
     out = [
         f"flexjoint bench ({result['meta']['mode']}): times per step [us]",
         "",
-        "| robot | controller | step median | IQR | p90 | floor median | step / floor | steps |",
-        "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |",
+        "| robot | controller | step median | IQR | p90 | floor median | step / floor | steps "
+        "| python step | python / step |",
+        "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
     ]
     out += [
         f"| {r['robot']} | {r['controller']} | {r['median_us']:.1f} | {r['iqr_us']:.1f} | "
         f"{r['p90_us']:.1f} | {floor[r['robot'], r['controller']]['median_us']:.1f} | "
-        f"{r['ratio']:.2f} | {r['n']} |"
+        f"{r['ratio']:.2f} | {r['n']} | {python_cells(r)} |"
         for r in rows
         if r["metric"] == "step" and not r["robot"].startswith("chain-")
     ]
@@ -419,15 +469,16 @@ def markdown(result: dict[str, Any]) -> str:
     ]
     out += [
         "",
-        "| scenario | simulated [s] | wall [s] | real-time factor | tick median [us] "
-        "| tick p90 [us] | status |",
-        "| --- | ---: | ---: | ---: | ---: | ---: | --- |",
+        "| scenario | integrator | plant | simulated [s] | wall [s] | real-time factor "
+        "| tick median [us] | tick p90 [us] | status |",
+        "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | --- |",
     ]
     out += [
-        f"| {r['controller']} | {r['sim_s']:.3f} | {r['wall_s']:.2f} | {r['ratio']:.2f} | "
+        f"| {r['controller']} | {r.get('integrator', 'rk4')} | {r.get('backend', 'python')} | "
+        f"{r['sim_s']:.3f} | {r['wall_s']:.2f} | {r['ratio']:.2f} | "
         f"{r['median_us']:.0f} | {r['p90_us']:.0f} | {r['status']} |"
         for r in rows
-        if r["metric"] == "sim"
+        if r["metric"].startswith("sim")
     ]
     return "\n".join(out + scaling_table(rows)) + "\n"
 

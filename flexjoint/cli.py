@@ -11,6 +11,7 @@ from typing import Any
 
 from ._version import __version__
 from .exceptions import FlexJointError
+from .integrators import INTEGRATORS
 
 
 def _cmd_scenarios(args: argparse.Namespace) -> int:
@@ -168,7 +169,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--duration", type=float, default=None, help="simulated time [s]")
     p.add_argument("--out", default=None, help="save the run log (.npz)")
     p.add_argument("--plot", default=None, help="write figures into this folder")
-    p.add_argument("--integrator", default="rk4", choices=("rk4", "adaptive"))
+    p.add_argument("--integrator", default="rk4", choices=INTEGRATORS)
     p.add_argument("--max-step", type=float, default=1e-4, help="largest RK4 step [s]")
     p.add_argument(
         "--derivatives",

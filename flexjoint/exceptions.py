@@ -82,6 +82,10 @@ class ViewerError(FlexJointError):
     """The browser viewer cannot start or show what was asked."""
 
 
+class NativeUnavailableError(FlexJointError):
+    """``backend="native"`` was asked for, but the compiled kernels cannot run this case."""
+
+
 __all__ = [
     "ConstraintError",
     "ControllerError",
@@ -89,6 +93,7 @@ __all__ = [
     "DriveError",
     "FlexJointError",
     "GainError",
+    "NativeUnavailableError",
     "OffConstraintError",
     "RobotModelError",
     "RunLogError",

@@ -3,6 +3,11 @@
 ``"rk4"``: fixed-step classical Runge-Kutta, at most ``max_step`` [s] per step
 (the interval is split into equal steps). ``"adaptive"``: SciPy's DOP853 with
 ``rtol``/``atol``, restarted at every tick because the input jumps there.
+``"dopri5"``: the Dormand-Prince 5(4) pair of SciPy's RK45 with ``rtol``/``atol``,
+first trying one step over the whole interval; :meth:`flexjoint.plant.Plant.advance`
+runs it in the compiled kernel (same tableau, error norm and step control), and
+here it is SciPy's own RK45. Both adaptive methods are what SPEC 4 calls "an
+adaptive integrator between ticks".
 """
 
 from __future__ import annotations
@@ -16,7 +21,9 @@ from scipy.integrate import solve_ivp
 from .exceptions import SimulationError
 
 Derivative = Callable[[np.ndarray], np.ndarray]
-INTEGRATORS: tuple[str, ...] = ("rk4", "adaptive")
+INTEGRATORS: tuple[str, ...] = ("rk4", "adaptive", "dopri5")
+#: Tolerances of the adaptive methods.
+RTOL, ATOL = 1e-9, 1e-11
 
 
 def rk4_step(f: Derivative, x: np.ndarray, h: float) -> np.ndarray:
@@ -35,15 +42,15 @@ def integrate_interval(
     *,
     method: str = "rk4",
     max_step: float = 1e-4,
-    rtol: float = 1e-9,
-    atol: float = 1e-11,
+    rtol: float = RTOL,
+    atol: float = ATOL,
 ) -> np.ndarray:
     """State after ``duration`` [s] of ``x' = f(x)``.
 
     Parameters
     ----------
     method
-        ``"rk4"`` or ``"adaptive"``.
+        ``"rk4"``, ``"adaptive"`` or ``"dopri5"``.
     max_step
         Largest RK4 step [s].
     rtol, atol
@@ -55,15 +62,16 @@ def integrate_interval(
         for _ in range(steps):
             x = rk4_step(f, x, h)
         return x
-    if method == "adaptive":
+    if method in ("adaptive", "dopri5"):
         sol = solve_ivp(
             lambda _t, y: f(y),
             (0.0, duration),
             x,
-            method="DOP853",
+            method="DOP853" if method == "adaptive" else "RK45",
             rtol=rtol,
             atol=atol,
             max_step=duration,
+            first_step=None if method == "adaptive" else duration,
         )
         if not sol.success:
             raise SimulationError(f"adaptive integrator failed: {sol.message}")

@@ -18,15 +18,27 @@ by term in numpy; the tests pin the two together to rounding.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
 import scipy.linalg
+from scipy.integrate import RK45
 
+from . import native
 from .exceptions import SimulationError
+from .integrators import ATOL, RTOL, integrate_interval
 from .measurement import Measurement, RotorMeasurement
 from .reduced import ConstrainedRobot
+
+#: The Dormand-Prince 5(4) tableau (A, B, E) of SciPy's RK45, for the compiled ``"dopri5"``.
+_RK45 = (
+    np.ascontiguousarray(RK45.A, dtype=float),
+    np.asarray(RK45.B, dtype=float),
+    np.asarray(RK45.E, dtype=float),
+)
 
 
 @dataclass(frozen=True)
@@ -48,9 +60,18 @@ class Plant:
         The robot and its constraints (the true parameters).
     stabilization
         Baumgarte rate w [1/s] that pulls drift of ``Psi`` back to zero.
+    backend
+        ``"auto"`` (the compiled kernel of :mod:`flexjoint.native` when it covers this
+        robot and constraint, else Python), ``"native"`` (that kernel or
+        :class:`~flexjoint.native.NativeUnavailableError`) or ``"python"``. The
+        kernel computes :meth:`derivative`, :meth:`measure`, :meth:`constraint_force`,
+        :meth:`psi` and :meth:`advance`; it copies the model when the plant is
+        built, so later edits of ``system.robot.model`` do not reach it.
     """
 
-    def __init__(self, system: ConstrainedRobot, *, stabilization: float = 100.0) -> None:
+    def __init__(
+        self, system: ConstrainedRobot, *, stabilization: float = 100.0, backend: str = "auto"
+    ) -> None:
         if not (np.isfinite(stabilization) and stabilization >= 0):
             raise SimulationError(f"stabilization must be finite and >= 0, got {stabilization!r}")
         self.system = system
@@ -65,6 +86,21 @@ class Plant:
         self._K = self.robot.stiffness
         self._Bm = self.robot.rotor_damping
         self._Im_inv = 1.0 / self.robot.rotor_inertia
+        self._native: Any = None
+        if native.resolve_backend(backend, native.unsupported_reason(system), "this plant"):
+            r = self.robot
+            self._native = native.plant_module().Plant(  # type: ignore[union-attr]
+                native.native_system(system),
+                r.stiffness,
+                r.rotor_damping,
+                r.rotor_inertia,
+                self.stabilization,
+            )
+
+    @property
+    def backend(self) -> str:
+        """``"native"`` or ``"python"``: what computes the dynamics."""
+        return "python" if self._native is None else "native"
 
     def split(self, x: np.ndarray) -> PlantState:
         """Views ``(q, q', q_m, q_m')`` of a state (4 n,)."""
@@ -93,6 +129,12 @@ class Plant:
 
     def derivative(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """State derivative ``x'`` (4 n,) for input torque ``u`` (n,) [N m]."""
+        if self._native is not None:
+            return self._native.derivative(x, u)
+        return self._derivative_python(x, u)
+
+    def _derivative_python(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """:meth:`derivative` on the Python path (Pinocchio's KKT from Python)."""
         n = self.n
         q, v, qm, vm = x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n :]
         tau_s = self._K * (qm - q)
@@ -129,8 +171,50 @@ class Plant:
         am = (u - self.robot.rotor_damping * vm - tau_s) / self.robot.rotor_inertia
         return np.concatenate([v, a, vm, am])
 
+    def advance(
+        self,
+        x: np.ndarray,
+        u: np.ndarray,
+        duration: float,
+        *,
+        method: str = "rk4",
+        max_step: float = 1e-4,
+    ) -> np.ndarray:
+        """The state (4 n,) after ``duration`` [s] with ``u`` (n,) [N m] held.
+
+        ``method`` and ``max_step`` [s] as in
+        :func:`~flexjoint.integrators.integrate_interval`; the compiled kernel runs
+        ``"rk4"`` (the same steps, in the same order) and ``"dopri5"`` itself.
+        """
+        if self._native is not None and method == "rk4":
+            steps = max(1, math.ceil(duration / max_step - 1e-9))
+            y = np.array(x, dtype=float)
+            self._native.rk4(y, u, duration / steps, steps)
+            return y
+        if self._native is not None and method == "dopri5":
+            y = np.array(x, dtype=float)
+            steps = self._native.dopri5(y, u, duration, *_RK45, RTOL, ATOL, 100_000)
+            if steps < 0 and np.all(np.isfinite(y)):
+                raise SimulationError(
+                    f"dopri5 took more than 100000 steps over {duration:g} s; the plant is too "
+                    "stiff for it: use integrator='rk4' with a small max_step"
+                )
+            return y
+        held = np.array(u, dtype=float)
+        return integrate_interval(
+            lambda y: self.derivative(y, held), x, duration, method=method, max_step=max_step
+        )
+
+    def psi(self, q: np.ndarray) -> np.ndarray:
+        """``Psi(q)`` (kappa,) of the constraints."""
+        if self._native is not None:
+            return self._native.psi(q)
+        return self.system.kinematics(q).psi
+
     def constraint_force(self, x: np.ndarray) -> np.ndarray:
         """Lambda (kappa,) at state ``x`` (it does not depend on u)."""
+        if self._native is not None:
+            return self._native.constraint_force(x)
         s = self.split(x)
         return self.link_dynamics(s.q, s.v, self.robot.stiffness * (s.qm - s.q))[1]
 
@@ -142,6 +226,24 @@ class Plant:
         ``lambda'`` is the derivative of lambda along the motion, by a central
         difference of step ``fd_step`` [s] along ``x'``.
         """
+        if self._native is not None:
+            n, k = self.n, self.kappa
+            y = self._native.measure(x, u, fd_step)  # (tau_s, tau_s', lambda, lambda')
+            q, v = x[:n].copy(), x[n : 2 * n].copy()
+            tau_s, dtau_s, lam_n, dlam_n = y[:n], y[n : 2 * n], y[2 * n : 2 * n + k], y[2 * n + k :]
+            if rotor:
+                return RotorMeasurement(
+                    t,
+                    q,
+                    v,
+                    tau_s,
+                    dtau_s,
+                    lam_n,
+                    dlam_n,
+                    x[2 * n : 3 * n].copy(),
+                    x[3 * n :].copy(),
+                )
+            return Measurement(t, q, v, tau_s, dtau_s, lam_n, dlam_n)
         s = self.split(x)
         K = self.robot.stiffness
         tau_s = K * (s.qm - s.q)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -68,6 +69,10 @@ class ConstrainedRobot:
         constraint Jacobian must have full rank there.
     singular_tol
         Smallest allowed ``sigma_min(dPsi/dq^2) / max(1, sigma_max(J_c))``.
+    backend
+        ``"auto"``: :meth:`sigma` runs its Newton steps in the compiled kernel of
+        :mod:`flexjoint.native` when that covers the robot and constraints;
+        ``"python"``: always in Python.
 
     Raises
     ------
@@ -84,6 +89,7 @@ class ConstrainedRobot:
         independent: Sequence[str | int] | None = None,
         q_ref: np.ndarray | None = None,
         singular_tol: float = 1e-8,
+        backend: str = "auto",
     ) -> None:
         if isinstance(constraints, Constraint):
             constraints = [constraints]
@@ -106,6 +112,10 @@ class ConstrainedRobot:
                 "remove constraints or use an arm with more joints"
             )
         self.singular_tol = float(singular_tol)
+        if backend not in ("auto", "python"):
+            raise ConstraintError(f"unknown backend {backend!r}; use 'auto' or 'python'")
+        self.backend = backend
+        self._native: Any = None
         self._data = robot.model.createData()
         if independent is None and self.kappa == 0:
             independent = list(range(n))  # no constraint: every joint is free
@@ -143,6 +153,12 @@ class ConstrainedRobot:
                     "neutral configuration); pass q_ref= a configuration on the constraint "
                     "away from singular poses, or independent=[...]"
                 ) from None
+
+    def __getstate__(self) -> dict[str, Any]:
+        """Copies and pickles leave the compiled kernel behind (it is rebuilt on use)."""
+        state = self.__dict__.copy()
+        state["_native"] = None
+        return state
 
     # ----------------------------------------------------------- basics
     @property
@@ -364,6 +380,61 @@ class ConstrainedRobot:
             )
         if self.kappa == 0:
             return q2
+        kernel = self._kernel()
+        if kernel is not None:  # the same Newton steps in C++ (flexjoint.native)
+            status, q2n, res, nudges = kernel.sigma(q1, q2, tol, max_iter)
+            if status == 0:
+                return q2n
+        else:
+            q2, res, nudges = self._sigma_python(q1, q2, tol, max_iter)
+            if res < tol:
+                return q2
+        raise UnreachableConstraintError(
+            f"Newton's method could not reach the constraint from q1={np.round(q1, 6).tolist()} "
+            f"(|Psi| = {res:.3g} after {max_iter} iterations, {nudges} nudges off a singular "
+            "pose); the surface is out of the arm's reach there: move it closer, choose "
+            "another q1, or give a better guess"
+        )
+
+    def sigma_path(
+        self, Q1: np.ndarray, guess: np.ndarray, *, tol: float = 1e-12, max_iter: int = 50
+    ) -> np.ndarray:
+        """:meth:`sigma` along the rows of ``Q1`` (N, n - kappa): ``Q2`` (N, kappa).
+
+        Each row warm-starts the next, the first from ``guess`` (kappa,).
+
+        Raises
+        ------
+        UnreachableConstraintError
+            As :meth:`sigma`, for the first row that fails.
+        """
+        Q1 = np.ascontiguousarray(Q1, dtype=float).reshape(-1, self.n_free)
+        q2 = np.array(guess, dtype=float).reshape(-1)
+        kernel = self._kernel()
+        if kernel is None or q2.shape != (self.kappa,) or not np.all(np.isfinite(q2)):
+            out = np.empty((Q1.shape[0], self.kappa))
+            for i, q1 in enumerate(Q1):
+                out[i] = q2 = self.sigma(q1, q2, tol=tol, max_iter=max_iter)
+            return out
+        status, Q2, row, res, nudges = kernel.sigma_path(Q1, q2, tol, max_iter)
+        if status != 0:
+            self.sigma(Q1[row], Q2[row - 1] if row else q2, tol=tol, max_iter=max_iter)
+            raise AssertionError("sigma_path failed where sigma succeeds")  # pragma: no cover
+        return Q2
+
+    def _kernel(self) -> Any:
+        """The compiled kinematics of :mod:`flexjoint.native` (built once), or None."""
+        if self._native is None:
+            from . import native
+
+            ok = native.unsupported_reason(self) is None and self.backend != "python"
+            self._native = native.native_system(self) if ok else False
+        return self._native or None
+
+    def _sigma_python(
+        self, q1: np.ndarray, q2: np.ndarray, tol: float, max_iter: int
+    ) -> tuple[np.ndarray, float, int]:
+        """:meth:`sigma`'s Newton iteration in Python: ``(q2, |Psi|_inf, nudges)``."""
         res = np.inf
         nudges = 0
         for _ in range(max_iter):
@@ -371,7 +442,7 @@ class ConstrainedRobot:
             psi, J, _ = self._kinematics_tuple(q)
             res = float(np.max(np.abs(psi)))
             if res < tol:
-                return q2
+                return q2, res, nudges
             try:
                 A2_inv = self._dependent_inverse(J, q)  # same singularity test, no SVD
             except SingularConstraintError:
@@ -389,12 +460,7 @@ class ConstrainedRobot:
             q2 = q2 - (step if size < 0.5 else step * (0.5 / size))
             if not np.all(np.isfinite(q2)):
                 break
-        raise UnreachableConstraintError(
-            f"Newton's method could not reach the constraint from q1={np.round(q1, 6).tolist()} "
-            f"(|Psi| = {res:.3g} after {max_iter} iterations, {nudges} nudges off a singular "
-            "pose); the surface is out of the arm's reach there: move it closer, choose "
-            "another q1, or give a better guess"
-        )
+        return q2, res, nudges
 
     def project(self, q: np.ndarray, *, tol: float = 1e-12, max_iter: int = 50) -> np.ndarray:
         """The configuration on the constraint with the same ``q^1`` as ``q`` (n,).

@@ -11,7 +11,7 @@ import numpy as np
 from ._version import __version__
 from .controllers.base import Controller, ControlOutput
 from .exceptions import DivergenceError, SimulationError
-from .integrators import INTEGRATORS, integrate_interval
+from .integrators import INTEGRATORS
 from .plant import Plant
 from .progress import Progress
 from .runlog import RunLog
@@ -87,10 +87,18 @@ def simulate(
 
     n, k = plant.n, plant.kappa
     N = int(round(duration / period)) + 1
+    # The bounded signals of each tick share one row of `table` (one write, one check).
+    columns = _columns(n, k)
+    width = columns["psi"][1]
+    table = np.zeros((N, width))
+    limit_row = np.full(width, np.inf)
+    for name, lim in limits.items():
+        a, b = columns[name]
+        limit_row[a:b] = lim
     sig = {
         "t": np.zeros(N),
-        **{s: np.zeros((N, n)) for s in ("q", "dq", "qm", "dqm", "q_des", "tau_s", "tau_sd", "u")},
-        **{s: np.zeros((N, k)) for s in ("lam", "lam_des", "psi")},
+        **{s: np.zeros((N, n)) for s in ("q_des", "tau_sd")},
+        "lam_des": np.zeros((N, k)),
     }
     extras: dict[str, np.ndarray] = {}
     bar = Progress(duration, enabled=progress)
@@ -112,12 +120,22 @@ def simulate(
     controller.reset()
     u = np.zeros(n)
 
+    pending: list[int] = []  # ticks whose output had no q_des
+
+    def signals(rows: int) -> dict[str, np.ndarray]:
+        todo = [i for i in pending if i < rows]
+        if todo:  # in one batch, after the control loop
+            Q = controller.desired_configurations(sig["t"][todo])
+            sig["q_des"][todo] = np.nan if Q is None else Q
+        out = {name: arr[:rows] for name, arr in sig.items()}
+        out.update({name: table[:rows, a:b].copy() for name, (a, b) in columns.items()})
+        return out
+
     def diverge(row: int, t: float, signal: str, detail: str) -> RunLog:
         bar.close()
-        rows = row
         log = RunLog(
-            {s: a[:rows] for s, a in sig.items()},
-            {s: a[:rows] for s, a in extras.items()},
+            signals(row),
+            {s: a[:row] for s, a in extras.items()},
             {
                 **meta,
                 "status": "diverged",
@@ -132,38 +150,27 @@ def simulate(
             )
         return log
 
+    rotor = controller.uses_rotor_angles
     for i in range(N):
         t = i * period
-        meas = plant.measure(t, x, u, rotor=controller.uses_rotor_angles)
+        meas = plant.measure(t, x, u, rotor=rotor)
         out = controller.step(meas)
         u = np.asarray(out.u, dtype=float)
-        s = plant.split(x)
-        row = {
-            "q": s.q,
-            "dq": s.v,
-            "qm": s.qm,
-            "dqm": s.vm,
-            "tau_s": meas.tau_s,
-            "lam": meas.lam,
-            "u": u,
-            "psi": plant.system.kinematics(s.q).psi,
-        }
-        for name, value in row.items():
-            if not np.all(np.isfinite(value)):
-                return diverge(i, t, name, f"{name} is not finite ({value})")
-            lim = limits.get(name)
-            if lim is not None and float(np.max(np.abs(value), initial=0.0)) > lim:
-                return diverge(
-                    i,
-                    t,
-                    name,
-                    f"|{name}| = {float(np.max(np.abs(value))):.3g} exceeds its bound {lim:g}",
-                )
+        if u.shape != (n,):
+            raise SimulationError(
+                f"{type(controller).__name__}.step returned u of shape {u.shape}; the plant has "
+                f"{n} joints and needs shape ({n},)"
+            )
+        row = np.concatenate((x, meas.tau_s, meas.lam, u, plant.psi(x[:n])))
+        if not (np.abs(row) <= limit_row).all():  # also catches NaN
+            name, detail = _violation(row, columns, limits)
+            return diverge(i, t, name, detail)
+        table[i] = row
         sig["t"][i] = t
-        for name, value in row.items():
-            sig[name][i] = value
-        q_des = out.q_des if out.q_des is not None else controller.desired_configuration(t)
-        sig["q_des"][i] = np.nan if q_des is None else q_des
+        if out.q_des is None:
+            pending.append(i)
+        else:
+            sig["q_des"][i] = out.q_des
         sig["tau_sd"][i] = out.tau_sd
         sig["lam_des"][i] = out.lam_des
         for name, extra in out.extras.items():
@@ -176,22 +183,35 @@ def simulate(
         bar.update(t)
         if i == N - 1:
             break
-        held = u.copy()
-
-        def rhs(y: np.ndarray, _u: np.ndarray = held) -> np.ndarray:
-            return plant.derivative(y, _u)
-
-        x = integrate_interval(
-            rhs,
-            x,
-            period,
-            method=integrator,
-            max_step=max_step,
-        )
-        if not np.all(np.isfinite(x)):
+        x = plant.advance(x, u, period, method=integrator, max_step=max_step)
+        if not np.isfinite(x).all():
             return diverge(i + 1, t + period, "state", "the plant state became non-finite")
     bar.close()
-    return RunLog(sig, extras, {**meta, "status": "completed"})
+    return RunLog(signals(N), extras, {**meta, "status": "completed"})
+
+
+def _columns(n: int, k: int) -> dict[str, tuple[int, int]]:
+    """Column ranges of the bounded signals in a tick's row, in :data:`BOUND_SIGNALS` order."""
+    sizes = {"q": n, "dq": n, "qm": n, "dqm": n, "tau_s": n, "lam": k, "u": n, "psi": k}
+    out, start = {}, 0
+    for name in BOUND_SIGNALS:
+        out[name] = (start, start + sizes[name])
+        start += sizes[name]
+    return out
+
+
+def _violation(
+    row: np.ndarray, columns: Mapping[str, tuple[int, int]], limits: Mapping[str, float]
+) -> tuple[str, str]:
+    """The first signal of ``row`` that is not finite or exceeds its bound, and why."""
+    for name, (a, b) in columns.items():
+        value = row[a:b]
+        if not np.all(np.isfinite(value)):
+            return name, f"{name} is not finite ({value})"
+        lim = limits.get(name)
+        if lim is not None and float(np.max(np.abs(value), initial=0.0)) > lim:
+            return name, f"|{name}| = {float(np.max(np.abs(value))):.3g} exceeds its bound {lim:g}"
+    raise AssertionError("no violation in a row that failed its bounds")  # pragma: no cover
 
 
 __all__ = ["DEFAULT_BOUNDS", "simulate"]

@@ -43,6 +43,14 @@ class Trajectory:
         """Value and derivatives 1..4 at time t [s], shape (5, dim)."""
         raise NotImplementedError
 
+    def positions(self, times: np.ndarray) -> np.ndarray:
+        """Values (N, dim) at each of ``times`` (N,) [s]: row 0 of :meth:`evaluate`."""
+        times = np.asarray(times, dtype=float).reshape(-1)
+        out = np.empty((times.size, self.dim))
+        for i, t in enumerate(times.tolist()):
+            out[i] = self.evaluate(t)[0]
+        return out
+
 
 @dataclass(frozen=True)
 class Polynomial(Trajectory):
@@ -107,6 +115,15 @@ class Polynomial(Trajectory):
         powers = (t / self.duration) ** self._exponents
         out[:] = np.outer(self._derivative_rows @ powers, self._delta)
         out[0] += self.start
+        return out
+
+    def positions(self, times: np.ndarray) -> np.ndarray:  # noqa: D102
+        times = np.asarray(times, dtype=float).reshape(-1)
+        x = np.clip(times / self.duration, 0.0, 1.0)
+        s = (x[:, None] ** self._exponents) @ self._derivative_rows[0]
+        out = self.start + s[:, None] * self._delta
+        out[times <= 0] = self.start
+        out[times >= self.duration] = self.goal
         return out
 
     def evaluate_reference(self, t: float) -> np.ndarray:

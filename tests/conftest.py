@@ -71,3 +71,16 @@ def zero_damping(robot: fj.FlexibleJointRobot) -> fj.FlexibleJointRobot:
         tuple((name, fj.JointDrive(d.inertia, 0.0, d.stiffness)) for name, d in robot.drives.joints)
     )
     return robot.with_drives(drives)
+
+
+def require_native() -> None:
+    """Skip (with the reason) when the compiled kernels are not built; fail under CI=true."""
+    import os
+
+    from flexjoint import native
+
+    if not native.available():
+        reason = f"flexjoint's native kernels are not built: {native.unavailable_reason()}"
+        if os.environ.get("CI", "").lower() == "true":
+            pytest.fail(reason)
+        pytest.skip(reason)

@@ -41,6 +41,9 @@ def test_rows_cover_every_robot_controller_and_metric(quick):
             assert (robot, ctrl, "floor") in keys
     sims = [r for r in rows if r["metric"] == "sim"]
     assert {r["controller"] for r in sims} >= {"iris-known", "iris-adaptive-robust"}
+    assert {r["integrator"] for r in sims} == {"rk4"}
+    dopri = [r for r in rows if r["metric"] == "sim:dopri5"]
+    assert {r["controller"] for r in dopri} == {r["controller"] for r in sims}
     chains = {r["n_joints"] for r in rows if r["robot"].startswith("chain-")}
     assert len(chains) >= 2
 

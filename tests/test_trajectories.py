@@ -66,3 +66,17 @@ def test_fast_spline_matches_scipy_bspline() -> None:
         ref = s.evaluate_reference(float(tt))
         scale = np.abs(ref).max(axis=1, keepdims=True) + 1.0
         assert np.all(np.abs(s.evaluate(float(tt)) - ref) <= 1e-9 * scale)
+
+
+def test_positions_match_evaluate_row_zero():
+    from flexjoint.trajectories import Trajectory
+
+    times = np.array([-0.5, 0.0, 0.3, 1.0, 1.7, 2.0, 3.0])
+    for traj in (
+        Polynomial([0.1, -0.2], [1.0, 0.5], 2.0),
+        Polynomial([0.1], [1.0], 2.0, order=9),
+    ):
+        rows = np.array([traj.evaluate(float(t))[0] for t in times])
+        assert np.max(np.abs(traj.positions(times) - rows)) < 1e-14
+        # the base class's loop gives the same
+        assert np.array_equal(Trajectory.positions(traj, times), rows)

@@ -85,6 +85,18 @@ class Constraint(ABC):
         jdv = np.einsum("kij,i,j->k", H, Xd, Xd) + g @ acc
         return g @ Jp, jdv + (2.0 * rate) * (g @ Xd) + (rate * rate) * self.residual(X)
 
+    def _quadratic_form(
+        self,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+        """``(anchor (3,), H (dim, 3, 3), g (dim, 3), c (dim,))`` or None.
+
+        When given, ``Phi_k(X) = 1/2 d^T H_k d + g_k . d + c_k`` with
+        ``d = X - anchor`` exactly; the compiled kernels (:mod:`flexjoint.native`)
+        evaluate that form. None (the default) keeps this constraint on the
+        Python path.
+        """
+        return None
+
     def describe(self) -> dict[str, Any]:
         """A JSON-ready description (used by run logs and the viewer)."""
         return {"type": type(self).__name__.lower(), "frame": self.frame, "dim": self.dim}

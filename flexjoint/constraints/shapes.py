@@ -73,6 +73,9 @@ class Sphere(Constraint):
         )
         return np.dot((dx + dx, dy + dy, dz + dz), Jp)[None, :], np.array([gamma])
 
+    def _quadratic_form(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        return self.center, 2.0 * np.eye(3)[None], np.zeros((1, 3)), np.array([-self._r2])
+
     def describe(self) -> dict[str, Any]:  # noqa: D102
         return {**super().describe(), "center": self.center.tolist(), "radius": self.radius}
 
@@ -139,6 +142,9 @@ class Plane(Constraint):
         )
         return np.dot(self._normal_tuple, Jp)[None, :], np.array([gamma])
 
+    def _quadratic_form(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        return self.point, np.zeros((1, 3, 3)), self.normal[None].copy(), np.zeros(1)
+
     def describe(self) -> dict[str, Any]:  # noqa: D102
         return {**super().describe(), "point": self.point.tolist(), "normal": self.normal.tolist()}
 
@@ -193,6 +199,9 @@ class Line(Constraint):
     ) -> tuple[np.ndarray, np.ndarray]:
         drift = acc + (2.0 * rate) * Xd + (rate * rate) * (X - self.point)
         return self._basis @ Jp, self._basis @ drift
+
+    def _quadratic_form(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        return self.point, np.zeros((2, 3, 3)), self._basis.copy(), np.zeros(2)
 
     def describe(self) -> dict[str, Any]:  # noqa: D102
         return {

@@ -61,6 +61,17 @@ class Controller(ABC):
         """Desired link angles (n,) [rad] at t for the log (None if the controller has none)."""
         return None
 
+    def desired_configurations(self, times: np.ndarray) -> np.ndarray | None:
+        """:meth:`desired_configuration` at each of ``times`` (N,) [s]: (N, n) [rad] or None.
+
+        The simulator calls this once, after the run, for the ticks whose output had
+        no ``q_des``; subclasses may answer in one batch.
+        """
+        rows = [self.desired_configuration(float(t)) for t in np.asarray(times).reshape(-1)]
+        if not rows or any(r is None for r in rows):
+            return None
+        return np.array(rows, dtype=float)
+
 
 class ConstantTorque(Controller):
     """Open loop: a constant input torque ``u`` [N m] (e.g. zero, to watch the plant).

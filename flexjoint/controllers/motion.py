@@ -24,6 +24,7 @@ import pinocchio as pin
 from ..exceptions import ControllerError
 from ..reduced import ConstrainedRobot
 from ..regressors import BaseParameters, base_parameters, slotine_li_regressor
+from ..robot import FlexibleJointRobot
 from .gains import MotionGains, diagonal
 from .reference import ConstrainedReference
 
@@ -199,6 +200,12 @@ class AdaptiveMotionController(ConstrainedMotionController):
     inertial parameters. The model's Pinocchio inertias follow the estimate
     (they give the ``q_l''`` estimate of Remark 2).
 
+    The native backend (:mod:`~flexjoint.controllers.native_step`) updates its
+    own copy of the model and leaves the Pinocchio inertias here behind: they
+    are brought up to the estimate when :attr:`robot` is next read. Every read
+    in flexjoint goes through :attr:`robot`; ``model.robot`` is the same object
+    but does not sync, so read the model through :attr:`robot`.
+
     Parameters
     ----------
     adaptation_gain
@@ -222,7 +229,13 @@ class AdaptiveMotionController(ConstrainedMotionController):
     ) -> None:
         # Own a private copy: the estimate rewrites its Pinocchio inertias.
         own = model.robot.with_inertial_parameters(model.robot.inertial_parameters())
-        model = ConstrainedRobot(own, model.constraints, independent=model.independent.tolist())
+        model = ConstrainedRobot(
+            own,
+            model.constraints,
+            independent=model.independent.tolist(),
+            singular_tol=model.singular_tol,
+            backend=model.backend,
+        )
         super().__init__(model, reference, gains)
         self._P0 = self.robot.inertial_parameters()
         self.basis: BaseParameters | None = None
@@ -238,11 +251,27 @@ class AdaptiveMotionController(ConstrainedMotionController):
         )
         self.P_hat = self._initial()
 
+    #: A P_hat whose inertias the Pinocchio model still has to take (set by native steps).
+    _stale_P: np.ndarray | None = None
+
+    @property
+    def robot(self) -> FlexibleJointRobot:
+        """The private model, its Pinocchio inertias synced to the latest estimate."""
+        if self._stale_P is not None:
+            P, self._stale_P = self._stale_P, None
+            self._sync_model(P)
+        return self._robot
+
+    @robot.setter
+    def robot(self, robot: FlexibleJointRobot) -> None:
+        self._robot = robot
+
     def _initial(self) -> np.ndarray:
         return self._P0.copy() if self.basis is None else self.basis.reduce(self._P0)
 
     def reset(self) -> None:  # noqa: D102
         super().reset()
+        self._stale_P = None
         self.P_hat = self._initial()
         self._sync_model(self.P_hat)
 

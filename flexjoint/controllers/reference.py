@@ -95,6 +95,22 @@ class ConstrainedReference:
         self._q2_guess = self.system.sigma(q1, self._q2_guess)
         return self.system.full(q1, self._q2_guess)
 
+    def full_configurations(self, times: np.ndarray) -> np.ndarray:
+        """:meth:`full_configuration` at each of ``times`` (N,) [s], in order: (N, n) [rad].
+
+        One :meth:`ConstrainedRobot.sigma_path` call (each ``q_d^2`` warm-starts the next).
+        """
+        times = np.asarray(times, dtype=float).reshape(-1)
+        system = self.system
+        Q1 = self.trajectory.positions(times)
+        Q = np.empty((times.size, system.n))
+        Q[:, system.independent] = Q1
+        if times.size and system.kappa:
+            Q2 = system.sigma_path(Q1, self._q2_guess)
+            Q[:, system.dependent] = Q2
+            self._q2_guess = Q2[-1].copy()
+        return Q
+
 
 def _duration(trajectory: Trajectory) -> float:
     if hasattr(trajectory, "duration"):

@@ -8,10 +8,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import native
 from ..exceptions import ControllerError
 from ..measurement import Measurement, RotorMeasurement
 from .base import Controller, ControlOutput
 from .motion import RigidMotionController
+from .native_step import NativeStep, native_reason
 
 FEEDBACKS: tuple[str, ...] = ("link", "rotor")
 
@@ -27,9 +29,19 @@ class RigidBaselineController(Controller):
         ``"link"`` (q_l, q_l') or ``"rotor"`` (q_m, q_m') as the "q" of the rigid law.
     period
         Control period [s].
+    backend
+        ``"auto"``, ``"native"`` or ``"python"``, as for
+        :class:`~flexjoint.controllers.two_stage.TwoStageController`.
     """
 
-    def __init__(self, motion: RigidMotionController, feedback: str = "link", period: float = 1e-3):
+    def __init__(
+        self,
+        motion: RigidMotionController,
+        feedback: str = "link",
+        period: float = 1e-3,
+        *,
+        backend: str = "auto",
+    ) -> None:
         if feedback not in FEEDBACKS:
             raise ControllerError(f"unknown feedback {feedback!r}; use one of {FEEDBACKS}")
         if not isinstance(motion, RigidMotionController):
@@ -38,11 +50,31 @@ class RigidBaselineController(Controller):
         self.feedback = feedback
         self.uses_rotor_angles = feedback == "rotor"
         self.period = float(period)
+        self.backend = backend
+        use = native.resolve_backend(backend, native_reason(motion), "RigidBaselineController")
+        self._native = (
+            NativeStep(self, motion, None, self.period, self.uses_rotor_angles) if use else None
+        )
+        if self._native is not None:
+            self._native.build()
+
+    @property
+    def native(self) -> bool:
+        """True when :meth:`step` runs the compiled kernel."""
+        return self._native is not None
 
     def reset(self) -> None:  # noqa: D102
         self.motion.reset()
+        if self._native is not None:
+            self._native.build()
 
     def step(self, measurement: Measurement) -> ControlOutput:  # noqa: D102
+        if self._native is not None:
+            return self._native.step_rigid(measurement)
+        return self._step_python(measurement)
+
+    def _step_python(self, measurement: Measurement) -> ControlOutput:
+        """The reference step in Python (the native one reproduces it)."""
         m = measurement
         if self.uses_rotor_angles:
             if not isinstance(m, RotorMeasurement):
@@ -58,6 +90,10 @@ class RigidBaselineController(Controller):
     def desired_configuration(self, t: float) -> np.ndarray:
         """``q_d = [q_d^1; sigma(q_d^1)]`` (n,) [rad] at t."""
         return self.motion.reference.full_configuration(t)
+
+    def desired_configurations(self, times: np.ndarray) -> np.ndarray:
+        """``q_d`` (N, n) [rad] at each of ``times`` (N,) [s], in one batch."""
+        return self.motion.reference.full_configurations(times)
 
 
 __all__ = ["FEEDBACKS", "RigidBaselineController"]

@@ -13,17 +13,25 @@ The torque stage needs ``tau_sd'`` and ``tau_sd''``. Two honest sources (SPEC 5)
   ``s = -h, 0, +h`` and differenced (central, error O(h^2)). Exact when the
   model is right; with a wrong model the predicted ``q''`` is not zero at rest,
   which biases the equilibrium (see docs/results.md).
+
+``backend`` picks the Python step or the compiled one
+(:mod:`~flexjoint.controllers.native_step`), which reproduces it to rounding
+for the built-in stages with ``"difference"`` derivatives (``tau_sd`` to about
+1e-15; the differences amplify that by 1/T and 1/T^2, see
+tests/test_native_control.py).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from .. import native
 from ..exceptions import ControllerError, GainError
 from ..measurement import Measurement
 from .base import Controller, ControlOutput
 from .gains import GainCheck, check_gains
 from .motion import ConstrainedMotionController
+from .native_step import NativeStep, native_reason
 from .torque import JointTorqueController
 
 DERIVATIVES: tuple[str, ...] = ("model", "difference")
@@ -46,6 +54,11 @@ class TwoStageController(Controller):
         Step h [s] of the model-based differencing.
     allow_unstable_gains
         Build even if the gains violate Lemma 1 (otherwise :class:`GainError`).
+    backend
+        ``"auto"`` (the compiled step where it reproduces this one, else Python),
+        ``"native"`` (or :class:`~flexjoint.native.NativeUnavailableError`) or
+        ``"python"``. :attr:`native` says which runs; the native copy of the
+        stages is taken at :meth:`reset`.
     """
 
     def __init__(
@@ -57,6 +70,7 @@ class TwoStageController(Controller):
         derivatives: str = "difference",
         jet_step: float = 2e-4,
         allow_unstable_gains: bool = False,
+        backend: str = "auto",
     ) -> None:
         if derivatives not in DERIVATIVES:
             raise ControllerError(f"unknown derivatives={derivatives!r}; use one of {DERIVATIVES}")
@@ -77,12 +91,24 @@ class TwoStageController(Controller):
         self.period = float(period)
         self.derivatives = derivatives
         self.jet_step = float(jet_step)
+        self.backend = backend
+        use = native.resolve_backend(
+            backend, native_reason(motion, torque, derivatives), "TwoStageController"
+        )
+        self._native = NativeStep(self, motion, torque, self.period) if use else None
         self.reset()
+
+    @property
+    def native(self) -> bool:
+        """True when :meth:`step` runs the compiled kernel."""
+        return self._native is not None
 
     def reset(self) -> None:  # noqa: D102
         self.motion.reset()
         self.torque.reset()
         self._prev: tuple[np.ndarray, np.ndarray] | None = None
+        if self._native is not None:
+            self._native.build()
 
     # ---------------------------------------------------------------- parts
     def _model_derivatives(
@@ -124,6 +150,14 @@ class TwoStageController(Controller):
 
     def step(self, measurement: Measurement) -> ControlOutput:
         """One control tick: ``tau_sd`` from the motion stage, then ``u``."""
+        if self._native is not None:
+            return self._native.step(measurement)
+        return self._step_python(measurement)
+
+    def _step_python(self, measurement: Measurement) -> ControlOutput:
+        """The reference step in Python (the native one reproduces it)."""
+        if self._native is not None and self._native.owned:
+            self._prev = self._native.release()
         m = measurement
         motion = self.motion
         terms = motion.desired_torque(m.t, m.q, m.dq, motion.z)
@@ -143,6 +177,10 @@ class TwoStageController(Controller):
     def desired_configuration(self, t: float) -> np.ndarray:
         """``q_d = [q_d^1; sigma(q_d^1)]`` (n,) [rad] at t."""
         return self.motion.reference.full_configuration(t)
+
+    def desired_configurations(self, times: np.ndarray) -> np.ndarray:
+        """``q_d`` (N, n) [rad] at each of ``times`` (N,) [s], in one batch."""
+        return self.motion.reference.full_configurations(times)
 
 
 __all__ = ["DERIVATIVES", "TwoStageController"]

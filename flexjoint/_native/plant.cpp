@@ -1,0 +1,285 @@
+// flexjoint._native_plant: the plant's derivative, RK4 between ticks and the A1
+// measurements (flexjoint/plant.py), and the constraint kinematics and sigma of
+// flexjoint/reduced.py, all on the native model of system.hpp.
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <pinocchio/algorithm/aba.hpp>
+
+#include "system.hpp"
+
+namespace py = pybind11;
+using namespace fj;
+using CRef = Eigen::Ref<const Vec>;
+
+// Plant.derivative / link_dynamics / measure, and the RK4 loop of integrators.rk4_step.
+class NativePlant {
+ public:
+  NativePlant(System system, Vec stiffness, Vec damping, Vec inertia, double rate)
+      : sys_(std::move(system)),
+        n_(sys_.n()),
+        kappa_(sys_.kappa()),
+        K_(std::move(stiffness)),
+        Bm_(std::move(damping)),
+        Im_inv_(inertia.cwiseInverse()),
+        rate_(rate),
+        gamma_(sys_.kappa()),
+        lam_(sys_.kappa()),
+        a_(sys_.n()),
+        k1_(4 * sys_.n()), k2_(4 * sys_.n()), k3_(4 * sys_.n()), k4_(4 * sys_.n()),
+        tmp_(4 * sys_.n()),
+        q_(sys_.n()),
+        v_(sys_.n()),
+        tau_(sys_.n()),
+        zero_(Vec::Zero(sys_.n())),
+        llt_(sys_.n()),
+        DiJt_(sys_.n(), sys_.kappa()),
+        S_(sys_.kappa(), sys_.kappa()) {}
+
+  int n() const { return n_; }
+  int kappa() const { return kappa_; }
+
+  // Plant._accelerations: a_ and lam_ at (q, v) with spring torque tau_s.
+  // Plant._accelerations: a_ and lam_ at (q, v) with spring torque tau_s. The same KKT
+  // system as Plant._link_dynamics_reference, from three Pinocchio passes (kinematics with
+  // zero acceleration for the drift, crba in the WORLD convention for M and the joint
+  // Jacobians, nonLinearEffects for C q' + G) and a Cholesky solve with the Schur
+  // complement. Every Pinocchio call takes plain Vec arguments: one template instance each.
+  void accelerations(const Vec& q, const Vec& v, const Vec& tau_s) {
+    auto& model = sys_.model();
+    auto& data = sys_.data();
+    if (kappa_ == 0) {
+      a_ = pin::aba(model, data, q, v, tau_s);
+      return;
+    }
+    pin::forwardKinematics(model, data, q, v, zero_);
+    pin::crba(model, data, q, pin::Convention::WORLD);
+    pin::nonLinearEffects(model, data, q, v);
+    sys_.stabilized_terms(data, v, rate_, gamma_);
+    llt_.compute(data.M);  // crba fills the upper triangle
+    a_ = llt_.solve(tau_s - data.nle);
+    DiJt_ = llt_.solve(sys_.J.transpose());
+    S_.noalias() = sys_.J * DiJt_;
+    lam_ = S_.llt().solve(-gamma_ - sys_.J * a_);
+    a_.noalias() += DiJt_ * lam_;
+  }
+
+  // Plant.derivative into out (4 n,).
+  void derivative_into(const Eigen::Ref<const Vec>& x, const Vec& u, Vec& out) {
+    const int n = n_;
+    q_ = x.segment(0, n);
+    v_ = x.segment(n, n);
+    const auto qm = x.segment(2 * n, n), vm = x.segment(3 * n, n);
+    tau_ = K_.cwiseProduct(qm - q_);
+    accelerations(q_, v_, tau_);
+    out.segment(0, n) = v_;
+    out.segment(n, n) = a_;
+    out.segment(2 * n, n) = vm;
+    out.segment(3 * n, n) = Im_inv_.cwiseProduct(u - Bm_.cwiseProduct(vm) - tau_);
+  }
+
+  Vec derivative(const CRef& x, const CRef& u) {
+    check(x, u);
+    Vec out(4 * n_);
+    derivative_into(x, Vec(u), out);
+    return out;
+  }
+
+  // integrators.integrate_interval(method="rk4"): `steps` RK4 steps of h with u held.
+  // x is advanced in place; returns false as soon as the state is not finite.
+  bool rk4(Eigen::Ref<Vec> x, const CRef& u_in, double h, int steps) {
+    check(x, u_in);
+    const Vec u(u_in);
+    Vec y(x);
+    for (int s = 0; s < steps; ++s) {
+      derivative_into(y, u, k1_);
+      tmp_ = y + (0.5 * h) * k1_;
+      derivative_into(tmp_, u, k2_);
+      tmp_ = y + (0.5 * h) * k2_;
+      derivative_into(tmp_, u, k3_);
+      tmp_ = y + h * k3_;
+      derivative_into(tmp_, u, k4_);
+      y = y + (h / 6.0) * (k1_ + 2.0 * k2_ + 2.0 * k3_ + k4_);
+      if (!y.allFinite()) {
+        x = y;
+        return false;
+      }
+    }
+    x = y;
+    return true;
+  }
+
+  // integrators.integrate_interval(method="dopri5"): Dormand-Prince 5(4) with the tableau of
+  // SciPy's RK45 (A (6, 5), B (6,), E (7,), passed in) and its error norm (RMS of the error
+  // over atol + rtol max(|y|, |y_new|)) and step control (safety 0.9, factor within
+  // [0.2, 10], no growth right after a rejection). Each call starts with one step over the
+  // whole interval, so a tick does not depend on earlier ones. x advances in place; returns
+  // the number of steps, or -1 if the error turned non-finite or max_steps was reached.
+  int dopri5(Eigen::Ref<Vec> x, const CRef& u_in, double T, const RowMat& A, const Vec& B,
+             const Vec& E, double rtol, double atol, int max_steps) {
+    check(x, u_in);
+    const Vec u(u_in);
+    const int N = 4 * n_;
+    Vec y(x), ynew(N), err(N);
+    std::vector<Vec> K(7, Vec(N));
+    derivative_into(y, u, K[0]);
+    double t = 0.0, h = T;
+    bool rejected = false;
+    int steps = 0;
+    while (T - t > 1e-12 * T) {
+      if (steps >= max_steps) {
+        x = y;
+        return -1;
+      }
+      ++steps;
+      h = std::min(h, T - t);
+      for (int s = 1; s < 6; ++s) {
+        tmp_ = y;
+        for (int j = 0; j < s; ++j)
+          if (A(s, j) != 0.0) tmp_ += (h * A(s, j)) * K[j];
+        derivative_into(tmp_, u, K[s]);
+      }
+      ynew = y;
+      for (int j = 0; j < 6; ++j)
+        if (B[j] != 0.0) ynew += (h * B[j]) * K[j];
+      derivative_into(ynew, u, K[6]);
+      err.setZero();
+      for (int j = 0; j < 7; ++j)
+        if (E[j] != 0.0) err += (h * E[j]) * K[j];
+      const Vec scale = (atol + rtol * y.cwiseAbs().cwiseMax(ynew.cwiseAbs()).array()).matrix();
+      const double norm = std::sqrt(err.cwiseQuotient(scale).squaredNorm() / N);
+      if (!std::isfinite(norm)) {
+        x = ynew;
+        return -1;
+      }
+      if (norm <= 1.0) {
+        double factor = norm == 0.0 ? 10.0 : std::min(10.0, 0.9 * std::pow(norm, -0.2));
+        if (rejected) factor = std::min(1.0, factor);
+        t += h;
+        y = ynew;
+        K[0] = K[6];
+        h *= factor;
+        rejected = false;
+      } else {
+        h *= std::max(0.2, 0.9 * std::pow(norm, -0.2));
+        rejected = true;
+      }
+    }
+    x = y;
+    return steps;
+  }
+
+  // Plant.constraint_force
+  Vec constraint_force(const CRef& x) {
+    check(x, Vec::Zero(n_));
+    const int n = n_;
+    q_ = x.segment(0, n);
+    v_ = x.segment(n, n);
+    tau_ = K_.cwiseProduct(x.segment(2 * n, n) - q_);
+    accelerations(q_, v_, tau_);
+    return kappa_ ? lam_ : Vec(0);
+  }
+
+  // Plant.measure's numbers: (tau_s, tau_s', lambda, lambda') stacked (2 n + 2 kappa,).
+  Vec measure(const CRef& x_in, const CRef& u, double fd_step) {
+    check(x_in, u);
+    const int n = n_;
+    const Vec x(x_in);
+    Vec xd(4 * n);
+    derivative_into(x, Vec(u), xd);
+    Vec out(2 * n + 2 * kappa_);
+    out.segment(0, n) = K_.cwiseProduct(x.segment(2 * n, n) - x.segment(0, n));
+    out.segment(n, n) = K_.cwiseProduct(x.segment(3 * n, n) - x.segment(n, n));
+    if (kappa_) {
+      out.segment(2 * n, kappa_) = lam_;
+      const Vec lp = constraint_force(x + fd_step * xd);
+      const Vec lm = constraint_force(x - fd_step * xd);
+      out.segment(2 * n + kappa_, kappa_) = (lp - lm) / (2 * fd_step);
+    }
+    return out;
+  }
+
+  System& system() { return sys_; }
+
+ private:
+  void check(const Eigen::Ref<const Vec>& x, const Eigen::Ref<const Vec>& u) const {
+    if (x.size() != 4 * n_ || u.size() != n_)
+      throw std::invalid_argument("state must have 4 n entries and u n entries (n = " +
+                                  std::to_string(n_) + ")");
+  }
+
+  System sys_;
+  int n_, kappa_;
+  Vec K_, Bm_, Im_inv_;
+  double rate_;
+  Vec gamma_, lam_, a_, k1_, k2_, k3_, k4_, tmp_, q_, v_, tau_, zero_;
+  Eigen::LLT<Mat, Eigen::Upper> llt_;
+  Mat DiJt_, S_;
+};
+
+PYBIND11_MODULE(_native_plant, m) {
+  m.doc() = "flexjoint's compiled plant and constraint kinematics (see flexjoint.native)";
+  py::class_<System>(m, "System")
+      .def(py::init(&make_system))
+      .def_property_readonly("n", &System::n)
+      .def_property_readonly("kappa", &System::kappa)
+      .def("kinematics",
+           [](System& s, const CRef& q, const CRef& v) {
+             const Vec qv(q), vv(v);
+             s.kinematics(qv, &vv);
+             return py::make_tuple(s.psi, s.J, s.Jdot);
+           })
+      .def("reduced_kinematics",
+           [](System& s, const CRef& q, const CRef& v) {
+             const int status = s.reduced_kinematics(Vec(q), Vec(v));
+             return py::make_tuple(status, s.J, s.Jdot, s.L, s.Ld);
+           })
+      .def("psi",
+           [](System& s, const CRef& q) {
+             s.kinematics(Vec(q), nullptr);
+             return s.psi;
+           })
+      .def("sigma_path",
+           [](System& s, const RowMat& Q1, const CRef& guess, double tol,
+              int max_iter) -> py::tuple {
+             // sigma along rows of Q1, each warm-started from the previous q2
+             // (ConstrainedReference.full_configuration over many times)
+             RowMat Q2(Q1.rows(), s.kappa());
+             Vec q2(guess);
+             double residual = 0.0;
+             int nudges = 0;
+             for (Eigen::Index i = 0; i < Q1.rows(); ++i) {
+               const Vec q1 = Q1.row(i).transpose();
+               const int status = s.sigma(q1, q2, tol, max_iter, residual, nudges);
+               if (status != OK)
+                 return py::make_tuple(status, Q2, static_cast<int>(i), residual, nudges);
+               Q2.row(i) = q2.transpose();
+             }
+             return py::make_tuple(static_cast<int>(OK), Q2, static_cast<int>(Q1.rows()),
+                                   residual, nudges);
+           })
+      .def("sigma", [](System& s, const CRef& q1, const CRef& guess, double tol, int max_iter) {
+        Vec q2(guess);
+        double residual;
+        int nudges;
+        const int status = s.sigma(Vec(q1), q2, tol, max_iter, residual, nudges);
+        return py::make_tuple(status, q2, residual, nudges);
+      });
+  py::class_<NativePlant>(m, "Plant")
+      .def(py::init([](System& s, const Vec& K, const Vec& Bm, const Vec& Im, double rate) {
+        return NativePlant(s, K, Bm, Im, rate);
+      }))
+      .def("derivative", &NativePlant::derivative)
+      .def("rk4", &NativePlant::rk4, py::arg("x").noconvert(), py::arg("u"), py::arg("h"),
+           py::arg("steps"))
+      .def("dopri5", &NativePlant::dopri5, py::arg("x").noconvert(), py::arg("u"), py::arg("T"),
+           py::arg("A"), py::arg("B"), py::arg("E"), py::arg("rtol"), py::arg("atol"),
+           py::arg("max_steps"))
+      .def("constraint_force", &NativePlant::constraint_force)
+      .def("measure", &NativePlant::measure)
+      .def("psi", [](NativePlant& p, const CRef& q) {
+        p.system().kinematics(Vec(q), nullptr);
+        return p.system().psi;
+      });
+}

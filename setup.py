@@ -1,0 +1,66 @@
+"""Build the optional compiled kernels (``flexjoint._native_*``) against Pinocchio's headers.
+
+Everything else is in ``pyproject.toml``. The kernels are header-only users of
+Pinocchio (no link to its libraries): they rebuild the link model from plain
+arrays, so the ``pin`` used at build time need not be the one used at run time.
+If no compiler or headers are found the build is skipped (``optional=True``)
+and flexjoint runs on its Python path; ``flexjoint.native.available()`` says why.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+from setuptools import Extension, setup
+
+
+def _cmeel_include() -> list[str]:
+    """Include folders of the cmeel prefix that holds Pinocchio, Boost and Eigen."""
+    env = os.environ.get("FLEXJOINT_CMEEL_INCLUDE")
+    roots = [Path(env)] if env else []
+    for entry in sys.path:
+        path = Path(entry)
+        for parent in (path, *path.parents):
+            if parent.name == "cmeel.prefix":
+                roots.append(parent / "include")
+                break
+        roots.append(path / "cmeel.prefix" / "include")
+    for root in roots:
+        if (root / "pinocchio" / "config.hpp").exists() and (root / "eigen3").is_dir():
+            return [str(root), str(root / "eigen3")]
+    return []
+
+
+def _extensions() -> list[Extension]:
+    try:
+        import pybind11
+    except ImportError:  # pragma: no cover - build requirement
+        return []
+    include = _cmeel_include()
+    if not include:
+        print("flexjoint: Pinocchio/Eigen headers not found; building without native kernels")
+        return []
+    common = dict(
+        include_dirs=[pybind11.get_include(), *include, "flexjoint/_native"],
+        define_macros=[
+            ("BOOST_MPL_LIMIT_LIST_SIZE", "30"),
+            ("BOOST_MPL_LIMIT_VECTOR_SIZE", "30"),
+            ("BOOST_MPL_CFG_NO_PREPROCESSED_HEADERS", None),
+            ("BOOST_FUSION_INVOKE_MAX_ARITY", "12"),
+            ("NDEBUG", None),
+        ],
+        extra_compile_args=["-std=c++17", "-O2", "-g0", "-fvisibility=hidden", "-w"],
+        extra_link_args=["-s"],
+        language="c++",
+        optional=True,
+        depends=["flexjoint/_native/system.hpp"],
+    )
+    return [
+        Extension("flexjoint._native_plant", ["flexjoint/_native/plant.cpp"], **common),
+        Extension("flexjoint._native_control", ["flexjoint/_native/control.cpp"], **common),
+    ]
+
+
+setup(ext_modules=_extensions(), options={"build_ext": {"parallel": 2}})

@@ -1,0 +1,242 @@
+"""The recipe and the norm of tests/test_native_control*.py: native step against Python step.
+
+Both backends are built by the same recipe and replay the same measurements,
+recorded from a closed loop (:func:`flexjoint.bench.record`). The norm, per
+tick k and signal x (``||.||`` the max norm over the entries), is
+
+``e_k(x) = ||x_native - x_python|| / (||x_python|| + a_k(x))``, and every
+``e_k <= 1e-12``,
+
+with ``a_k = 0`` (plain relative error) for ``tau_sd``, ``lam_des``, ``z`` and
+``P_hat`` (before and after the tick). The backward differences
+``tau_sd' = (tau_sd,k - tau_sd,k-1) / T`` and ``tau_sd''`` turn a rounding
+difference of ``tau_sd`` (1e-16 relative: Eigen and numpy sum products in a
+different order) into ``1e-16 ||tau_sd|| / T`` and ``/ T^2``: for them
+``a_k = 2 tau_bar / T`` and ``4 tau_bar / T^2`` with ``tau_bar`` the largest
+``||tau_sd||`` of ticks k-2..k (the rounding bound of a difference quotient).
+``u`` and ``delta_u`` take ``tau_sd''`` in with gains of order one (``I_ts``,
+``rho / epsilon``), so end to end they differ by that amplified rounding (up to
+about 1e-11 relative on IRIS); they are pinned with ``a_k = 0`` to the Python
+torque stage evaluated on the native ``tau_sd, tau_sd', tau_sd''`` and the
+Python ``q''`` estimate of the tick (and the native ``tau_sd'`` to the difference
+of its own ``tau_sd``). ``test_the_norm_catches_a_wrong_term`` (in
+test_native_control_state.py) shows that one wrong sign anywhere lifts these
+errors far above 1e-12. Without the compiled kernels :func:`pair` skips the
+test (fails it under ``CI=true``, ``conftest.require_native``).
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+from conftest import require_native
+
+import flexjoint as fj
+from flexjoint import bench
+from flexjoint.controllers.base import Controller, ControlOutput
+from flexjoint.controllers.gains import MotionGains, TorqueGains
+from flexjoint.controllers.motion import (
+    AdaptiveMotionController,
+    ConstrainedMotionController,
+    RigidMotionController,
+)
+from flexjoint.controllers.reference import ConstrainedReference
+from flexjoint.controllers.rigid import RigidBaselineController
+from flexjoint.controllers.torque import JointTorqueController, RobustTorqueController
+from flexjoint.controllers.two_stage import TwoStageController
+from flexjoint.measurement import RotorMeasurement
+from flexjoint.trajectories import Polynomial
+
+TOL = 1e-12
+TICKS = 120
+
+
+# ----------------------------------------------------------------- recipe
+def _other_case(name: str) -> bench.Case:
+    """Panda's tool on a line (kappa = 2), or a free UR5 (kappa = 0)."""
+    arm = name.split("-")[0]
+    frame, q = bench.ARMS[arm]
+    q0 = np.array(q)
+
+    def load() -> fj.FlexibleJointRobot:
+        return fj.load_example_robot(arm)
+
+    if name == "panda-line":
+        point = _point(load(), frame, q0)
+
+        def system(r: fj.FlexibleJointRobot) -> fj.ConstrainedRobot:
+            return fj.ConstrainedRobot(r, fj.Line(frame, point, (1.0, 0.0, 0.0)), q_ref=q0)
+    else:
+
+        def system(r: fj.FlexibleJointRobot) -> fj.ConstrainedRobot:
+            return fj.ConstrainedRobot(r, [])
+
+    wrong = {"link_factors": 1.2, "inertia": 1.3, "damping": 0.7, "stiffness": 1.3}
+    return bench.Case(
+        name,
+        load,
+        system,
+        q0,
+        bench.ARM_GAINS,
+        wrong,
+        0.01,
+        lambda q1: Polynomial(q1, q1 + 0.1, 2.0),
+    )
+
+
+def _point(robot: fj.FlexibleJointRobot, frame: str, q: np.ndarray) -> np.ndarray:
+    import pinocchio as pin
+
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, q)
+    return np.array(data.oMf[robot.frame_id(frame)].translation)
+
+
+@functools.cache
+def case(name: str) -> bench.Case:
+    if name in ("panda-line", "ur5-free"):
+        return _other_case(name)
+    return bench.iris_case() if name == "iris" else bench.arm_case(name)
+
+
+@functools.cache
+def measurements(name: str) -> tuple[RotorMeasurement, ...]:
+    return tuple(bench.record(case(name), TICKS))  # type: ignore[arg-type]
+
+
+#: name -> (motion, torque, options): motion known | rigid | adaptive | adaptive-base;
+#: torque plain | per-parameter | single | link | rotor (the last two: rigid baseline).
+SPECS: dict[str, tuple[str, str]] = {
+    "known": ("known", "plain"),
+    "known+robust": ("known", "per-parameter"),
+    "known+single": ("known", "single"),
+    "rigid-motion": ("rigid", "plain"),
+    "rigid-link": ("rigid", "link"),
+    "rigid-rotor": ("rigid", "rotor"),
+    "adaptive+robust": ("adaptive", "per-parameter"),
+    "adaptive-base+robust": ("adaptive-base", "per-parameter"),
+    "adaptive+single": ("adaptive", "single"),
+}
+
+
+def build(
+    name: str,
+    spec: str,
+    backend: str,
+    reference: Callable[[fj.ConstrainedRobot], ConstrainedReference] | None = None,
+) -> Controller:
+    """The controller ``spec`` for case ``name`` (the recipe of ``bench.Case.controller``)."""
+    c = case(name)
+    motion_kind, torque_kind = SPECS[spec]
+    robot = c._load()
+    if motion_kind.startswith("adaptive"):
+        robot = robot.scaled(**c.wrong)
+    system = c._system(robot)
+    ref = (
+        ConstrainedReference(system, c.trajectory, 10.0, q_guess=c.q0)
+        if reference is None
+        else reference(system)
+    )
+    g = c.gains
+    mg = MotionGains.make(c.n, c.kappa, g["K_lD"], g["Lambda_l"], g["k_I"])
+    tg = TorqueGains.make(c.n, g["K_tD"], g["Lambda_t"])
+    motion: ConstrainedMotionController
+    if motion_kind == "known":
+        motion = ConstrainedMotionController(system, ref, mg)
+    elif motion_kind == "rigid":
+        motion = RigidMotionController(system, ref, mg)
+    else:
+        base = motion_kind == "adaptive-base"
+        motion = AdaptiveMotionController(
+            system, ref, mg, c.adaptation_gain, base=base, q_ref=c.q0 if base else None
+        )
+    if torque_kind in ("link", "rotor"):
+        assert isinstance(motion, RigidMotionController)
+        return RigidBaselineController(motion, torque_kind, backend=backend)
+    torque = (
+        JointTorqueController(robot, tg)
+        if torque_kind == "plain"
+        else RobustTorqueController(robot, tg, law=torque_kind)
+    )
+    return TwoStageController(motion, torque, backend=backend)
+
+
+# ------------------------------------------------------------- comparison
+def _max(x: np.ndarray) -> float:
+    return float(np.max(np.abs(x), initial=0.0))
+
+
+def _rel(a: np.ndarray, b: np.ndarray, extra: float = 0.0) -> float:
+    """``||a - b|| / (||b|| + extra)`` (0 when both are zero)."""
+    assert a.shape == b.shape
+    err = _max(a - b)
+    return 0.0 if err == 0.0 else err / (_max(b) + extra)
+
+
+def compare(a: ControlOutput, b: ControlOutput, tau_bar: float, T: float) -> dict[str, float]:
+    """The errors of one tick's outputs but u and delta_u (see the module docstring)."""
+    assert type(a) is ControlOutput and a.q_des is None and b.q_des is None
+    assert list(a.extras) == list(b.extras)
+    amplified = {"tau_sd_dot": 2 * tau_bar / T, "tau_sd_ddot": 4 * tau_bar / T**2}
+    errors = {
+        "tau_sd": _rel(a.tau_sd, b.tau_sd),
+        "lam_des": _rel(np.asarray(a.lam_des), np.asarray(b.lam_des)),
+    }
+    for key, x in b.extras.items():
+        if key != "delta_u":
+            errors[key] = _rel(a.extras[key], x, amplified.get(key, 0.0))
+    return errors
+
+
+def replay(nat: Any, py: Any, meas: Any) -> dict[str, float]:
+    """Step both over ``meas``; the largest error of every signal (see the module docstring)."""
+    assert nat.native and not py.native
+    T = nat.period
+    worst: dict[str, float] = {}
+    taus: list[float] = []
+    outs: list[tuple[ControlOutput, ControlOutput]] = []
+
+    def note(errors: dict[str, float]) -> None:
+        for key, value in errors.items():
+            worst[key] = max(worst.get(key, 0.0), value)
+
+    two_stage = isinstance(py, TwoStageController)
+    for m in meas:
+        if two_stage:  # the Python q'' estimate at this tick, before the Python step
+            terms = py.motion.desired_torque(m.t, m.q, m.dq, py.motion.z)
+            ddq = py.motion.link_acceleration(m.q, m.dq, m.tau_s, terms)
+        a, b = nat.step(m), py.step(m)
+        outs.append((a, b))
+        taus.append(_max(b.tau_sd))
+        note(compare(a, b, max(taus[-3:]), T))
+        note({"z (after)": _rel(nat.motion.z, py.motion.z)})
+        if isinstance(py.motion, AdaptiveMotionController):
+            note({"P_hat (after)": _rel(nat.motion.P_hat, py.motion.P_hat)})
+        if not two_stage:
+            note({"u": _rel(a.u, b.u)})
+            continue
+        # u, delta_u: the Python torque stage on the native tau_sd, tau_sd', tau_sd''
+        d1, d2 = a.extras["tau_sd_dot"], a.extras["tau_sd_ddot"]
+        u, extras = py.torque.control(m, a.tau_sd, d1, d2, ddq)
+        note({"u | native tau_sd": _rel(a.u, u)})
+        if "delta_u" in extras:
+            note({"delta_u | native tau_sd": _rel(a.extras["delta_u"], extras["delta_u"])})
+        if len(outs) > 1:  # the native differences are those of its own tau_sd
+            note({"tau_sd_dot | native": _rel(d1, (a.tau_sd - outs[-2][0].tau_sd) / T)})
+    return worst
+
+
+def assert_close(worst: dict[str, float]) -> None:
+    bad = {k: v for k, v in worst.items() if not v <= TOL}
+    assert not bad, f"native differs from python: {bad} (all: {worst})"
+
+
+def pair(name: str, spec: str, **kw: Any) -> tuple[Any, Any]:
+    """The native and the Python controller ``spec`` for case ``name`` (needs the kernels)."""
+    require_native()
+    nat, py = build(name, spec, "native", **kw), build(name, spec, "python", **kw)
+    assert nat.native and not py.native
+    return nat, py

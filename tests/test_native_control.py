@@ -1,0 +1,115 @@
+"""The compiled controller step (``backend="native"``) equals the Python step.
+
+The recipe, the replay and the norm are in ``native_recipe.py`` (its docstring
+states the norm): per tick, ``||native - python||_inf / (||python||_inf + a_k)``
+<= 1e-12, ``a_k`` the rounding bound of the backward differences.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from native_recipe import (
+    SPECS,
+    _rel,
+    assert_close,
+    case,
+    measurements,
+    pair,
+    replay,
+)
+
+import flexjoint as fj
+from flexjoint.controllers.motion import AdaptiveMotionController
+from flexjoint.controllers.reference import ConstrainedReference
+from flexjoint.controllers.two_stage import TwoStageController
+from flexjoint.trajectories import Polynomial, Spline
+
+
+@pytest.mark.parametrize("spec", ["known+single", "rigid-rotor", "adaptive-base+robust"])
+@pytest.mark.parametrize("name", ["panda-line", "ur5-free"])
+def test_two_constraint_rows_and_none(name: str, spec: str) -> None:
+    """kappa = 2 (a 2 x 2 dPsi/dq^2) and kappa = 0 (aba for the q'' estimate)."""
+    nat, py = pair(name, spec)
+    assert case(name).kappa == (2 if name == "panda-line" else 0)
+    assert_close(replay(nat, py, measurements(name)))
+
+
+@pytest.mark.parametrize("spec", list(SPECS))
+@pytest.mark.parametrize("name", ["iris", "ur5", "panda"])
+def test_native_step_equals_python_step(name: str, spec: str) -> None:
+    nat, py = pair(name, spec)
+    meas = measurements(name)
+    first = replay(nat, py, meas)
+    assert_close(first)
+    # every signal was compared; tau_sd' and tau_sd'' moved (the test is not vacuous)
+    if isinstance(py, TwoStageController):
+        assert {"tau_sd", "z", "tau_sd_dot", "tau_sd_ddot", "u | native tau_sd"} <= set(first)
+    # reset() restarts both (state, differences, model); a second replay repeats the first
+    nat.reset()
+    py.reset()
+    assert np.all(nat.motion.z == 0) and nat.motion.z.shape == py.motion.z.shape
+    if isinstance(nat.motion, AdaptiveMotionController):
+        assert np.array_equal(nat.motion.P_hat, py.motion.P_hat)
+    outs = [nat.step(m) for m in meas[:20]]
+    nat.reset()
+    again = [nat.step(m) for m in meas[:20]]
+    for a, b in zip(outs, again, strict=True):
+        assert np.array_equal(a.u, b.u) and np.array_equal(a.tau_sd, b.tau_sd)
+    nat.reset()
+    assert replay(nat, py, meas) == first
+
+
+def test_python_evaluated_references() -> None:
+    """A Spline, a Polynomial subclass and a lam_d trajectory run through Python's evaluate."""
+    c = case("iris")
+
+    class Shifted(Polynomial):
+        pass
+
+    times = np.linspace(0.0, 0.3, 12)
+    q1 = np.array([c.trajectory.evaluate(t)[0] + 0.02 * np.sin(9 * t) for t in times])
+    trajectories = [
+        Spline(times, q1),
+        Shifted(c.trajectory.start, c.trajectory.goal, 0.5),
+    ]
+    for traj in trajectories:
+        lam = Polynomial([10.0], [12.0], 0.08)
+
+        def reference(s: fj.ConstrainedRobot) -> ConstrainedReference:
+            return ConstrainedReference(s, traj, lam, q_guess=c.q0)  # noqa: B023
+
+        for spec in ("known", "adaptive+single", "rigid-link"):
+            nat, py = pair("iris", spec, reference=reference)
+            assert_close(replay(nat, py, measurements("iris")))
+            assert nat._native._poly is False
+    # a reference swapped in during a run is picked up (polynomial -> spline -> polynomial)
+    nat, py = pair("iris", "known")
+    meas = measurements("iris")
+    assert_close(replay(nat, py, meas[:40]))
+    swapped = ConstrainedReference(nat.motion.model, trajectories[0], 10.0, q_guess=c.q0)
+    original = nat.motion.reference
+    nat.motion.reference = py.motion.reference = swapped
+    assert_close(replay(nat, py, meas[40:80]))
+    nat.motion.reference = py.motion.reference = original
+    assert_close(replay(nat, py, meas[80:]))
+
+
+@pytest.mark.parametrize("spec", ["known", "adaptive-base+robust", "rigid-rotor"])
+def test_alternating_python_and_native_steps(spec: str) -> None:
+    """Python steps in between hand the state back and forth (differences, P_hat, model)."""
+    nat, py = pair("panda", spec)
+    meas = measurements("panda")
+    worst: dict[str, float] = {}
+    for k, m in enumerate(meas):
+        if k % 7 in (3, 4):  # two Python steps of the native controller
+            a, b = nat._step_python(m), py.step(m)
+            errors = {
+                "tau_sd": _rel(a.tau_sd, b.tau_sd),
+                "z (after)": _rel(nat.motion.z, py.motion.z),
+            }
+        else:
+            errors = replay(nat, py, [m])
+        for key, v in errors.items():
+            worst[key] = max(worst.get(key, 0.0), v)
+    assert_close(worst)
