@@ -51,7 +51,7 @@ def _extensions() -> list[Extension]:
             ("BOOST_FUSION_INVOKE_MAX_ARITY", "12"),
             ("NDEBUG", None),
         ],
-        extra_compile_args=["-std=c++17", "-O2", "-g0", "-fvisibility=hidden", "-w"],
+        extra_compile_args=["-std=c++17", "-O3", "-g0", "-fvisibility=hidden", "-w"],
         extra_link_args=["-s"],
         language="c++",
         optional=True,

@@ -2,10 +2,11 @@
 
 Run ``python benchmarks/bench_plant.py`` (or ``--quick`` for a short run). Prints a
 Markdown table of median wall times on this machine for the IRIS arm on its
-circle and for Panda (fingers locked) with its hand on a plane: the fast
-``Plant.derivative``, the numpy reference ``Plant._derivative_reference``, and
-one simulated second with ``ConstantTorque`` at 1 kHz control, RK4 with
-``max_step = 1e-4`` s.
+circle and for Panda (fingers locked) with its hand on a plane, measured in one
+run for both backends: ``Plant.derivative`` (compiled kernel / Python path), the
+numpy reference ``Plant._derivative_reference``, one control tick of ``Plant.advance``
+(RK4 at 1e-4 s and dopri5), and one simulated second with ``ConstantTorque`` at 1 kHz
+control, RK4 with ``max_step = 1e-4`` s.
 """
 
 from __future__ import annotations
@@ -24,17 +25,17 @@ IRIS_RADIUS = 0.3313305483867716  # SPEC section 3 [m]
 PANDA_Q0 = np.array([0.1, -0.6, 0.2, -2.2, 0.1, 1.7, 0.6])
 
 
-def iris_case() -> tuple[fj.Plant, np.ndarray]:
+def iris_case(backend: str) -> tuple[fj.Plant, np.ndarray]:
     robot = fj.load_iris()
     system = fj.ConstrainedRobot(
         robot, fj.Sphere("tool", radius=IRIS_RADIUS), independent=["joint1"]
     )
-    plant = fj.Plant(system)
+    plant = fj.Plant(system, backend=backend)
     q = np.array([-np.pi / 2, np.pi / 3])
     return plant, plant.state(q, system.L(q) @ np.array([0.5]))
 
 
-def panda_case() -> tuple[fj.Plant, np.ndarray]:
+def panda_case(backend: str) -> tuple[fj.Plant, np.ndarray]:
     robot = fj.load_example_robot("panda")
     data = robot.model.createData()
     pin.framesForwardKinematics(robot.model, data, PANDA_Q0)
@@ -42,7 +43,7 @@ def panda_case() -> tuple[fj.Plant, np.ndarray]:
     system = fj.ConstrainedRobot(
         robot, fj.Plane("panda_hand_tcp", point=X0, normal=(0, 0, 1)), q_ref=PANDA_Q0
     )
-    plant = fj.Plant(system)
+    plant = fj.Plant(system, backend=backend)
     v = system.L(PANDA_Q0) @ np.linspace(-0.5, 0.5, system.n_free)
     return plant, plant.state(PANDA_Q0, v)
 
@@ -72,27 +73,35 @@ def main(argv: list[str] | None = None) -> None:
 
     rows = []
     for name, make in (("IRIS (circle)", iris_case), ("Panda (plane)", panda_case)):
-        plant, x0 = make()
-        u = np.zeros(plant.n)
-        fast = per_call_us(lambda p=plant, x=x0, u=u: p.derivative(x, u), number, repeat)
-        ref = per_call_us(
-            lambda p=plant, x=x0, u=u: p._derivative_reference(x, u), number // 5, repeat
-        )
-        sim = per_second_s(plant, x0, duration, sim_repeat)
-        rows.append((name, plant.n, plant.kappa, fast, ref, sim))
+        for backend in ("native", "python"):
+            plant, x0 = make(backend)
+            u = np.zeros(plant.n)
+            fast = per_call_us(lambda p=plant, x=x0, u=u: p.derivative(x, u), number, repeat)
+            ref = per_call_us(
+                lambda p=plant, x=x0, u=u: p._derivative_reference(x, u), number // 5, repeat
+            )
+            tick = per_call_us(lambda p=plant, x=x0, u=u: p.advance(x, u, 1e-3), 50, repeat)
+            tick_dp = per_call_us(
+                lambda p=plant, x=x0, u=u: p.advance(x, u, 1e-3, method="dopri5"), 50, repeat
+            )
+            sim = per_second_s(plant, x0, duration, sim_repeat)
+            rows.append((name, plant.backend, fast, ref, tick, tick_dp, sim))
 
     print(f"flexjoint {fj.__version__}, pin {pin.__version__}, numpy {np.__version__}")
     note = f"{duration:g} s run scaled to 1 s" if args.quick else "1 s run"
     print()
     print(
-        "| robot | n | kappa | derivative [us] | reference derivative [us] "
-        f"| 1 simulated s [s] ({note}) |"
+        "| robot | backend | derivative [us] | reference derivative [us] | tick RK4 [us] "
+        f"| tick dopri5 [us] | 1 simulated s [s] ({note}) |"
     )
-    print("| --- | ---: | ---: | ---: | ---: | ---: |")
-    for name, n, kappa, fast, ref, sim in rows:
-        print(f"| {name} | {n} | {kappa} | {fast:.1f} | {ref:.1f} | {sim:.2f} |")
+    print("| --- | --- | ---: | ---: | ---: | ---: | ---: |")
+    for name, backend, fast, ref, tick, tick_dp, sim in rows:
+        print(
+            f"| {name} | {backend} | {fast:.2f} | {ref:.1f} | {tick:.1f} | {tick_dp:.1f} "
+            f"| {sim:.3f} |"
+        )
     print()
-    print("Medians; control at 1 kHz (ConstantTorque), RK4 with max_step 1e-4 s.")
+    print("Medians; a tick is 1 ms; control at 1 kHz (ConstantTorque), RK4 with max_step 1e-4 s.")
 
 
 if __name__ == "__main__":
