@@ -188,7 +188,7 @@ class Plant:
         """
         if self._native is not None and method == "rk4":
             steps = max(1, math.ceil(duration / max_step - 1e-9))
-            y = np.array(x, dtype=float)
+            y = x.astype(float)  # a copy, advanced in place
             self._native.rk4(y, u, duration / steps, steps)
             return y
         if self._native is not None and method == "dopri5":
@@ -226,24 +226,22 @@ class Plant:
         ``lambda'`` is the derivative of lambda along the motion, by a central
         difference of step ``fd_step`` [s] along ``x'``.
         """
+        return self._measure_and_psi(t, x, u, rotor, fd_step)[0]
+
+    def _measure_and_psi(
+        self, t: float, x: np.ndarray, u: np.ndarray, rotor: bool = False, fd_step: float = 1e-6
+    ) -> tuple[Measurement, np.ndarray]:
+        """:meth:`measure` and ``Psi(q)`` (kappa,) at ``x`` (the simulator logs both)."""
+        n = self.n
         if self._native is not None:
-            n, k = self.n, self.kappa
-            y = self._native.measure(x, u, fd_step)  # (tau_s, tau_s', lambda, lambda')
-            q, v = x[:n].copy(), x[n : 2 * n].copy()
-            tau_s, dtau_s, lam_n, dlam_n = y[:n], y[n : 2 * n], y[2 * n : 2 * n + k], y[2 * n + k :]
+            k = self.kappa
+            y = self._native.measure(x, u, fd_step)  # (tau_s, tau_s', lambda, lambda', Psi)
+            a, b = 2 * n + k, 2 * n + 2 * k
+            head = (t, x[:n].copy(), x[n : 2 * n].copy(), y[:n], y[n : 2 * n], y[2 * n : a])
             if rotor:
-                return RotorMeasurement(
-                    t,
-                    q,
-                    v,
-                    tau_s,
-                    dtau_s,
-                    lam_n,
-                    dlam_n,
-                    x[2 * n : 3 * n].copy(),
-                    x[3 * n :].copy(),
-                )
-            return Measurement(t, q, v, tau_s, dtau_s, lam_n, dlam_n)
+                qm, vm = x[2 * n : 3 * n].copy(), x[3 * n :].copy()
+                return RotorMeasurement(*head, y[a:b], qm, vm), y[b:]
+            return Measurement(*head, y[a:b]), y[b:]
         s = self.split(x)
         K = self.robot.stiffness
         tau_s = K * (s.qm - s.q)
@@ -254,9 +252,10 @@ class Plant:
             self.constraint_force(x + fd_step * xd) - self.constraint_force(x - fd_step * xd)
         ) / (2 * fd_step)
         args = (t, s.q.copy(), s.v.copy(), tau_s, K * (s.vm - s.v), lam, dlam)
+        psi = self.psi(s.q)
         if rotor:
-            return RotorMeasurement(*args, qm=s.qm.copy(), dqm=s.vm.copy())
-        return Measurement(*args)
+            return RotorMeasurement(*args, qm=s.qm.copy(), dqm=s.vm.copy()), psi
+        return Measurement(*args), psi
 
     # ------------------------------------------------------------------ setup
     def energy(self, x: np.ndarray) -> float:

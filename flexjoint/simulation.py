@@ -151,28 +151,29 @@ def simulate(
         return log
 
     rotor = controller.uses_rotor_angles
+    measure, step, advance = plant._measure_and_psi, controller.step, plant.advance
+    tau_sd, lam_des, q_des = sig["tau_sd"], sig["lam_des"], sig["q_des"]
+    sig["t"][:] = np.arange(N) * period
     for i in range(N):
         t = i * period
-        meas = plant.measure(t, x, u, rotor=rotor)
-        out = controller.step(meas)
+        meas, psi = measure(t, x, u, rotor)
+        out = step(meas)
         u = np.asarray(out.u, dtype=float)
         if u.shape != (n,):
             raise SimulationError(
                 f"{type(controller).__name__}.step returned u of shape {u.shape}; the plant has "
                 f"{n} joints and needs shape ({n},)"
             )
-        row = np.concatenate((x, meas.tau_s, meas.lam, u, plant.psi(x[:n])))
+        row = np.concatenate((x, meas.tau_s, meas.lam, u, psi), out=table[i])
         if not (np.abs(row) <= limit_row).all():  # also catches NaN
             name, detail = _violation(row, columns, limits)
             return diverge(i, t, name, detail)
-        table[i] = row
-        sig["t"][i] = t
         if out.q_des is None:
             pending.append(i)
         else:
-            sig["q_des"][i] = out.q_des
-        sig["tau_sd"][i] = out.tau_sd
-        sig["lam_des"][i] = out.lam_des
+            q_des[i] = out.q_des
+        tau_sd[i] = out.tau_sd
+        lam_des[i] = out.lam_des
         for name, extra in out.extras.items():
             arr = extras.get(name)
             if arr is None:
@@ -183,7 +184,7 @@ def simulate(
         bar.update(t)
         if i == N - 1:
             break
-        x = plant.advance(x, u, period, method=integrator, max_step=max_step)
+        x = advance(x, u, period, method=integrator, max_step=max_step)
         if not np.isfinite(x).all():
             return diverge(i + 1, t + period, "state", "the plant state became non-finite")
     bar.close()

@@ -237,3 +237,16 @@ def test_constrained_robot_copies_and_pickles_without_its_kernel(cases):
     for other in (copy.deepcopy(system), pickle.loads(pickle.dumps(system))):
         assert other._native is None
         assert rel(other.sigma(q[:1], q[1:] + 0.01), system.sigma(q[:1], q[1:] + 0.01)) < 1e-14
+
+
+@pytest.mark.parametrize("name", ["iris-circle", "ur5-line", "panda-free"])
+def test_measure_and_psi_match_python(cases, name):
+    system, q = cases[name]
+    fast = fj.Plant(system, backend="native")
+    slow = fj.Plant(system, backend="python")
+    x = random_state(slow, q)
+    u = RNG.normal(size=slow.n)
+    (mf, pf), (ms, ps) = fast._measure_and_psi(0.1, x, u), slow._measure_and_psi(0.1, x, u)
+    assert pf.shape == (system.kappa,)
+    assert rel(pf, ps) < 1e-14 and rel(pf, slow.psi(x[: slow.n])) < 1e-14
+    assert rel(mf.lam, ms.lam) < 1e-11

@@ -34,6 +34,7 @@ class NativePlant {
         tau_(sys_.n()),
         zero_(Vec::Zero(sys_.n())),
         llt_(sys_.n()),
+        llt_S_(sys_.kappa()),
         DiJt_(sys_.n(), sys_.kappa()),
         S_(sys_.kappa(), sys_.kappa()) {}
 
@@ -42,10 +43,12 @@ class NativePlant {
 
   // Plant._accelerations: a_ and lam_ at (q, v) with spring torque tau_s.
   // Plant._accelerations: a_ and lam_ at (q, v) with spring torque tau_s. The same KKT
-  // system as Plant._link_dynamics_reference, from three Pinocchio passes (kinematics with
-  // zero acceleration for the drift, crba in the WORLD convention for M and the joint
-  // Jacobians, nonLinearEffects for C q' + G) and a Cholesky solve with the Schur
-  // complement. Every Pinocchio call takes plain Vec arguments: one template instance each.
+  // system as Plant._link_dynamics_reference, from two Pinocchio passes (crba in the WORLD
+  // convention for M, the placements and the joint Jacobians; nonLinearEffects for
+  // C q' + G and the velocities) and a Cholesky solve with the Schur complement. The
+  // drift acceleration that the frame terms need is RNEA's a_gf without gravity:
+  // a_gf[0] = -g, so a = a_gf + oMi^-1 g (only at the constraint frames' joints).
+  // Every Pinocchio call takes plain Vec arguments: one template instance each.
   void accelerations(const Vec& q, const Vec& v, const Vec& tau_s) {
     auto& model = sys_.model();
     auto& data = sys_.data();
@@ -53,15 +56,24 @@ class NativePlant {
       a_ = pin::aba(model, data, q, v, tau_s);
       return;
     }
-    pin::forwardKinematics(model, data, q, v, zero_);
     pin::crba(model, data, q, pin::Convention::WORLD);
     pin::nonLinearEffects(model, data, q, v);
+    for (const auto fid : sys_.constraints().frames) {
+      const auto j = model.frames[fid].parentJoint;
+      data.a[j] = data.a_gf[j] + data.oMi[j].actInv(model.gravity);
+    }
     sys_.stabilized_terms(data, v, rate_, gamma_);
+    // in place, on preallocated workspaces (no heap allocation per call)
     llt_.compute(data.M);  // crba fills the upper triangle
-    a_ = llt_.solve(tau_s - data.nle);
-    DiJt_ = llt_.solve(sys_.J.transpose());
+    a_ = tau_s - data.nle;
+    llt_.solveInPlace(a_);
+    DiJt_ = sys_.J.transpose();
+    llt_.solveInPlace(DiJt_);
     S_.noalias() = sys_.J * DiJt_;
-    lam_ = S_.llt().solve(-gamma_ - sys_.J * a_);
+    llt_S_.compute(S_);
+    lam_ = -gamma_;
+    lam_.noalias() -= sys_.J * a_;
+    llt_S_.solveInPlace(lam_);
     a_.noalias() += DiJt_ * lam_;
   }
 
@@ -181,17 +193,19 @@ class NativePlant {
     return kappa_ ? lam_ : Vec(0);
   }
 
-  // Plant.measure's numbers: (tau_s, tau_s', lambda, lambda') stacked (2 n + 2 kappa,).
+  // Plant.measure's numbers and Psi: (tau_s, tau_s', lambda, lambda', Psi) stacked
+  // (2 n + 3 kappa,).
   Vec measure(const CRef& x_in, const CRef& u, double fd_step) {
     check(x_in, u);
     const int n = n_;
     const Vec x(x_in);
     Vec xd(4 * n);
     derivative_into(x, Vec(u), xd);
-    Vec out(2 * n + 2 * kappa_);
+    Vec out(2 * n + 3 * kappa_);
     out.segment(0, n) = K_.cwiseProduct(x.segment(2 * n, n) - x.segment(0, n));
     out.segment(n, n) = K_.cwiseProduct(x.segment(3 * n, n) - x.segment(n, n));
     if (kappa_) {
+      out.segment(2 * n + 2 * kappa_, kappa_) = sys_.psi;  // of the solve at x
       out.segment(2 * n, kappa_) = lam_;
       const Vec lp = constraint_force(x + fd_step * xd);
       const Vec lm = constraint_force(x - fd_step * xd);
@@ -215,6 +229,7 @@ class NativePlant {
   double rate_;
   Vec gamma_, lam_, a_, k1_, k2_, k3_, k4_, tmp_, q_, v_, tau_, zero_;
   Eigen::LLT<Mat, Eigen::Upper> llt_;
+  Eigen::LLT<Mat> llt_S_;
   Mat DiJt_, S_;
 };
 

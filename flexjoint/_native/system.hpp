@@ -296,7 +296,7 @@ class System {
   }
 
   // ConstrainedRobot._stabilized_terms: J and gamma = J' q' + 2 w Psi' + w^2 Psi into
-  // `J`, `gamma`; `data_` (or `data`) must hold computeAllTerms(q, v).
+  // `J`, `gamma` (and Psi into `psi`); `data_` (or `data`) must hold computeAllTerms(q, v).
   void stabilized_terms(Data& data, const Vec& v, double rate, Vec& gamma) {
     for (std::size_t i = 0; i < cs_.frames.size(); ++i) {
       const auto fid = cs_.frames[i];
@@ -310,6 +310,7 @@ class System {
         const Vec3 grad = cs_.H[r] * d + cs_.g.row(r).transpose();
         const double phi = 0.5 * d.dot(cs_.H[r] * d) + cs_.g.row(r).dot(d) + cs_.c[r];
         J.row(r) = grad.transpose() * Jf_.topRows<3>();
+        psi[r] = phi;
         gamma[r] = Xd.dot(cs_.H[r] * Xd) + grad.dot(acc) + (2.0 * rate) * grad.dot(Xd) +
                    (rate * rate) * phi;
       }
