@@ -8,12 +8,15 @@ solve the KKT system
 (Baumgarte stabilisation at rate ``w`` [1/s]), rotors follow
 ``I_m q_m'' + B_m q_m' + tau_s = u`` and ``tau_s = K_s (q_m - q_l)``.
 
-:meth:`Plant.derivative` is the integrator's hot path: one
-``pin.computeAllTerms`` pass (D, C q' + G, joint Jacobians and the
-zero-acceleration drift ``J_c' q'``), the constraint rows from that data, and
+:meth:`Plant.derivative` is the integrator's hot path. With ``backend="auto"``
+(the default) it, :meth:`Plant.advance` (RK4 or dopri5 steps between ticks),
+:meth:`Plant.measure` and :meth:`Plant.psi` run in the compiled kernel of
+:mod:`flexjoint.native` wherever it covers the robot and constraints. The
+Python path: one ``pin.computeAllTerms`` pass (D, C q' + G, joint Jacobians and
+the zero-acceleration drift ``J_c' q'``), the constraint rows from that data, and
 the KKT solve in C++ (``pin.forwardDynamics``, whose ``data.lambda_c`` is the
 lambda above). :meth:`Plant._derivative_reference` solves the same system term
-by term in numpy; the tests pin the two together to rounding.
+by term in numpy; the tests pin all three together to rounding.
 """
 
 from __future__ import annotations
