@@ -132,9 +132,24 @@ class Plant:
 
     def derivative(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """State derivative ``x'`` (4 n,) for input torque ``u`` (n,) [N m]."""
-        if self._native is not None:
-            return self._native.derivative(x, u)
-        return self._derivative_python(x, u)
+        try:
+            if self._native is not None:
+                return self._native.derivative(x, u)
+            if np.shape(x) != (4 * self.n,) or np.shape(u) != (self.n,):
+                raise ValueError("bad shapes")  # numpy would broadcast a (1,) u silently
+            return self._derivative_python(x, u)
+        except ValueError as exc:
+            raise self._input_error(exc, x, u) from None
+
+    def _input_error(self, exc: Exception, x: Any, u: Any) -> SimulationError:
+        """A :class:`SimulationError` for bad ``x`` / ``u`` (the kernel's or numpy's error)."""
+        n = self.n
+        if np.shape(x) != (4 * n,) or np.shape(u) != (n,):
+            return SimulationError(
+                f"the state must have shape ({4 * n},) (q, q', q_m, q_m') and u shape ({n},) "
+                f"[N m]; got {np.shape(x)} and {np.shape(u)}"
+            )
+        return SimulationError(f"cannot evaluate the plant at this state: {exc}")
 
     def _derivative_python(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """:meth:`derivative` on the Python path (Pinocchio's KKT from Python)."""
@@ -191,8 +206,11 @@ class Plant:
         """
         if self._native is not None and method == "rk4":
             steps = max(1, math.ceil(duration / max_step - 1e-9))
-            y = x.astype(float)  # a copy, advanced in place
-            self._native.rk4(y, u, duration / steps, steps)
+            y = np.asarray(x).astype(float)  # a copy, advanced in place
+            try:
+                self._native.rk4(y, u, duration / steps, steps)
+            except ValueError as exc:
+                raise self._input_error(exc, x, u) from None
             return y
         if self._native is not None and method == "dopri5":
             y = np.array(x, dtype=float)
@@ -210,9 +228,14 @@ class Plant:
 
     def psi(self, q: np.ndarray) -> np.ndarray:
         """``Psi(q)`` (kappa,) of the constraints."""
-        if self._native is not None:
-            return self._native.psi(q)
-        return self.system.kinematics(q).psi
+        try:
+            if self._native is not None:
+                return self._native.psi(q)
+            return self.system.kinematics(q).psi
+        except ValueError:
+            raise SimulationError(
+                f"q must have shape ({self.n},) [rad], got {np.shape(q)}"
+            ) from None
 
     def constraint_force(self, x: np.ndarray) -> np.ndarray:
         """Lambda (kappa,) at state ``x`` (it does not depend on u)."""
@@ -238,13 +261,18 @@ class Plant:
         n = self.n
         if self._native is not None:
             k = self.kappa
-            y = self._native.measure(x, u, fd_step)  # (tau_s, tau_s', lambda, lambda', Psi)
+            try:
+                y = self._native.measure(x, u, fd_step)  # (tau_s, tau_s', lambda, lambda', Psi)
+            except ValueError as exc:
+                raise self._input_error(exc, x, u) from None
             a, b = 2 * n + k, 2 * n + 2 * k
             head = (t, x[:n].copy(), x[n : 2 * n].copy(), y[:n], y[n : 2 * n], y[2 * n : a])
             if rotor:
                 qm, vm = x[2 * n : 3 * n].copy(), x[3 * n :].copy()
                 return RotorMeasurement(*head, y[a:b], qm, vm), y[b:]
             return Measurement(*head, y[a:b]), y[b:]
+        if np.shape(x) != (4 * n,) or np.shape(u) != (n,):
+            raise self._input_error(ValueError("bad shapes"), x, u)
         s = self.split(x)
         K = self.robot.stiffness
         tau_s = K * (s.qm - s.q)

@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from conftest import require_native
 from native_recipe import TOL, _rel, assert_close, build, case, measurements, pair, replay
 
 import flexjoint as fj
@@ -185,3 +186,14 @@ def test_the_norm_catches_a_wrong_term(what: str) -> None:
     mutate(py)
     worst = replay(nat, py, measurements("iris")[:60])
     assert max(worst.values()) > 1e3 * TOL, worst
+
+
+def test_a_measurement_of_the_wrong_size_is_a_controller_error() -> None:
+    from flexjoint import scenarios
+
+    require_native()
+    built = scenarios.build("iris-known", 1.0)
+    m = built.plant.measure(0.0, built.x0, np.zeros(2))
+    for bad in (dataclasses.replace(m, q=m.q[:1]), dataclasses.replace(m, lam=np.zeros(3))):
+        with pytest.raises(fj.ControllerError, match="does not fit this controller.*(q|lam) must"):
+            built.controller.step(bad)

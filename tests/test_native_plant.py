@@ -250,3 +250,21 @@ def test_measure_and_psi_match_python(cases, name):
     assert pf.shape == (system.kappa,)
     assert rel(pf, ps) < 1e-14 and rel(pf, slow.psi(x[: slow.n])) < 1e-14
     assert rel(mf.lam, ms.lam) < 1e-11
+
+
+@pytest.mark.parametrize("backend", ["native", "python"])
+def test_bad_shapes_give_a_simulation_error(cases, backend):
+    system, q = cases["iris-circle"]
+    plant = fj.Plant(system, backend=backend)
+    x, u = plant.state(q), np.zeros(2)
+    for call in (
+        lambda: plant.derivative(x[:3], u),
+        lambda: plant.derivative(x, u[:1]),
+        lambda: plant.measure(0.0, x[:5], u),
+    ):
+        with pytest.raises(fj.SimulationError, match=r"shape \(8,\).*shape \(2,\)"):
+            call()
+    with pytest.raises(fj.SimulationError, match=r"shape \(8,\)"):
+        plant.advance(x[:3], u, 1e-3)
+    with pytest.raises(fj.SimulationError, match=r"q must have shape \(2,\)"):
+        plant.psi(q[:1])

@@ -190,13 +190,19 @@ class NativeStep:
             self._acquire()
         t = m.t
         lam_d = ref.force(t)
-        out = self._kernel.step(
-            m,
-            None if self._poly else ref.motion(t),
-            lam_d,
-            motion.z,
-            None if self.adaptive is None else self.adaptive.P_hat,
-        )
+        try:
+            out = self._kernel.step(
+                m,
+                None if self._poly else ref.motion(t),
+                lam_d,
+                motion.z,
+                None if self.adaptive is None else self.adaptive.P_hat,
+            )
+        except (ValueError, TypeError) as exc:  # the kernel's shape checks
+            raise ControllerError(
+                f"the measurement does not fit this controller ({motion.model.n} joints, "
+                f"{motion.model.kappa} constraint rows): {exc}"
+            ) from None
         if out is None:
             return None
         motion.z = out[self._z1]
