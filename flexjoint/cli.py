@@ -75,6 +75,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         options["order"] = args.order
     if args.base_parameters:
         options["base"] = True
+    if args.backend != "auto":
+        options["backend"] = args.backend
     log = _run(
         args.scenario,
         args.duration,
@@ -171,6 +173,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", default=None, help="write figures into this folder")
     p.add_argument("--integrator", default="rk4", choices=INTEGRATORS)
     p.add_argument("--max-step", type=float, default=1e-4, help="largest RK4 step [s]")
+    p.add_argument(
+        "--backend",
+        default="auto",
+        choices=("auto", "native", "python"),
+        help="compiled kernels where they apply (auto), always (native), or the Python path",
+    )
     p.add_argument(
         "--derivatives",
         choices=("difference", "model"),

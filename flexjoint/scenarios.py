@@ -110,7 +110,8 @@ class Scenario:
         ``options`` go to the builder: IRIS scenarios take ``derivatives``
         (``"difference"`` or ``"model"``), ``order`` (5 or 9, the reference) and,
         for the adaptive ones, ``adaptation_gain`` and ``base`` (base parameters);
-        Panda scenarios take ``derivatives``.
+        Panda scenarios take ``derivatives``. Every scenario takes ``backend``
+        (``"auto"``, ``"native"`` or ``"python"``) for its plant and controller.
         """
         try:
             plant, controller, x0, meta = self.builder(**options)
@@ -139,9 +140,10 @@ def _iris(
     order: int = 5,
     adaptation_gain: float = IRIS_ADAPTATION_GAIN,
     base: bool = False,
+    backend: str = "auto",
 ):
     truth = iris_system()
-    plant = Plant(truth)
+    plant = Plant(truth, backend=backend)
     x0 = plant.state(IRIS_Q0)
     wrong = kind in ("nonadaptive", "adaptive-robust", "adaptive-robust-single")
     model_robot = load_iris()
@@ -164,7 +166,9 @@ def _iris(
     controller: Controller
     if kind in ("rigid-link", "rigid-rotor"):
         controller = RigidBaselineController(
-            RigidMotionController(model, ref, mg), "link" if kind == "rigid-link" else "rotor"
+            RigidMotionController(model, ref, mg),
+            "link" if kind == "rigid-link" else "rotor",
+            backend=backend,
         )
     else:
         motion: ConstrainedMotionController
@@ -181,7 +185,7 @@ def _iris(
         else:
             motion = ConstrainedMotionController(model, ref, mg)
             torque = JointTorqueController(model_robot, tg)
-        controller = TwoStageController(motion, torque, derivatives=derivatives)
+        controller = TwoStageController(motion, torque, derivatives=derivatives, backend=backend)
     meta["true_parameters"] = truth.robot.inertial_parameters()
     return plant, controller, x0, meta
 
@@ -263,9 +267,9 @@ def panda_circle_reference(
     return ConstrainedReference(system, Spline(times, np.array(out)), PANDA_FORCE, q_guess=q)
 
 
-def _panda(adaptive: bool = False, *, derivatives: str = "difference"):
+def _panda(adaptive: bool = False, *, derivatives: str = "difference", backend: str = "auto"):
     truth, centre_start = panda_table()
-    plant = Plant(truth)
+    plant = Plant(truth, backend=backend)
     centre = centre_start + np.array([PANDA_CIRCLE_RADIUS, 0.0, 0.0])
     model_robot = panda_robot()
     if adaptive:
@@ -284,7 +288,7 @@ def _panda(adaptive: bool = False, *, derivatives: str = "difference"):
     else:
         motion = ConstrainedMotionController(model, ref, mg)
         torque = JointTorqueController(model_robot, tg)
-    controller = TwoStageController(motion, torque, derivatives=derivatives)
+    controller = TwoStageController(motion, torque, derivatives=derivatives, backend=backend)
     meta = {
         "gains": g,
         "drives": {k: vars(v) for k, v in PANDA_DRIVES.items()},

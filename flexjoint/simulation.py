@@ -109,6 +109,8 @@ def simulate(
         "constraints": plant.system.describe(),
         "independent": plant.system.independent.tolist(),
         "controller": type(controller).__name__,
+        "plant_backend": getattr(plant, "backend", "python"),
+        "controller_backend": "native" if getattr(controller, "native", False) else "python",
         "control_period": period,
         "integrator": integrator,
         "max_step": max_step,

@@ -96,6 +96,22 @@ def test_simulate_options_reach_the_scenario(tmp_path) -> None:
     assert log.extras["P_hat"].shape[1] < 20  # base parameters, not all 20
 
 
+def test_backend_option_reaches_plant_and_controller(tmp_path) -> None:
+    from conftest import require_native
+
+    require_native()
+    logs = {}
+    for backend in ("native", "python"):
+        out = tmp_path / f"{backend}.npz"
+        args = ["simulate", "--scenario", "iris-known", "--duration", "0.05", "--out", str(out)]
+        assert main([*args, "--backend", backend]) == 0
+        logs[backend] = fj.RunLog.load(out)
+        assert logs[backend].metadata["plant_backend"] == backend
+        assert logs[backend].metadata["controller_backend"] == backend
+    diff = np.max(np.abs(logs["native"].q - logs["python"].q))
+    assert diff < 1e-11
+
+
 def test_option_a_scenario_does_not_take(capsys) -> None:
     assert (
         main(["simulate", "--scenario", "panda-table", "--duration", "0.01", "--order", "9"]) == 2
