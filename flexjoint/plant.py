@@ -252,7 +252,9 @@ class Plant:
         ``lambda'`` is the derivative of lambda along the motion, by a central
         difference of step ``fd_step`` [s] along ``x'``.
         """
-        return self._measure_and_psi(t, x, u, rotor, fd_step)[0]
+        if self._native is not None:  # Psi comes with the kernel's measurement
+            return self._measure_and_psi(t, x, u, rotor, fd_step)[0]
+        return self._measure_python(t, x, u, rotor, fd_step)
 
     def _measure_and_psi(
         self, t: float, x: np.ndarray, u: np.ndarray, rotor: bool = False, fd_step: float = 1e-6
@@ -271,6 +273,13 @@ class Plant:
                 qm, vm = x[2 * n : 3 * n].copy(), x[3 * n :].copy()
                 return RotorMeasurement(*head, y[a:b], qm, vm), y[b:]
             return Measurement(*head, y[a:b]), y[b:]
+        return self._measure_python(t, x, u, rotor, fd_step), self.psi(x[:n])
+
+    def _measure_python(
+        self, t: float, x: np.ndarray, u: np.ndarray, rotor: bool, fd_step: float
+    ) -> Measurement:
+        """:meth:`measure` on the Python path."""
+        n = self.n
         if np.shape(x) != (4 * n,) or np.shape(u) != (n,):
             raise self._input_error(ValueError("bad shapes"), x, u)
         s = self.split(x)
@@ -283,10 +292,9 @@ class Plant:
             self.constraint_force(x + fd_step * xd) - self.constraint_force(x - fd_step * xd)
         ) / (2 * fd_step)
         args = (t, s.q.copy(), s.v.copy(), tau_s, K * (s.vm - s.v), lam, dlam)
-        psi = self.psi(s.q)
         if rotor:
-            return RotorMeasurement(*args, qm=s.qm.copy(), dqm=s.vm.copy()), psi
-        return Measurement(*args), psi
+            return RotorMeasurement(*args, qm=s.qm.copy(), dqm=s.vm.copy())
+        return Measurement(*args)
 
     # ------------------------------------------------------------------ setup
     def energy(self, x: np.ndarray) -> float:

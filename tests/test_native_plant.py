@@ -56,6 +56,14 @@ def cases(iris, ur5, panda):
     return out
 
 
+def plants(cases, name: str):
+    """The case's system and q, a native and a Python plant, a random state and input."""
+    system, q = cases[name]
+    fast = fj.Plant(system, backend="native")
+    slow = fj.Plant(system, backend="python")
+    return system, q, fast, slow, random_state(slow, q), RNG.normal(size=slow.n)
+
+
 def random_state(plant: fj.Plant, q: np.ndarray) -> np.ndarray:
     """A state near q on (or slightly off) the constraint, with everything moving."""
     n = plant.n
@@ -85,11 +93,7 @@ def test_native_derivative_matches_both_python_paths(cases, name):
 
 @pytest.mark.parametrize("name", ["iris-circle", "ur5-line", "panda-sphere+plane"])
 def test_native_rk4_and_measure_match_python(cases, name):
-    system, q = cases[name]
-    fast = fj.Plant(system, backend="native")
-    slow = fj.Plant(system, backend="python")
-    x = random_state(slow, q)
-    u = RNG.normal(size=slow.n)
+    system, q, fast, slow, x, u = plants(cases, name)
     ref = integrate_interval(lambda y: slow.derivative(y, u), x, 1e-3, max_step=1e-4)
     out = fast.advance(x, u, 1e-3, max_step=1e-4)
     assert rel(out, ref) < 1e-12
@@ -175,11 +179,7 @@ def test_backend_choice_and_errors(iris):
 
 @pytest.mark.parametrize("name", ["iris-circle", "panda-sphere+plane"])
 def test_dopri5_native_and_scipy_agree_with_a_fine_rk4(cases, name):
-    system, q = cases[name]
-    fast = fj.Plant(system, backend="native")
-    slow = fj.Plant(system, backend="python")
-    x = random_state(slow, q)
-    u = RNG.normal(size=slow.n)
+    system, q, fast, slow, x, u = plants(cases, name)
     fine = fast.advance(x, u, 1e-3, max_step=1e-5)
     native_dp = fast.advance(x, u, 1e-3, method="dopri5")
     scipy_dp = slow.advance(x, u, 1e-3, method="dopri5")
@@ -241,11 +241,7 @@ def test_constrained_robot_copies_and_pickles_without_its_kernel(cases):
 
 @pytest.mark.parametrize("name", ["iris-circle", "ur5-line", "panda-free"])
 def test_measure_and_psi_match_python(cases, name):
-    system, q = cases[name]
-    fast = fj.Plant(system, backend="native")
-    slow = fj.Plant(system, backend="python")
-    x = random_state(slow, q)
-    u = RNG.normal(size=slow.n)
+    system, q, fast, slow, x, u = plants(cases, name)
     (mf, pf), (ms, ps) = fast._measure_and_psi(0.1, x, u), slow._measure_and_psi(0.1, x, u)
     assert pf.shape == (system.kappa,)
     assert rel(pf, ps) < 1e-14 and rel(pf, slow.psi(x[: slow.n])) < 1e-14

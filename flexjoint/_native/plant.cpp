@@ -32,7 +32,6 @@ class NativePlant {
         q_(sys_.n()),
         v_(sys_.n()),
         tau_(sys_.n()),
-        zero_(Vec::Zero(sys_.n())),
         llt_(sys_.n()),
         llt_S_(sys_.kappa()),
         DiJt_(sys_.n(), sys_.kappa()),
@@ -227,7 +226,7 @@ class NativePlant {
   int n_, kappa_;
   Vec K_, Bm_, Im_inv_;
   double rate_;
-  Vec gamma_, lam_, a_, k1_, k2_, k3_, k4_, tmp_, q_, v_, tau_, zero_;
+  Vec gamma_, lam_, a_, k1_, k2_, k3_, k4_, tmp_, q_, v_, tau_;
   Eigen::LLT<Mat, Eigen::Upper> llt_;
   Eigen::LLT<Mat> llt_S_;
   Mat DiJt_, S_;

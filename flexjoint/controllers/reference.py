@@ -91,9 +91,7 @@ class ConstrainedReference:
 
     def full_configuration(self, t: float) -> np.ndarray:
         """Desired ``q_d = [q_d^1; sigma(q_d^1)]`` (n,) at t (for logs and views)."""
-        q1 = self.trajectory.evaluate(t)[0]
-        self._q2_guess = self.system.sigma(q1, self._q2_guess)
-        return self.system.full(q1, self._q2_guess)
+        return self.full_configurations(np.array([t]))[0]
 
     def full_configurations(self, times: np.ndarray) -> np.ndarray:
         """:meth:`full_configuration` at each of ``times`` (N,) [s], in order: (N, n) [rad].
