@@ -13,7 +13,6 @@ from __future__ import annotations
 import io
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping, Sequence
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -22,14 +21,10 @@ import pinocchio as pin
 
 from .drives import Drives, JointDrive
 from .exceptions import DriveError, RobotModelError, UnknownNameError
-from .robot import FlexibleJointRobot, RobotSource, default_drive
+from .robot import FlexibleJointRobot, default_drive
+from .sources import RobotSource, data_path, example_robot_urdf
 
 DriveSpec = Drives | Mapping[str, JointDrive] | str | Path | None
-
-
-def data_path(name: str) -> Path:
-    """Path of a file shipped in flexjoint's ``urdf/`` folder (e.g. ``"iris.urdf"``)."""
-    return Path(str(resources.files("flexjoint.data").joinpath(name)))
 
 
 def _transmission_ratios(root: ET.Element) -> dict[str, float]:
@@ -231,21 +226,6 @@ EXAMPLE_ROBOT_LOCKS: dict[str, tuple[str, ...]] = {
 }
 
 
-def example_robot_urdf(name: str) -> tuple[Path, tuple[str, ...]]:
-    """URDF path and mesh package folders of an ``example-robot-data`` robot (offline)."""
-    import example_robot_data as erd
-
-    loader = erd.robots_loader.ROBOTS.get(name)
-    if loader is None:
-        known = sorted(erd.robots_loader.ROBOTS)
-        raise RobotModelError(f"example-robot-data has no robot {name!r}; known are {known}")
-    if not getattr(loader, "urdf_filename", ""):
-        raise RobotModelError(f"example-robot-data robot {name!r} has no URDF (SDF only?)")
-    root = Path(erd.getModelPath(loader.path))
-    urdf = (root / loader.path / loader.urdf_subpath / loader.urdf_filename).resolve()
-    return urdf, (str((root / "../..").resolve()), str(root.resolve()))
-
-
 def load_example_robot(
     name: str,
     drives: DriveSpec = None,
@@ -312,31 +292,7 @@ def load_robot(
     raise RobotModelError(f"unknown robot source kind {src.kind!r}")
 
 
-def build_visual_model(robot: FlexibleJointRobot) -> pin.GeometryModel:
-    """Visual geometry (meshes, shapes) of ``robot``, matching its (reduced) model."""
-    src = robot.source
-    if src is None:
-        raise RobotModelError("robot has no source to read visuals from; load it from a URDF")
-    if src.kind == "iris":
-        text = data_path("iris.urdf").read_text()
-    elif src.kind == "example-robot-data":
-        text = example_robot_urdf(src.location)[0].read_text()
-    elif src.kind == "urdf-file":
-        text = Path(src.location).read_text()
-    else:
-        text = src.location
-    full = pin.buildModelFromXML(text)
-    dirs = list(src.package_dirs)
-    geom = pin.buildGeomFromUrdfString(full, text, pin.GeometryType.VISUAL, package_dirs=dirs)
-    if src.locked_joints:
-        ids = [full.getJointId(n) for n in src.locked_joints]
-        q_ref = np.array(src.lock_configuration) if src.lock_configuration else pin.neutral(full)
-        _, geom = pin.buildReducedModel(full, geom, ids, q_ref)
-    return geom
-
-
 __all__ = [
-    "build_visual_model",
     "data_path",
     "example_robot_urdf",
     "load_example_robot",

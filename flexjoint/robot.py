@@ -7,62 +7,14 @@ and the torque-level form (16) come from the drives.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
-from typing import Any
+from collections.abc import Sequence
 
 import numpy as np
 import pinocchio as pin
 
 from .drives import Drives, JointDrive
 from .exceptions import DriveError, RobotModelError, UnknownNameError
-
-
-@dataclass(frozen=True)
-class RobotSource:
-    """How a robot was loaded, so that it can be rebuilt (e.g. for a replay).
-
-    Attributes
-    ----------
-    kind
-        ``"iris"``, ``"example-robot-data"``, ``"urdf-file"`` or ``"urdf-string"``.
-    location
-        Robot name, URDF path, or the URDF text itself.
-    locked_joints
-        Joints locked at ``lock_configuration``.
-    package_dirs
-        Folders searched for ``package://`` meshes.
-    lock_configuration
-        Full-model configuration (nq,) [rad or m] the locked joints are fixed at
-        (empty: neutral).
-    """
-
-    kind: str
-    location: str
-    locked_joints: tuple[str, ...] = ()
-    package_dirs: tuple[str, ...] = ()
-    lock_configuration: tuple[float, ...] = ()
-
-    def to_dict(self) -> dict[str, Any]:
-        """A JSON-ready dictionary."""
-        return {
-            "kind": self.kind,
-            "location": self.location,
-            "locked_joints": list(self.locked_joints),
-            "package_dirs": list(self.package_dirs),
-            "lock_configuration": list(self.lock_configuration),
-        }
-
-    @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> RobotSource:
-        """Inverse of :meth:`to_dict`."""
-        return cls(
-            kind=str(data["kind"]),
-            location=str(data["location"]),
-            locked_joints=tuple(data.get("locked_joints", ())),
-            package_dirs=tuple(data.get("package_dirs", ())),
-            lock_configuration=tuple(float(x) for x in data.get("lock_configuration", ())),
-        )
+from .sources import RobotSource, build_visual_model
 
 
 class FlexibleJointRobot:
@@ -259,9 +211,9 @@ class FlexibleJointRobot:
     # ---------------------------------------------------------------- visuals
     def visual_model(self) -> pin.GeometryModel:
         """Pinocchio visual geometry of the robot (built on demand from its source)."""
-        from .loading import build_visual_model
-
-        return build_visual_model(self)
+        if self.source is None:
+            raise RobotModelError("robot has no source to read visuals from; load it from a URDF")
+        return build_visual_model(self.source)
 
 
 __all__ = ["FlexibleJointRobot", "RobotSource", "default_drive"]
