@@ -6,8 +6,8 @@
 ``"dopri5"``: the Dormand-Prince 5(4) pair of SciPy's RK45 with ``rtol``/``atol``,
 first trying one step over the whole interval; :meth:`flexjoint.plant.Plant.advance`
 runs it in the compiled kernel (same tableau, error norm and step control), and
-here it is SciPy's own RK45. Both adaptive methods are what SPEC 4 calls "an
-adaptive integrator between ticks".
+here it is SciPy's own RK45. Both adaptive methods are what docs/scenario.md
+(digital control) calls "an adaptive integrator between ticks".
 """
 
 from __future__ import annotations

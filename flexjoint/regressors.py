@@ -73,7 +73,7 @@ def torque_regressor(
     """``Y_t`` (n, 4 n + 1) = ``[diag(d2), diag(d1), diag(q''), diag(q'), tau_s]``.
 
     With ``(d2, d1) = (tau_s'', tau_s')`` it satisfies ``Y_t P_t = u`` (16); the
-    robust law (28) evaluates it at ``(v_t', v_t)`` (SPEC erratum).
+    robust law (28) evaluates it at ``(v_t', v_t)`` (docs/errata.md, erratum 5).
     """
     return np.hstack([np.diag(d2), np.diag(d1), np.diag(ddq), np.diag(dq), tau_s[:, None]])
 

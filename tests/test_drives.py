@@ -30,7 +30,7 @@ def test_reflect_rejects_unknown_formula():
 
 
 def test_iris_drives_paper_formula(iris):
-    # SPEC section 2: I_m = (0.0909, 0.0204), B_m = (5.454, 1.632), K_s = (10, 8.5)
+    # docs/iris.md, drives: I_m = (0.0909, 0.0204), B_m = (5.454, 1.632), K_s = (10, 8.5)
     np.testing.assert_allclose(iris.rotor_inertia, [0.0909, 0.0204], rtol=1e-12)
     np.testing.assert_allclose(iris.rotor_damping, [5.454, 1.632], rtol=1e-12)
     np.testing.assert_allclose(iris.stiffness, [10.0, 8.5], rtol=1e-12)

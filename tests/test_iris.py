@@ -1,4 +1,4 @@
-"""The IRIS arm against SPEC's closed form (section 2, with H11 = a1 + 2 a3 cos q2)."""
+"""The IRIS arm against the closed form of docs/iris.md (with H11 = a1 + 2 a3 cos q2)."""
 
 import numpy as np
 import pinocchio as pin
@@ -125,7 +125,7 @@ def test_circle_radius_gives_elbow_60_degrees(iris_system):
 
 
 def test_constraint_jacobian_closed_form(iris_system):
-    # SPEC section 3: J_c = [0, -2 l1 l2 sin q2], L = [1, 0]^T on the circle
+    # docs/iris.md, the circle: J_c = [0, -2 l1 l2 sin q2], L = [1, 0]^T on the circle
     q = np.array([-np.pi / 2, Q2_STAR])
     kin = iris_system.kinematics(q)
     np.testing.assert_allclose(kin.psi, [0.0], atol=1e-15)
@@ -147,7 +147,7 @@ def test_automatic_partition_picks_q1(iris):
 
 
 def test_total_mass_and_lumped_parameters(iris):
-    # m1 + m2 from SPEC section 2, lumped a4 = m1 lc1 + m2 l1, a5 = m2 lc2
+    # m1, m2 from docs/iris.md, lumped a4 = m1 lc1 + m2 l1, a5 = m2 lc2
     P = iris.inertial_parameters()
     m1, m2 = P[0], P[10]
     assert m1 == pytest.approx(4.937465838509317, rel=1e-12)

@@ -22,7 +22,7 @@ import pytest
 import flexjoint as fj
 
 CHROMIUM = os.environ.get("FLEXJOINT_CHROMIUM", "/usr/bin/chromium")  # Debian's package
-FLAGS = [  # SPEC section 6 (Playwright passes --user-data-dir itself)
+FLAGS = [  # docs/dependencies.md, Chromium (Playwright passes --user-data-dir itself)
     "--headless",
     "--no-sandbox",
     "--enable-unsafe-swiftshader",

@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!--
   IRIS two-link arm of the paper's Section 4 (Lin & Goldenberg), as fixed by
-  flexjoint's SPEC section 2. World z up, the arm moves in the x-z plane.
+  flexjoint's docs/iris.md. World z up, the arm moves in the x-z plane.
   Joint axes are -y so that a positive angle lifts the arm: q1 is measured from
   the horizontal x axis, q2 is the elbow angle relative to link 1.
   Lumped parameters reproduced: a1=0.1499 a2=0.0311 a3=0.0235 a4=0.6762 a5=0.1288.
