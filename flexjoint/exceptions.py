@@ -10,7 +10,22 @@ from typing import Any
 
 
 class FlexJointError(Exception):
-    """Base class of every flexjoint error."""
+    """Base class of every flexjoint error.
+
+    Attributes
+    ----------
+    log
+        When the error stopped a simulation: the :class:`~flexjoint.runlog.RunLog`
+        of every tick computed before it (status ``"failed"``); else None.
+    time
+        Simulated time [s] at which that simulation stopped; else None.
+    reason
+        One line saying why it stopped; else None.
+    """
+
+    log: Any = None
+    time: float | None = None
+    reason: str | None = None
 
 
 class RobotModelError(FlexJointError):
@@ -22,6 +37,10 @@ class UnknownNameError(RobotModelError, KeyError):
 
     def __str__(self) -> str:  # KeyError would repr() the message
         return str(self.args[0]) if self.args else ""
+
+
+class AmbiguousNameError(RobotModelError):
+    """A name (e.g. a frame's) matches several elements; the message lists how to pick one."""
 
 
 class DriveError(FlexJointError):
@@ -56,6 +75,45 @@ class DivergenceError(SimulationError):
         self.time = time
         self.signal = signal
         self.log = log
+        self.reason = message
+
+
+class SimulationInterrupted(KeyboardInterrupt):
+    """A simulation stopped by Ctrl-C (or a ``KeyboardInterrupt`` from a callback).
+
+    It is a ``KeyboardInterrupt`` (not an ``Exception``), so ``except Exception``
+    does not swallow Ctrl-C; it carries what was computed.
+
+    Attributes
+    ----------
+    log
+        The :class:`~flexjoint.runlog.RunLog` of every tick computed before the
+        interrupt (``metadata["status"] == "interrupted"``).
+    time
+        Simulated time [s] reached.
+    reason
+        ``"interrupted (KeyboardInterrupt)"``.
+    """
+
+    def __init__(self, message: str, *, time: float, log: Any = None):
+        super().__init__(message)
+        self.time = time
+        self.log = log
+        self.reason = message
+
+
+class FileWriteError(FlexJointError):
+    """A file could not be written; the previous file at that path (if any) is intact.
+
+    Attributes
+    ----------
+    path
+        The file (or folder) that could not be written.
+    """
+
+    def __init__(self, message: str, *, path: Any = None):
+        super().__init__(message)
+        self.path = path
 
 
 class RunLogError(FlexJointError):
@@ -87,10 +145,12 @@ class NativeUnavailableError(FlexJointError):
 
 
 __all__ = [
+    "AmbiguousNameError",
     "ConstraintError",
     "ControllerError",
     "DivergenceError",
     "DriveError",
+    "FileWriteError",
     "FlexJointError",
     "GainError",
     "NativeUnavailableError",
@@ -99,6 +159,7 @@ __all__ = [
     "RunLogError",
     "ScenarioError",
     "SimulationError",
+    "SimulationInterrupted",
     "SingularConstraintError",
     "TrajectoryError",
     "UnknownNameError",

@@ -19,6 +19,7 @@ import numpy as np
 
 from ._version import __version__
 from .exceptions import RunLogError
+from .files import write_with
 
 FORMAT = "flexjoint-runlog"
 FORMAT_VERSION = 1
@@ -79,7 +80,7 @@ class RunLog:
 
     @property
     def status(self) -> str:
-        """``"completed"`` or ``"diverged"``."""
+        """``"completed"``, ``"diverged"``, ``"interrupted"`` (Ctrl-C) or ``"failed"`` (error)."""
         return str(self.metadata.get("status", "completed"))
 
     @property
@@ -97,48 +98,86 @@ class RunLog:
 
     # ------------------------------------------------------------------ I/O
     def save(self, path: str | Path) -> Path:
-        """Write an ``.npz`` file; returns its path."""
+        """Write an ``.npz`` file atomically; returns its path.
+
+        The file is written next to ``path`` and renamed over it only when complete
+        (:func:`flexjoint.files.atomic_open`): a failed save leaves the previous
+        file intact. The metadata records every array's shape, so that a damaged
+        file is recognised on :meth:`load`.
+
+        Raises
+        ------
+        RunLogError
+            A metadata value is not JSON-serialisable (the message names its key).
+        FileWriteError
+            The file cannot be written (the message names the path and the cause).
+        """
         path = Path(path)
-        meta = {
+        meta: dict[str, Any] = {
             "format": FORMAT,
             "format_version": FORMAT_VERSION,
             "flexjoint_version": __version__,
         }
         meta.update(self.metadata)
-        arrays: dict[str, Any] = dict(self.signals)
-        arrays.update({f"extra/{k}": v for k, v in self.extras.items()})
-        arrays["__meta__"] = np.array(json.dumps(meta, default=_json_default))
-        path.parent.mkdir(parents=True, exist_ok=True)
-        with path.open("wb") as fh:
-            np.savez_compressed(fh, **arrays)
-        return path
+        arrays: dict[str, Any] = {k: np.asarray(v) for k, v in self.signals.items()}
+        arrays.update({f"extra/{k}": np.asarray(v) for k, v in self.extras.items()})
+        for name, arr in arrays.items():
+            if arr.dtype.kind not in "biuf":
+                raise RunLogError(
+                    f"signal {name!r} has dtype {arr.dtype}; run logs hold numbers only"
+                )
+        meta[MANIFEST] = {name: list(arr.shape) for name, arr in arrays.items()}
+        arrays["__meta__"] = np.array(_metadata_json(meta))
+        return write_with(path, lambda fh: np.savez_compressed(fh, **arrays))
 
     @classmethod
     def load(cls, path: str | Path) -> RunLog:
-        """Read a file written by :meth:`save`, with clear errors for bad files."""
+        """Read a file written by :meth:`save`.
+
+        Raises
+        ------
+        RunLogError
+            For any file that is not an intact flexjoint run log of this format
+            version (missing, a folder, damaged, foreign, inconsistent); the
+            message names the path.
+        """
         path = Path(path)
         if not path.exists():
             raise RunLogError(f"run log {str(path)!r} does not exist")
+        if path.is_dir():
+            raise RunLogError(f"run log {str(path)!r} is a folder; give the .npz file")
+        try:
+            return cls._load(path)
+        except RunLogError:
+            raise
+        except Exception as exc:  # any reader error means a damaged file
+            raise RunLogError(
+                f"run log {str(path)!r} is damaged or not an .npz file "
+                f"({type(exc).__name__}: {exc})"
+            ) from None
+
+    @classmethod
+    def _load(cls, path: Path) -> RunLog:
         if not zipfile.is_zipfile(path):
             raise RunLogError(
                 f"run log {str(path)!r} is damaged or not an .npz file (no zip directory); "
                 "write run logs with RunLog.save or `flexjoint simulate --out`"
             )
-        try:
-            with np.load(path, allow_pickle=False) as z:
-                contents = {k: z[k] for k in z.files}
-        except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
-            raise RunLogError(
-                f"run log {str(path)!r} is damaged or not an .npz file: {exc}"
-            ) from None
+        with np.load(path, allow_pickle=False) as z:
+            contents = {k: z[k] for k in z.files}
         if "__meta__" not in contents:
             raise RunLogError(
                 f"{str(path)!r} is an .npz file but not a flexjoint run log (no __meta__)"
             )
         try:
             meta = json.loads(str(contents.pop("__meta__")))
-        except json.JSONDecodeError as exc:
+        except (json.JSONDecodeError, UnicodeError) as exc:
             raise RunLogError(f"run log {str(path)!r} has damaged metadata: {exc}") from None
+        if not isinstance(meta, dict):
+            raise RunLogError(
+                f"run log {str(path)!r} has damaged metadata: a JSON {type(meta).__name__}, "
+                "not an object"
+            )
         if meta.get("format") != FORMAT:
             raise RunLogError(
                 f"{str(path)!r} is not a flexjoint run log (format {meta.get('format')!r})"
@@ -150,9 +189,62 @@ class RunLog:
                 f"{meta.get('flexjoint_version')!r}); this flexjoint {__version__} reads version "
                 f"{FORMAT_VERSION}: re-run the simulation with this version"
             )
+        _check_arrays(path, contents, meta.get(MANIFEST))
         signals = {k: v for k, v in contents.items() if not k.startswith("extra/")}
         extras = {k[len("extra/") :]: v for k, v in contents.items() if k.startswith("extra/")}
-        return cls(signals, extras, meta)
+        try:
+            return cls(signals, extras, meta)
+        except RunLogError as exc:
+            raise RunLogError(f"run log {str(path)!r} is inconsistent: {exc}") from None
+
+
+#: Metadata key of the ``{array name: shape}`` manifest written by :meth:`RunLog.save`.
+MANIFEST = "array_shapes"
+
+
+def _check_arrays(path: Path, contents: dict[str, np.ndarray], manifest: Any) -> None:
+    """Shapes and dtypes of the arrays read, against the manifest when the file has one."""
+    where = f"run log {str(path)!r}"
+    if manifest is not None:
+        if not isinstance(manifest, dict):
+            raise RunLogError(f"{where} has damaged metadata: {MANIFEST} is not an object")
+        got = {name: list(arr.shape) for name, arr in contents.items()}
+        if got != manifest:
+            missing = sorted(set(manifest) - set(got))
+            extra = sorted(set(got) - set(manifest))
+            changed = sorted(k for k in set(got) & set(manifest) if got[k] != manifest[k])
+            raise RunLogError(
+                f"{where} is damaged: its arrays differ from those it was saved with "
+                f"(missing {missing}, unexpected {extra}, other shape {changed})"
+            )
+    for name, arr in contents.items():
+        if arr.dtype.kind not in "biuf":
+            raise RunLogError(f"{where}: array {name!r} has dtype {arr.dtype}, not numbers")
+        want = 1 if name == "t" else 2 if name in SIGNALS else None
+        if want is not None and arr.ndim != want:
+            raise RunLogError(
+                f"{where}: signal {name!r} has shape {arr.shape}; it must be {want}-D (time-major)"
+            )
+
+
+def _metadata_json(meta: dict[str, Any]) -> str:
+    """``meta`` as JSON, or a :class:`RunLogError` naming the first key that cannot be."""
+    for key, value in meta.items():
+        if not isinstance(key, str):
+            raise RunLogError(f"run log metadata keys must be strings, got {key!r}")
+        try:
+            json.dumps(value, default=_json_default, allow_nan=True)
+        except (TypeError, ValueError) as exc:
+            raise RunLogError(
+                f"run log metadata {key!r} = {_short(value)} cannot be saved as JSON ({exc}); "
+                "store numbers, strings, lists, dicts or numpy arrays"
+            ) from None
+    return json.dumps(meta, default=_json_default)
+
+
+def _short(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
 
 
 def _json_default(obj: Any) -> Any:
@@ -162,7 +254,7 @@ def _json_default(obj: Any) -> Any:
         return obj.item()
     if isinstance(obj, Path):
         return str(obj)
-    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+    raise TypeError(f"{type(obj).__name__} is not JSON serialisable")
 
 
-__all__ = ["FORMAT_VERSION", "SIGNALS", "RunLog"]
+__all__ = ["FORMAT_VERSION", "MANIFEST", "SIGNALS", "RunLog"]

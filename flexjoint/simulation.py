@@ -10,7 +10,13 @@ import numpy as np
 
 from ._version import __version__
 from .controllers.base import Controller, ControlOutput
-from .exceptions import DivergenceError, SimulationError
+from .exceptions import (
+    DivergenceError,
+    FlexJointError,
+    OffConstraintError,
+    SimulationError,
+    SimulationInterrupted,
+)
 from .integrators import INTEGRATORS
 from .plant import Plant
 from .progress import Progress
@@ -21,6 +27,10 @@ DEFAULT_BOUNDS: dict[str, float] = {"dq": 1e3, "dqm": 1e4, "tau_s": 1e5, "lam": 
 BOUND_SIGNALS = ("q", "dq", "qm", "dqm", "tau_s", "lam", "u", "psi")
 
 TickCallback = Callable[[float, np.ndarray, ControlOutput], None]
+
+#: Default tolerance of the start check: ``|Psi(q0)|_inf`` (units of Phi, e.g. [m^2] for a
+#: sphere, [m] for a plane) and ``|J_c q0'|_inf <= tol * max(1, |q0'|_inf)``.
+START_TOLERANCE = 1e-6
 
 
 def simulate(
@@ -36,6 +46,8 @@ def simulate(
     metadata: Mapping[str, Any] | None = None,
     on_tick: TickCallback | None = None,
     raise_on_divergence: bool = True,
+    start_tolerance: float = START_TOLERANCE,
+    project_start: bool = False,
 ) -> RunLog:
     """Run ``controller`` on ``plant`` from ``x0`` for ``duration`` seconds.
 
@@ -44,8 +56,25 @@ def simulate(
     most ``max_step`` [s], or ``"adaptive"``). Every signal is logged at the
     control ticks.
 
+    The run covers a whole number of control periods: ``duration`` is rounded to
+    the nearest one (``metadata["duration"]`` is then the time that ran and
+    ``metadata["duration_requested"]`` the one asked for); a duration shorter than
+    one period is refused.
+
+    A run that stops early keeps what it computed: divergence as described under
+    ``raise_on_divergence``; any error raised by the controller, a constraint,
+    the plant or ``on_tick`` is re-raised with the partial log (status
+    ``"failed"``) in its ``log`` attribute, the time in ``time`` and the reason in
+    ``reason`` (a flexjoint error keeps its type, any other error becomes a
+    :class:`~flexjoint.exceptions.SimulationError` chained to it); Ctrl-C raises
+    :class:`~flexjoint.exceptions.SimulationInterrupted` (a ``KeyboardInterrupt``)
+    with the partial log (status ``"interrupted"``).
+
     Parameters
     ----------
+    x0
+        Start state (4 n,) ``(q, q', q_m, q_m')``, finite, with ``q`` on the
+        constraint and ``q'`` tangent to it within ``start_tolerance``.
     bounds
         ``{signal: max |value|}`` that stop the run as diverged; merged over
         :data:`DEFAULT_BOUNDS`. Signals: q, dq, qm, dqm, tau_s, lam, u, psi.
@@ -59,18 +88,49 @@ def simulate(
         If True a divergence raises :class:`DivergenceError` (its ``log`` holds
         the run so far); if False the truncated log is returned with
         ``metadata["status"] == "diverged"``.
+    start_tolerance
+        Largest ``|Psi(q0)|_inf`` accepted (units of Phi) and, relative to
+        ``max(1, |q0'|_inf)``, largest ``|J_c q0'|_inf`` [default 1e-6].
+    project_start
+        If True a start off the constraint is projected onto it instead of refused:
+        ``q0`` by :meth:`~flexjoint.reduced.ConstrainedRobot.project` (same
+        independent joints), ``q0' = L(q0) q0'^1``; rotor states are kept. The log's
+        ``metadata["start_projected"]`` records the residuals before.
 
     Returns
     -------
     RunLog
         Signals at the control rate.
+
+    Raises
+    ------
+    SimulationError
+        Bad settings or start state (shape, non-finite values).
+    OffConstraintError
+        ``x0`` is off the constraint beyond ``start_tolerance`` (and
+        ``project_start`` is False); the message gives ``|Psi|`` and the tolerance.
     """
-    x = plant.check_state(x0).copy()
+    try:
+        x = plant.check_state(x0).copy()
+    except (TypeError, ValueError):
+        raise SimulationError(
+            f"the start state must be {4 * plant.n} numbers (q, q', q_m, q_m'), got {x0!r}"
+        ) from None
     period = float(controller.period)
+    duration = _number(duration, "duration")
     if not (duration > 0 and math.isfinite(duration)):
         raise SimulationError(f"duration must be finite and > 0 [s], got {duration!r}")
     if not (period > 0 and math.isfinite(period)):
         raise SimulationError(f"controller period must be > 0 [s], got {period!r}")
+    if duration < period * (1.0 - 1e-9):
+        raise SimulationError(
+            f"duration {duration:g} s is shorter than one control period ({period:g} s) of "
+            f"{type(controller).__name__}; simulate at least {period:g} s"
+        )
+    max_step = _number(max_step, "max_step")
+    start_tolerance = _number(start_tolerance, "start_tolerance")
+    if not (start_tolerance >= 0 and math.isfinite(start_tolerance)):
+        raise SimulationError(f"start_tolerance must be finite and >= 0, got {start_tolerance!r}")
     if integrator not in INTEGRATORS:
         raise SimulationError(f"unknown integrator {integrator!r}; use one of {INTEGRATORS}")
     if not (max_step > 0 and math.isfinite(max_step)):
@@ -86,7 +146,10 @@ def simulate(
         limits[name] = float(bound)
 
     n, k = plant.n, plant.kappa
-    N = int(round(duration / period)) + 1
+    x, projected = _checked_start(plant, x, start_tolerance, project_start)
+    ticks = max(1, int(round(duration / period)))
+    N = ticks + 1
+    ran = ticks * period
     # The bounded signals of each tick share one row of `table` (one write, one check).
     columns = _columns(n, k)
     width = columns["psi"][1]
@@ -118,6 +181,10 @@ def simulate(
         "bounds": limits,
         "flexjoint_version": __version__,
     }
+    if abs(ran - duration) > 1e-9 * period:
+        meta["duration"], meta["duration_requested"] = ran, float(duration)
+    if projected:
+        meta["start_projected"] = projected
     meta.update(metadata or {})
     controller.reset()
     u = np.zeros(n)
@@ -127,7 +194,12 @@ def simulate(
     def signals(rows: int) -> dict[str, np.ndarray]:
         todo = [i for i in pending if i < rows]
         if todo:  # in one batch, after the control loop
-            Q = controller.desired_configurations(sig["t"][todo])
+            try:
+                Q = controller.desired_configurations(sig["t"][todo])
+            except Exception:
+                if rows == N and not stopped:
+                    raise
+                Q = None  # a partial log keeps its ticks even if q_des cannot be had
             sig["q_des"][todo] = np.nan if Q is None else Q
         out = {name: arr[:rows] for name, arr in sig.items()}
         out.update({name: table[:rows, a:b].copy() for name, (a, b) in columns.items()})
@@ -152,45 +224,134 @@ def simulate(
             )
         return log
 
+    def stopped_log(rows: int, t: float, status: str, reason: str) -> RunLog:
+        bar.close()
+        return RunLog(
+            signals(rows),
+            {s: a[:rows] for s, a in extras.items()},
+            {**meta, "status": status, "stopped_at": t, "message": reason},
+        )
+
     rotor = controller.uses_rotor_angles
     measure, step, advance = plant._measure_and_psi, controller.step, plant.advance
     tau_sd, lam_des, q_des = sig["tau_sd"], sig["lam_des"], sig["q_des"]
     sig["t"][:] = np.arange(N) * period
-    for i in range(N):
-        t = i * period
-        meas, psi = measure(t, x, u, rotor)
-        out = step(meas)
-        u = np.asarray(out.u, dtype=float)
-        if u.shape != (n,):
-            raise SimulationError(
-                f"{type(controller).__name__}.step returned u of shape {u.shape}; the plant has "
-                f"{n} joints and needs shape ({n},)"
+    done, t = 0, 0.0  # rows complete; time of the tick being computed [s]
+    stopped = False
+    try:
+        for i in range(N):
+            t = i * period
+            meas, psi = measure(t, x, u, rotor)
+            out = step(meas)
+            u = np.asarray(out.u, dtype=float)
+            if u.shape != (n,):
+                raise SimulationError(
+                    f"{type(controller).__name__}.step returned u of shape {u.shape}; the plant "
+                    f"has {n} joints and needs shape ({n},)"
+                )
+            row = np.concatenate((x, meas.tau_s, meas.lam, u, psi), out=table[i])
+            if not (np.abs(row) <= limit_row).all():  # also catches NaN
+                name, detail = _violation(row, columns, limits)
+                return diverge(i, t, name, detail)
+            if out.q_des is None:
+                pending.append(i)
+            else:
+                q_des[i] = out.q_des
+            tau_sd[i] = out.tau_sd
+            lam_des[i] = out.lam_des
+            for name, extra in out.extras.items():
+                arr = extras.get(name)
+                if arr is None:
+                    arr = extras[name] = np.zeros((N, *np.shape(extra)))
+                arr[i] = extra
+            done = i + 1
+            if on_tick is not None:
+                on_tick(t, x, out)
+            bar.update(t)
+            if i == N - 1:
+                break
+            x = advance(x, u, period, method=integrator, max_step=max_step)
+            if not np.isfinite(x).all():
+                return diverge(i + 1, t + period, "state", "the plant state became non-finite")
+    except DivergenceError:
+        raise
+    except KeyboardInterrupt:
+        stopped = True
+        raise SimulationInterrupted(
+            f"simulation interrupted at t = {t:.4f} s; the log keeps the {done} ticks computed",
+            time=t,
+            log=stopped_log(done, t, "interrupted", "interrupted (KeyboardInterrupt)"),
+        ) from None
+    except Exception as exc:
+        stopped = True
+        reason = f"{type(exc).__name__}: {exc}"
+        log = stopped_log(done, t, "failed", reason)
+        error = (
+            exc
+            if isinstance(exc, FlexJointError)
+            else SimulationError(
+                f"simulation stopped at t = {t:.4f} s by {reason}; the log (error.log) keeps the "
+                f"{done} ticks computed"
             )
-        row = np.concatenate((x, meas.tau_s, meas.lam, u, psi), out=table[i])
-        if not (np.abs(row) <= limit_row).all():  # also catches NaN
-            name, detail = _violation(row, columns, limits)
-            return diverge(i, t, name, detail)
-        if out.q_des is None:
-            pending.append(i)
-        else:
-            q_des[i] = out.q_des
-        tau_sd[i] = out.tau_sd
-        lam_des[i] = out.lam_des
-        for name, extra in out.extras.items():
-            arr = extras.get(name)
-            if arr is None:
-                arr = extras[name] = np.zeros((N, *np.shape(extra)))
-            arr[i] = extra
-        if on_tick is not None:
-            on_tick(t, x, out)
-        bar.update(t)
-        if i == N - 1:
-            break
-        x = advance(x, u, period, method=integrator, max_step=max_step)
-        if not np.isfinite(x).all():
-            return diverge(i + 1, t + period, "state", "the plant state became non-finite")
+        )
+        error.log, error.time, error.reason = log, t, reason
+        if error is not exc:
+            raise error from exc
+        if len(exc.args) == 1 and isinstance(exc.args[0], str):
+            exc.args = (
+                f"{exc.args[0]} (simulation stopped at t = {t:.4f} s; its log keeps the {done} "
+                "ticks computed)",
+            )
+        raise
     bar.close()
     return RunLog(signals(N), extras, {**meta, "status": "completed"})
+
+
+def _number(value: Any, what: str) -> float:
+    """``value`` as a float, or a :class:`SimulationError` naming it."""
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise SimulationError(f"{what} must be a number [s], got {value!r}") from None
+
+
+def _checked_start(
+    plant: Plant, x: np.ndarray, tol: float, project: bool
+) -> tuple[np.ndarray, dict[str, float] | None]:
+    """The start state, checked (finite, on the constraint) or projected onto it."""
+    n = plant.n
+    if not np.all(np.isfinite(x)):
+        bad = [int(i) for i in np.flatnonzero(~np.isfinite(x))]
+        raise SimulationError(
+            f"the start state must be finite; entries {bad} of (q, q', q_m, q_m') are {x[bad]}"
+        )
+    if plant.kappa == 0:
+        return x, None
+    system = plant.system
+    q, v = x[:n], x[n : 2 * n]
+    kin = system.kinematics(q)
+    err = float(np.max(np.abs(kin.psi)))
+    verr = float(np.max(np.abs(kin.J @ v)))
+    vtol = tol * max(1.0, float(np.max(np.abs(v), initial=0.0)))
+    if err <= tol and verr <= vtol:
+        return x, None
+    if not project:
+        what = (
+            f"q0 = {np.round(q, 6).tolist()} is off the constraint: |Psi| = {err:.3g} > "
+            f"tolerance {tol:g}"
+            if err > tol
+            else f"q0' = {np.round(v, 6).tolist()} leaves the constraint: |J_c q0'| = "
+            f"{verr:.3g} > tolerance {vtol:g}"
+        )
+        raise OffConstraintError(
+            f"{what}; start on it (Plant.state(q), ConstrainedRobot.project(q)), pass "
+            "project_start=True to project it, or a larger start_tolerance"
+        )
+    q = system.project(q)
+    v = system.L(q) @ v[system.independent]
+    x = x.copy()
+    x[:n], x[n : 2 * n] = q, v
+    return x, {"psi_before": err, "velocity_residual_before": verr}
 
 
 def _columns(n: int, k: int) -> dict[str, tuple[int, int]]:
@@ -217,4 +378,4 @@ def _violation(
     raise AssertionError("no violation in a row that failed its bounds")  # pragma: no cover
 
 
-__all__ = ["DEFAULT_BOUNDS", "simulate"]
+__all__ = ["DEFAULT_BOUNDS", "START_TOLERANCE", "simulate"]
