@@ -4,22 +4,27 @@ Run ``python benchmarks/bench_plant.py`` (or ``--quick`` for a short run). Print
 Markdown table of median wall times on this machine for the IRIS arm on its
 circle and for Panda (fingers locked) with its hand on a plane, measured in one
 run for both backends: ``Plant.derivative`` (compiled kernel / Python path), the
-numpy reference ``Plant._derivative_reference``, one control tick of ``Plant.advance``
-(RK4 at 1e-4 s and dopri5), and one simulated second with ``ConstantTorque`` at 1 kHz
-control, RK4 with ``max_step = 1e-4`` s.
+numpy reference ``derivative_reference`` of tests/reference/plant.py, one control
+tick of ``Plant.advance`` (RK4 at 1e-4 s and dopri5), and one simulated second with
+``ConstantTorque`` at 1 kHz control, RK4 with ``max_step = 1e-4`` s.
 """
 
 from __future__ import annotations
 
 import argparse
 import statistics
+import sys
 import time
 import timeit
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
 import flexjoint as fj
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from reference.plant import derivative_reference  # noqa: E402  (the tests' slow reference)
 
 IRIS_RADIUS = 0.3313305483867716  # SPEC section 3 [m]
 PANDA_Q0 = np.array([0.1, -0.6, 0.2, -2.2, 0.1, 1.7, 0.6])
@@ -78,7 +83,7 @@ def main(argv: list[str] | None = None) -> None:
             u = np.zeros(plant.n)
             fast = per_call_us(lambda p=plant, x=x0, u=u: p.derivative(x, u), number, repeat)
             ref = per_call_us(
-                lambda p=plant, x=x0, u=u: p._derivative_reference(x, u), number // 5, repeat
+                lambda p=plant, x=x0, u=u: derivative_reference(p, x, u), number // 5, repeat
             )
             tick = per_call_us(lambda p=plant, x=x0, u=u: p.advance(x, u, 1e-3), 50, repeat)
             tick_dp = per_call_us(

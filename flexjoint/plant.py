@@ -15,8 +15,8 @@ solve the KKT system
 Python path: one ``pin.computeAllTerms`` pass (D, C q' + G, joint Jacobians and
 the zero-acceleration drift ``J_c' q'``), the constraint rows from that data, and
 the KKT solve in C++ (``pin.forwardDynamics``, whose ``data.lambda_c`` is the
-lambda above). :meth:`Plant._derivative_reference` solves the same system term
-by term in numpy; the tests pin all three together to rounding.
+lambda above). The tests solve the same system term by term in numpy
+(tests/reference/plant.py) and pin all three together to rounding.
 """
 
 from __future__ import annotations
@@ -27,7 +27,6 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
-import scipy.linalg
 from scipy.integrate import RK45
 
 from . import native
@@ -82,7 +81,6 @@ class Plant:
         self.stabilization = float(stabilization)
         self._model = self.robot.model
         self._data = self.robot.model.createData()
-        self._ref_data = self.robot.model.createData()
         n = self.robot.n
         self.n = n
         self.kappa = system.kappa
@@ -159,35 +157,6 @@ class Plant:
         a = self._accelerations(q, v, tau_s)
         am = self._Im_inv * (u - self._Bm * vm - tau_s)
         return np.concatenate((v, a, vm, am))
-
-    # -------------------------------------------------- reference (slow, obvious)
-    def _link_dynamics_reference(
-        self, q: np.ndarray, v: np.ndarray, tau_s: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """The KKT system solved in numpy, term by term (reference for tests)."""
-        model, data = self.robot.model, self._ref_data
-        D = pin.crba(model, data, q)
-        b = pin.nonLinearEffects(model, data, q, v)
-        kin = self.system.kinematics(q, v)
-        J, Jdot = kin.J, kin.Jdot
-        assert Jdot is not None
-        w = self.stabilization
-        gamma = Jdot @ v + 2.0 * w * (J @ v) + w * w * kin.psi
-        cho = scipy.linalg.cho_factor(D)
-        Dinv_rhs = scipy.linalg.cho_solve(cho, np.column_stack([tau_s - b, J.T]))
-        a0, DinvJt = Dinv_rhs[:, 0], Dinv_rhs[:, 1:]
-        S = J @ DinvJt
-        lam = np.linalg.solve(S, -gamma - J @ a0)
-        return a0 + DinvJt @ lam, lam
-
-    def _derivative_reference(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """:meth:`derivative` through :meth:`_link_dynamics_reference` (for tests)."""
-        n = self.n
-        q, v, qm, vm = x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n :]
-        tau_s = self.robot.stiffness * (qm - q)
-        a, _ = self._link_dynamics_reference(q, v, tau_s)
-        am = (u - self.robot.rotor_damping * vm - tau_s) / self.robot.rotor_inertia
-        return np.concatenate([v, a, vm, am])
 
     def advance(
         self,

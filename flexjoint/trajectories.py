@@ -71,7 +71,6 @@ class Polynomial(Trajectory):
     goal: Sequence[float] | np.ndarray
     duration: float
     order: int = 5
-    _coeffs: np.ndarray = field(init=False, repr=False, compare=False)
     _exponents: np.ndarray = field(init=False, repr=False, compare=False)
     _derivative_rows: np.ndarray = field(init=False, repr=False, compare=False)
     _delta: np.ndarray = field(init=False, repr=False, compare=False)
@@ -90,7 +89,6 @@ class Polynomial(Trajectory):
         object.__setattr__(self, "start", start)
         object.__setattr__(self, "goal", goal)
         coeffs = _smoothstep_coefficients(self.order)
-        object.__setattr__(self, "_coeffs", coeffs)
         # rows[d, j]: coefficient of x^j in d^d s / dt^d  (x = t / T)
         rows = np.zeros((ORDER + 1, self.order + 1))
         for d in range(ORDER + 1):
@@ -126,24 +124,6 @@ class Polynomial(Trajectory):
         out[times >= self.duration] = self.goal
         return out
 
-    def evaluate_reference(self, t: float) -> np.ndarray:
-        """Slow, obvious evaluation term by term (a check for :meth:`evaluate`)."""
-        T = self.duration
-        out = np.zeros((ORDER + 1, self.dim))
-        start = np.asarray(self.start)
-        delta = np.asarray(self.goal) - start
-        t = min(max(t, 0.0), T)
-        x = t / T
-        c = self._coeffs
-        for d in range(ORDER + 1):
-            s = 0.0
-            if 0 < t < T or d == 0:
-                for k in range(d, len(c)):
-                    if c[k]:
-                        s += c[k] * np.prod(np.arange(k - d + 1, k + 1)) * x ** (k - d)
-            out[d] = (start if d == 0 else 0.0) + delta * s / T**d
-        return out
-
 
 class Spline(Trajectory):
     """A C^4 quintic interpolating spline through samples, constant outside them.
@@ -173,7 +153,6 @@ class Spline(Trajectory):
         self.times = times
         self.dim = values.shape[1]
         self._spline: BSpline = make_interp_spline(times, values, k=5)
-        self._derivs = [self._spline.derivative(d) for d in range(1, ORDER + 1)]
         self._ends = (values[0].copy(), values[-1].copy())
         # Each polynomial piece as Taylor coefficients at its left breakpoint:
         # f(t) = sum_j D_j(x_i) (t - x_i)^j / j!, so evaluation is one small matmul.
@@ -200,20 +179,6 @@ class Spline(Trajectory):
         w = (t - self._breaks[i]) ** self._powers * self._inv_fact  # s^k / k!
         M = np.where(self._mask, w[self._shift], 0.0)  # M[d, j] = s^(j-d) / (j-d)!
         return M @ self._taylor[i]
-
-    def evaluate_reference(self, t: float) -> np.ndarray:
-        """Evaluation through SciPy's B-spline objects (a check for :meth:`evaluate`)."""
-        out = np.zeros((ORDER + 1, self.dim))
-        if t <= self.times[0]:
-            out[0] = self._ends[0]
-            return out
-        if t >= self.times[-1]:
-            out[0] = self._ends[1]
-            return out
-        out[0] = self._spline(t)
-        for d, spl in enumerate(self._derivs, start=1):
-            out[d] = spl(t)
-        return out
 
 
 __all__ = ["ORDER", "Polynomial", "Spline", "Trajectory"]

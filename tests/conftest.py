@@ -1,11 +1,13 @@
-"""Shared fixtures: the IRIS arm on its circle, Panda (fingers locked) and UR5.
+"""Shared fixtures: the backend, the IRIS arm on its circle, Panda (fingers locked) and UR5.
 
 Every robot loads offline (the IRIS files ship with flexjoint; Panda and UR5
-come from ``example-robot-data``).
+come from ``example-robot-data``). A test that takes the ``backend`` fixture runs
+once on the Python path and once on the compiled kernels.
 """
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
@@ -21,7 +23,7 @@ if ROOT not in sys.path:
 
 import flexjoint as fj  # noqa: E402
 
-# SPEC section 2 and 3 (independent of the code under test)
+# docs/iris.md: the IRIS arm and its circle (independent of the code under test)
 L1 = 0.18245341614906832  # a3 / a5 [m]
 L2 = 0.2  # joint 2 to the tool point [m]
 Q2_STAR = np.pi / 3  # elbow angle on the circle [rad]
@@ -38,7 +40,7 @@ def iris() -> fj.FlexibleJointRobot:
 
 @pytest.fixture(scope="session")
 def iris_system(iris: fj.FlexibleJointRobot) -> fj.ConstrainedRobot:
-    """IRIS with its tool on the circle of SPEC section 3, ``q^1 = q1``."""
+    """IRIS with its tool on its circle (docs/iris.md), ``q^1 = q1``."""
     return fj.ConstrainedRobot(
         iris, fj.Sphere("tool", center=(0.0, 0.0, 0.0), radius=IRIS_RADIUS), independent=["joint1"]
     )
@@ -75,8 +77,6 @@ def zero_damping(robot: fj.FlexibleJointRobot) -> fj.FlexibleJointRobot:
 
 def require_native() -> None:
     """Skip (with the reason) when the compiled kernels are not built; fail under CI=true."""
-    import os
-
     from flexjoint import native
 
     if not native.available():
@@ -84,3 +84,19 @@ def require_native() -> None:
         if os.environ.get("CI", "").lower() == "true":
             pytest.fail(reason)
         pytest.skip(reason)
+
+
+#: The values of the ``backend`` fixture.
+BACKENDS = ("python", "native")
+
+
+@pytest.fixture(scope="session", params=BACKENDS)
+def backend(request: pytest.FixtureRequest) -> str:
+    """``"python"`` or ``"native"``: pass it as ``backend=`` and check it is what ran.
+
+    The native run skips with the reason where the kernels did not build, and fails
+    under ``CI=true`` (:func:`require_native`).
+    """
+    if request.param == "native":
+        require_native()
+    return str(request.param)

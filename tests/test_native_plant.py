@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import IRIS_RADIUS, PANDA_Q0, UR5_Q0, point, require_native
+from reference.plant import derivative_reference
 
 import flexjoint as fj
 from flexjoint import native
@@ -84,7 +85,7 @@ def test_native_derivative_matches_both_python_paths(cases, name):
     for _ in range(5):
         x = random_state(slow, q)
         u = RNG.normal(size=slow.n)
-        ref = slow._derivative_reference(x, u) if system.kappa else slow.derivative(x, u)
+        ref = derivative_reference(slow, x, u) if system.kappa else slow.derivative(x, u)
         assert rel(fast.derivative(x, u), ref) < 1e-12
         assert rel(fast.derivative(x, u), slow.derivative(x, u)) < 1e-12
         assert rel(fast.constraint_force(x), slow.constraint_force(x)) < 1e-11

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from reference.trajectories import polynomial_reference, spline_reference
 
 from flexjoint.exceptions import TrajectoryError
 from flexjoint.trajectories import Polynomial, Spline
@@ -55,7 +56,7 @@ def test_fast_polynomial_matches_term_by_term_reference(order: int) -> None:
     # rounding scale of each derivative: its polynomial's coefficients times the step
     scale = np.array([1.0, 1.7**-1, 1.7**-2, 1.7**-3, 1.7**-4])[:, None] * 1e3 * 1.5
     for t in np.linspace(-0.5, 2.2, 57):
-        assert np.all(np.abs(p.evaluate(t) - p.evaluate_reference(t)) <= 1e-13 * scale)
+        assert np.all(np.abs(p.evaluate(t) - polynomial_reference(p, t)) <= 1e-13 * scale)
 
 
 def test_fast_spline_matches_scipy_bspline() -> None:
@@ -63,7 +64,7 @@ def test_fast_spline_matches_scipy_bspline() -> None:
     values = np.column_stack([np.sin(t + i) * (1 + i) for i in range(6)])
     s = Spline(t, values)
     for tt in np.concatenate([np.linspace(-0.1, 4.1, 97), t[1:-1], t[1:-1] + 1e-9]):
-        ref = s.evaluate_reference(float(tt))
+        ref = spline_reference(s, float(tt))
         scale = np.abs(ref).max(axis=1, keepdims=True) + 1.0
         assert np.all(np.abs(s.evaluate(float(tt)) - ref) <= 1e-9 * scale)
 
