@@ -1,8 +1,14 @@
-"""The documentation stays true: the claims of docs/errata.md hold."""
+"""The docs stay true: errata.md's claims, equations.md's names, no outside citations."""
 
 from __future__ import annotations
 
+import importlib
+import re
+import warnings
+from pathlib import Path
+
 import numpy as np
+import pytest
 
 import flexjoint as fj
 
@@ -37,3 +43,95 @@ def test_printed_h11_breaks_skew_symmetry() -> None:
         np.testing.assert_allclose(N1[0, 0], A3 * np.sin(q[1]) * v[1], atol=1e-15)
         worst_printed = max(worst_printed, float(np.abs(N1 + N1.T).max()))
     assert worst_printed > 1e-2
+
+
+# ------------------------------------------------------------ docs/equations.md
+ROOT = Path(__file__).resolve().parents[1]
+EQUATIONS = ROOT / "docs" / "equations.md"
+REQUIRED = [f"({i})" for i in range(1, 41)] + ["Lemma 1", "Remark 2", "Remark 3", "A1", "A2"]
+PYTHON = re.compile(r"`(flexjoint(?:\.[A-Za-z_]\w*)+)`")
+CPP = re.compile(r"`(\w+\.(?:cpp|hpp)): (\w+)`")
+TEST = re.compile(r"`(tests/[\w/]+\.py)::(\w+)(\[[^\]`]*\])?`")
+
+
+def _rows() -> list[list[str]]:
+    """The table rows of docs/equations.md as lists of cells (header rows left out)."""
+    rows = []
+    for line in EQUATIONS.read_text(encoding="utf-8").splitlines():
+        if not line.startswith("|"):
+            continue
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if cells[0] in ("eq.", "") or set(cells[0]) <= {"-", " "}:
+            continue
+        rows.append(cells)
+    return rows
+
+
+def _resolve(path: str) -> object:
+    """Import the longest module prefix of a dotted path, then getattr the rest."""
+    parts = path.split(".")
+    for cut in range(len(parts), 0, -1):
+        try:
+            obj: object = importlib.import_module(".".join(parts[:cut]))
+        except ModuleNotFoundError:
+            continue
+        for name in parts[cut:]:
+            obj = getattr(obj, name)
+        return obj
+    raise ImportError(path)
+
+
+def _cpp_defines(source: str, name: str) -> bool:
+    """True when ``source`` defines a function or method ``name`` (a body follows)."""
+    pattern = rf"\b{re.escape(name)}\s*\([^;{{}}]*\)\s*(?:const\s*)?(?:noexcept\s*)?\{{"
+    return re.search(pattern, source) is not None
+
+
+def test_equation_table_is_complete_and_resolves() -> None:
+    rows = _rows()
+    labels = [row[0] for row in rows]
+    for label in REQUIRED:
+        hits = [x for x in labels if re.search(rf"(?<![\w(]){re.escape(label)}(?![\w)])", x)]
+        assert len(hits) == 1, f"docs/equations.md needs exactly one row for {label}: {hits}"
+    text = EQUATIONS.read_text(encoding="utf-8")
+    # every dotted Python path imports (old, deprecated names do not count)
+    paths = sorted(set(PYTHON.findall(text)))
+    assert len(paths) > 40
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", DeprecationWarning)
+        for path in paths:
+            try:
+                _resolve(path)
+            except (ImportError, AttributeError, DeprecationWarning) as exc:
+                raise AssertionError(
+                    f"docs/equations.md names {path}, which fails: {exc}"
+                ) from None
+    # every `file.cpp: name` is a function defined in flexjoint/_native/file.cpp
+    natives = sorted(set(CPP.findall(text)))
+    assert natives
+    for file, name in natives:
+        source = ROOT / "flexjoint" / "_native" / file
+        assert source.is_file(), f"docs/equations.md names {file}, not in flexjoint/_native/"
+        assert _cpp_defines(source.read_text(encoding="utf-8"), name), f"{file}: no {name}()"
+    # every tests/...::name is a test function of that file
+    tests = sorted(set(TEST.findall(text)))
+    assert len(tests) > 40
+    for file, name, _ in tests:
+        source = ROOT / file
+        assert source.is_file(), f"docs/equations.md names {file}, which does not exist"
+        defined = re.search(rf"^\s*def {name}\(", source.read_text(encoding="utf-8"), re.M)
+        assert defined, f"{file} has no test {name}"
+
+
+def test_table_checker_rejects_what_does_not_exist() -> None:
+    # guards the checks above against matching anything
+    with pytest.raises(AttributeError):
+        _resolve("flexjoint.plant.Plant.no_such_method")
+    with pytest.raises(ImportError):
+        _resolve("no_such_package.x")
+    assert _cpp_defines("void control() {\n", "control")
+    assert _cpp_defines(
+        "  int desired_torque(const Vec& q,\n  const Vec& v) const {", "desired_torque"
+    )
+    assert not _cpp_defines("  control();\n", "control")
+    assert not _cpp_defines("void control_all() {", "control")
