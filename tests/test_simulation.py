@@ -1,4 +1,8 @@
-"""The closed loop: ticks, zero-order hold, logging, divergence."""
+"""The closed loop: ticks, zero-order hold, logging, divergence.
+
+The tests with a plant run on both backends (the ``backend`` fixture); the run
+log says which backend ran, and the tests check it.
+"""
 
 import numpy as np
 import pytest
@@ -6,15 +10,18 @@ from conftest import IRIS_RADIUS, Q2_STAR
 
 import flexjoint as fj
 from flexjoint.controllers.base import Controller, ControlOutput
+from flexjoint.integrators import integrate_interval, rk4_step
 
 Q_START = np.array([-np.pi / 2, Q2_STAR])
 
 
 @pytest.fixture(scope="module")
-def plant():
+def plant(backend):
     robot = fj.load_iris()
     system = fj.ConstrainedRobot(robot, fj.Sphere("tool", radius=IRIS_RADIUS), independent=[0])
-    return fj.Plant(system)
+    plant = fj.Plant(system, backend=backend)
+    assert plant.backend == backend
+    return plant
 
 
 class Recorder(Controller):
@@ -38,7 +45,7 @@ class Recorder(Controller):
         )
 
 
-def test_log_of_a_run(plant):
+def test_log_of_a_run(plant, backend):
     x0 = plant.state(Q_START)
     ctrl = Recorder()
     ticks = []
@@ -72,6 +79,7 @@ def test_log_of_a_run(plant):
         "lock_configuration": [],
     }
     assert meta["control_period"] == 2e-3 and meta["controller"] == "Recorder"
+    assert meta["plant_backend"] == backend and meta["controller_backend"] == "python"
     assert meta["joint_names"] == ["joint1", "joint2"]
     # the controller saw A1 only
     assert type(ctrl.seen[0]) is fj.Measurement
@@ -82,7 +90,7 @@ def test_zero_order_hold(plant):
     x0 = plant.state(Q_START)
     ctrl = Recorder()
     log = fj.simulate(plant, ctrl, x0, 4e-3)
-    x1 = fj.integrate_interval(lambda y: plant.derivative(y, log.u[0]), x0, 2e-3)
+    x1 = integrate_interval(lambda y: plant.derivative(y, log.u[0]), x0, 2e-3)
     np.testing.assert_allclose(log.q[1], x1[:2], atol=1e-14)
     np.testing.assert_allclose(log.qm[1], x1[4:6], atol=1e-14)
 
@@ -95,7 +103,7 @@ def test_log_survives_a_save_and_rebuild(plant, tmp_path):
     np.testing.assert_allclose(robot.rotor_inertia, plant.robot.rotor_inertia)
 
 
-def test_adaptive_integrator_agrees_with_rk4(plant):
+def test_adaptive_integrator_agrees_with_rk4(plant, backend):
     x0 = plant.state(Q_START, plant.system.L(Q_START) @ np.array([0.5]))
     ctrl = fj.ConstantTorque(np.array([0.2, -0.1]), kappa=1)
     rk4 = fj.simulate(plant, ctrl, x0, 0.05)
@@ -103,6 +111,7 @@ def test_adaptive_integrator_agrees_with_rk4(plant):
     np.testing.assert_allclose(dop.q, rk4.q, atol=1e-9)
     np.testing.assert_allclose(dop.lam, rk4.lam, atol=1e-6)
     assert dop.metadata["integrator"] == "adaptive"
+    assert dop.metadata["plant_backend"] == rk4.metadata["plant_backend"] == backend
 
 
 def test_divergence_on_a_user_bound(plant):
@@ -167,15 +176,15 @@ def test_bad_state_and_controller(plant):
         fj.simulate(plant, fj.ConstantTorque(np.zeros(3), kappa=1), plant.state(Q_START), 0.01)
 
 
-def test_integrators_directly():
+def test_integrators_directly_without_a_plant():
     # x' = -x: RK4 and DOP853 against exp(-t)
     f = lambda x: -x  # noqa: E731
-    x = fj.integrate_interval(f, np.array([1.0]), 1.0, max_step=1e-2)
+    x = integrate_interval(f, np.array([1.0]), 1.0, max_step=1e-2)
     assert x[0] == pytest.approx(np.exp(-1.0), rel=1e-9)
-    x = fj.integrate_interval(f, np.array([1.0]), 1.0, method="adaptive")
+    x = integrate_interval(f, np.array([1.0]), 1.0, method="adaptive")
     assert x[0] == pytest.approx(np.exp(-1.0), rel=1e-8)
-    assert fj.rk4_step(f, np.array([1.0]), 0.1)[0] == pytest.approx(
+    assert rk4_step(f, np.array([1.0]), 0.1)[0] == pytest.approx(
         1 - 0.1 + 0.1**2 / 2 - 0.1**3 / 6 + 0.1**4 / 24, rel=1e-15
     )
     with pytest.raises(fj.SimulationError, match="unknown integrator 'leapfrog'"):
-        fj.integrate_interval(f, np.array([1.0]), 1.0, method="leapfrog")
+        integrate_interval(f, np.array([1.0]), 1.0, method="leapfrog")
