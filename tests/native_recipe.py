@@ -1,7 +1,7 @@
 """The recipe and the norm of tests/test_native_control*.py: native step against Python step.
 
 Both backends are built by the same recipe and replay the same measurements,
-recorded from a closed loop (:func:`flexjoint.bench.record`). The norm, per
+recorded from a closed loop (:func:`flexjoint.benchmarking.timing.record`). The norm, per
 tick k and signal x (``||.||`` the max norm over the entries), is
 
 ``e_k(x) = ||x_native - x_python|| / (||x_python|| + a_k(x))``, and every
@@ -35,19 +35,16 @@ import numpy as np
 from conftest import require_native
 
 import flexjoint as fj
-from flexjoint import bench
+from flexjoint.benchmarking.cases import ARMS, Case, arm_case, iris_case
+from flexjoint.benchmarking.timing import record
 from flexjoint.controllers.base import Controller, ControlOutput
-from flexjoint.controllers.gains import MotionGains, TorqueGains
-from flexjoint.controllers.motion import (
-    AdaptiveMotionController,
-    ConstrainedMotionController,
-    RigidMotionController,
-)
+from flexjoint.controllers.motion import AdaptiveMotionController
+from flexjoint.controllers.recipe import Adaptation, Robust, rigid_baseline, two_stage
 from flexjoint.controllers.reference import ConstrainedReference
-from flexjoint.controllers.rigid import RigidBaselineController
-from flexjoint.controllers.torque import JointTorqueController, RobustTorqueController
 from flexjoint.controllers.two_stage import TwoStageController
 from flexjoint.measurement import RotorMeasurement
+from flexjoint.scenarios.constants import ARM_GAINS, REPLAY_ADAPTATION_GAIN
+from flexjoint.scenarios.table import frame_position
 from flexjoint.trajectories import Polynomial
 
 TOL = 1e-12
@@ -55,17 +52,17 @@ TICKS = 120
 
 
 # ----------------------------------------------------------------- recipe
-def _other_case(name: str) -> bench.Case:
+def _other_case(name: str) -> Case:
     """Panda's tool on a line (kappa = 2), or a free UR5 (kappa = 0)."""
     arm = name.split("-")[0]
-    frame, q = bench.ARMS[arm]
+    frame, q = ARMS[arm]
     q0 = np.array(q)
 
     def load() -> fj.FlexibleJointRobot:
         return fj.load_example_robot(arm)
 
     if name == "panda-line":
-        point = _point(load(), frame, q0)
+        point = frame_position(load(), frame, q0)
 
         def system(r: fj.FlexibleJointRobot) -> fj.ConstrainedRobot:
             return fj.ConstrainedRobot(r, fj.Line(frame, point, (1.0, 0.0, 0.0)), q_ref=q0)
@@ -75,39 +72,31 @@ def _other_case(name: str) -> bench.Case:
             return fj.ConstrainedRobot(r, [])
 
     wrong = {"link_factors": 1.2, "inertia": 1.3, "damping": 0.7, "stiffness": 1.3}
-    return bench.Case(
+    return Case(
         name,
         load,
         system,
         q0,
-        bench.ARM_GAINS,
+        ARM_GAINS,
         wrong,
-        0.01,
+        REPLAY_ADAPTATION_GAIN,
         lambda q1: Polynomial(q1, q1 + 0.1, 2.0),
     )
 
 
-def _point(robot: fj.FlexibleJointRobot, frame: str, q: np.ndarray) -> np.ndarray:
-    import pinocchio as pin
-
-    data = robot.model.createData()
-    pin.framesForwardKinematics(robot.model, data, q)
-    return np.array(data.oMf[robot.frame_id(frame)].translation)
-
-
 @functools.cache
-def case(name: str) -> bench.Case:
+def case(name: str) -> Case:
     if name in ("panda-line", "ur5-free"):
         return _other_case(name)
-    return bench.iris_case() if name == "iris" else bench.arm_case(name)
+    return iris_case() if name == "iris" else arm_case(name)
 
 
 @functools.cache
 def measurements(name: str) -> tuple[RotorMeasurement, ...]:
-    return tuple(bench.record(case(name), TICKS))  # type: ignore[arg-type]
+    return tuple(record(case(name), TICKS))  # type: ignore[arg-type]
 
 
-#: name -> (motion, torque, options): motion known | rigid | adaptive | adaptive-base;
+#: name -> (motion, torque): motion known | rigid | adaptive | adaptive-base;
 #: torque plain | per-parameter | single | link | rotor (the last two: rigid baseline).
 SPECS: dict[str, tuple[str, str]] = {
     "known": ("known", "plain"),
@@ -128,40 +117,30 @@ def build(
     backend: str,
     reference: Callable[[fj.ConstrainedRobot], ConstrainedReference] | None = None,
 ) -> Controller:
-    """The controller ``spec`` for case ``name`` (the recipe of ``bench.Case.controller``)."""
+    """The controller ``spec`` for case ``name``, by the recipe (flexjoint.controllers.recipe).
+
+    Its model is the case's own fresh copy (wrong for the adaptive specs), its
+    reference the case's unless ``reference(system)`` is given.
+    """
     c = case(name)
     motion_kind, torque_kind = SPECS[spec]
-    robot = c._load()
-    if motion_kind.startswith("adaptive"):
-        robot = robot.scaled(**c.wrong)
-    system = c._system(robot)
-    ref = (
-        ConstrainedReference(system, c.trajectory, 10.0, q_guess=c.q0)
-        if reference is None
-        else reference(system)
-    )
-    g = c.gains
-    mg = MotionGains.make(c.n, c.kappa, g["K_lD"], g["Lambda_l"], g["k_I"])
-    tg = TorqueGains.make(c.n, g["K_tD"], g["Lambda_t"])
-    motion: ConstrainedMotionController
-    if motion_kind == "known":
-        motion = ConstrainedMotionController(system, ref, mg)
-    elif motion_kind == "rigid":
-        motion = RigidMotionController(system, ref, mg)
-    else:
-        base = motion_kind == "adaptive-base"
-        motion = AdaptiveMotionController(
-            system, ref, mg, c.adaptation_gain, base=base, q_ref=c.q0 if base else None
-        )
+    adaptive = motion_kind.startswith("adaptive")
+    system = c.model(wrong=adaptive)
+    ref = c.reference if reference is None else reference
     if torque_kind in ("link", "rotor"):
-        assert isinstance(motion, RigidMotionController)
-        return RigidBaselineController(motion, torque_kind, backend=backend)
-    torque = (
-        JointTorqueController(robot, tg)
-        if torque_kind == "plain"
-        else RobustTorqueController(robot, tg, law=torque_kind)
+        return rigid_baseline(system, ref, c.gains, feedback=torque_kind, backend=backend)
+    base = motion_kind == "adaptive-base"
+    return two_stage(
+        system,
+        ref,
+        c.gains,
+        adaptive=Adaptation(c.adaptation_gain, base=base, q_ref=c.q0 if base else None)
+        if adaptive
+        else None,
+        robust=None if torque_kind == "plain" else Robust(torque_kind),
+        rigid_model=motion_kind == "rigid",
+        backend=backend,
     )
-    return TwoStageController(motion, torque, backend=backend)
 
 
 # ------------------------------------------------------------- comparison

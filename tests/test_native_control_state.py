@@ -12,7 +12,7 @@ from conftest import require_native
 from native_recipe import TOL, _rel, assert_close, build, case, measurements, pair, replay
 
 import flexjoint as fj
-from flexjoint import bench, native
+from flexjoint import native
 from flexjoint.controllers.gains import MotionGains, TorqueGains
 from flexjoint.controllers.motion import ConstrainedMotionController, RigidMotionController
 from flexjoint.controllers.reference import ConstrainedReference
@@ -20,6 +20,7 @@ from flexjoint.controllers.rigid import RigidBaselineController
 from flexjoint.controllers.torque import JointTorqueController
 from flexjoint.controllers.two_stage import TwoStageController
 from flexjoint.exceptions import FlexJointError, SingularConstraintError
+from flexjoint.scenarios import IRIS_Q0, IRIS_RADIUS
 
 
 def test_adaptive_model_follows_the_estimate() -> None:
@@ -57,11 +58,11 @@ def test_singular_jacobian_raises_the_python_error() -> None:
 
 
 def _user_circle(robot: fj.FlexibleJointRobot) -> fj.ConstrainedRobot:
-    r2 = bench.IRIS_RADIUS**2
+    r2 = IRIS_RADIUS**2
     user = fj.UserConstraint(
         "tool", fun=lambda X: [X @ X - r2], grad=lambda X: 2 * X[None, :], dimension=1
     )
-    return fj.ConstrainedRobot(robot, user, q_ref=bench.IRIS_Q0)
+    return fj.ConstrainedRobot(robot, user, q_ref=IRIS_Q0)
 
 
 def test_user_constraint_falls_back_to_python() -> None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -119,6 +120,106 @@ class TorqueGains:
         return cls(diagonal(K_tD, n, "K_tD"), diagonal(Lambda_t, n, "Lambda_t"))
 
 
+#: The keys of a gain mapping (:meth:`Gains.from_mapping`); ``k_I`` may be left out (0).
+GAIN_KEYS: tuple[str, ...] = ("K_lD", "Lambda_l", "k_I", "K_tD", "Lambda_t")
+
+
+@dataclass(frozen=True)
+class Gains:
+    """The gains of a two-stage controller: motion stage and torque stage together.
+
+    Attributes
+    ----------
+    motion
+        :class:`MotionGains` (K_lD, Lambda_l, k_I) of the motion stage.
+    torque
+        :class:`TorqueGains` (K_tD, Lambda_t) of the torque stage (unused by
+        the rigid baseline, which has no torque loop).
+    """
+
+    motion: MotionGains
+    torque: TorqueGains
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.motion, MotionGains):
+            raise GainError(
+                f"Gains.motion must be a MotionGains, got {type(self.motion).__name__}; "
+                "build both with Gains.make(n, kappa, ...)"
+            )
+        if not isinstance(self.torque, TorqueGains):
+            raise GainError(
+                f"Gains.torque must be a TorqueGains, got {type(self.torque).__name__}; "
+                "build both with Gains.make(n, kappa, ...)"
+            )
+        if self.motion.K_lD.size != self.torque.K_tD.size:
+            raise GainError(
+                f"K_lD has {self.motion.K_lD.size} entries but K_tD {self.torque.K_tD.size}: "
+                "motion and torque gains must be for the same number of joints"
+            )
+
+    @property
+    def n(self) -> int:
+        """Number of joints the gains are for."""
+        return int(self.motion.K_lD.size)
+
+    @property
+    def kappa(self) -> int:
+        """Number of constraint rows the gains are for."""
+        return int(self.motion.k_I.size)
+
+    @classmethod
+    def make(
+        cls,
+        n: int,
+        kappa: int,
+        *,
+        K_lD: Any,
+        Lambda_l: Any,
+        k_I: Any = 0.0,
+        K_tD: Any,
+        Lambda_t: Any,
+    ) -> Gains:
+        """Validate and broadcast the five gains for n joints and kappa constraint rows.
+
+        Scalars are broadcast; vectors give one entry per joint (``K_lD``,
+        ``K_tD``, ``Lambda_t``: n), per independent coordinate (``Lambda_l``:
+        n - kappa) or per constraint row (``k_I``: kappa). Units as in
+        :class:`MotionGains` and :class:`TorqueGains`.
+        """
+        return cls(
+            MotionGains.make(n, kappa, K_lD, Lambda_l, k_I),
+            TorqueGains.make(n, K_tD, Lambda_t),
+        )
+
+    @classmethod
+    def from_mapping(cls, gains: Mapping[str, Any], n: int, kappa: int) -> Gains:
+        """:meth:`make` from a mapping with the keys of :data:`GAIN_KEYS`.
+
+        Raises
+        ------
+        GainError
+            A key missing (``k_I`` may be left out: 0) or not one of :data:`GAIN_KEYS`.
+        """
+        if not isinstance(gains, Mapping):
+            raise GainError(
+                f"gains must be a Gains or a mapping with keys {list(GAIN_KEYS)}, "
+                f"got {type(gains).__name__}"
+            )
+        unknown = sorted(set(gains) - set(GAIN_KEYS))
+        if unknown:
+            raise GainError(f"unknown gain name(s) {unknown}; use {list(GAIN_KEYS)}")
+        missing = [k for k in GAIN_KEYS if k != "k_I" and k not in gains]
+        if missing:
+            raise GainError(
+                f"gains {missing} missing; give all of {list(GAIN_KEYS)} (k_I may be left out: 0)"
+            )
+        return cls.make(n, kappa, **dict(gains))
+
+    def check(self) -> GainCheck:
+        """The Lemma 1 check of these gains (:func:`check_gains`)."""
+        return check_gains(self.motion, self.torque)
+
+
 @dataclass(frozen=True)
 class GainCheck:
     """Result of the Lemma 1 check ``Lambda_t K_tD Lambda_t > 1/4 K_lD^-1``.
@@ -160,4 +261,12 @@ def check_gains(motion: MotionGains, torque: TorqueGains) -> GainCheck:
     return GainCheck(Q22 - 0.25 / motion.K_lD, float(np.linalg.eigvalsh(Q)[0]))
 
 
-__all__ = ["GainCheck", "MotionGains", "TorqueGains", "check_gains", "diagonal"]
+__all__ = [
+    "GAIN_KEYS",
+    "GainCheck",
+    "Gains",
+    "MotionGains",
+    "TorqueGains",
+    "check_gains",
+    "diagonal",
+]

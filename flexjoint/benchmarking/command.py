@@ -1,0 +1,97 @@
+"""The ``flexjoint bench`` command: its options (:func:`add_bench_parser`) and :func:`run`."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import time
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from .cases import ROBOTS, arm_case, chain_case, iris_case
+from .report import markdown, plot_scaling
+from .timing import bench_case, bench_simulation
+
+#: Settings per mode: recorded ticks, timing passes, simulated seconds, chain sizes.
+MODES: dict[str, dict[str, Any]] = {
+    "full": dict(
+        ticks=300,
+        passes=10,
+        sim_s=10.0,
+        chain=(2, 4, 7, 10, 15, 20, 25, 30),
+        chain_ticks=100,
+        chain_passes=5,
+    ),
+    "quick": dict(ticks=30, passes=2, sim_s=0.5, chain=(2, 5, 10), chain_ticks=20, chain_passes=2),
+}
+
+
+def run(
+    quick: bool = False,
+    robots: Sequence[str] | None = None,
+    simulation: bool = True,
+    scaling: bool = True,
+) -> dict[str, Any]:
+    """Run the benchmarks: ``{"meta": ..., "rows": [...]}`` (see :mod:`flexjoint.benchmarking`)."""
+    robots = ROBOTS if robots is None else robots
+    cfg = MODES["quick" if quick else "full"]
+    rows: list[dict] = []
+    started = time.perf_counter()
+    for name in robots:
+        case = iris_case() if name == "iris" else arm_case(name)
+        rows += bench_case(case, cfg["ticks"], cfg["passes"])
+    if simulation:
+        rows += bench_simulation(cfg["sim_s"])
+    if scaling:
+        for n in cfg["chain"]:
+            rows += bench_case(
+                chain_case(n), cfg["chain_ticks"], cfg["chain_passes"], False, python=False
+            )
+    meta = {
+        "mode": "quick" if quick else "full",
+        **{k: v for k, v in cfg.items()},
+        "python": platform.python_version(),
+        "pinocchio": pin.__version__,
+        "numpy": np.__version__,
+        "machine": platform.machine(),
+        "date": time.ctime(),
+        "elapsed_s": time.perf_counter() - started,
+    }
+    return {"meta": meta, "rows": rows}
+
+
+def add_bench_parser(subparsers: Any) -> argparse.ArgumentParser:
+    """Add the ``bench`` sub-command to an ``argparse`` sub-parser collection."""
+    p = subparsers.add_parser("bench", help="benchmark controller steps, the floor, simulation")
+    p.add_argument("--quick", action="store_true", help="a short run that proves it works")
+    p.add_argument("--json", default=None, metavar="FILE", help="write the rows as JSON")
+    p.add_argument("--plot", default=None, metavar="FILE", help="write the scaling figure (PNG)")
+    p.add_argument("--robots", nargs="+", default=list(ROBOTS), choices=ROBOTS)
+    p.add_argument("--no-sim", action="store_true", help="skip the simulation-speed benchmark")
+    p.add_argument("--no-scaling", action="store_true", help="skip the scaling benchmark")
+    p.set_defaults(func=run_bench)
+    return p
+
+
+def run_bench(args: argparse.Namespace) -> int:
+    """Run ``flexjoint bench`` from parsed arguments; print Markdown; return 0."""
+    result = run(
+        args.quick,
+        getattr(args, "robots", None),
+        not getattr(args, "no_sim", False),
+        not getattr(args, "no_scaling", False) or bool(args.plot),
+    )
+    print(markdown(result), end="")
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump(result, fh, indent=1)
+    if args.plot:
+        plot_scaling(result["rows"], args.plot)
+    return 0
+
+
+__all__ = ["MODES", "add_bench_parser", "run", "run_bench"]

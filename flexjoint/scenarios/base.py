@@ -1,0 +1,97 @@
+"""What a scenario is: :class:`Scenario` (a named builder) and :class:`Built` (its objects)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..controllers.base import Controller
+from ..exceptions import ScenarioError
+from ..plant import Plant
+
+#: ``builder(**options) -> (plant, controller, x0, metadata)``.
+Builder = Callable[..., tuple[Plant, Controller, np.ndarray, dict[str, Any]]]
+
+
+@dataclass(frozen=True)
+class Built:
+    """A ready-to-run scenario: plant, controller, initial state, duration, metadata.
+
+    Attributes
+    ----------
+    plant
+        The truth (its own robot object).
+    controller
+        The controller, built on its own model (a separate robot object).
+    x0
+        Initial state (4 n,) of the plant.
+    duration
+        Simulated time [s].
+    metadata
+        What the run log records about the scenario (name, gains, models, ...).
+    """
+
+    plant: Plant
+    controller: Controller
+    x0: np.ndarray
+    duration: float
+    metadata: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A named scenario.
+
+    Attributes
+    ----------
+    name
+        CLI name.
+    description
+        One line.
+    duration
+        Default simulated time [s].
+    figure
+        The paper figure it corresponds to ("" if none).
+    builder
+        ``builder(**options) -> (plant, controller, x0, metadata)``.
+    """
+
+    name: str
+    description: str
+    duration: float
+    figure: str
+    builder: Builder
+
+    def build(self, duration: float | None = None, **options: Any) -> Built:
+        """Build fresh objects (``duration`` overrides the default).
+
+        ``options`` go to the builder: IRIS scenarios take ``derivatives``
+        (``"difference"`` or ``"model"``), ``order`` (5 or 9, the reference) and,
+        for the adaptive ones, ``adaptation_gain`` and ``base`` (base parameters);
+        Panda scenarios take ``derivatives``. Every scenario takes ``backend``
+        (``"auto"``, ``"native"`` or ``"python"``) for its plant and controller.
+        """
+        try:
+            plant, controller, x0, meta = self.builder(**options)
+        except TypeError as exc:
+            if "unexpected keyword argument" not in str(exc):
+                raise
+            raise ScenarioError(
+                f"scenario {self.name!r} does not take option(s) {sorted(options)}: {exc}"
+            ) from None
+        T = self.duration if duration is None else float(duration)
+        if not T > 0:
+            raise ScenarioError(f"duration must be > 0 [s], got {duration!r}")
+        meta = {
+            "scenario": self.name,
+            "description": self.description,
+            "figure": self.figure,
+            **meta,
+        }
+        return Built(plant, controller, x0, T, meta)
+
+
+__all__ = ["Builder", "Built", "Scenario"]

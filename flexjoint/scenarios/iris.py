@@ -1,0 +1,128 @@
+"""The paper's Section 4 on IRIS: the arm on its circle, the reference, and the controllers.
+
+The values are in :mod:`~flexjoint.scenarios.constants` (derived in docs/iris.md;
+the scenario and its wrong model in docs/scenario.md).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..constraints import Sphere
+from ..controllers.base import Controller
+from ..controllers.recipe import Adaptation, Robust, rigid_baseline, two_stage
+from ..controllers.reference import ConstrainedReference
+from ..loading import load_iris
+from ..plant import Plant
+from ..reduced import ConstrainedRobot
+from ..robot import FlexibleJointRobot
+from ..trajectories import Polynomial
+from .constants import (
+    IRIS_ADAPTATION_GAIN,
+    IRIS_FORCE,
+    IRIS_GAINS,
+    IRIS_MOVE_TIME,
+    IRIS_Q0,
+    IRIS_Q1_GOAL,
+    IRIS_Q1_START,
+    IRIS_RADIUS,
+    IRIS_WRONG,
+)
+
+#: The IRIS scenario kinds (``iris-<kind>``) that :func:`build_iris` builds.
+IRIS_KINDS: tuple[str, ...] = (
+    "known",
+    "nonadaptive",
+    "adaptive-robust",
+    "adaptive-robust-single",
+    "rigid-link",
+    "rigid-rotor",
+)
+#: The kinds whose controller has the wrong model (docs/scenario.md, parameter uncertainty).
+WRONG_KINDS: tuple[str, ...] = ("nonadaptive", "adaptive-robust", "adaptive-robust-single")
+
+
+def iris_system(robot: FlexibleJointRobot | None = None) -> ConstrainedRobot:
+    """IRIS on its circle (docs/iris.md): a sphere of radius r about joint 1 on frame ``tool``.
+
+    ``robot`` defaults to a fresh :func:`~flexjoint.loading.load_iris`; pass a
+    separate one (e.g. ``robot.scaled(**IRIS_WRONG)``) for a controller's model.
+    """
+    robot = load_iris() if robot is None else robot
+    return ConstrainedRobot(robot, Sphere("tool", (0.0, 0.0, 0.0), IRIS_RADIUS), q_ref=IRIS_Q0)
+
+
+def iris_trajectory(order: int = 5) -> Polynomial:
+    """``q1_d``: -90 deg to 10 deg over 2 s, rest to rest (order 5 or 9)."""
+    return Polynomial([IRIS_Q1_START], [IRIS_Q1_GOAL], IRIS_MOVE_TIME, order=order)
+
+
+def iris_reference(system: ConstrainedRobot, order: int = 5) -> ConstrainedReference:
+    """:func:`iris_trajectory` on ``system`` (the controller's model), ``lam_d = 10``."""
+    return ConstrainedReference(system, iris_trajectory(order), IRIS_FORCE, q_guess=IRIS_Q0)
+
+
+def build_iris(
+    kind: str,
+    *,
+    derivatives: str = "difference",
+    order: int = 5,
+    adaptation_gain: float = IRIS_ADAPTATION_GAIN,
+    base: bool = False,
+    backend: str = "auto",
+) -> tuple[Plant, Controller, np.ndarray, dict[str, Any]]:
+    """Plant, controller, x0 and metadata of the scenario ``iris-<kind>`` (see :data:`IRIS_KINDS`).
+
+    The plant and the controller's model are separate robot objects; the
+    controller comes from :mod:`~flexjoint.controllers.recipe`.
+    """
+    truth = iris_system()
+    plant = Plant(truth, backend=backend)
+    x0 = plant.state(IRIS_Q0)
+    wrong = kind in WRONG_KINDS
+    model_robot = load_iris()
+    if wrong:
+        model_robot = model_robot.scaled(**IRIS_WRONG)
+    model = iris_system(model_robot)
+    ref = iris_reference(model, order)
+    meta: dict[str, Any] = {
+        "gains": IRIS_GAINS,
+        "wrong_model": IRIS_WRONG if wrong else None,
+        "derivatives": derivatives,
+        "trajectory_order": order,
+    }
+    controller: Controller
+    if kind in ("rigid-link", "rigid-rotor"):
+        feedback = "link" if kind == "rigid-link" else "rotor"
+        controller = rigid_baseline(model, ref, IRIS_GAINS, feedback=feedback, backend=backend)
+    elif kind.startswith("adaptive"):
+        law = "single" if kind.endswith("single") else "per-parameter"
+        meta.update(adaptation_gain=adaptation_gain, base_parameters=base)
+        meta.update(
+            robust_law=law, rho="0.5 |P_t_hat| (per component) or 0.5 ||P_t_hat||", epsilon=0.3
+        )
+        controller = two_stage(
+            model,
+            ref,
+            IRIS_GAINS,
+            adaptive=Adaptation(adaptation_gain, base=base, q_ref=IRIS_Q0),
+            robust=Robust(law),
+            derivatives=derivatives,
+            backend=backend,
+        )
+    else:
+        controller = two_stage(model, ref, IRIS_GAINS, derivatives=derivatives, backend=backend)
+    meta["true_parameters"] = truth.robot.inertial_parameters()
+    return plant, controller, x0, meta
+
+
+__all__ = [
+    "IRIS_KINDS",
+    "WRONG_KINDS",
+    "build_iris",
+    "iris_reference",
+    "iris_system",
+    "iris_trajectory",
+]
