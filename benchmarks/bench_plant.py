@@ -22,11 +22,11 @@ import numpy as np
 import pinocchio as pin
 
 import flexjoint as fj
+from flexjoint.scenarios.constants import IRIS_Q0, IRIS_RADIUS  # docs/iris.md
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from reference.plant import derivative_reference  # noqa: E402  (the tests' slow reference)
 
-IRIS_RADIUS = 0.3313305483867716  # SPEC section 3 [m]
 PANDA_Q0 = np.array([0.1, -0.6, 0.2, -2.2, 0.1, 1.7, 0.6])
 
 
@@ -36,7 +36,7 @@ def iris_case(backend: str) -> tuple[fj.Plant, np.ndarray]:
         robot, fj.Sphere("tool", radius=IRIS_RADIUS), independent=["joint1"]
     )
     plant = fj.Plant(system, backend=backend)
-    q = np.array([-np.pi / 2, np.pi / 3])
+    q = IRIS_Q0.copy()
     return plant, plant.state(q, system.L(q) @ np.array([0.5]))
 
 

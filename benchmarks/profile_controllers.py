@@ -1,9 +1,9 @@
 """Profile ``controller.step`` on recorded measurements (pyinstrument, or cProfile).
 
-Usage::
+Usage (with flexjoint installed, and pyinstrument for the default profiler)::
 
-    /work/venv/bin/python benchmarks/profile_controllers.py iris two-stage
-    /work/venv/bin/python benchmarks/profile_controllers.py panda adaptive-robust --cprofile
+    python benchmarks/profile_controllers.py iris two-stage
+    python benchmarks/profile_controllers.py panda adaptive-robust --cprofile
 
 Robots: iris, ur5, panda; controllers: two-stage, adaptive-robust, rigid.
 """
@@ -12,19 +12,20 @@ from __future__ import annotations
 
 import argparse
 
-from flexjoint import bench
+from flexjoint.benchmarking.cases import CONTROLLERS, ROBOTS, arm_case, iris_case
+from flexjoint.benchmarking.timing import record
 
 
 def main() -> None:
     """Record 200 ticks, then profile 20 passes of ``step`` over them."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("robot", choices=bench.ROBOTS)
-    p.add_argument("controller", choices=bench.CONTROLLERS)
+    p.add_argument("robot", choices=ROBOTS)
+    p.add_argument("controller", choices=CONTROLLERS)
     p.add_argument("--passes", type=int, default=20)
     p.add_argument("--cprofile", action="store_true", help="cProfile (tottime) instead")
     args = p.parse_args()
-    case = bench.iris_case() if args.robot == "iris" else bench.arm_case(args.robot)
-    meas = bench.record(case, 200)
+    case = iris_case() if args.robot == "iris" else arm_case(args.robot)
+    meas = record(case, 200)
     ctrl, _ = case.controller(args.controller)
 
     def run() -> None:

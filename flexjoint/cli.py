@@ -215,7 +215,7 @@ def build_parser() -> argparse.ArgumentParser:
     except ImportError:
         pass
     try:
-        from .bench import add_bench_parser
+        from .benchmarking.command import add_bench_parser
 
         add_bench_parser(sub)
     except ImportError:

@@ -11,7 +11,7 @@ import math
 
 import pytest
 
-from flexjoint import bench
+from flexjoint.benchmarking import cases, command, report
 
 NUMERIC = ("median_us", "iqr_us", "p90_us", "n", "ratio")
 
@@ -20,12 +20,12 @@ NUMERIC = ("median_us", "iqr_us", "p90_us", "n", "ratio")
 def quick(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench")
     parser = argparse.ArgumentParser()
-    bench.add_bench_parser(parser.add_subparsers(dest="command"))
+    command.add_bench_parser(parser.add_subparsers(dest="command"))
     args = parser.parse_args(
         ["bench", "--quick", "--json", str(out / "bench.json"), "--plot", str(out / "scaling.png")]
     )
-    assert args.func is bench.run_bench
-    assert bench.run_bench(args) == 0
+    assert args.func is command.run_bench
+    assert command.run_bench(args) == 0
     return json.loads((out / "bench.json").read_text()), out
 
 
@@ -35,8 +35,8 @@ def test_rows_cover_every_robot_controller_and_metric(quick):
     rows = result["rows"]
     keys = {(r["robot"], r["controller"], r["metric"]) for r in rows}
     assert len(keys) == len(rows), "one row per (robot, controller, metric)"
-    for robot in bench.ROBOTS:
-        for ctrl in bench.CONTROLLERS:
+    for robot in cases.ROBOTS:
+        for ctrl in cases.CONTROLLERS:
             assert (robot, ctrl, "step") in keys
             assert (robot, ctrl, "floor") in keys
     sims = [r for r in rows if r["metric"] == "sim"]
@@ -70,13 +70,50 @@ def test_ratio_is_step_over_floor(quick):
 
 def test_markdown_and_figure(quick):
     result, out = quick
-    text = bench.markdown(result)
+    text = report.markdown(result)
     assert "| iris | two-stage |" in text and "| joints |" in text
     png = (out / "scaling.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def test_chain_urdf_is_a_valid_robot():
-    case = bench.chain_case(3)
+    case = cases.chain_case(3)
     assert case.n == 3 and case.kappa == 1
     assert all(case.plant.robot.model.inertias[j].mass > 0 for j in range(1, 4))
+
+
+def test_the_cli_runs_the_benchmarking_command():
+    from flexjoint.cli import build_parser
+
+    args = build_parser().parse_args(["bench", "--quick", "--robots", "iris", "--no-sim"])
+    assert args.func is command.run_bench
+    assert args.robots == ["iris"] and args.no_sim and args.quick
+
+
+def test_nothing_in_the_core_imports_benchmarking():
+    """Only cli.py (inside a function) may import flexjoint.benchmarking."""
+    import ast
+    from pathlib import Path
+
+    import flexjoint
+
+    root = Path(flexjoint.__file__).parent
+    offenders = []
+    for path in sorted(root.rglob("*.py")):
+        rel = path.relative_to(root).as_posix()
+        if rel.startswith("benchmarking/"):
+            continue
+        tree = ast.parse(path.read_text())
+        top_level = {id(node) for node in tree.body}
+        for node in ast.walk(tree):
+            names = []
+            if isinstance(node, ast.ImportFrom):
+                names = [node.module or ""] + [a.name for a in node.names]
+            elif isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            if any("benchmarking" in n for n in names):
+                allowed = rel == "cli.py" and id(node) not in top_level
+                if not allowed:
+                    offenders.append(f"{rel}:{node.lineno}")
+    assert offenders == [], offenders
+    assert not (root / "bench.py").exists()
