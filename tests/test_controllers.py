@@ -1,13 +1,19 @@
-"""Controllers: gain check, bad input, A1 structure, and closed-loop behaviour on IRIS."""
+"""Controllers: gain check, bad input, A1 structure, and closed-loop behaviour on IRIS.
+
+Every test that steps a controller runs on both backends (the ``backend`` fixture)
+and checks that the plant and the controller ran on the backend asked for.
+"""
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import numpy as np
 import pytest
 
 import flexjoint as fj
+from flexjoint import native
 from flexjoint.controllers.gains import MotionGains, TorqueGains, check_gains
 from flexjoint.controllers.motion import ConstrainedMotionController
 from flexjoint.controllers.reference import ConstrainedReference
@@ -19,11 +25,23 @@ from flexjoint.scenarios import IRIS_GAINS, IRIS_Q0, build, iris_reference, iris
 from flexjoint.trajectories import Polynomial
 
 
-def _run(name: str, duration: float, **options):
-    b = build(name, duration, **options)
-    return b, fj.simulate(
+def _build(name: str, duration: float, backend: str, **options):
+    """The scenario ``name`` on ``backend``, after checking that this is what will run."""
+    b = build(name, duration, backend=backend, **options)
+    assert b.plant.backend == backend
+    assert b.controller.native == (backend == "native")
+    return b
+
+
+@functools.cache
+def _run(name: str, duration: float, backend: str, **options):
+    """A closed-loop run of a scenario (cached: several tests read the same run)."""
+    b = _build(name, duration, backend, **options)
+    log = fj.simulate(
         b.plant, b.controller, b.x0, b.duration, metadata=b.metadata, raise_on_divergence=False
     )
+    assert log.metadata["plant_backend"] == log.metadata["controller_backend"] == backend
+    return b, log
 
 
 # ------------------------------------------------------------------ gains
@@ -93,14 +111,14 @@ def test_measurement_is_a1_only() -> None:
     assert "qm" not in A1_FIELDS
 
 
-def test_controller_sees_measurements_and_its_own_model() -> None:
-    b = build("iris-adaptive-robust", 0.01)
+def test_controller_sees_measurements_and_its_own_model(backend: str) -> None:
+    b = _build("iris-adaptive-robust", 0.01, backend)
     c = b.controller
     assert isinstance(c, TwoStageController)
     assert c.motion.model is not b.plant.system
     assert c.motion.robot is not b.plant.robot
     assert c.torque.model is not b.plant.robot
-    # SPEC 4.1: the model starts wrong
+    # docs/scenario.md, parameter uncertainty: the model starts wrong
     assert not np.allclose(c.motion.parameters, b.plant.robot.inertial_parameters())
     assert not np.allclose(c.torque.model.stiffness, b.plant.robot.stiffness)
     seen = []
@@ -117,12 +135,12 @@ def test_controller_sees_measurements_and_its_own_model() -> None:
 
 
 # ----------------------------------------------------------- closed loop
-def test_known_parameters_converge() -> None:
+def test_known_parameters_converge(backend: str) -> None:
     # Theorem 1: r_l, r_t, e_f -> 0 exponentially once q_d is constant (t > 2 s).
     # The slowest closed-loop rates here are about k_I = 10 /s and the torque loop
     # (B_ts + K_tD) / I_ts ~ 60 /s, so by t = 4.5 s the errors left at t = 2 s
     # (< 0.1 rad, < 1) have shrunk by e^-25: 1e-6 leaves room for the 1 ms sampling.
-    _, log = _run("iris-known", 5.0)
+    _, log = _run("iris-known", 5.0, backend)
     assert log.status == "completed"
     late = log.t > 4.5
     assert np.abs(log.q[late] - log.q_des[late]).max() < 1e-6
@@ -130,8 +148,12 @@ def test_known_parameters_converge() -> None:
     assert np.abs(log.tau_s[late] - log.tau_sd[late]).max() < 1e-4
 
 
-def test_model_derivatives_match_the_logged_torque() -> None:
-    b, log = _run("iris-known", 1.0, derivatives="model")
+def test_model_derivatives_match_the_logged_torque_python_only() -> None:
+    # the kernel differences tau_sd; derivatives="model" is refused natively, not replaced
+    reason = "derivatives='model'" if native.available() else "cannot run natively"
+    with pytest.raises(fj.NativeUnavailableError, match=reason):
+        build("iris-known", 1.0, backend="native", derivatives="model")
+    b, log = _run("iris-known", 1.0, "python", derivatives="model")
     assert log.status == "completed"
     d1 = log.extras["tau_sd_dot"]
     fd = np.gradient(log.tau_sd, log.t, axis=0)
@@ -140,9 +162,9 @@ def test_model_derivatives_match_the_logged_torque() -> None:
     assert np.abs(d1[inner] - fd[inner]).max() < 2e-2 * scale
 
 
-def test_adaptive_robust_beats_nonadaptive_with_the_same_wrong_model() -> None:
-    _, adaptive = _run("iris-adaptive-robust", 6.0)
-    _, fixed = _run("iris-nonadaptive", 6.0)
+def test_adaptive_robust_beats_nonadaptive_with_the_same_wrong_model(backend: str) -> None:
+    _, adaptive = _run("iris-adaptive-robust", 6.0, backend)
+    _, fixed = _run("iris-nonadaptive", 6.0, backend)
     assert adaptive.status == fixed.status == "completed"
     late = adaptive.t > 4.0
     e_ad = np.abs(adaptive.q[late] - adaptive.q_des[late]).max()
@@ -153,11 +175,11 @@ def test_adaptive_robust_beats_nonadaptive_with_the_same_wrong_model() -> None:
     assert not np.allclose(adaptive.extras["P_hat"][-1], adaptive.extras["P_hat"][0])
 
 
-def test_rigid_baselines() -> None:
-    _, link = _run("iris-rigid-link", 5.0)
+def test_rigid_baselines(backend: str) -> None:
+    _, link = _run("iris-rigid-link", 5.0, backend)
     assert link.status == "diverged"
     assert 0.0 < link.metadata["diverged_at"] < 5.0
-    _, rotor = _run("iris-rigid-rotor", 5.0)
+    _, rotor = _run("iris-rigid-rotor", 5.0, backend)
     assert rotor.status == "completed"
     late = rotor.t > 3.0
     err = rotor.lam[late, 0] - rotor.lam_des[late, 0]
@@ -166,8 +188,8 @@ def test_rigid_baselines() -> None:
     assert np.count_nonzero(np.diff(np.sign(err - err.mean()))) >= 4
 
 
-def test_controller_state_is_reset_between_runs() -> None:
-    b = build("iris-known", 0.05)
+def test_controller_state_is_reset_between_runs(backend: str) -> None:
+    b = _build("iris-known", 0.05, backend)
     a = fj.simulate(b.plant, b.controller, b.x0, b.duration)
     c = fj.simulate(b.plant, b.controller, b.x0, b.duration)
     assert np.array_equal(a.u, c.u)
@@ -180,9 +202,9 @@ def test_reference_starts_at_the_initial_configuration() -> None:
     assert np.allclose(q, IRIS_Q0, atol=1e-10)
 
 
-def test_fast_link_acceleration_matches_the_reduced_solve() -> None:
-    """q'' by one KKT call (hot path) equals the solve of (15) term by term."""
-    b = build("iris-adaptive-robust", 0.01)
+def test_python_fast_link_acceleration_matches_the_reduced_solve() -> None:
+    """q'' by one KKT call (the Python stage's hot path) equals the solve of (15) term by term."""
+    b = _build("iris-adaptive-robust", 0.01, "python")
     motion = b.controller.motion
     rng = np.random.default_rng(5)
     system = motion.model
@@ -196,16 +218,18 @@ def test_fast_link_acceleration_matches_the_reduced_solve() -> None:
         assert np.allclose(fast, slow, rtol=1e-10, atol=1e-10)
 
 
-def test_two_stage_on_a_free_arm_kappa_0() -> None:
+def test_two_stage_on_a_free_arm_kappa_0(backend: str) -> None:
     """No constraint: the same controllers track a joint-space reference (F_c = 0)."""
     truth = fj.ConstrainedRobot(fj.load_iris(), [])
     model = fj.ConstrainedRobot(fj.load_iris(), [])
-    plant = fj.Plant(truth)
+    plant = fj.Plant(truth, backend=backend)
     x0 = plant.state(np.array([-0.45, 0.55]))  # 0.05 rad off the reference's start
     ref = ConstrainedReference(model, Polynomial([-0.5, 0.5], [0.5, 1.0], 2.0), np.zeros(0))
     motion = ConstrainedMotionController(model, ref, MotionGains.make(2, 0, 2.0, 25.0))
     torque = JointTorqueController(model.robot, TorqueGains.make(2, (0.015, 0.012), (20, 25)))
-    log = fj.simulate(plant, TwoStageController(motion, torque), x0, 4.0)
+    controller = TwoStageController(motion, torque, backend=backend)
+    log = fj.simulate(plant, controller, x0, 4.0)
+    assert log.metadata["plant_backend"] == log.metadata["controller_backend"] == backend
     assert np.abs(log.q[0] - log.q_des[0]).max() == pytest.approx(0.05)
     assert np.abs(log.q[log.t > 3.5] - log.q_des[log.t > 3.5]).max() < 1e-6
     assert log.lam.shape == (len(log), 0)
@@ -221,11 +245,13 @@ def test_two_stage_on_a_free_arm_kappa_0() -> None:
         ("iris-adaptive-robust", 1e-2),
     ],
 )
-def test_closed_loop_halving_the_step_changes_nothing_material(name: str, tol: float) -> None:
-    """SPEC 4: RK4 at 1e-4 s vs 5e-5 s under the 1 kHz controller."""
+def test_closed_loop_halving_the_step_changes_nothing_material(
+    name: str, tol: float, backend: str
+) -> None:
+    """docs/scenario.md: RK4 at 1e-4 s vs 5e-5 s under the 1 kHz controller."""
     runs = []
     for step in (1e-4, 5e-5):
-        b = build(name, 1.0)
+        b = _build(name, 1.0, backend)
         runs.append(fj.simulate(b.plant, b.controller, b.x0, b.duration, max_step=step))
     a, h = runs
     scale = 1.0 if tol < 1e-6 else np.abs(a.q - a.q_des).max()
@@ -233,13 +259,14 @@ def test_closed_loop_halving_the_step_changes_nothing_material(name: str, tol: f
     assert np.abs(a.lam - h.lam).max() < max(tol, 1e-8) * max(1.0, np.abs(a.lam - a.lam_des).max())
 
 
-def test_adaptive_with_base_parameters_beats_nonadaptive() -> None:
-    b, adaptive = _run("iris-adaptive-robust", 5.0, base=True)
+def test_adaptive_with_base_parameters_beats_nonadaptive(backend: str) -> None:
+    b, adaptive = _run("iris-adaptive-robust", 5.0, backend, base=True)
     assert b.controller.motion.parameters.size < 20
-    _, fixed = _run("iris-nonadaptive", 5.0)
+    _, fixed = _run("iris-nonadaptive", 6.0, backend)  # its first 5 s (the run is cached)
     late = adaptive.t > 4.0
     e_ad = np.abs(adaptive.q[late] - adaptive.q_des[late]).max()
-    e_fx = np.abs(fixed.q[late] - fixed.q_des[late]).max()
+    late_fx = (fixed.t > 4.0) & (fixed.t <= 5.0 + 1e-9)
+    e_fx = np.abs(fixed.q[late_fx] - fixed.q_des[late_fx]).max()
     assert e_ad < 0.1 * e_fx
 
 
