@@ -48,6 +48,7 @@ def test_printed_h11_breaks_skew_symmetry() -> None:
 # ------------------------------------------------------------ docs/equations.md
 ROOT = Path(__file__).resolve().parents[1]
 EQUATIONS = ROOT / "docs" / "equations.md"
+PAGES = sorted((ROOT / "docs").glob("*.md"))
 REQUIRED = [f"({i})" for i in range(1, 41)] + ["Lemma 1", "Remark 2", "Remark 3", "A1", "A2"]
 PYTHON = re.compile(r"`(flexjoint(?:\.[A-Za-z_]\w*)+)`")
 CPP = re.compile(r"`(\w+\.(?:cpp|hpp)): (\w+)`")
@@ -87,40 +88,48 @@ def _cpp_defines(source: str, name: str) -> bool:
     return re.search(pattern, source) is not None
 
 
-def test_equation_table_is_complete_and_resolves() -> None:
-    rows = _rows()
-    labels = [row[0] for row in rows]
+def test_equation_table_is_complete() -> None:
+    labels = [row[0] for row in _rows()]
     for label in REQUIRED:
         hits = [x for x in labels if re.search(rf"(?<![\w(]){re.escape(label)}(?![\w)])", x)]
         assert len(hits) == 1, f"docs/equations.md needs exactly one row for {label}: {hits}"
     text = EQUATIONS.read_text(encoding="utf-8")
-    # every dotted Python path imports (old, deprecated names do not count)
-    paths = sorted(set(PYTHON.findall(text)))
-    assert len(paths) > 40
+    assert len(set(PYTHON.findall(text))) > 40
+    assert len(set(CPP.findall(text))) > 5
+    assert len(set(TEST.findall(text))) > 40
+
+
+def _names(page: Path) -> tuple[list[str], list[tuple[str, str]], list[tuple[str, str]]]:
+    """The Python paths, ``file.cpp: function`` and ``tests/...::test`` names a page cites."""
+    text = page.read_text(encoding="utf-8")
+    python = sorted({p for p in PYTHON.findall(text) if not p.startswith("flexjoint._native")})
+    tests = sorted({(file, name) for file, name, _ in TEST.findall(text)})
+    return python, sorted(set(CPP.findall(text))), tests
+
+
+@pytest.mark.parametrize("page", PAGES, ids=[p.name for p in PAGES])
+def test_every_name_a_page_cites_exists(page: Path) -> None:
+    python, natives, tests = _names(page)
+    where = f"docs/{page.name}"
+    # every dotted Python path imports and resolves (old, deprecated names do not count)
     with warnings.catch_warnings():
         warnings.simplefilter("error", DeprecationWarning)
-        for path in paths:
+        for path in python:
             try:
                 _resolve(path)
             except (ImportError, AttributeError, DeprecationWarning) as exc:
-                raise AssertionError(
-                    f"docs/equations.md names {path}, which fails: {exc}"
-                ) from None
+                raise AssertionError(f"{where} names {path}, which fails: {exc}") from None
     # every `file.cpp: name` is a function defined in flexjoint/_native/file.cpp
-    natives = sorted(set(CPP.findall(text)))
-    assert natives
     for file, name in natives:
         source = ROOT / "flexjoint" / "_native" / file
-        assert source.is_file(), f"docs/equations.md names {file}, not in flexjoint/_native/"
+        assert source.is_file(), f"{where} names {file}, not in flexjoint/_native/"
         assert _cpp_defines(source.read_text(encoding="utf-8"), name), f"{file}: no {name}()"
     # every tests/...::name is a test function of that file
-    tests = sorted(set(TEST.findall(text)))
-    assert len(tests) > 40
-    for file, name, _ in tests:
+    for file, name in tests:
         source = ROOT / file
-        assert source.is_file(), f"docs/equations.md names {file}, which does not exist"
+        assert source.is_file(), f"{where} names {file}, which does not exist"
         defined = re.search(rf"^\s*def {name}\(", source.read_text(encoding="utf-8"), re.M)
-        assert defined, f"{file} has no test {name}"
+        assert defined, f"{where} names {file}::{name}, which is not a test there"
 
 
 def test_table_checker_rejects_what_does_not_exist() -> None:
