@@ -1,4 +1,8 @@
-"""Named scenarios: they build, they fail clearly, and Panda on its table works."""
+"""Named scenarios: they build, they fail clearly, and Panda on its table works.
+
+The tests that build a scenario run on both backends (the ``backend`` fixture) and
+check that its plant and controller are on the backend asked for.
+"""
 
 from __future__ import annotations
 
@@ -10,9 +14,16 @@ from flexjoint.exceptions import ScenarioError
 from flexjoint.scenarios import SCENARIOS, build, get_scenario
 
 
-def test_every_scenario_builds() -> None:
+def _build(name: str, duration: float, backend: str):
+    b = build(name, duration, backend=backend)
+    assert b.plant.backend == backend
+    assert b.controller.native == (backend == "native")
+    return b
+
+
+def test_every_scenario_builds(backend: str) -> None:
     for name in SCENARIOS:
-        b = build(name, 0.01)
+        b = _build(name, 0.01, backend)
         assert b.metadata["scenario"] == name
         assert b.x0.shape == (4 * b.plant.n,)
 
@@ -22,9 +33,10 @@ def test_unknown_scenario() -> None:
         get_scenario("iris-nope")
 
 
-def test_panda_table_presses_and_tracks() -> None:
-    b = build("panda-table", 1.5)
+def test_panda_table_presses_and_tracks(backend: str) -> None:
+    b = _build("panda-table", 1.5, backend)
     log = fj.simulate(b.plant, b.controller, b.x0, b.duration, metadata=b.metadata)
+    assert log.metadata["plant_backend"] == log.metadata["controller_backend"] == backend
     assert log.q.shape[1] == 7
     late = log.t > 1.0
     # pressing with the desired normal force once the force loop has settled
@@ -34,8 +46,8 @@ def test_panda_table_presses_and_tracks() -> None:
     assert np.abs(log.psi).max() < 1e-8
 
 
-def test_panda_adaptive_runs_with_a_wrong_model() -> None:
-    b = build("panda-table-adaptive", 0.3)
+def test_panda_adaptive_runs_with_a_wrong_model(backend: str) -> None:
+    b = _build("panda-table-adaptive", 0.3, backend)
     assert not np.allclose(b.controller.motion.parameters, b.plant.robot.inertial_parameters())
     log = fj.simulate(b.plant, b.controller, b.x0, b.duration, raise_on_divergence=False)
     assert log.status == "completed"
