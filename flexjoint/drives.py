@@ -20,6 +20,7 @@ from typing import Literal
 import numpy as np
 
 from .exceptions import DriveError
+from .files import write_text
 
 ReflectionFormula = Literal["gamma^2", "paper"]
 FORMULAS: tuple[str, ...] = ("gamma^2", "paper")
@@ -77,9 +78,13 @@ class JointDrive:
             ("stiffness", self.stiffness, True),
         ):
             try:
+                if isinstance(value, (bool, str)):
+                    raise TypeError(name)
                 v = float(value)
             except (TypeError, ValueError):
-                raise DriveError(f"drive {name} must be a number, got {value!r}") from None
+                raise DriveError(
+                    f"drive {name} must be a number, got {value!r}; e.g. {name}=1.5"
+                ) from None
             ok = math.isfinite(v) and (v > 0 if strict else v >= 0)
             if not ok:
                 bound = "> 0" if strict else ">= 0"
@@ -211,6 +216,8 @@ class Drives:
             data = tomllib.loads(path.read_text())
         except FileNotFoundError:
             raise DriveError(f"drive sidecar file {str(path)!r} does not exist") from None
+        except (OSError, UnicodeError) as exc:
+            raise DriveError(f"drive sidecar file {str(path)!r} cannot be read: {exc}") from None
         except tomllib.TOMLDecodeError as exc:
             raise DriveError(f"drive sidecar file {str(path)!r} is not valid TOML: {exc}") from None
         return cls.from_dict(data, where=str(path), gear_ratios=gear_ratios)
@@ -229,9 +236,10 @@ class Drives:
         ``gear_ratio``.
         """
         gear_ratios = dict(gear_ratios or {})
-        formula = str(data.get("formula", "gamma^2"))
+        formula = data.get("formula", "gamma^2")
         if formula not in FORMULAS:
             raise DriveError(f"{where}: unknown formula {formula!r}; use one of {FORMULAS}")
+        formula = str(formula)
         joints = data.get("joints")
         if not isinstance(joints, Mapping) or not joints:
             raise DriveError(f"{where}: needs a [joints.NAME] table for each joint")
@@ -250,36 +258,48 @@ class Drives:
                 raise DriveError(f"{where}: joints.{name} needs a stiffness [N m/rad]")
             if "gear_ratio" in entry and "motor_inertia" not in entry:
                 raise DriveError(f"{where}: joints.{name} has gear_ratio but no motor_inertia")
-            if "motor_inertia" in entry:
-                ratio = entry.get("gear_ratio", gear_ratios.get(str(name)))
-                if ratio is None:
-                    raise DriveError(
-                        f"{where}: joints.{name} has motor_inertia but no gear_ratio, and the "
-                        "URDF has no <transmission> reduction for it; add gear_ratio"
+            try:
+                if "motor_inertia" in entry:
+                    ratio = entry.get("gear_ratio", gear_ratios.get(str(name)))
+                    if ratio is None:
+                        raise DriveError(
+                            f"{where}: joints.{name} has motor_inertia but no gear_ratio, and the "
+                            "URDF has no <transmission> reduction for it; add gear_ratio"
+                        )
+                    origin = "" if "gear_ratio" in entry else " (the URDF's <transmission>)"
+                    ratio = _number({"gear_ratio": ratio}, "gear_ratio", where + origin, name)
+                    if not ratio > 0:
+                        raise DriveError(
+                            f"{where}: joints.{name}.gear_ratio{origin} is {ratio!r}; a gear "
+                            "ratio must be > 0 (a reversed direction belongs in the joint axis)"
+                        )
+                    drive = JointDrive.from_motor(
+                        motor_inertia=_number(entry, "motor_inertia", where, name),
+                        gear_ratio=ratio,
+                        stiffness=_number(entry, "stiffness", where, name),
+                        motor_damping=_number(entry, "motor_damping", where, name, 0.0),
+                        formula=formula,
                     )
-                drive = JointDrive.from_motor(
-                    motor_inertia=_number(entry, "motor_inertia", where, name),
-                    gear_ratio=_number({"gear_ratio": ratio}, "gear_ratio", where, name),
-                    stiffness=_number(entry, "stiffness", where, name),
-                    motor_damping=_number(entry, "motor_damping", where, name, 0.0),
-                    formula=formula,
-                )
-            else:
-                if "inertia" not in entry:
-                    raise DriveError(
-                        f"{where}: joints.{name} needs inertia (link side) or "
-                        "motor_inertia with gear_ratio"
+                else:
+                    if "inertia" not in entry:
+                        raise DriveError(
+                            f"{where}: joints.{name} needs inertia (link side) or "
+                            "motor_inertia with gear_ratio"
+                        )
+                    drive = JointDrive(
+                        _number(entry, "inertia", where, name),
+                        _number(entry, "damping", where, name, 0.0),
+                        _number(entry, "stiffness", where, name),
                     )
-                drive = JointDrive(
-                    _number(entry, "inertia", where, name),
-                    _number(entry, "damping", where, name, 0.0),
-                    _number(entry, "stiffness", where, name),
-                )
+            except DriveError as exc:
+                if str(exc).startswith(where):
+                    raise
+                raise DriveError(f"{where}: joints.{name}: {exc}") from None
             out.append((str(name), drive))
         return cls(tuple(out))
 
     def save(self, path: str | Path) -> None:
-        """Write a sidecar file with link-side values (readable by :meth:`load`)."""
+        """Write a sidecar file with link-side values (readable by :meth:`load`), atomically."""
         lines = ["# flexjoint drive sidecar: link-side values", ""]
         for name, d in self.joints:
             lines += [
@@ -289,7 +309,7 @@ class Drives:
                 f"stiffness = {d.stiffness!r}",
                 "",
             ]
-        Path(path).write_text("\n".join(lines))
+        write_text(path, "\n".join(lines))
 
 
 def _number(
@@ -298,11 +318,18 @@ def _number(
     """``entry[key]`` as a float, or a :class:`DriveError` naming the value."""
     value = entry.get(key, default)
     try:
-        return float(value)  # type: ignore[arg-type]
+        if isinstance(value, (bool, str)):
+            raise TypeError(key)
+        number = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError):
         raise DriveError(
             f"{where}: joints.{joint}.{key} must be a number, got {value!r}; write e.g. {key} = 1.5"
         ) from None
+    if not math.isfinite(number):
+        raise DriveError(
+            f"{where}: joints.{joint}.{key} must be finite, got {value!r}; give a physical value"
+        )
+    return number
 
 
 __all__ = ["Drives", "JointDrive", "reflect"]

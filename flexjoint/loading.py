@@ -23,6 +23,7 @@ from .drives import Drives, JointDrive
 from .exceptions import DriveError, RobotModelError, UnknownNameError
 from .robot import FlexibleJointRobot, default_drive
 from .sources import RobotSource, data_path, example_robot_urdf
+from .validation import check_model, check_urdf_tree, pinocchio_stderr
 
 DriveSpec = Drives | Mapping[str, JointDrive] | str | Path | None
 
@@ -71,7 +72,9 @@ def _yourdfpy_errors(text: str) -> list[str]:
         return []
 
 
-def _check_urdf_text(text: str, where: str) -> tuple[str, dict[str, float]]:
+def _check_urdf_text(
+    text: str, where: str, locked: Sequence[str] = ()
+) -> tuple[str, dict[str, float]]:
     """Check well-formedness and link masses; return robot name and transmission ratios."""
     try:
         root = ET.fromstring(text)
@@ -79,6 +82,7 @@ def _check_urdf_text(text: str, where: str) -> tuple[str, dict[str, float]]:
         raise RobotModelError(f"{where} is not well-formed XML ({exc}); fix the URDF") from None
     if root.tag != "robot":
         raise RobotModelError(f"{where}: the root element is <{root.tag}>, a URDF needs <robot>")
+    check_urdf_tree(root, where, locked)  # loops, mimic joints, impossible inertias, names
     for link in root.findall("link"):
         mass = link.find("inertial/mass")
         if mass is None:
@@ -172,23 +176,29 @@ def load_urdf(
     path: Path | None = None
     if isinstance(urdf, Path) or (isinstance(urdf, str) and "<" not in urdf):
         path = Path(urdf)
-        if not path.exists():
-            raise RobotModelError(f"URDF file {str(path)!r} does not exist")
-        text = path.read_text()
+        if not path.is_file():
+            what = "is a folder, not a file" if path.is_dir() else "does not exist"
+            raise RobotModelError(f"URDF file {str(path)!r} {what}")
+        try:
+            text = path.read_text()
+        except (OSError, UnicodeError) as exc:
+            raise RobotModelError(f"URDF file {str(path)!r} cannot be read: {exc}") from None
         where = f"URDF file {str(path)!r}"
     else:
         text = str(urdf)
         where = "URDF string"
-    robot_name, ratios = _check_urdf_text(text, where)
+    robot_name, ratios = _check_urdf_text(text, where, locked_joints)
     try:
-        model = pin.buildModelFromXML(text)
+        with pinocchio_stderr() as printed:  # Pinocchio's reason is on C++ stderr
+            model = pin.buildModelFromXML(text)
     except (ValueError, RuntimeError) as exc:
-        details = _yourdfpy_errors(text)
+        details = [t for t in printed if t] + _yourdfpy_errors(text)
         hint = f" ({'; '.join(details)})" if details else ""
         raise RobotModelError(
             f"{where}: Pinocchio cannot build it: {exc}{hint}; fix the URDF"
         ) from None
     model, q_ref = _lock(model, locked_joints, lock_configuration)
+    check_model(model, where)
     sidecar = path.with_name(path.stem + ".drives.toml") if path is not None else None
     resolved = _resolve_drives(drives, list(model.names[1:]), sidecar, ratios, default_drives)
     source = RobotSource(

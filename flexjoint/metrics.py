@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .files import write_text
 from .runlog import RunLog
 
 
@@ -29,7 +30,8 @@ class RunMetrics:
     max_drift
         max |Psi| over the run (constraint drift).
     status
-        ``"stable"`` or ``"diverged at t = ... s"``.
+        ``"stable"``, ``"diverged at t = ... s"``, ``"interrupted at t = ... s"`` or
+        ``"failed at t = ... s"`` (a run stopped by Ctrl-C or an error).
     duration
         Simulated time reached [s].
     """
@@ -53,6 +55,9 @@ def run_metrics(log: RunLog, settle: float = 3.0) -> RunMetrics:
     status = "stable"
     if log.diverged:
         status = f"diverged at t = {float(log.metadata.get('diverged_at', log.t[-1])):.3f} s"
+    elif log.status in ("interrupted", "failed"):
+        end = float(log.t[-1]) if len(log) else 0.0
+        status = f"{log.status} at t = {float(log.metadata.get('stopped_at', end)):.3f} s"
     return RunMetrics(
         scenario=str(log.metadata.get("scenario", "")),
         max_tracking_error=_max_abs(log.q[after] - log.q_des[after]),
@@ -86,10 +91,9 @@ def markdown_table(rows: Sequence[RunMetrics], settle: float = 3.0) -> str:
 def write_metrics(
     rows: Sequence[RunMetrics], folder: Path, settle: float = 3.0
 ) -> tuple[Path, Path]:
-    """Write ``metrics.md`` and ``metrics.json`` into ``folder``."""
-    folder.mkdir(parents=True, exist_ok=True)
-    md = folder / "metrics.md"
-    md.write_text(markdown_table(rows, settle))
+    """Write ``metrics.md`` and ``metrics.json`` into ``folder`` (each atomically)."""
+    folder = Path(folder)
+    md = write_text(folder / "metrics.md", markdown_table(rows, settle))
     js = folder / "metrics.json"
     data = [
         {
@@ -98,7 +102,7 @@ def write_metrics(
         }
         for r in rows
     ]
-    js.write_text(json.dumps(data, indent=2))
+    write_text(js, json.dumps(data, indent=2))
     return md, js
 
 

@@ -136,7 +136,7 @@ class Plant:
             if np.shape(x) != (4 * self.n,) or np.shape(u) != (self.n,):
                 raise ValueError("bad shapes")  # numpy would broadcast a (1,) u silently
             return self._derivative_python(x, u)
-        except ValueError as exc:
+        except (ValueError, TypeError) as exc:
             raise self._input_error(exc, x, u) from None
 
     def _input_error(self, exc: Exception, x: Any, u: Any) -> SimulationError:
@@ -172,18 +172,45 @@ class Plant:
         ``method`` and ``max_step`` [s] as in
         :func:`~flexjoint.integrators.integrate_interval`; the compiled kernel runs
         ``"rk4"`` (the same steps, in the same order) and ``"dopri5"`` itself.
+
+        Raises
+        ------
+        SimulationError
+            ``duration`` is negative or not finite, ``max_step`` is not > 0, or the
+            shapes of ``x`` / ``u`` are wrong. A zero duration returns a copy of ``x``.
         """
+        try:
+            duration, max_step = float(duration), float(max_step)
+        except (TypeError, ValueError):
+            raise SimulationError(
+                f"advance needs numbers for duration and max_step [s], got {duration!r} and "
+                f"{max_step!r}"
+            ) from None
+        if not 0.0 <= duration < math.inf:
+            raise SimulationError(
+                f"advance needs a finite duration >= 0 [s], got {duration!r} (the plant does "
+                "not integrate backwards)"
+            )
+        if not 0.0 < max_step < math.inf:
+            raise SimulationError(f"max_step must be finite and > 0 [s], got {max_step!r}")
+        if duration == 0.0:
+            if np.shape(x) != (4 * self.n,) or np.shape(u) != (self.n,):
+                raise self._input_error(ValueError("bad shapes"), x, u)
+            return np.array(x, dtype=float)
         if self._native is not None and method == "rk4":
             steps = max(1, math.ceil(duration / max_step - 1e-9))
             y = np.asarray(x).astype(float)  # a copy, advanced in place
             try:
                 self._native.rk4(y, u, duration / steps, steps)
-            except ValueError as exc:
+            except (ValueError, TypeError) as exc:
                 raise self._input_error(exc, x, u) from None
             return y
         if self._native is not None and method == "dopri5":
             y = np.array(x, dtype=float)
-            steps = self._native.dopri5(y, u, duration, *_RK45, RTOL, ATOL, 100_000)
+            try:
+                steps = self._native.dopri5(y, u, duration, *_RK45, RTOL, ATOL, 100_000)
+            except (ValueError, TypeError) as exc:
+                raise self._input_error(exc, x, u) from None
             if steps < 0 and np.all(np.isfinite(y)):
                 raise SimulationError(
                     f"dopri5 took more than 100000 steps over {duration:g} s; the plant is too "
@@ -201,15 +228,19 @@ class Plant:
             if self._native is not None:
                 return self._native.psi(q)
             return self.system.kinematics(q).psi
-        except ValueError:
+        except (ValueError, TypeError):
             raise SimulationError(
                 f"q must have shape ({self.n},) [rad], got {np.shape(q)}"
             ) from None
 
     def constraint_force(self, x: np.ndarray) -> np.ndarray:
         """Lambda (kappa,) at state ``x`` (it does not depend on u)."""
+        if np.shape(x) != (4 * self.n,):
+            raise SimulationError(
+                f"the state must have shape ({4 * self.n},) (q, q', q_m, q_m'), got {np.shape(x)}"
+            )
         if self._native is not None:
-            return self._native.constraint_force(x)
+            return self._native.constraint_force(np.asarray(x, dtype=float))
         s = self.split(x)
         return self.link_dynamics(s.q, s.v, self.robot.stiffness * (s.qm - s.q))[1]
 
@@ -234,7 +265,7 @@ class Plant:
             k = self.kappa
             try:
                 y = self._native.measure(x, u, fd_step)  # (tau_s, tau_s', lambda, lambda', Psi)
-            except ValueError as exc:
+            except (ValueError, TypeError) as exc:
                 raise self._input_error(exc, x, u) from None
             a, b = 2 * n + k, 2 * n + 2 * k
             head = (t, x[:n].copy(), x[n : 2 * n].copy(), y[:n], y[n : 2 * n], y[2 * n : a])

@@ -7,6 +7,8 @@ from typing import Any
 
 import numpy as np
 
+from .exceptions import FileWriteError
+from .files import write_with
 from .runlog import RunLog
 
 
@@ -29,11 +31,16 @@ def _title(log: RunLog) -> str:
 
 
 def _save(plt: Any, fig: Any, path: str | Path) -> Path:
-    fig.tight_layout()
+    """Write the figure atomically (format from the suffix, PNG without one) and close it."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    try:
+        fig.tight_layout()
+        fmt = path.suffix[1:].lower() or "png"
+        write_with(path, lambda fh: fig.savefig(fh, dpi=110, format=fmt))
+    except ValueError as exc:  # matplotlib: unknown format
+        raise FileWriteError(f"cannot write figure {str(path)!r}: {exc}", path=path) from None
+    finally:
+        plt.close(fig)
     return path
 
 

@@ -100,6 +100,13 @@ class ConstrainedRobot(SigmaSolver):
         self.robot = robot
         self.constraints: tuple[Constraint, ...] = tuple(constraints)
         self.frame_ids = tuple(robot.frame_id(c.frame) for c in constraints)
+        for c, fid in zip(constraints, self.frame_ids, strict=True):
+            if robot.model.frames[fid].parentJoint == 0:  # welded to the world
+                raise ConstraintError(
+                    f"{type(c).__name__} constrains frame {c.frame!r}, which never moves (it is "
+                    "fixed to the base, before the first joint); constrain a frame on a moving "
+                    "link, e.g. the tool"
+                )
         self._pairs = tuple(zip(self.constraints, self.frame_ids, strict=True))
         self._hessians = tuple(
             c.hessian(np.zeros(3)) if c.constant_hessian else None for c in self.constraints

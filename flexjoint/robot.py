@@ -88,12 +88,14 @@ class FlexibleJointRobot:
             f"FlexibleJointRobot(name={self.name!r}, n={self.n}, joints={list(self.joint_names)})"
         )
 
-    def frame_id(self, name: str) -> int:
-        """Index of a frame by name, with a clear error if it does not exist."""
-        if not self.model.existFrame(name):
-            names = [f.name for f in self.model.frames]
-            raise UnknownNameError(f"frame {name!r} does not exist; frames are {names}")
-        return int(self.model.getFrameId(name))
+    def frame_id(self, name: str | int) -> int:
+        """Index of a frame by name or index (``"name@parent_joint"`` for a name used twice).
+
+        See :func:`flexjoint.validation.resolve_frame` for the forms and errors.
+        """
+        from .validation import resolve_frame
+
+        return resolve_frame(self.model, name)
 
     def joint_index(self, name: str) -> int:
         """Index in ``q`` of a joint by name."""

@@ -13,10 +13,43 @@ from ..exceptions import ConstraintError
 
 def as_vector3(value: Any, what: str) -> np.ndarray:
     """A finite float (3,) array, or a clear error."""
-    arr = np.asarray(value, dtype=float)
+    try:
+        if isinstance(value, (str, bytes)):
+            raise TypeError(what)
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        arr = np.full(0, np.nan)
     if arr.shape != (3,) or not np.all(np.isfinite(arr)):
         raise ConstraintError(f"{what} must be 3 finite numbers [m], got {value!r}")
     return arr
+
+
+def as_number(value: Any, what: str, *, positive: bool = False, unit: str = "m") -> float:
+    """A finite float (``> 0`` when ``positive``), or a :class:`ConstraintError` naming it."""
+    try:
+        if isinstance(value, (str, bytes, bool)):
+            raise TypeError(what)
+        number = float(value)
+    except (TypeError, ValueError):
+        raise ConstraintError(
+            f"{what} must be a number [{unit}], got {value!r} ({type(value).__name__}); "
+            f"e.g. {what.split()[-1]}=0.3"
+        ) from None
+    if not np.isfinite(number) or (positive and not number > 0):
+        bound = "finite and > 0" if positive else "finite"
+        raise ConstraintError(f"{what} must be {bound} [{unit}], got {value!r}")
+    return number
+
+
+def check_frame(frame: Any) -> None:
+    """A constraint's frame: a non-empty name or a frame index (an int >= 0)."""
+    if isinstance(frame, bool) or not (
+        (isinstance(frame, str) and frame) or (isinstance(frame, (int, np.integer)) and frame >= 0)
+    ):
+        raise ConstraintError(
+            f"a constraint's frame must be a frame name or a frame index (int >= 0), got "
+            f"{frame!r}; e.g. Sphere('tool', radius=0.3)"
+        )
 
 
 @dataclass(frozen=True)
@@ -29,10 +62,15 @@ class Constraint(ABC):
     Attributes
     ----------
     frame
-        Name of the frame whose origin X [m] (world frame) is constrained.
+        Name of the frame whose origin X [m] (world frame) is constrained, or its
+        frame index (for a name used by several frames, see
+        :meth:`~flexjoint.robot.FlexibleJointRobot.frame_id`).
     """
 
-    frame: str
+    frame: str | int
+
+    def __post_init__(self) -> None:
+        check_frame(self.frame)
 
     #: True when ``hessian(X)`` does not depend on X (it is then cached).
     constant_hessian = False

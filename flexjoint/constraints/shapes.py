@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from ..exceptions import ConstraintError
-from .base import Constraint, as_vector3
+from .base import Constraint, as_number, as_vector3
 
 
 @dataclass(frozen=True)
@@ -35,10 +35,10 @@ class Sphere(Constraint):
     _r2: float = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
+        super().__post_init__()
         object.__setattr__(self, "center", as_vector3(self.center, "sphere center"))
-        if not (np.isfinite(self.radius) and self.radius > 0):
-            raise ConstraintError(f"sphere radius must be finite and > 0 [m], got {self.radius!r}")
-        object.__setattr__(self, "radius", float(self.radius))
+        radius = as_number(self.radius, "sphere radius", positive=True)
+        object.__setattr__(self, "radius", radius)
         object.__setattr__(self, "_center_tuple", tuple(self.center.tolist()))
         object.__setattr__(self, "_r2", self.radius**2)
 
@@ -102,6 +102,7 @@ class Plane(Constraint):
     _point_tuple: tuple[float, float, float] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
+        super().__post_init__()
         object.__setattr__(self, "point", as_vector3(self.point, "plane point"))
         nrm = as_vector3(self.normal, "plane normal")
         length = float(np.linalg.norm(nrm))
@@ -168,6 +169,7 @@ class Line(Constraint):
     _basis: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
+        super().__post_init__()
         object.__setattr__(self, "point", as_vector3(self.point, "line point"))
         d = as_vector3(self.direction, "line direction")
         length = float(np.linalg.norm(d))
@@ -239,17 +241,37 @@ class UserConstraint(Constraint):
     fd_step: float = 1e-5
 
     def __post_init__(self) -> None:
-        if not (isinstance(self.dimension, int) and self.dimension >= 1):
+        super().__post_init__()
+        if not (
+            isinstance(self.dimension, int)
+            and not isinstance(self.dimension, bool)
+            and self.dimension >= 1
+        ):
             raise ConstraintError(f"dimension must be an int >= 1, got {self.dimension!r}")
-        if not callable(self.fun) or not callable(self.grad):
-            raise ConstraintError("UserConstraint needs callables fun(X) and grad(X)")
+        for name in ("fun", "grad"):
+            if not callable(getattr(self, name)):
+                raise ConstraintError(
+                    f"UserConstraint needs callables fun(X) and grad(X); {name} is "
+                    f"{getattr(self, name)!r}"
+                )
+        if self.hess is not None and not callable(self.hess):
+            raise ConstraintError(
+                f"UserConstraint hess must be a callable or None, got {self.hess!r}"
+            )
+        step = as_number(self.fd_step, "UserConstraint fd_step", positive=True)
+        object.__setattr__(self, "fd_step", step)
 
     @property
     def dim(self) -> int:  # noqa: D102
         return self.dimension
 
     def _checked(self, value: Any, shape: tuple[int, ...], what: str) -> np.ndarray:
-        arr = np.asarray(value, dtype=float).reshape(-1)
+        try:
+            arr = np.asarray(value, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise ConstraintError(
+                f"user constraint {what} must return numbers of shape {shape}, got {value!r}"
+            ) from None
         if arr.size != int(np.prod(shape)):
             raise ConstraintError(
                 f"user constraint {what} must have shape {shape}, got {arr.size} values"

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from ..exceptions import FlexJointError, ViewerError
+from ..files import write_text
 from ..runlog import RunLog
 from .viewer import GHOST, ROOT, Viewer
 
@@ -215,13 +216,11 @@ def write_replay_html(
     viewer = viewer_for_log(log, server=False, open_browser=False, **viewer_kwargs)
     animate(viewer, log, fps=fps, speed=speed, loop=loop)
     out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
     page = viewer.static_html()
     # The first frame (shader compilation, mesh parsing) can take longer than a
     # short run: restart the animation once the page has drawn itself.
     page = page.replace("</body>", RESTART_JS + "</body>", 1)
-    out.write_text(page, encoding="utf-8")
-    return out
+    return write_text(out, page)  # atomic: a failed write keeps the previous file
 
 
 def replay(
