@@ -80,6 +80,8 @@ class SigmaSolver:
         q1 = np.asarray(q1, dtype=float)
         if q1.shape != (self.n_free,):
             raise ConstraintError(f"q1 must have shape ({self.n_free},), got {q1.shape}")
+        if not np.all(np.isfinite(q1)):
+            raise ConstraintError(f"q1 must be finite, got {q1.tolist()} (NaN or inf)")
         q2 = (
             self.robot.neutral()[self.dependent]
             if guess is None
@@ -120,7 +122,17 @@ class SigmaSolver:
         UnreachableConstraintError
             As :meth:`sigma`, for the first row that fails.
         """
-        Q1 = np.ascontiguousarray(Q1, dtype=float).reshape(-1, self.n_free)
+        Q1 = np.ascontiguousarray(Q1, dtype=float)
+        if Q1.ndim == 1 and self.n_free == 1:
+            Q1 = Q1[:, None]
+        if Q1.ndim != 2 or Q1.shape[1] != self.n_free:
+            raise ConstraintError(
+                f"Q1 must have shape (N, {self.n_free}) (one row of independent joints per "
+                f"sample), got {Q1.shape}"
+            )
+        if not np.all(np.isfinite(Q1)):
+            rows = np.flatnonzero(~np.all(np.isfinite(Q1), axis=1))
+            raise ConstraintError(f"Q1 must be finite; rows {rows[:5].tolist()} hold NaN or inf")
         q2 = np.array(guess, dtype=float).reshape(-1)
         kernel = self._kernel()
         if kernel is None or q2.shape != (self.kappa,) or not np.all(np.isfinite(q2)):
