@@ -98,7 +98,7 @@ def measurements(name: str) -> tuple[RotorMeasurement, ...]:
 
 #: name -> (motion, torque): motion known | rigid | adaptive | adaptive-base;
 #: torque plain | per-parameter | single | link | rotor (the last two: rigid baseline).
-SPECS: dict[str, tuple[str, str]] = {
+VARIANTS: dict[str, tuple[str, str]] = {
     "known": ("known", "plain"),
     "known+robust": ("known", "per-parameter"),
     "known+single": ("known", "single"),
@@ -123,7 +123,7 @@ def build(
     reference the case's unless ``reference(system)`` is given.
     """
     c = case(name)
-    motion_kind, torque_kind = SPECS[spec]
+    motion_kind, torque_kind = VARIANTS[spec]
     adaptive = motion_kind.startswith("adaptive")
     system = c.model(wrong=adaptive)
     ref = c.reference if reference is None else reference

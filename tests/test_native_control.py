@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from native_recipe import (
-    SPECS,
+    VARIANTS,
     _rel,
     assert_close,
     case,
@@ -35,7 +35,7 @@ def test_two_constraint_rows_and_none(name: str, spec: str) -> None:
     assert_close(replay(nat, py, measurements(name)))
 
 
-@pytest.mark.parametrize("spec", list(SPECS))
+@pytest.mark.parametrize("spec", list(VARIANTS))
 @pytest.mark.parametrize("name", ["iris", "ur5", "panda"])
 def test_native_step_equals_python_step(name: str, spec: str) -> None:
     nat, py = pair(name, spec)
