@@ -34,6 +34,17 @@ def _smoothstep_coefficients(order: int) -> np.ndarray:
     return coeffs
 
 
+def _floats(value: object, what: str, *, atleast_1d: bool = True) -> np.ndarray:
+    """``value`` as a float array, or a :class:`TrajectoryError` naming it."""
+    try:
+        if isinstance(value, (str, bytes)):
+            raise TypeError(what)
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise TrajectoryError(f"{what} must be numbers, got {value!r}") from None
+    return np.atleast_1d(arr) if atleast_1d else arr
+
+
 class Trajectory:
     """Base class: ``evaluate(t)`` gives an array (ORDER + 1, dim) of derivatives 0..4."""
 
@@ -76,8 +87,13 @@ class Polynomial(Trajectory):
     _delta: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        start = np.atleast_1d(np.asarray(self.start, dtype=float))
-        goal = np.atleast_1d(np.asarray(self.goal, dtype=float))
+        start = _floats(self.start, "start")
+        goal = _floats(self.goal, "goal")
+        try:
+            duration = float(self.duration)
+        except (TypeError, ValueError):
+            raise TrajectoryError(f"duration must be a number [s], got {self.duration!r}") from None
+        object.__setattr__(self, "duration", duration)
         if start.shape != goal.shape or start.ndim != 1:
             raise TrajectoryError(f"start {start.shape} and goal {goal.shape} must be equal (dim,)")
         if not (np.all(np.isfinite(start)) and np.all(np.isfinite(goal))):
@@ -110,6 +126,8 @@ class Polynomial(Trajectory):
         if t >= self.duration:
             out[0] = self.goal
             return out
+        if t != t:  # NaN
+            raise TrajectoryError(f"time must be a number [s], got {t!r}")
         powers = (t / self.duration) ** self._exponents
         out[:] = np.outer(self._derivative_rows @ powers, self._delta)
         out[0] += self.start
@@ -137,8 +155,8 @@ class Spline(Trajectory):
     """
 
     def __init__(self, times: np.ndarray, values: np.ndarray) -> None:
-        times = np.asarray(times, dtype=float)
-        values = np.asarray(values, dtype=float)
+        times = _floats(times, "times", atleast_1d=False)
+        values = _floats(values, "values", atleast_1d=False)
         if values.ndim == 1:
             values = values[:, None]
         if times.ndim != 1 or len(times) < 6 or values.shape[0] != len(times):
