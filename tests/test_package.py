@@ -25,11 +25,16 @@ def test_every_exception_derives_from_flexjointerror():
     classes = [
         obj
         for name in exceptions.__all__
-        if inspect.isclass(obj := getattr(exceptions, name)) and issubclass(obj, Exception)
+        if inspect.isclass(obj := getattr(exceptions, name)) and issubclass(obj, BaseException)
     ]
     assert len(classes) == len(exceptions.__all__)
     for cls in classes:
-        assert issubclass(cls, fj.FlexJointError), cls
+        if issubclass(cls, Exception):
+            assert issubclass(cls, fj.FlexJointError), cls
+    # the one exception that is not an Exception: Ctrl-C must not be swallowed by `except Exception`
+    others = [cls for cls in classes if not issubclass(cls, Exception)]
+    assert others == [exceptions.SimulationInterrupted]
+    assert issubclass(exceptions.SimulationInterrupted, KeyboardInterrupt)
 
 
 def test_specific_exception_families():
