@@ -40,6 +40,10 @@ class ConstrainedReference:
         check_duration: float | None = None,
         check_samples: int = 101,
     ) -> None:
+        if not isinstance(trajectory, Trajectory):
+            raise TrajectoryError(
+                f"trajectory must be a flexjoint Trajectory (Polynomial, Spline), got {trajectory!r}"
+            )
         if trajectory.dim != system.n_free:
             raise TrajectoryError(
                 f"trajectory has dimension {trajectory.dim}, but {system.n_free} independent "
@@ -53,12 +57,18 @@ class ConstrainedReference:
             self._lam_traj: Trajectory | None = lam_d
             self._lam_const = np.zeros(system.kappa)
         else:
-            arr = np.broadcast_to(np.asarray(lam_d, dtype=float), (system.kappa,)).copy()
+            try:
+                arr = np.broadcast_to(np.asarray(lam_d, dtype=float), (system.kappa,)).copy()
+            except (TypeError, ValueError):
+                raise TrajectoryError(
+                    f"lam_d must be a number or {system.kappa} numbers (one per constraint row), "
+                    f"got {lam_d!r}"
+                ) from None
             if not np.all(np.isfinite(arr)):
                 raise TrajectoryError(f"lam_d must be finite, got {lam_d!r}")
             self._lam_traj = None
             self._lam_const = arr
-        q0 = system.robot.neutral() if q_guess is None else np.asarray(q_guess, dtype=float)
+        q0 = system.robot.neutral() if q_guess is None else system.robot.check_q(q_guess, "q_guess")
         self._q2_guess = q0[system.dependent].copy()
         self._q2_start = self._q2_guess.copy()
         duration = check_duration if check_duration is not None else _duration(trajectory)
