@@ -42,7 +42,8 @@ class ConstrainedReference:
     ) -> None:
         if not isinstance(trajectory, Trajectory):
             raise TrajectoryError(
-                f"trajectory must be a flexjoint Trajectory (Polynomial, Spline), got {trajectory!r}"
+                "trajectory must be a flexjoint Trajectory (Polynomial, Spline), got "
+                f"{trajectory!r}"
             )
         if trajectory.dim != system.n_free:
             raise TrajectoryError(
