@@ -18,6 +18,7 @@ import numpy as np
 import pinocchio as pin
 
 from .exceptions import RobotModelError
+from .validation import pinocchio_stderr
 
 
 @dataclass(frozen=True)
@@ -107,7 +108,18 @@ def build_visual_model(source: RobotSource) -> pin.GeometryModel:
     text = urdf_text(source)
     full = pin.buildModelFromXML(text)
     dirs = list(source.package_dirs)
-    geom = pin.buildGeomFromUrdfString(full, text, pin.GeometryType.VISUAL, package_dirs=dirs)
+    try:
+        with pinocchio_stderr() as printed:  # Pinocchio says which mesh on C++ stderr
+            geom = pin.buildGeomFromUrdfString(
+                full, text, pin.GeometryType.VISUAL, package_dirs=dirs
+            )
+    except (ValueError, RuntimeError, OSError) as exc:
+        said = "".join(f"; {t}" for t in printed if t)
+        raise RobotModelError(
+            f"the visuals of {source.kind} robot {source.location[:200]!r} cannot be built "
+            f"({exc}{said}); meshes are searched in package_dirs={dirs}: fix the mesh paths "
+            "in the URDF or pass package_dirs"
+        ) from None
     if source.locked_joints:
         ids = [full.getJointId(n) for n in source.locked_joints]
         q_lock = source.lock_configuration
