@@ -200,3 +200,22 @@ def test_eq28_eq30_single_bound_robust_law(scale: float) -> None:
     u, extras = torque.control(m, tau_sd, d1, d2, ddq)
     np.testing.assert_allclose(extras["delta_u"], du, rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(u, Y @ (P_T + du) - K_TD * r_t, rtol=1e-12, atol=1e-12)
+
+
+def test_eq18_eq19_closed_loop_link_error_with_the_plant() -> None:
+    # (12) of the plant minus (17) of the stage: the error dynamics (18) and, projected, (19)
+    c = controller()
+    plant = fj.Plant(c.motion.reference.system, backend="python")
+    rng = np.random.default_rng(12)
+    L = np.array([1.0, 0.0])
+    for q, dq, z in states(4):
+        terms = c.motion.desired_torque(T, q, dq, z)
+        tau_s = terms.tau_sd + rng.normal(size=2)  # a torque error e_t
+        ddq, lam = plant.link_dynamics(q, dq, tau_s)
+        e_t, e_f = tau_s - terms.tau_sd, lam - LAM_D
+        r = terms.r[0]
+        dr = ddq[0] + LAMBDA_L * dq[0]  # r_l' = q1'' - v1', v1' = -Lambda_l q1'
+        lhs = D(q) @ L * dr + C(q, dq) @ L * r + K_LD * L * r
+        np.testing.assert_allclose(lhs, e_t + Jc(q).T @ (e_f + K_I * z), atol=1e-9)  # (18)
+        A = L @ D(q) @ L
+        np.testing.assert_allclose(A * dr + L @ (C(q, dq) @ L) * r + K_LD * r, L @ e_t, atol=1e-9)
