@@ -3,17 +3,33 @@
 Load a URDF arm, give its joints drives (rotor inertia, rotor damping, joint
 spring), put its end effector on a rigid surface, and run the two-stage
 motion/force controllers of Lin & Goldenberg in a closed loop.
+
+The top level holds what a user needs for that: robots and systems, the plant,
+constraints, trajectories, the controllers (their stages, gains, references and
+the recipe functions that compose them), the simulator, run logs and the errors.
+Plumbing lives in its submodule (:mod:`flexjoint.integrators`,
+:mod:`flexjoint.drives`, :mod:`flexjoint.robot`, :mod:`flexjoint.reduced`); the
+old top-level names of that plumbing still work for one release, with a
+:class:`DeprecationWarning` naming the new place.
 """
+
+from __future__ import annotations
+
+import importlib
+import warnings
+from typing import Any
 
 from ._version import __version__
 from .constraints import Constraint, Line, Plane, Sphere, UserConstraint
 from .controllers.base import ConstantTorque, Controller, ControlOutput
-from .drives import Drives, JointDrive, reflect
+from .drives import Drives, JointDrive
 from .exceptions import (
+    AmbiguousNameError,
     ConstraintError,
     ControllerError,
     DivergenceError,
     DriveError,
+    FileWriteError,
     FlexJointError,
     GainError,
     NativeUnavailableError,
@@ -22,33 +38,60 @@ from .exceptions import (
     RunLogError,
     ScenarioError,
     SimulationError,
+    SimulationInterrupted,
     SingularConstraintError,
     TrajectoryError,
     UnknownNameError,
     UnreachableConstraintError,
     ViewerError,
 )
-from .integrators import integrate_interval, rk4_step
 from .loading import load_example_robot, load_iris, load_robot, load_urdf
 from .measurement import Measurement, RotorMeasurement
 from .plant import Plant
-from .reduced import ConstrainedRobot, ConstraintKinematics
-from .robot import FlexibleJointRobot, RobotSource, default_drive
+from .reduced import ConstrainedRobot
+from .robot import FlexibleJointRobot
 from .runlog import RunLog
 from .simulation import simulate
+from .trajectories import Polynomial, Spline, Trajectory
+
+#: Names that left the top level: name -> the module that has it now.
+_MOVED: dict[str, str] = {
+    "rk4_step": "flexjoint.integrators",
+    "integrate_interval": "flexjoint.integrators",
+    "reflect": "flexjoint.drives",
+    "default_drive": "flexjoint.robot",
+    "RobotSource": "flexjoint.robot",
+    "ConstraintKinematics": "flexjoint.reduced",
+}
+
+
+def __getattr__(name: str) -> Any:
+    """The names that moved (``_MOVED``), with a :class:`DeprecationWarning`."""
+    if name in _MOVED:
+        module = _MOVED[name]
+        warnings.warn(
+            f"flexjoint.{name} is deprecated and goes in the next release; "
+            f"use {module}.{name} (from {module} import {name})",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return getattr(importlib.import_module(module), name)
+    raise AttributeError(f"module 'flexjoint' has no attribute {name!r}")
+
 
 __all__ = [
+    "AmbiguousNameError",
     "ConstantTorque",
     "ConstrainedRobot",
     "Constraint",
     "ConstraintError",
-    "ConstraintKinematics",
     "ControlOutput",
     "Controller",
     "ControllerError",
     "DivergenceError",
     "DriveError",
     "Drives",
+    "FileWriteError",
     "FlexJointError",
     "FlexibleJointRobot",
     "GainError",
@@ -59,28 +102,27 @@ __all__ = [
     "OffConstraintError",
     "Plane",
     "Plant",
+    "Polynomial",
     "RobotModelError",
-    "RobotSource",
     "RotorMeasurement",
     "RunLog",
     "RunLogError",
     "ScenarioError",
     "SimulationError",
+    "SimulationInterrupted",
     "SingularConstraintError",
     "Sphere",
+    "Spline",
+    "Trajectory",
     "TrajectoryError",
     "UnknownNameError",
     "UnreachableConstraintError",
     "UserConstraint",
     "ViewerError",
     "__version__",
-    "default_drive",
-    "integrate_interval",
     "load_example_robot",
     "load_iris",
     "load_robot",
     "load_urdf",
-    "reflect",
-    "rk4_step",
     "simulate",
 ]

@@ -4,6 +4,7 @@ import pytest
 import flexjoint as fj
 from flexjoint.drives import Drives, JointDrive
 from flexjoint.loading import data_path
+from flexjoint.robot import RobotSource, default_drive
 
 
 def two_link_urdf(mass1="1.0", mass2="0.5", inertial2=True, extra="", joint_type="revolute"):
@@ -150,7 +151,7 @@ def test_no_drives_at_all():
     with pytest.raises(fj.DriveError, match="default_drives=True"):
         fj.load_urdf(two_link_urdf())
     robot = fj.load_urdf(two_link_urdf(), default_drives=True)
-    assert robot.drives["j1"] == fj.default_drive()
+    assert robot.drives["j1"] == default_drive()
 
 
 def test_lock_unknown_joint():
@@ -174,7 +175,7 @@ def test_lock_joint():
 def test_panda_fingers_locked(panda):
     assert panda.n == 7
     assert panda.joint_names == tuple(f"panda_joint{i}" for i in range(1, 8))
-    assert panda.drives["panda_joint1"] == fj.default_drive()
+    assert panda.drives["panda_joint1"] == default_drive()
     assert panda.model.existFrame("panda_hand_tcp")
 
 
@@ -195,7 +196,7 @@ def test_iris_files_ship_with_the_package(iris):
 @pytest.mark.parametrize("name", ["iris", "panda", "string"])
 def test_load_robot_rebuilds_from_source(name, iris, panda):
     robot = {"iris": iris, "panda": panda, "string": fj.load_urdf(two_link_urdf(), DRIVES)}[name]
-    source = fj.RobotSource.from_dict(robot.source.to_dict())
+    source = RobotSource.from_dict(robot.source.to_dict())
     assert source == robot.source
     again = fj.load_robot(source, robot.drives if name == "string" else None)
     assert again.joint_names == robot.joint_names

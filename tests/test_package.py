@@ -1,8 +1,23 @@
 import importlib
 import inspect
+import subprocess
+import sys
+import warnings
+
+import pytest
 
 import flexjoint as fj
 from flexjoint import exceptions
+
+#: Plumbing that left the top level, and where it lives now (kept working for one release).
+MOVED = {
+    "rk4_step": "flexjoint.integrators",
+    "integrate_interval": "flexjoint.integrators",
+    "reflect": "flexjoint.drives",
+    "default_drive": "flexjoint.robot",
+    "RobotSource": "flexjoint.robot",
+    "ConstraintKinematics": "flexjoint.reduced",
+}
 
 
 def test_every_public_name_exists():
@@ -12,6 +27,45 @@ def test_every_public_name_exists():
 
 def test_all_has_no_duplicates():
     assert len(fj.__all__) == len(set(fj.__all__))
+
+
+def test_every_exception_is_at_the_top_level():
+    assert set(exceptions.__all__) <= set(fj.__all__)
+    for name in exceptions.__all__:
+        assert getattr(fj, name) is getattr(exceptions, name)
+
+
+@pytest.mark.parametrize("name", sorted(MOVED))
+def test_moved_names_warn_and_are_the_same_object(name):
+    module = MOVED[name]
+    assert name not in fj.__all__
+    with pytest.warns(DeprecationWarning, match=f"flexjoint.{name} is deprecated.*{module}.{name}"):
+        old = getattr(fj, name)
+    assert old is getattr(importlib.import_module(module), name)
+
+
+def test_from_import_of_a_moved_name_warns_too():
+    with pytest.warns(DeprecationWarning, match="use flexjoint.integrators.rk4_step"):
+        from flexjoint import rk4_step
+    from flexjoint.integrators import rk4_step as new
+
+    assert rk4_step is new
+
+
+def test_unknown_names_are_attribute_errors_without_a_warning():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(AttributeError, match="no attribute 'rk5_step'"):
+            _ = fj.rk5_step  # type: ignore[attr-defined]
+        assert not hasattr(fj, "nothing_here")
+
+
+def test_importing_flexjoint_warns_about_nothing():
+    # the public names themselves never go through the deprecation path
+    code = "import warnings; warnings.simplefilter('error', DeprecationWarning); "
+    code += "import flexjoint as fj; "
+    code += "[getattr(fj, n) for n in fj.__all__]"
+    subprocess.run([sys.executable, "-c", code], check=True)
 
 
 def test_version_is_a_dotted_string():
