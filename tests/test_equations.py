@@ -219,3 +219,22 @@ def test_eq18_eq19_closed_loop_link_error_with_the_plant() -> None:
         np.testing.assert_allclose(lhs, e_t + Jc(q).T @ (e_f + K_I * z), atol=1e-9)  # (18)
         A = L @ D(q) @ L
         np.testing.assert_allclose(A * dr + L @ (C(q, dq) @ L) * r + K_LD * r, L @ e_t, atol=1e-9)
+
+
+def test_eq21_closed_torque_loop_with_the_plant() -> None:
+    # (16) of the plant under (20), with the model's q'' of Remark 2 (the model is right):
+    # I_ts r_t' + B_ts r_t + K_tD r_t = 0 for any tau_sd, tau_sd', tau_sd''
+    c = controller()
+    plant = fj.Plant(c.motion.reference.system, backend="python")
+    rng = np.random.default_rng(21)
+    for q, dq, _ in states(4):
+        qm, dqm = q + 0.1 * rng.normal(size=2), dq + rng.normal(size=2)
+        tau_s, dtau_s = K_S * (qm - q), K_S * (dqm - dq)
+        m = Measurement(T, q, dq, tau_s, dtau_s, np.array([LAM_D]), np.zeros(1))
+        tau_sd, d1, d2 = (rng.normal(size=2) for _ in range(3))
+        u, _ = c.torque.control(m, tau_sd, d1, d2, c.motion.link_acceleration(q, dq, tau_s))
+        xd = plant.derivative(np.concatenate([q, dq, qm, dqm]), u)
+        ddtau_s = K_S * (xd[6:] - xd[2:4])  # tau_s'' = K_s (q_m'' - q_l'')
+        v_t, dv_t, r_t = torque_terms(m, tau_sd, d1, d2)
+        dr_t = ddtau_s - dv_t
+        np.testing.assert_allclose((I_M / K_S) * dr_t + (B_MR / K_S + K_TD) * r_t, 0.0, atol=1e-9)
