@@ -183,6 +183,9 @@ def test_the_recipe_passes_period_and_gain_options() -> None:
     assert isinstance(robust.torque, RobustTorqueController)
     assert np.array_equal(robust.torque.rho, np.full(9, 0.1))
     assert np.array_equal(robust.torque.epsilon, np.full(9, 0.2))
+    mine = np.full(9, 0.1)
+    option = Robust(rho=mine)
+    assert mine.flags.writeable and not option.rho.flags.writeable  # a read-only copy
 
 
 def test_gains_make_and_from_mapping() -> None:
@@ -208,7 +211,7 @@ def _iris() -> tuple[fj.ConstrainedRobot, ConstrainedReference]:
 @pytest.mark.parametrize(
     ("make", "error", "match"),
     [
-        (lambda: Adaptation(-1.0), ControllerError, r"Gamma\^-1\) entries .* got -1.0"),
+        (lambda: Adaptation(-1.0), GainError, r"Gamma\^-1\) entries .* got \[-1.0\]"),
         (lambda: Adaptation([[0.1]]), ControllerError, r"got shape \(1, 1\)"),
         (lambda: Adaptation(0.1, base=True), ControllerError, "base=True.*needs q_ref"),
         (lambda: Adaptation(0.1, base=1), ControllerError, "base must be True or False, got 1"),
@@ -218,7 +221,7 @@ def _iris() -> tuple[fj.ConstrainedRobot, ConstrainedReference]:
             r"q_ref must be a finite .* got \[nan, 0.0\]",
         ),
         (lambda: Robust("nope"), ControllerError, "unknown robust law 'nope'.*per-parameter"),
-        (lambda: Robust(epsilon=0.0), ControllerError, r"epsilon entries .* > 0, got 0.0"),
+        (lambda: Robust(epsilon=0.0), ControllerError, r"epsilon entries .* > 0, got \[0.0\]"),
         (lambda: Robust(rho=[1.0, -2.0]), ControllerError, r"rho entries .* got \[1.0, -2.0\]"),
         (lambda: Gains(TorqueGains.make(2, 1, 1), None), GainError, "must be a MotionGains"),
         (

@@ -196,15 +196,8 @@ def bench_simulation(
     for name, integrator in itertools.product(names or IRIS_SCENARIOS, integrators):
         built = build(name, sim_s)
         stamps[:] = [time.perf_counter_ns()]
-        log = simulate(
-            built.plant,
-            built.controller,
-            built.x0,
-            built.duration,
-            integrator=integrator,
-            progress=False,
-            on_tick=on_tick,
-            raise_on_divergence=False,
+        log = built.simulate(
+            integrator=integrator, progress=False, on_tick=on_tick, raise_on_divergence=False
         )
         wall = (time.perf_counter_ns() - stamps[0]) * 1e-9
         simulated = max(len(stamps) - 2, 1) * built.controller.period  # ticks at 0, T, ..., t_end

@@ -39,8 +39,14 @@ def diagonal(value: Any, size: int, name: str, *, allow_zero: bool = False) -> n
     return arr
 
 
-def _frozen_vector(value: Any, name: str, *, allow_zero: bool = False) -> np.ndarray:
-    """A read-only copy of a 1-D gain vector, validated like :func:`diagonal`."""
+def frozen_vector(value: Any, name: str, *, allow_zero: bool = False) -> np.ndarray:
+    """A read-only copy of a 1-D gain vector, validated like :func:`diagonal`.
+
+    Raises
+    ------
+    GainError
+        Not 1-D, or an entry non-finite or not > 0 (>= 0 with ``allow_zero``).
+    """
     arr = np.asarray(value, dtype=float)
     if arr.ndim != 1:
         raise GainError(
@@ -71,9 +77,9 @@ class MotionGains:
     k_I: np.ndarray
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "K_lD", _frozen_vector(self.K_lD, "K_lD"))
-        object.__setattr__(self, "Lambda_l", _frozen_vector(self.Lambda_l, "Lambda_l"))
-        object.__setattr__(self, "k_I", _frozen_vector(self.k_I, "k_I", allow_zero=True))
+        object.__setattr__(self, "K_lD", frozen_vector(self.K_lD, "K_lD"))
+        object.__setattr__(self, "Lambda_l", frozen_vector(self.Lambda_l, "Lambda_l"))
+        object.__setattr__(self, "k_I", frozen_vector(self.k_I, "k_I", allow_zero=True))
         if self.Lambda_l.size + self.k_I.size != self.K_lD.size:
             raise GainError(
                 f"Lambda_l ({self.Lambda_l.size}) and k_I ({self.k_I.size}) entries must add up "
@@ -106,8 +112,8 @@ class TorqueGains:
     Lambda_t: np.ndarray
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "K_tD", _frozen_vector(self.K_tD, "K_tD"))
-        object.__setattr__(self, "Lambda_t", _frozen_vector(self.Lambda_t, "Lambda_t"))
+        object.__setattr__(self, "K_tD", frozen_vector(self.K_tD, "K_tD"))
+        object.__setattr__(self, "Lambda_t", frozen_vector(self.Lambda_t, "Lambda_t"))
         if self.K_tD.size != self.Lambda_t.size:
             raise GainError(
                 f"K_tD has {self.K_tD.size} entries but Lambda_t {self.Lambda_t.size}; "
@@ -269,4 +275,5 @@ __all__ = [
     "TorqueGains",
     "check_gains",
     "diagonal",
+    "frozen_vector",
 ]

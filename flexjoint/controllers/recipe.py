@@ -34,7 +34,7 @@ import numpy as np
 
 from ..exceptions import ControllerError, GainError
 from ..reduced import ConstrainedRobot
-from .gains import GAIN_KEYS, Gains, MotionGains
+from .gains import GAIN_KEYS, Gains, MotionGains, diagonal, frozen_vector
 from .motion import AdaptiveMotionController, ConstrainedMotionController, RigidMotionController
 from .reference import ConstrainedReference
 from .rigid import FEEDBACKS, RigidBaselineController
@@ -46,21 +46,15 @@ ReferenceLike = ConstrainedReference | Callable[[ConstrainedRobot], ConstrainedR
 
 
 def _bound(value: Any, name: str, *, positive: bool) -> Any:
-    """``value`` as a float or a read-only 1-D float array, all entries finite and >= 0 (> 0)."""
+    """``value`` as a float or a read-only 1-D copy, entries finite and >= 0 (> 0)."""
     arr = np.asarray(value, dtype=float)
-    bound = "> 0" if positive else ">= 0"
-    if arr.ndim > 1 or arr.size == 0:
-        raise ControllerError(
-            f"{name} must be a scalar or a 1-D array, got shape {arr.shape} ({value!r})"
-        )
-    ok = np.isfinite(arr) & ((arr > 0) if positive else (arr >= 0))
-    if not np.all(ok):
-        raise ControllerError(f"{name} entries must be finite and {bound}, got {arr.tolist()}")
     if arr.ndim == 0:
-        return float(arr)
-    arr = arr.copy()
-    arr.setflags(write=False)
-    return arr
+        return float(diagonal(arr, 1, name, allow_zero=not positive)[0])
+    if arr.ndim > 1 or arr.size == 0:
+        raise GainError(
+            f"{name} must be a scalar or a non-empty 1-D array, got shape {arr.shape} ({value!r})"
+        )
+    return frozen_vector(arr, name, allow_zero=not positive)
 
 
 @dataclass(frozen=True)

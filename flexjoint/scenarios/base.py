@@ -11,6 +11,8 @@ import numpy as np
 from ..controllers.base import Controller
 from ..exceptions import ScenarioError
 from ..plant import Plant
+from ..runlog import RunLog
+from ..simulation import simulate
 
 #: ``builder(**options) -> (plant, controller, x0, metadata)``.
 Builder = Callable[..., tuple[Plant, Controller, np.ndarray, dict[str, Any]]]
@@ -39,6 +41,21 @@ class Built:
     x0: np.ndarray
     duration: float
     metadata: dict[str, Any] = field(default_factory=dict)
+
+    def simulate(self, **options: Any) -> RunLog:
+        """Run it: :func:`~flexjoint.simulation.simulate` of plant, controller, x0, duration.
+
+        The log records :attr:`metadata`; ``options`` go to ``simulate``
+        (``integrator``, ``max_step``, ``progress``, ``on_tick``, ...).
+        """
+        return simulate(
+            self.plant,
+            self.controller,
+            self.x0,
+            self.duration,
+            metadata=self.metadata,
+            **options,
+        )
 
 
 @dataclass(frozen=True)
