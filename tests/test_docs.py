@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import flexjoint as fj
+from flexjoint import scenarios
 
 A1, A2, A3 = 0.1499, 0.0311, 0.0235  # paper Table 1
 
@@ -144,3 +145,43 @@ def test_table_checker_rejects_what_does_not_exist() -> None:
     )
     assert not _cpp_defines("  control();\n", "control")
     assert not _cpp_defines("void control_all() {", "control")
+
+
+# ----------------------------------------------------------------- docs/iris.md
+def _value(page: str, quantity: str) -> float:
+    """The first number in the table row of ``page`` that starts with ``| quantity``."""
+    for line in page.splitlines():
+        if line.startswith(f"| {quantity}"):
+            return float(re.findall(r"\| ([-+0-9.e]+)", line)[0])
+    raise AssertionError(f"docs/iris.md has no row {quantity!r}")
+
+
+def test_iris_page_gives_the_values_of_the_shipped_arm() -> None:
+    page = (ROOT / "docs" / "iris.md").read_text(encoding="utf-8")
+    robot = fj.load_iris()
+    model = robot.model
+    P = robot.inertial_parameters()  # per body [m, m c, I about the joint origin]
+    m1, lc1, m2, lc2 = P[0], P[1] / P[0], P[10], P[11] / P[10]
+    tool = model.frames[model.getFrameId("tool")]
+    found = {
+        "l1": float(model.jointPlacements[2].translation[0]),
+        "m2": m2,
+        "lc2": lc2,
+        "I2": P[16] - m2 * lc2**2,  # about the joint axis (y), moved to the centre of mass
+        "lc1": lc1,
+        "m1": m1,
+        "I1": P[6] - m1 * lc1**2,
+        "l2": float(tool.placement.translation[0]),
+    }
+    for quantity, value in found.items():
+        assert _value(page, quantity + " ") == pytest.approx(value, rel=1e-12), quantity
+    radius = re.search(r"q2\*\) = ([0-9.]+) m", page)
+    l1, l2 = found["l1"], found["l2"]
+    r = np.sqrt(l1**2 + l2**2 + 2 * l1 * l2 * np.cos(np.pi / 3))
+    assert radius and float(radius.group(1)) == pytest.approx(r, rel=1e-15)
+    assert float(radius.group(1)) == pytest.approx(scenarios.IRIS_RADIUS, rel=1e-15)
+    pair = r"\(([0-9.]+), ([0-9.]+)\)"
+    im = re.search(rf"IRIS: `I_m = {pair}` kg m\^2,\s+`B_m = {pair}`", page)
+    assert im, "docs/iris.md: the paper formula's I_m, B_m line"
+    np.testing.assert_allclose([float(x) for x in im.groups()[:2]], robot.rotor_inertia, rtol=1e-12)
+    np.testing.assert_allclose([float(x) for x in im.groups()[2:]], robot.rotor_damping, rtol=1e-12)
