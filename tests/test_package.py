@@ -104,3 +104,18 @@ def test_specific_exception_families():
 def test_divergence_error_carries_time_signal_and_log():
     err = fj.DivergenceError("boom", time=1.5, signal="dq", log="LOG")
     assert (err.time, err.signal, err.log, str(err)) == (1.5, "dq", "LOG", "boom")
+
+
+def test_ci_runs_exactly_the_readme_test_command():
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    readme = (root / "README.md").read_text().splitlines()
+    ci = (root / ".ci" / "run").read_text().splitlines()
+    marker = "pip install -q -e '.[test]'"
+    readme_commands = [line for line in readme if marker in line]
+    ci_commands = [line for line in ci if marker in line and not line.startswith("#")]
+    assert len(readme_commands) == 1 and ci_commands == readme_commands
+    command = readme_commands[0]
+    for step in ("ruff check .", "ruff format --check .", "mypy flexjoint", "pytest -q"):
+        assert f".venv/bin/{step}" in command or f"-m {step}" in command, step
