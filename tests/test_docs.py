@@ -185,3 +185,32 @@ def test_iris_page_gives_the_values_of_the_shipped_arm() -> None:
     assert im, "docs/iris.md: the paper formula's I_m, B_m line"
     np.testing.assert_allclose([float(x) for x in im.groups()[:2]], robot.rotor_inertia, rtol=1e-12)
     np.testing.assert_allclose([float(x) for x in im.groups()[2:]], robot.rotor_damping, rtol=1e-12)
+
+
+# ------------------------------------------------------------- docs/scenario.md
+def _gain(page: str, name: str) -> list[float]:
+    """``name = x I`` (a scalar) or ``name = diag(a, b)`` as written on the page."""
+    found = re.search(rf"`{name} = (?:([0-9.]+) I|diag\(([0-9., ]+)\)|([0-9.]+))`", page)
+    assert found, f"docs/scenario.md gives no {name}"
+    text = next(g for g in found.groups() if g is not None)
+    return [float(x) for x in text.split(",")]
+
+
+def test_scenario_page_gives_the_settings_of_the_shipped_scenarios() -> None:
+    page = (ROOT / "docs" / "scenario.md").read_text(encoding="utf-8")
+    for name, value in scenarios.IRIS_GAINS.items():
+        np.testing.assert_allclose(_gain(page, name), np.atleast_1d(value), err_msg=name)
+    assert f"`Gamma^-1 = {scenarios.IRIS_ADAPTATION_GAIN:g} I`" in page
+    wrong = scenarios.IRIS_WRONG
+    assert tuple(wrong["link_factors"]) == (1.3, 0.7)
+    assert "link 1's whole inertial 10-vector" in page and "times 1.3, link 2's times 0.7" in page
+    assert (wrong["inertia"], wrong["damping"], wrong["stiffness"]) == (1.3, 0.7, 1.3)
+    assert "`J_m` times 1.3, `b_m` times 0.7, `K_s` times 1.3" in page
+    rows = re.findall(r"^\| `(iris-[\w-]+)` \| ([^|]+) \|", page, re.M)
+    assert {r[0] for r in rows} == set(scenarios.IRIS_SCENARIOS)
+    for name, figure in rows:
+        scenario = scenarios.SCENARIOS[name]
+        assert scenario.figure == figure.strip(), name
+        # 5 s with the model right and for the rigid baselines, 10 s with a wrong model
+        wrong_model = name in ("iris-nonadaptive",) or name.startswith("iris-adaptive")
+        assert scenario.duration == (10.0 if wrong_model else 5.0), name
