@@ -1,8 +1,16 @@
-"""The ``flexjoint`` command: scenarios, simulate, reproduce, replay, bench."""
+"""The ``flexjoint`` command: scenarios, simulate, reproduce, replay, bench.
+
+Every output path is checked before anything runs; errors print one line
+(``flexjoint: error: ...``) and exit with 2 for bad input (usage, names, paths,
+files) or 1 when a run failed after it started. A run stopped by an error or
+Ctrl-C saves what it computed to ``--out`` and says so (exit 1, or 130 for
+Ctrl-C).
+"""
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from collections.abc import Sequence
@@ -10,7 +18,8 @@ from pathlib import Path
 from typing import Any
 
 from ._version import __version__
-from .exceptions import FlexJointError
+from .exceptions import FileWriteError, FlexJointError, SimulationInterrupted
+from .files import check_output
 from .integrators import INTEGRATORS
 
 
@@ -77,15 +86,19 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         options["base"] = True
     if args.backend != "auto":
         options["backend"] = args.backend
-    log = _run(
-        args.scenario,
-        args.duration,
-        progress=None,
-        on_tick=live,
-        integrator=args.integrator,
-        max_step=args.max_step,
-        builder_options=options,
-    )
+    try:
+        log = _run(
+            args.scenario,
+            args.duration,
+            progress=None,
+            on_tick=live,
+            integrator=args.integrator,
+            max_step=args.max_step,
+            builder_options=options,
+        )
+    except (FlexJointError, SimulationInterrupted) as exc:
+        _save_partial(exc, Path(args.out) if args.out else None)
+        raise
     if args.out:
         print(f"run log: {log.save(args.out)}")
     if args.plot:
@@ -126,7 +139,11 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     rows = []
     for name in names:
         print(f"== {name}", flush=True)
-        log = _run(name, args.duration, progress=None)
+        try:
+            log = _run(name, args.duration, progress=None)
+        except (FlexJointError, SimulationInterrupted) as exc:
+            _save_partial(exc, out / f"{name}.npz")
+            raise
         stem = FIGURE_FILES.get(name, name)
         log.save(out / f"{name}.npz")
         plot_response(log, out / f"{stem}.png")
@@ -153,6 +170,47 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     print(md.read_text(), end="")
     print(f"figures, run logs and replays in {out.resolve()}; metrics in {md.name}, {js.name}")
     return 0
+
+
+def _save_partial(exc: BaseException, path: Path | None) -> None:
+    """Save the partial log a stopped run carries (if any) to ``path`` and say so."""
+    log = getattr(exc, "log", None)
+    if log is None:
+        return
+    stop = getattr(exc, "time", None)
+    at = f" at t = {stop:.3f} s" if stop is not None else ""
+    if path is None:
+        print(f"flexjoint: the run stopped{at} after {len(log)} ticks (no --out to save them)")
+        return
+    try:
+        log.save(path)
+    except FlexJointError as err:
+        print(f"flexjoint: the partial run log could not be saved: {err}", file=sys.stderr)
+        return
+    print(f"partial run log ({len(log)} ticks, {log.status}{at}): {path}", flush=True)
+
+
+#: Output options per command, checked before the command runs: (option, is a folder).
+OUTPUTS: dict[str, tuple[tuple[str, bool], ...]] = {
+    "simulate": (("out", False), ("plot", True)),
+    "reproduce": (("out", True),),
+    "replay": (("html", False),),
+    "bench": (("json", False), ("plot", False)),
+}
+
+
+def check_outputs(args: argparse.Namespace) -> None:
+    """Check every output path of the parsed command (see :data:`OUTPUTS`) before it runs.
+
+    Raises
+    ------
+    FileWriteError
+        Naming the option, the path and why it cannot be written.
+    """
+    for option, folder in OUTPUTS.get(str(getattr(args, "command", "")), ()):
+        value = getattr(args, option, None)
+        if value is not None:
+            check_output(value, folder=folder, what=f"--{option.replace('_', '-')}")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -224,14 +282,50 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``flexjoint`` console script."""
+    """Entry point of the ``flexjoint`` console script.
+
+    Returns the exit status: 0 success, 1 a run that failed after it started
+    (its partial log saved to ``--out``), 2 bad input (argparse's usage errors
+    too), 130 Ctrl-C. Set ``FLEXJOINT_TRACEBACK=1`` to see tracebacks of
+    unexpected errors.
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return int(args.func(args) or 0)
-    except FlexJointError as exc:
+        check_outputs(args)
+    except FileWriteError as exc:
         print(f"flexjoint: error: {exc}", file=sys.stderr)
         return 2
+    try:
+        return int(args.func(args) or 0)
+    except SimulationInterrupted as exc:
+        print(f"flexjoint: {exc}", file=sys.stderr)
+        return 130
+    except KeyboardInterrupt:
+        print("flexjoint: interrupted", file=sys.stderr)
+        return 130
+    except FileWriteError as exc:  # after the run: its results could not be written
+        print(f"flexjoint: error: {exc}", file=sys.stderr)
+        return 1
+    except FlexJointError as exc:
+        print(f"flexjoint: error: {_one_line(exc)}", file=sys.stderr)
+        return 1 if exc.log is not None else 2
+    except OSError as exc:
+        print(f"flexjoint: error: {exc}", file=sys.stderr)
+        return 1
+    except Exception as exc:
+        if os.environ.get("FLEXJOINT_TRACEBACK"):
+            raise
+        print(
+            f"flexjoint: internal error: {type(exc).__name__}: {_one_line(exc)} (a bug: please "
+            "report it; FLEXJOINT_TRACEBACK=1 shows the traceback)",
+            file=sys.stderr,
+        )
+        return 1
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split())
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -249,6 +249,8 @@ def simulate(
                     f"{type(controller).__name__}.step returned u of shape {u.shape}; the plant "
                     f"has {n} joints and needs shape ({n},)"
                 )
+            if i == 0:
+                _check_output(out, n, k, type(controller).__name__)
             row = np.concatenate((x, meas.tau_s, meas.lam, u, psi), out=table[i])
             if not (np.abs(row) <= limit_row).all():  # also catches NaN
                 name, detail = _violation(row, columns, limits)
@@ -305,6 +307,21 @@ def simulate(
         raise
     bar.close()
     return RunLog(signals(N), extras, {**meta, "status": "completed"})
+
+
+def _check_output(out: ControlOutput, n: int, k: int, name: str) -> None:
+    """The shapes of a controller's first output, with a message naming the wrong one."""
+    for what, value, shape in (
+        ("tau_sd", out.tau_sd, (n,)),
+        ("lam_des", out.lam_des, (k,)),
+        ("q_des", out.q_des, (n,)),
+    ):
+        if value is not None and np.shape(value) != shape:
+            hint = f" (e.g. ConstantTorque(u, kappa={k}))" if what == "lam_des" else ""
+            raise SimulationError(
+                f"{name}.step returned {what} of shape {np.shape(value)}; this plant (n = {n}, "
+                f"kappa = {k}) needs shape {shape}{hint}"
+            )
 
 
 def _number(value: Any, what: str) -> float:
