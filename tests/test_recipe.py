@@ -26,7 +26,7 @@ from flexjoint.controllers.motion import (
     ConstrainedMotionController,
     RigidMotionController,
 )
-from flexjoint.controllers.recipe import Adaptation, Robust, rigid_baseline, two_stage
+from flexjoint.controllers.recipe import Adaptation, Robust, own_model, rigid_baseline, two_stage
 from flexjoint.controllers.reference import ConstrainedReference
 from flexjoint.controllers.rigid import RigidBaselineController
 from flexjoint.controllers.torque import JointTorqueController, RobustTorqueController
@@ -281,6 +281,30 @@ def test_a_reference_for_another_partition_is_refused() -> None:
     ref = ConstrainedReference(other, Polynomial(q1, q1 + 0.01, 1.0), 10.0, q_guess=c.q0)
     with pytest.raises(ControllerError, match=rf"independent joints \{swap} of 7.*\{mine} of 7"):
         two_stage(system, ref, c.gains)
+
+
+def test_own_model_is_a_separate_exact_copy() -> None:
+    c = _case("panda")
+    plant_system = c.plant.system
+    model = own_model(plant_system)
+    assert model.robot is not plant_system.robot
+    assert model.robot.model is not plant_system.robot.model
+    assert model.independent.tolist() == plant_system.independent.tolist()
+    assert model.constraints == plant_system.constraints
+    assert np.array_equal(
+        model.robot.inertial_parameters(), plant_system.robot.inertial_parameters()
+    )
+    assert np.array_equal(model.robot.stiffness, plant_system.robot.stiffness)
+    # the copy steps like the case's own fresh model
+    a = two_stage(model, c.reference, c.gains, backend="python")
+    b = two_stage(c.model(), c.reference, c.gains, backend="python")
+    _assert_same_run(a, b, _measurements("panda")[:5])
+    wrong = own_model(plant_system, plant_system.robot.scaled(1.3))
+    assert wrong.robot.inertial_parameters()[0] == pytest.approx(
+        1.3 * plant_system.robot.inertial_parameters()[0]
+    )
+    with pytest.raises(ControllerError, match="must not share the system's robot object"):
+        own_model(plant_system, plant_system.robot)
 
 
 @pytest.mark.parametrize("name", ["iris-known", "iris-adaptive-robust", "iris-rigid-rotor"])

@@ -19,7 +19,9 @@ docs/signals.md). It may be deliberately wrong (``robot.scaled(...)``, see
 docs/scenario.md, parameter uncertainty). The adaptive stage copies it once
 more, since its estimate rewrites the Pinocchio inertias.
 
-The options are small frozen dataclasses, validated when made:
+:func:`own_model` builds such a copy of a system (same constraints, same
+partition, a separate robot object). The options are small frozen dataclasses,
+validated when made:
 :class:`~flexjoint.controllers.gains.Gains` (or a mapping of the five gain
 names), :class:`Adaptation` and :class:`Robust`.
 """
@@ -34,6 +36,7 @@ import numpy as np
 
 from ..exceptions import ControllerError, GainError
 from ..reduced import ConstrainedRobot
+from ..robot import FlexibleJointRobot
 from .gains import GAIN_KEYS, Gains, MotionGains, diagonal, frozen_vector
 from .motion import AdaptiveMotionController, ConstrainedMotionController, RigidMotionController
 from .reference import ConstrainedReference
@@ -187,6 +190,42 @@ def _check_system(system: Any) -> None:
         )
 
 
+def own_model(
+    system: ConstrainedRobot, robot: FlexibleJointRobot | None = None
+) -> ConstrainedRobot:
+    """A controller's own model of ``system``: its constraints and partition on another robot.
+
+    Parameters
+    ----------
+    system
+        The system to model (e.g. the plant's).
+    robot
+        The model's robot, a separate object from ``system.robot`` (e.g.
+        ``load_iris().scaled(...)`` for a deliberately wrong model); default an
+        exact copy of ``system.robot`` (its own ``pin.Model``, the same drives).
+
+    Raises
+    ------
+    ControllerError
+        ``robot`` is ``system.robot`` itself.
+    """
+    _check_system(system)
+    if robot is None:
+        robot = system.robot.with_drives(system.robot.drives)  # copies the pin.Model
+    elif robot is system.robot:
+        raise ControllerError(
+            "the controller's model must not share the system's robot object; pass a separate "
+            "one (e.g. a fresh load or robot.scaled(...)), or leave robot=None for a copy"
+        )
+    return ConstrainedRobot(
+        robot,
+        system.constraints,
+        independent=system.independent.tolist(),
+        singular_tol=system.singular_tol,
+        backend=system.backend,
+    )
+
+
 def two_stage(
     system: ConstrainedRobot,
     reference: ReferenceLike,
@@ -314,4 +353,4 @@ def rigid_baseline(
     return RigidBaselineController(motion, feedback, period, backend=backend)
 
 
-__all__ = ["Adaptation", "ReferenceLike", "Robust", "rigid_baseline", "two_stage"]
+__all__ = ["Adaptation", "ReferenceLike", "Robust", "own_model", "rigid_baseline", "two_stage"]
