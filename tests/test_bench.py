@@ -83,37 +83,10 @@ def test_chain_urdf_is_a_valid_robot():
 
 
 def test_the_cli_runs_the_benchmarking_command():
+    """``flexjoint bench`` is flexjoint.benchmarking's command (tests/test_architecture.py checks
+    that the core never imports it)."""
     from flexjoint.cli import build_parser
 
     args = build_parser().parse_args(["bench", "--quick", "--robots", "iris", "--no-sim"])
     assert args.func is command.run_bench
     assert args.robots == ["iris"] and args.no_sim and args.quick
-
-
-def test_nothing_in_the_core_imports_benchmarking():
-    """Only cli.py (inside a function) may import flexjoint.benchmarking."""
-    import ast
-    from pathlib import Path
-
-    import flexjoint
-
-    root = Path(flexjoint.__file__).parent
-    offenders = []
-    for path in sorted(root.rglob("*.py")):
-        rel = path.relative_to(root).as_posix()
-        if rel.startswith("benchmarking/"):
-            continue
-        tree = ast.parse(path.read_text())
-        top_level = {id(node) for node in tree.body}
-        for node in ast.walk(tree):
-            names = []
-            if isinstance(node, ast.ImportFrom):
-                names = [node.module or ""] + [a.name for a in node.names]
-            elif isinstance(node, ast.Import):
-                names = [a.name for a in node.names]
-            if any("benchmarking" in n for n in names):
-                allowed = rel == "cli.py" and id(node) not in top_level
-                if not allowed:
-                    offenders.append(f"{rel}:{node.lineno}")
-    assert offenders == [], offenders
-    assert not (root / "bench.py").exists()
