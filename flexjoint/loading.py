@@ -174,6 +174,8 @@ def load_urdf(
     """
     text: str
     path: Path | None = None
+    if isinstance(urdf, str) and not urdf.strip():
+        raise RobotModelError("the URDF is an empty string; give a .urdf path or the URDF text")
     if isinstance(urdf, Path) or (isinstance(urdf, str) and "<" not in urdf):
         path = Path(urdf)
         if not path.is_file():
