@@ -19,7 +19,10 @@ def diagonal(value: Any, size: int, name: str, *, allow_zero: bool = False) -> n
     GainError
         Wrong shape, a non-diagonal matrix, or a non-positive/non-finite entry.
     """
-    arr = np.asarray(value, dtype=float)
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise GainError(f"{name} must be numbers, got {value!r}") from None
     if arr.ndim == 2:
         if arr.shape != (size, size) or np.any(arr - np.diag(np.diag(arr))):
             raise GainError(f"{name} must be diagonal ({size}, {size}), got shape {arr.shape}")
@@ -47,7 +50,10 @@ def frozen_vector(value: Any, name: str, *, allow_zero: bool = False) -> np.ndar
     GainError
         Not 1-D, or an entry non-finite or not > 0 (>= 0 with ``allow_zero``).
     """
-    arr = np.asarray(value, dtype=float)
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise GainError(f"{name} must be numbers, got {value!r}") from None
     if arr.ndim != 1:
         raise GainError(
             f"{name} must be a 1-D array of diagonal entries, got shape {arr.shape}; "
