@@ -93,6 +93,10 @@ class ConstrainedRobot(SigmaSolver):
     ) -> None:
         if isinstance(constraints, Constraint):
             constraints = [constraints]
+        elif not isinstance(constraints, (list, tuple)):
+            raise ConstraintError(
+                f"constraints must be a Constraint or a list of them, got {constraints!r}"
+            )
         constraints = list(constraints)
         for c in constraints:
             if not isinstance(c, Constraint):

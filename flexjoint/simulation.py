@@ -299,11 +299,9 @@ def simulate(
         error.log, error.time, error.reason = log, t, reason
         if error is not exc:
             raise error from exc
-        if len(exc.args) == 1 and isinstance(exc.args[0], str):
-            exc.args = (
-                f"{exc.args[0]} (simulation stopped at t = {t:.4f} s; its log keeps the {done} "
-                "ticks computed)",
-            )
+        note = "(simulation stopped at t = "
+        if len(exc.args) == 1 and isinstance(exc.args[0], str) and note not in exc.args[0]:
+            exc.args = (f"{exc.args[0]} {note}{t:.4f} s; its log keeps the {done} ticks computed)",)
         raise
     bar.close()
     return RunLog(signals(N), extras, {**meta, "status": "completed"})

@@ -1,0 +1,79 @@
+"""Shared inputs of the hostile-input and property tests: a small arm URDF and its mutations."""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from collections.abc import Callable
+
+import numpy as np
+
+import flexjoint as fj
+from flexjoint.drives import Drives, JointDrive
+from flexjoint.runlog import SIGNALS
+
+#: A planar two-link arm with a tool frame (a link on a fixed joint).
+ARM_URDF = """<?xml version="1.0"?>
+<robot name="arm">
+  <link name="base"/>
+  <joint name="j1" type="revolute">
+    <parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="10" velocity="5"/>
+  </joint>
+  <link name="l1">
+    <inertial><origin xyz="0.1 0 0"/><mass value="1.0"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+  </link>
+  <joint name="j2" type="revolute">
+    <parent link="l1"/><child link="l2"/><origin xyz="0.2 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="10" velocity="5"/>
+  </joint>
+  <link name="l2">
+    <inertial><origin xyz="0.1 0 0"/><mass value="0.5"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+  </link>
+  <joint name="tool_joint" type="fixed">
+    <parent link="l2"/><child link="tool"/><origin xyz="0.2 0 0"/>
+  </joint>
+  <link name="tool"/>
+</robot>"""
+
+DRIVES = Drives.uniform(["j1", "j2"], JointDrive(0.1, 0.2, 50.0))
+
+
+def mutated(change: Callable[[ET.Element], object] | None = None) -> str:
+    """:data:`ARM_URDF` with ``change(root)`` applied to its parsed tree."""
+    root = ET.fromstring(ARM_URDF)
+    if change is not None:
+        change(root)
+    return ET.tostring(root, encoding="unicode")
+
+
+def element(root: ET.Element, path: str) -> ET.Element:
+    """The element at ``path`` (ElementPath), which must exist."""
+    found = root.find(path)
+    assert found is not None, path
+    return found
+
+
+def set_attr(path: str, attr: str, value: str) -> Callable[[ET.Element], None]:
+    """A mutation setting ``attr`` of the element at ``path``."""
+    return lambda root: element(root, path).set(attr, value)
+
+
+def small_log(N: int = 3, n: int = 2, k: int = 1) -> fj.RunLog:
+    """A run log with every signal, one extra and some metadata (random numbers)."""
+    rng = np.random.default_rng(1)
+    signals = {s: rng.normal(size=(N, k if s in ("lam", "lam_des", "psi") else n)) for s in SIGNALS}
+    signals["t"] = np.arange(N) * 1e-3
+    return fj.RunLog(signals, {"P_hat": rng.normal(size=(N, 3))}, {"scenario": "tiny"})
+
+
+def same_log(a: fj.RunLog, b: fj.RunLog) -> bool:
+    """True when the two logs hold the same arrays and scenario."""
+    return (
+        set(a.signals) == set(b.signals)
+        and set(a.extras) == set(b.extras)
+        and all(np.array_equal(a.signals[s], b.signals[s]) for s in a.signals)
+        and all(np.array_equal(a.extras[s], b.extras[s]) for s in a.extras)
+        and a.metadata.get("scenario") == b.metadata.get("scenario")
+    )
