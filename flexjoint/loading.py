@@ -199,6 +199,9 @@ def load_urdf(
         raise RobotModelError(
             f"{where}: Pinocchio cannot build it: {exc}{hint}; fix the URDF"
         ) from None
+    said = " ".join((printed[0] if printed else "").split())
+    if "Error:" in said:  # urdfdom skipped an element it could not parse and went on
+        raise RobotModelError(f"{where}: Pinocchio's URDF parser reports: {said}; fix the URDF")
     model, q_ref = _lock(model, locked_joints, lock_configuration)
     check_model(model, where)
     sidecar = path.with_name(path.stem + ".drives.toml") if path is not None else None

@@ -260,8 +260,8 @@ def pinocchio_stderr() -> Iterator[list[str]]:
     """Capture what C++ code writes on file descriptor 2 inside the block.
 
     Yields a list that holds the captured text (one string) after the block; the
-    text is also echoed to ``sys.stderr`` unless the block raised (the caller
-    then puts it into its error message).
+    text is also echoed to ``sys.stderr`` (warnings) unless the block raised or
+    the text reports an ``Error:`` (the caller then puts it into its error message).
     """
     captured: list[str] = []
     try:
@@ -284,7 +284,7 @@ def pinocchio_stderr() -> Iterator[list[str]]:
             tmp.seek(0)
             text = tmp.read().decode(errors="replace").strip()
             captured.append(text)
-            if text and not raised:
+            if text and not raised and "Error:" not in text:  # errors: for the caller
                 print(text, file=sys.stderr)
 
 

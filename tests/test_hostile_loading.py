@@ -32,6 +32,11 @@ URDF_CASES = [
     ("neg-mass", set_attr(f"{L2}/inertial/mass", "value", "-1"), ["'l2'", "'-1'", ">= 0"]),
     ("nan-mass", set_attr(f"{L2}/inertial/mass", "value", "nan"), ["'l2'", "'nan'"]),
     ("inf-mass", set_attr(f"{L2}/inertial/mass", "value", "inf"), ["'l2'", "'inf'"]),
+    (
+        "spaced-mass",
+        set_attr(f"{L2}/inertial/mass", "value", " 3 "),
+        ["parser reports", "Link [l2]", "is not a float"],
+    ),
     ("text-mass", set_attr(f"{L1}/inertial/mass", "value", "heavy"), ["'l1'", "'heavy'"]),
     ("neg-iyy", set_attr(f"{L2}/inertial/inertia", "iyy", "-0.5"), ["'l2'", "semi-definite"]),
     ("neg-ixx", set_attr(f"{L1}/inertial/inertia", "ixx", "-0.01"), ["'l1'", "semi-definite"]),
