@@ -179,6 +179,7 @@ def check_urdf_tree(root: ET.Element, where: str, locked: Sequence[str] = ()) ->
     parent_of: dict[str, str] = {}
     joint_names: list[str] = []
     children: dict[str, list[str]] = {}
+    fixed: dict[str, list[str]] = {}  # the same, fixed joints only
     for joint in root.findall("joint"):
         name, parent, child = _check_joint(joint, links, where, locked)
         if name in joint_names:
@@ -192,6 +193,8 @@ def check_urdf_tree(root: ET.Element, where: str, locked: Sequence[str] = ()) ->
             )
         parent_of[child] = name
         children.setdefault(parent, []).append(child)
+        if joint.get("type") == "fixed":
+            fixed.setdefault(parent, []).append(child)
     roots = sorted(links - set(parent_of))
     if not roots:
         raise RobotModelError(
@@ -214,20 +217,14 @@ def check_urdf_tree(root: ET.Element, where: str, locked: Sequence[str] = ()) ->
             f"{roots[0]!r}); a URDF is a tree"
         )
     # inertias of the links welded to the root never enter the dynamics: not checked
-    fixed: dict[str, list[str]] = {}
-    for joint in root.findall("joint"):
-        if joint.get("type") == "fixed":
-            fixed.setdefault(str(joint.find("parent").get("link")), []).append(  # type: ignore[union-attr]
-                str(joint.find("child").get("link"))  # type: ignore[union-attr]
-            )
     still, todo = set(), [roots[0]]
     while todo:
-        link = todo.pop()
-        still.add(link)
-        todo.extend(fixed.get(link, []))
-    for link in root.findall("link"):
-        if link.get("name") not in still:
-            _check_inertial(link, where)
+        name = todo.pop()
+        still.add(name)
+        todo.extend(fixed.get(name, []))
+    for element in root.findall("link"):
+        if element.get("name") not in still:
+            _check_inertial(element, where)
 
 
 def check_model(model: pin.Model, where: str) -> None:
