@@ -220,6 +220,13 @@ def _iris() -> tuple[fj.ConstrainedRobot, ConstrainedReference]:
             ControllerError,
             r"q_ref must be a finite .* got \[nan, 0.0\]",
         ),
+        (lambda: Adaptation("fast"), GainError, r"Gamma\^-1\) must be numbers, got 'fast'"),
+        (
+            lambda: Adaptation(0.1, q_ref="home"),
+            ControllerError,
+            "q_ref must be numbers, got 'home'",
+        ),
+        (lambda: Robust(rho={"a": 1}), GainError, r"Robust rho must be numbers, got \{'a': 1\}"),
         (lambda: Robust("nope"), ControllerError, "unknown robust law 'nope'.*per-parameter"),
         (lambda: Robust(epsilon=0.0), ControllerError, r"epsilon entries .* > 0, got \[0.0\]"),
         (lambda: Robust(rho=[1.0, -2.0]), ControllerError, r"rho entries .* got \[1.0, -2.0\]"),

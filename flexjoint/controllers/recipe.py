@@ -48,9 +48,16 @@ from .two_stage import DERIVATIVES, TwoStageController
 ReferenceLike = ConstrainedReference | Callable[[ConstrainedRobot], ConstrainedReference]
 
 
+def _numbers(value: Any, name: str, error: type[ControllerError]) -> np.ndarray:
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise error(f"{name} must be numbers, got {value!r}") from None
+
+
 def _bound(value: Any, name: str, *, positive: bool) -> Any:
     """``value`` as a float or a read-only 1-D copy, entries finite and >= 0 (> 0)."""
-    arr = np.asarray(value, dtype=float)
+    arr = _numbers(value, name, GainError)
     if arr.ndim == 0:
         return float(diagonal(arr, 1, name, allow_zero=not positive)[0])
     if arr.ndim > 1 or arr.size == 0:
@@ -89,7 +96,7 @@ class Adaptation:
         if not isinstance(self.base, bool):
             raise ControllerError(f"Adaptation base must be True or False, got {self.base!r}")
         if self.q_ref is not None:
-            q = np.asarray(self.q_ref, dtype=float)
+            q = _numbers(self.q_ref, "Adaptation q_ref", ControllerError)
             if q.ndim != 1 or not np.all(np.isfinite(q)):
                 raise ControllerError(
                     f"Adaptation q_ref must be a finite 1-D configuration [rad], got {self.q_ref!r}"
