@@ -58,6 +58,17 @@ class RunLog:
     metadata: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
+        for what, table in (("signals", self.signals), ("extras", self.extras)):
+            if not isinstance(table, dict):
+                raise RunLogError(f"run log {what} must be a dict of arrays, got {table!r}")
+            for name, arr in table.items():
+                if np.ndim(arr) < 1:
+                    raise RunLogError(
+                        f"run log {what[:-1]} {name!r} must be an array with one row per tick, "
+                        f"got {arr!r}"
+                    )
+        if not isinstance(self.metadata, dict):
+            raise RunLogError(f"run log metadata must be a dict, got {self.metadata!r}")
         missing = [s for s in SIGNALS if s not in self.signals]
         if missing:
             raise RunLogError(f"run log lacks signals {missing}")

@@ -110,13 +110,20 @@ def simulate(
         ``x0`` is off the constraint beyond ``start_tolerance`` (and
         ``project_start`` is False); the message gives ``|Psi|`` and the tolerance.
     """
+    if not isinstance(plant, Plant):
+        raise SimulationError(f"plant must be a flexjoint Plant, got {plant!r}")
+    if not callable(getattr(controller, "step", None)) or not hasattr(controller, "period"):
+        raise SimulationError(
+            f"controller must be a flexjoint Controller (step(measurement), period), got "
+            f"{controller!r}"
+        )
     try:
         x = plant.check_state(x0).copy()
     except (TypeError, ValueError):
         raise SimulationError(
             f"the start state must be {4 * plant.n} numbers (q, q', q_m, q_m'), got {x0!r}"
         ) from None
-    period = float(controller.period)
+    period = _number(controller.period, "controller period")
     duration = _number(duration, "duration")
     if not (duration > 0 and math.isfinite(duration)):
         raise SimulationError(f"duration must be finite and > 0 [s], got {duration!r}")

@@ -410,6 +410,20 @@ def test_bad_simulate_arguments(plant, kwargs, exc, parts):
     check(lambda: _sim(plant, **kwargs), exc, *parts)
 
 
+@pytest.mark.parametrize(
+    ("args", "part"),
+    [
+        (("a plant", fj.ConstantTorque(np.zeros(2), kappa=1)), "'a plant'"),
+        ((None, None), "None"),
+        ((None, "fast"), "'fast'"),
+    ],
+    ids=["plant", "controller-none", "controller-text"],
+)
+def test_simulate_needs_a_plant_and_a_controller(plant, args, part):
+    the_plant = plant if args[0] is None else args[0]
+    check(lambda: fj.simulate(the_plant, args[1], np.zeros(8), 0.01), fj.SimulationError, part)
+
+
 def test_off_constraint_start_can_be_projected(plant):
     x0 = np.r_[Q_START + [0.0, 0.01], 0.0, 0.0, Q_START, 0.0, 0.0]
     log = _sim(plant, x0=x0, project_start=True)

@@ -118,6 +118,23 @@ def test_damaged_or_foreign_log(tmp_path, write, parts):
         assert part in msg, (part, msg)
 
 
+@pytest.mark.parametrize(
+    ("make", "part"),
+    [
+        (lambda: fj.RunLog(None), "None"),
+        (lambda: fj.RunLog({**small_log().signals, "q": 5.0}), "'q'"),
+        (lambda: fj.RunLog(small_log().signals, {"P_hat": 1.0}), "'P_hat'"),
+        (lambda: fj.RunLog(small_log().signals, {}, ["meta"]), "['meta']"),
+        (lambda: fj.RunLog({"t": np.zeros(3)}), "'q'"),
+    ],
+    ids=["none", "scalar-signal", "scalar-extra", "meta-list", "missing"],
+)
+def test_bad_run_log_construction(make, part):
+    with pytest.raises(fj.RunLogError) as info:
+        make()
+    assert part in str(info.value), str(info.value)
+
+
 def test_log_path_that_is_a_folder(tmp_path):
     with pytest.raises(fj.RunLogError, match="is a folder") as info:
         fj.RunLog.load(tmp_path)
