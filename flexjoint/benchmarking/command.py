@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from ..files import write_text
 from .cases import ROBOTS, arm_case, chain_case, iris_case
 from .report import markdown, plot_scaling
 from .timing import bench_case, bench_simulation
@@ -87,8 +88,7 @@ def run_bench(args: argparse.Namespace) -> int:
     )
     print(markdown(result), end="")
     if args.json:
-        with open(args.json, "w") as fh:
-            json.dump(result, fh, indent=1)
+        write_text(args.json, json.dumps(result, indent=1))  # atomic
     if args.plot:
         plot_scaling(result["rows"], args.plot)
     return 0

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
+from ..files import write_with
 from .cases import CONTROLLERS
 
 
@@ -124,8 +126,11 @@ def plot_scaling(rows: Sequence[dict], path: str) -> None:
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, ncol=2)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    try:  # atomic: a failed write keeps the previous figure
+        fmt = Path(path).suffix[1:].lower() or "png"
+        write_with(path, lambda fh: fig.savefig(fh, dpi=120, format=fmt))
+    finally:
+        plt.close(fig)
 
 
 __all__ = ["markdown", "plot_scaling", "scaling_table"]
