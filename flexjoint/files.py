@@ -73,6 +73,7 @@ def atomic_open(path: str | Path, mode: str = "wb", **kwargs: Any) -> Iterator[I
     tmp = Path(tmp_name)
     try:
         try:
+            os.chmod(tmp, _mode_for(dest))  # mkstemp makes 0600; keep what open() would give
             with open(fd, mode, **kwargs) as fh:
                 yield fh
                 fh.flush()
@@ -88,6 +89,16 @@ def atomic_open(path: str | Path, mode: str = "wb", **kwargs: Any) -> Iterator[I
             tmp.unlink()
         raise
     _fsync_folder(dest.parent)
+
+
+def _mode_for(dest: Path) -> int:
+    """Permission bits of the written file: the old file's, or 0666 less the umask."""
+    try:
+        return dest.stat().st_mode & 0o7777
+    except OSError:
+        umask = os.umask(0)
+        os.umask(umask)
+        return 0o666 & ~umask
 
 
 def _fsync_folder(folder: Path) -> None:

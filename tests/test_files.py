@@ -26,6 +26,16 @@ def test_write_replaces_the_whole_file(tmp_path):
     assert _leftovers(path.parent, {"notes.txt"}) == []
 
 
+def test_permissions_are_those_of_a_plain_write(tmp_path):
+    plain = tmp_path / "plain.txt"
+    plain.write_text("x")
+    atomic = files.write_text(tmp_path / "atomic.txt", "x")
+    assert atomic.stat().st_mode == plain.stat().st_mode
+    atomic.chmod(0o640)
+    files.write_text(atomic, "y")  # replacing keeps the file's own mode
+    assert atomic.stat().st_mode & 0o777 == 0o640
+
+
 def test_error_inside_the_block_keeps_the_old_file(tmp_path):
     path = tmp_path / "data.bin"
     files.write_bytes(path, b"old content")
