@@ -62,6 +62,8 @@ def atomic_open(path: str | Path, mode: str = "wb", **kwargs: Any) -> Iterator[I
     if mode not in ("wb", "w"):
         raise ValueError(f"atomic_open writes whole files: mode 'wb' or 'w', got {mode!r}")
     dest = Path(path)
+    if dest.is_symlink():  # write through the link, as open() would
+        dest = dest.resolve()
     _prepare_folder(dest)
     try:
         fd, tmp_name = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=".tmp", dir=dest.parent)

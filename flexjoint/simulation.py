@@ -13,7 +13,6 @@ from .controllers.base import Controller, ControlOutput
 from .exceptions import (
     DivergenceError,
     FlexJointError,
-    OffConstraintError,
     SimulationError,
     SimulationInterrupted,
 )
@@ -21,16 +20,13 @@ from .integrators import INTEGRATORS
 from .plant import Plant
 from .progress import Progress
 from .runlog import RunLog
+from .simulation_checks import START_TOLERANCE, check_output_shapes, checked_start, number
 
 #: Default divergence bounds (max absolute value) per signal.
 DEFAULT_BOUNDS: dict[str, float] = {"dq": 1e3, "dqm": 1e4, "tau_s": 1e5, "lam": 1e8}
 BOUND_SIGNALS = ("q", "dq", "qm", "dqm", "tau_s", "lam", "u", "psi")
 
 TickCallback = Callable[[float, np.ndarray, ControlOutput], None]
-
-#: Default tolerance of the start check: ``|Psi(q0)|_inf`` (units of Phi, e.g. [m^2] for a
-#: sphere, [m] for a plane) and ``|J_c q0'|_inf <= tol * max(1, |q0'|_inf)``.
-START_TOLERANCE = 1e-6
 
 
 def simulate(
@@ -123,8 +119,8 @@ def simulate(
         raise SimulationError(
             f"the start state must be {4 * plant.n} numbers (q, q', q_m, q_m'), got {x0!r}"
         ) from None
-    period = _number(controller.period, "controller period")
-    duration = _number(duration, "duration")
+    period = number(controller.period, "controller period")
+    duration = number(duration, "duration")
     if not (duration > 0 and math.isfinite(duration)):
         raise SimulationError(f"duration must be finite and > 0 [s], got {duration!r}")
     if not (period > 0 and math.isfinite(period)):
@@ -134,8 +130,8 @@ def simulate(
             f"duration {duration:g} s is shorter than one control period ({period:g} s) of "
             f"{type(controller).__name__}; simulate at least {period:g} s"
         )
-    max_step = _number(max_step, "max_step")
-    start_tolerance = _number(start_tolerance, "start_tolerance")
+    max_step = number(max_step, "max_step")
+    start_tolerance = number(start_tolerance, "start_tolerance")
     if not (start_tolerance >= 0 and math.isfinite(start_tolerance)):
         raise SimulationError(f"start_tolerance must be finite and >= 0, got {start_tolerance!r}")
     if integrator not in INTEGRATORS:
@@ -153,7 +149,7 @@ def simulate(
         limits[name] = float(bound)
 
     n, k = plant.n, plant.kappa
-    x, projected = _checked_start(plant, x, start_tolerance, project_start)
+    x, projected = checked_start(plant, x, start_tolerance, project_start)
     ticks = max(1, int(round(duration / period)))
     N = ticks + 1
     ran = ticks * period
@@ -257,7 +253,7 @@ def simulate(
                     f"has {n} joints and needs shape ({n},)"
                 )
             if i == 0:
-                _check_output(out, n, k, type(controller).__name__)
+                check_output_shapes(out, n, k, type(controller).__name__)
             row = np.concatenate((x, meas.tau_s, meas.lam, u, psi), out=table[i])
             if not (np.abs(row) <= limit_row).all():  # also catches NaN
                 name, detail = _violation(row, columns, limits)
@@ -312,68 +308,6 @@ def simulate(
         raise
     bar.close()
     return RunLog(signals(N), extras, {**meta, "status": "completed"})
-
-
-def _check_output(out: ControlOutput, n: int, k: int, name: str) -> None:
-    """The shapes of a controller's first output, with a message naming the wrong one."""
-    for what, value, shape in (
-        ("tau_sd", out.tau_sd, (n,)),
-        ("lam_des", out.lam_des, (k,)),
-        ("q_des", out.q_des, (n,)),
-    ):
-        if value is not None and np.shape(value) != shape:
-            hint = f" (e.g. ConstantTorque(u, kappa={k}))" if what == "lam_des" else ""
-            raise SimulationError(
-                f"{name}.step returned {what} of shape {np.shape(value)}; this plant (n = {n}, "
-                f"kappa = {k}) needs shape {shape}{hint}"
-            )
-
-
-def _number(value: Any, what: str) -> float:
-    """``value`` as a float, or a :class:`SimulationError` naming it."""
-    try:
-        return float(value)
-    except (TypeError, ValueError):
-        raise SimulationError(f"{what} must be a number [s], got {value!r}") from None
-
-
-def _checked_start(
-    plant: Plant, x: np.ndarray, tol: float, project: bool
-) -> tuple[np.ndarray, dict[str, float] | None]:
-    """The start state, checked (finite, on the constraint) or projected onto it."""
-    n = plant.n
-    if not np.all(np.isfinite(x)):
-        bad = [int(i) for i in np.flatnonzero(~np.isfinite(x))]
-        raise SimulationError(
-            f"the start state must be finite; entries {bad} of (q, q', q_m, q_m') are {x[bad]}"
-        )
-    if plant.kappa == 0:
-        return x, None
-    system = plant.system
-    q, v = x[:n], x[n : 2 * n]
-    kin = system.kinematics(q)
-    err = float(np.max(np.abs(kin.psi)))
-    verr = float(np.max(np.abs(kin.J @ v)))
-    vtol = tol * max(1.0, float(np.max(np.abs(v), initial=0.0)))
-    if err <= tol and verr <= vtol:
-        return x, None
-    if not project:
-        what = (
-            f"q0 = {np.round(q, 6).tolist()} is off the constraint: |Psi| = {err:.3g} > "
-            f"tolerance {tol:g}"
-            if err > tol
-            else f"q0' = {np.round(v, 6).tolist()} leaves the constraint: |J_c q0'| = "
-            f"{verr:.3g} > tolerance {vtol:g}"
-        )
-        raise OffConstraintError(
-            f"{what}; start on it (Plant.state(q), ConstrainedRobot.project(q)), pass "
-            "project_start=True to project it, or a larger start_tolerance"
-        )
-    q = system.project(q)
-    v = system.L(q) @ v[system.independent]
-    x = x.copy()
-    x[:n], x[n : 2 * n] = q, v
-    return x, {"psi_before": err, "velocity_residual_before": verr}
 
 
 def _columns(n: int, k: int) -> dict[str, tuple[int, int]]:

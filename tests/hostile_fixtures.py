@@ -6,6 +6,7 @@ import xml.etree.ElementTree as ET
 from collections.abc import Callable
 
 import numpy as np
+import pytest
 
 import flexjoint as fj
 from flexjoint.drives import Drives, JointDrive
@@ -77,3 +78,13 @@ def same_log(a: fj.RunLog, b: fj.RunLog) -> bool:
         and all(np.array_equal(a.extras[s], b.extras[s]) for s in a.extras)
         and a.metadata.get("scenario") == b.metadata.get("scenario")
     )
+
+
+def check(make, exc, *parts):
+    """``make()`` raises ``exc`` whose message contains every one of ``parts``."""
+    with pytest.raises(exc) as info:
+        make()
+    msg = str(info.value)
+    for part in parts:
+        assert part in msg, (part, msg)
+    return info.value

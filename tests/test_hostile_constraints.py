@@ -1,4 +1,4 @@
-"""Hostile inputs to constraints, sigma, gains, references, trajectories, the plant and simulate.
+"""Hostile inputs to constraints, sigma, gains, references and trajectories.
 
 Each case asserts the flexjoint exception type and that the message names the bad value.
 """
@@ -7,9 +7,9 @@ import math
 
 import numpy as np
 import pytest
+from hostile_fixtures import check
 
 import flexjoint as fj
-from flexjoint.controllers.base import Controller, ControlOutput
 from flexjoint.controllers.gains import MotionGains, TorqueGains
 from flexjoint.controllers.reference import ConstrainedReference
 
@@ -25,33 +25,6 @@ def iris():
 @pytest.fixture(scope="module")
 def system(iris):
     return fj.ConstrainedRobot(iris, fj.Sphere("tool", radius=RADIUS), independent=[0])
-
-
-@pytest.fixture(scope="module", params=["python", "native"])
-def plant(request, system):
-    if request.param == "native":
-        import flexjoint.native as native
-
-        if native.unsupported_reason(system) is not None or not _native_built():
-            pytest.skip("native kernels not built")  # tests/conftest.py require_native covers CI
-    return fj.Plant(system, backend=request.param)
-
-
-def _native_built() -> bool:
-    import flexjoint.native as native
-
-    reason = getattr(native, "unavailable_reason", lambda: None)()
-    return reason is None
-
-
-def check(make, exc, *parts):
-    """``make()`` raises ``exc`` whose message contains every one of ``parts``."""
-    with pytest.raises(exc) as info:
-        make()
-    msg = str(info.value)
-    for part in parts:
-        assert part in msg, (part, msg)
-    return info.value
 
 
 # ------------------------------------------------------------------ constraints
@@ -302,206 +275,3 @@ def test_bad_trajectories(make, parts):
 )
 def test_bad_constant_torque(u, part):
     check(lambda: fj.ConstantTorque(np.array(u), kappa=1), fj.ControllerError, part)
-
-
-# -------------------------------------------------------------------- the plant
-PLANT_CASES = [
-    ("advance-neg", lambda p, x, u: p.advance(x, u, -1e-3), ["-0.001", "backwards"]),
-    ("advance-nan", lambda p, x, u: p.advance(x, u, math.nan), ["nan"]),
-    ("advance-inf", lambda p, x, u: p.advance(x, u, math.inf), ["inf"]),
-    ("advance-text", lambda p, x, u: p.advance(x, u, "1ms"), ["'1ms'"]),
-    ("max-step-zero", lambda p, x, u: p.advance(x, u, 1e-3, max_step=0.0), ["max_step", "0.0"]),
-    ("max-step-neg", lambda p, x, u: p.advance(x, u, 1e-3, max_step=-1.0), ["max_step", "-1.0"]),
-    ("advance-x", lambda p, x, u: p.advance(x[None], u, 1e-3), ["(1, 8)"]),
-    ("advance-u", lambda p, x, u: p.advance(x, np.zeros(3), 1e-3), ["(3,)"]),
-    ("advance-zero-bad-x", lambda p, x, u: p.advance(x[:5], u, 0.0), ["(5,)"]),
-    ("derivative-2d", lambda p, x, u: p.derivative(x[None], u), ["(1, 8)"]),
-    ("derivative-u", lambda p, x, u: p.derivative(x, np.zeros(1)), ["(1,)"]),
-    ("derivative-list", lambda p, x, u: p.derivative([1.0, 2.0], u), ["(2,)"]),
-    ("psi", lambda p, x, u: p.psi(np.zeros(3)), ["(3,)"]),
-    ("force", lambda p, x, u: p.constraint_force(np.zeros(5)), ["(5,)"]),
-    ("measure", lambda p, x, u: p.measure(0.0, x[:4], u), ["(4,)"]),
-    ("state-off", lambda p, x, u: p.state(np.zeros(2)), ["|Psi|"]),
-    ("state-shape", lambda p, x, u: p.state(np.zeros(3)), ["(3,)"]),
-]
-
-
-@pytest.mark.parametrize(
-    ("call", "parts"), [c[1:] for c in PLANT_CASES], ids=[c[0] for c in PLANT_CASES]
-)
-def test_bad_plant_calls(plant, call, parts):
-    x = plant.state(Q_START)
-    check(lambda: call(plant, x, np.zeros(2)), fj.FlexJointError, *parts)
-
-
-def test_advance_by_zero_is_a_copy(plant):
-    x = plant.state(Q_START)
-    y = plant.advance(x, np.zeros(2), 0.0)
-    np.testing.assert_array_equal(y, x)
-    assert y is not x
-
-
-def test_bad_stabilization(system):
-    check(lambda: fj.Plant(system, stabilization=-1.0), fj.SimulationError, "-1.0")
-
-
-# --------------------------------------------------------------------- simulate
-def _sim(plant, **kwargs):
-    args = {
-        "controller": fj.ConstantTorque(np.zeros(2), kappa=1),
-        "x0": plant.state(Q_START),
-        "duration": 0.01,
-        **kwargs,
-    }
-    return fj.simulate(plant, **args)
-
-
-SIM_CASES = [
-    ("duration-zero", {"duration": 0.0}, fj.SimulationError, ["0.0"]),
-    ("duration-neg", {"duration": -1.0}, fj.SimulationError, ["-1.0"]),
-    ("duration-nan", {"duration": math.nan}, fj.SimulationError, ["nan"]),
-    ("duration-text", {"duration": "1s"}, fj.SimulationError, ["'1s'"]),
-    ("duration-short", {"duration": 4e-4}, fj.SimulationError, ["0.0004", "one control period"]),
-    ("max-step-nan", {"max_step": math.nan}, fj.SimulationError, ["max_step", "nan"]),
-    ("max-step-text", {"max_step": "fine"}, fj.SimulationError, ["'fine'"]),
-    ("integrator", {"integrator": "euler"}, fj.SimulationError, ["'euler'"]),
-    ("bound-name", {"bounds": {"speed": 1.0}}, fj.SimulationError, ["'speed'"]),
-    ("bound-neg", {"bounds": {"dq": -1.0}}, fj.SimulationError, ["'dq'", "-1.0"]),
-    ("start-tol", {"start_tolerance": -1.0}, fj.SimulationError, ["start_tolerance", "-1.0"]),
-    ("x0-shape", {"x0": np.zeros(5)}, fj.SimulationError, ["(5,)"]),
-    ("x0-text", {"x0": "rest"}, fj.SimulationError, ["'rest'"]),
-    (
-        "x0-nan",
-        {"x0": np.r_[Q_START, np.nan, 0.0, Q_START, 0.0, 0.0]},
-        fj.SimulationError,
-        ["finite", "[2]"],
-    ),
-    (
-        "x0-off",
-        {"x0": np.r_[Q_START + [0.0, 0.05], 0, 0, Q_START, 0, 0]},
-        fj.OffConstraintError,
-        ["|Psi| = ", "tolerance 1e-06"],
-    ),
-    (
-        "v0-off",
-        {"x0": np.r_[Q_START, 1.0, 1.0, Q_START, 0, 0]},
-        fj.OffConstraintError,
-        ["|J_c q0'| = ", "tolerance"],
-    ),
-    (
-        "no-kappa",
-        {"controller": fj.ConstantTorque(np.zeros(2))},
-        fj.SimulationError,
-        ["lam_des", "(0,)", "kappa=1"],
-    ),
-    (
-        "u-size",
-        {"controller": fj.ConstantTorque(np.zeros(3), kappa=1)},
-        fj.ControllerError,
-        ["3 torques"],
-    ),
-]
-
-
-@pytest.mark.parametrize(
-    ("kwargs", "exc", "parts"), [c[1:] for c in SIM_CASES], ids=[c[0] for c in SIM_CASES]
-)
-def test_bad_simulate_arguments(plant, kwargs, exc, parts):
-    check(lambda: _sim(plant, **kwargs), exc, *parts)
-
-
-@pytest.mark.parametrize(
-    ("args", "part"),
-    [
-        (("a plant", fj.ConstantTorque(np.zeros(2), kappa=1)), "'a plant'"),
-        ((None, None), "None"),
-        ((None, "fast"), "'fast'"),
-    ],
-    ids=["plant", "controller-none", "controller-text"],
-)
-def test_simulate_needs_a_plant_and_a_controller(plant, args, part):
-    the_plant = plant if args[0] is None else args[0]
-    check(lambda: fj.simulate(the_plant, args[1], np.zeros(8), 0.01), fj.SimulationError, part)
-
-
-def test_off_constraint_start_can_be_projected(plant):
-    x0 = np.r_[Q_START + [0.0, 0.01], 0.0, 0.0, Q_START, 0.0, 0.0]
-    log = _sim(plant, x0=x0, project_start=True)
-    assert abs(log.psi[0, 0]) < 1e-10
-    assert log.metadata["start_projected"]["psi_before"] > 1e-4
-    np.testing.assert_allclose(log.q[0, 0], Q_START[0])  # independent joint kept
-
-
-def test_duration_rounded_to_whole_periods_is_recorded(plant):
-    log = _sim(plant, duration=0.0025)  # 2.5 periods of 1 ms
-    assert len(log) == 3 and log.t[-1] == pytest.approx(0.002)
-    assert log.metadata["duration"] == pytest.approx(0.002)
-    assert log.metadata["duration_requested"] == 0.0025
-
-
-class _Failing(Controller):
-    """Fails (with ``error``) at tick ``at``."""
-
-    period = 1e-3
-
-    def __init__(self, error, at=5):
-        self.error, self.at, self.ticks = error, at, 0
-
-    def reset(self):
-        self.ticks = 0
-
-    def step(self, measurement):
-        self.ticks += 1
-        if self.ticks > self.at:
-            raise self.error
-        return ControlOutput(np.zeros(2), np.zeros(2), measurement.q, np.zeros(1))
-
-
-@pytest.mark.parametrize(
-    ("error", "exc", "status"),
-    [
-        (KeyboardInterrupt, fj.SimulationInterrupted, "interrupted"),
-        (lambda: ValueError("bad value 42"), fj.SimulationError, "failed"),
-        (lambda: fj.ControllerError("gains gone"), fj.ControllerError, "failed"),
-        (lambda: np.linalg.LinAlgError("singular 7"), fj.SimulationError, "failed"),
-    ],
-    ids=["ctrl-c", "foreign", "flexjoint", "linalg"],
-)
-def test_every_stop_keeps_its_log(plant, error, exc, status):
-    error = error()
-    with pytest.raises(exc) as info:
-        _sim(plant, controller=_Failing(error), duration=0.05)
-    err = info.value
-    log = err.log
-    assert log.status == status and len(log) == 5
-    assert err.time == pytest.approx(0.005) and log.metadata["stopped_at"] == pytest.approx(0.005)
-    assert str(error).split(" (simulation stopped")[0] in log.metadata["message"]
-    assert "t = 0.0050 s" in str(err) or status == "interrupted"
-    assert np.all(np.isfinite(log.q))
-
-
-def test_error_in_on_tick_keeps_the_ticks_computed(plant):
-    def on_tick(t, x, out):
-        if t > 0.0035:
-            raise RuntimeError("viewer closed")
-
-    with pytest.raises(fj.SimulationError, match="viewer closed") as info:
-        _sim(plant, on_tick=on_tick)
-    assert len(info.value.log) == 5  # the tick at 4 ms is complete and kept
-
-
-def test_user_constraint_turning_nan_mid_run(iris):
-    c = np.zeros(3)
-    calls = []
-
-    def fun(X):  # turns NaN after a while (as a user function might)
-        calls.append(1)
-        return [(X - c) @ (X - c) - RADIUS**2 if len(calls) < 300 else math.nan]
-
-    user = fj.UserConstraint("tool", fun=fun, grad=lambda X: [2 * (X - c)])
-    plant = fj.Plant(fj.ConstrainedRobot(iris, user, independent=[0]), backend="python")
-    ctrl = fj.ConstantTorque(np.array([2.0, 0.0]), kappa=1)
-    with pytest.raises(fj.FlexJointError) as info:
-        fj.simulate(plant, ctrl, plant.state(Q_START), 0.5)
-    assert info.value.log is not None and 0 < len(info.value.log) < 501
-    assert info.value.log.status in ("failed", "diverged")
