@@ -27,6 +27,9 @@ def _title(log: RunLog) -> str:
     status = ""
     if log.diverged:
         status = f" -- diverged at t = {float(log.metadata.get('diverged_at', log.t[-1])):.3f} s"
+    elif log.status in ("interrupted", "failed"):
+        end = float(log.t[-1]) if len(log) else 0.0
+        status = f" -- {log.status} at t = {float(log.metadata.get('stopped_at', end)):.3f} s"
     return f"{name}{f' ({fig})' if fig else ''}{status}"
 
 

@@ -210,6 +210,22 @@ def test_every_stop_keeps_its_log(plant, error, exc, status):
     assert np.all(np.isfinite(log.q))
 
 
+class _WrongShape(_Failing):
+    """Returns a torque of the wrong size from tick ``at`` on."""
+
+    def step(self, measurement):
+        self.ticks += 1
+        u = np.zeros(3 if self.ticks > self.at else 2)
+        return ControlOutput(u, np.zeros(2), measurement.q, np.zeros(1))
+
+
+def test_wrong_shaped_torque_mid_run_keeps_the_log(plant):
+    with pytest.raises(fj.SimulationError, match=r"u of shape \(3,\)") as info:
+        _sim(plant, controller=_WrongShape(None, at=7), duration=0.05)
+    assert info.value.log.status == "failed" and len(info.value.log) == 7
+    assert info.value.time == pytest.approx(0.007)
+
+
 def test_error_in_on_tick_keeps_the_ticks_computed(plant):
     def on_tick(t, x, out):
         if t > 0.0035:
