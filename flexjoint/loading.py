@@ -213,7 +213,13 @@ def load_urdf(
         package_dirs=tuple(package_dirs),
         lock_configuration=tuple(float(x) for x in q_ref),
     )
-    return FlexibleJointRobot(model, resolved, name=name or robot_name, source=source)
+    try:
+        return FlexibleJointRobot(model, resolved, name=name or robot_name, source=source)
+    except DriveError as exc:  # joints missing from, or unknown to, a drive file: name it
+        table = drives if isinstance(drives, (str, Path)) else sidecar if drives is None else None
+        if table is None or not Path(table).exists():
+            raise
+        raise DriveError(f"drive sidecar file {str(table)!r} does not fit {where}: {exc}") from None
 
 
 def load_iris(formula: str = "paper") -> FlexibleJointRobot:

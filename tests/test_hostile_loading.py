@@ -308,6 +308,28 @@ def test_bad_sidecar_file(tmp_path, content, part):
     assert part in str(info.value) and "arm.drives.toml" in str(info.value)
 
 
+@pytest.mark.parametrize(
+    ("table", "part"),
+    [
+        ("[joints.j1]\ninertia = 0.1\nstiffness = 10.0\n", "['j2']"),
+        (
+            "[joints.j1]\ninertia = 0.1\nstiffness = 10.0\n[joints.j2]\ninertia = 0.1\n"
+            "stiffness = 10.0\n[joints.j7]\ninertia = 0.1\nstiffness = 10.0\n",
+            "['j7']",
+        ),
+    ],
+    ids=["joint-missing", "joint-unknown"],
+)
+def test_sidecar_that_does_not_fit_the_urdf(tmp_path, table, part):
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(ARM_URDF)
+    (tmp_path / "arm.drives.toml").write_text(table)
+    with pytest.raises(fj.DriveError) as info:
+        fj.load_urdf(urdf)
+    msg = str(info.value)
+    assert "arm.drives.toml" in msg and part in msg, msg
+
+
 def test_sidecar_that_is_a_folder(tmp_path):
     with pytest.raises(fj.DriveError, match="cannot be read") as info:
         Drives.load(tmp_path)
