@@ -230,6 +230,14 @@ def check_urdf_tree(root: ET.Element, where: str, locked: Sequence[str] = ()) ->
 def check_model(model: pin.Model, where: str) -> None:
     """Refuse a Pinocchio model without moving joints or with an unphysical body inertia.
 
+    Parameters
+    ----------
+    model
+        The model after locked joints were removed (each body merged with the
+        links fixed to it).
+    where
+        How to name the source in messages.
+
     Raises
     ------
     RobotModelError
