@@ -291,6 +291,28 @@ def test_cli_error_mid_run_saves_the_partial_log(tmp_path, capsys, monkeypatch):
     assert log.status == "failed" and len(log) == 21 and "disk on fire" in log.metadata["message"]
 
 
+def test_cli_ctrl_c_at_a_known_tick_saves_exactly_the_ticks_before(tmp_path, capsys, monkeypatch):
+    import flexjoint.simulation as simulation
+
+    real = simulation.Plant.advance
+    calls = []
+
+    def interrupted_advance(self, *args, **kwargs):
+        calls.append(1)
+        if len(calls) > 30:
+            raise KeyboardInterrupt  # what Python raises on SIGINT
+        return real(self, *args, **kwargs)
+
+    monkeypatch.setattr(simulation.Plant, "advance", interrupted_advance)
+    out = tmp_path / "run.npz"
+    code = cli.main(["simulate", "--scenario", "iris-known", "--duration", "1", "--out", str(out)])
+    captured = capsys.readouterr()
+    assert code == 130 and "interrupted at t = 0.0300 s" in captured.err
+    assert "partial run log (31 ticks, interrupted" in captured.out
+    log = fj.RunLog.load(out)
+    assert log.status == "interrupted" and len(log) == 31
+
+
 def test_cli_ctrl_c_saves_the_partial_log(tmp_path):
     out = tmp_path / "run.npz"
     proc = subprocess.Popen(
@@ -301,7 +323,7 @@ def test_cli_ctrl_c_saves_the_partial_log(tmp_path):
         text=True,
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
-    time.sleep(4.0)  # imports, scenario build, some ticks
+    time.sleep(8.0)  # imports, scenario build (~2 s), then ticks: a 500 s run is far from done
     proc.send_signal(signal.SIGINT)
     stdout, stderr = proc.communicate(timeout=60)
     assert proc.returncode == 130, stderr
