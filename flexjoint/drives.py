@@ -128,6 +128,9 @@ class JointDrive:
         self, inertia: float = 1.0, damping: float = 1.0, stiffness: float = 1.0
     ) -> JointDrive:
         """Return a copy with each parameter multiplied by a factor (e.g. a wrong model)."""
+        for name, factor in (("inertia", inertia), ("damping", damping), ("stiffness", stiffness)):
+            if isinstance(factor, bool) or not isinstance(factor, (int, float)):
+                raise DriveError(f"the {name} factor must be a number, got {factor!r}")
         return JointDrive(
             self.inertia * inertia, self.damping * damping, self.stiffness * stiffness
         )
@@ -157,6 +160,10 @@ class Drives:
     @classmethod
     def of(cls, mapping: Mapping[str, JointDrive]) -> Drives:
         """Build from a ``{joint_name: JointDrive}`` mapping."""
+        if not isinstance(mapping, Mapping):
+            raise DriveError(
+                f"drives must be a {{joint name: JointDrive}} mapping, got {mapping!r}"
+            )
         return cls(tuple(mapping.items()))
 
     @classmethod
@@ -211,6 +218,8 @@ class Drives:
         ``damping`` (link side) or ``motor_inertia``, ``motor_damping``,
         ``gear_ratio`` (motor side), and ``stiffness``.
         """
+        if not isinstance(path, (str, Path)) or str(path) == "":
+            raise DriveError(f"Drives.load needs the sidecar file's path, got {path!r}")
         path = Path(path)
         try:
             data = tomllib.loads(path.read_text())

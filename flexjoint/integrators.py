@@ -55,7 +55,23 @@ def integrate_interval(
         Largest RK4 step [s].
     rtol, atol
         Tolerances of the adaptive integrator.
+
+    Raises
+    ------
+    SimulationError
+        ``duration`` negative or not finite, ``max_step`` not > 0, or an unknown method.
     """
+    try:
+        duration, max_step = float(duration), float(max_step)
+    except (TypeError, ValueError):
+        raise SimulationError(
+            f"duration and max_step must be numbers [s], got {duration!r} and {max_step!r}"
+        ) from None
+    if not (0.0 <= duration < math.inf and 0.0 < max_step < math.inf):
+        raise SimulationError(
+            f"need a finite duration >= 0 and a finite max_step > 0 [s], got {duration!r} and "
+            f"{max_step!r}"
+        )
     if method == "rk4":
         steps = max(1, math.ceil(duration / max_step - 1e-9))
         h = duration / steps

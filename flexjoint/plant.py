@@ -74,6 +74,10 @@ class Plant:
     def __init__(
         self, system: ConstrainedRobot, *, stabilization: float = 100.0, backend: str = "auto"
     ) -> None:
+        if not isinstance(system, ConstrainedRobot):
+            raise SimulationError(
+                f"Plant needs a ConstrainedRobot (a robot with its constraints), got {system!r}"
+            )
         if not (np.isfinite(stabilization) and stabilization >= 0):
             raise SimulationError(f"stabilization must be finite and >= 0, got {stabilization!r}")
         self.system = system

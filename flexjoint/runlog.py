@@ -123,7 +123,7 @@ class RunLog:
         FileWriteError
             The file cannot be written (the message names the path and the cause).
         """
-        path = Path(path)
+        path = _path(path, "save")
         meta: dict[str, Any] = {
             "format": FORMAT,
             "format_version": FORMAT_VERSION,
@@ -152,7 +152,7 @@ class RunLog:
             version (missing, a folder, damaged, foreign, inconsistent); the
             message names the path.
         """
-        path = Path(path)
+        path = _path(path, "load")
         if not path.exists():
             raise RunLogError(f"run log {str(path)!r} does not exist")
         if path.is_dir():
@@ -236,6 +236,13 @@ def _check_arrays(path: Path, contents: dict[str, np.ndarray], manifest: Any) ->
             raise RunLogError(
                 f"{where}: signal {name!r} has shape {arr.shape}; it must be {want}-D (time-major)"
             )
+
+
+def _path(path: Any, verb: str) -> Path:
+    """``path`` as a :class:`Path`, or a :class:`RunLogError` naming it."""
+    if not isinstance(path, (str, Path)) or str(path) == "":
+        raise RunLogError(f"RunLog.{verb} needs a file path (str or Path), got {path!r}")
+    return Path(path)
 
 
 def _metadata_json(meta: dict[str, Any]) -> str:

@@ -138,15 +138,22 @@ def simulate(
         raise SimulationError(f"unknown integrator {integrator!r}; use one of {INTEGRATORS}")
     if not (max_step > 0 and math.isfinite(max_step)):
         raise SimulationError(f"max_step must be finite and > 0 [s], got {max_step!r}")
+    if bounds is not None and not isinstance(bounds, Mapping):
+        raise SimulationError(f"bounds must be a {{signal: max |value|}} mapping, got {bounds!r}")
+    if metadata is not None and not isinstance(metadata, Mapping):
+        raise SimulationError(f"metadata must be a mapping (e.g. a dict), got {metadata!r}")
+    if on_tick is not None and not callable(on_tick):
+        raise SimulationError(f"on_tick must be callable as on_tick(t, x, output), got {on_tick!r}")
     limits = dict(DEFAULT_BOUNDS)
     for name, bound in (bounds or {}).items():
         if name not in BOUND_SIGNALS:
             raise SimulationError(
                 f"cannot bound unknown signal {name!r}; use one of {BOUND_SIGNALS}"
             )
-        if not float(bound) > 0:
+        value = number(bound, f"bound of {name!r}")
+        if not value > 0:
             raise SimulationError(f"bound of {name!r} must be > 0, got {bound!r}")
-        limits[name] = float(bound)
+        limits[name] = value
 
     n, k = plant.n, plant.kappa
     x, projected = checked_start(plant, x, start_tolerance, project_start)

@@ -59,13 +59,19 @@ class RobotSource:
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> RobotSource:
         """Inverse of :meth:`to_dict`."""
-        return cls(
-            kind=str(data["kind"]),
-            location=str(data["location"]),
-            locked_joints=tuple(data.get("locked_joints", ())),
-            package_dirs=tuple(data.get("package_dirs", ())),
-            lock_configuration=tuple(float(x) for x in data.get("lock_configuration", ())),
-        )
+        try:
+            return cls(
+                kind=str(data["kind"]),
+                location=str(data["location"]),
+                locked_joints=tuple(data.get("locked_joints", ())),
+                package_dirs=tuple(data.get("package_dirs", ())),
+                lock_configuration=tuple(float(x) for x in data.get("lock_configuration", ())),
+            )
+        except (KeyError, TypeError, ValueError, AttributeError) as exc:
+            raise RobotModelError(
+                f"robot source {data!r} is incomplete or damaged ({type(exc).__name__}: {exc}); "
+                "it needs 'kind' and 'location' (as written by RobotSource.to_dict)"
+            ) from None
 
 
 def data_path(name: str) -> Path:

@@ -159,6 +159,8 @@ class Spline(Trajectory):
         values = _floats(values, "values", atleast_1d=False)
         if values.ndim == 1:
             values = values[:, None]
+        if values.ndim != 2:
+            raise TrajectoryError(f"values must be (N, dim), got shape {values.shape}")
         if times.ndim != 1 or len(times) < 6 or values.shape[0] != len(times):
             raise TrajectoryError(
                 "need >= 6 sample times (N,) and values (N, dim), got "

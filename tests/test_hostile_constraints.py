@@ -260,6 +260,7 @@ TRAJECTORY_CASES = [
     ("spline-order", lambda: fj.Spline(-np.arange(8.0), np.zeros(8)), ["increase"]),
     ("spline-nan", lambda: fj.Spline(np.arange(8.0), np.full(8, math.nan)), ["finite"]),
     ("spline-text", lambda: fj.Spline("abc", np.zeros(8)), ["times", "'abc'"]),
+    ("spline-3d", lambda: fj.Spline(np.arange(8.0), np.zeros((8, 2, 2))), ["(8, 2, 2)"]),
 ]
 
 

@@ -181,6 +181,21 @@ def test_bad_load_options(kwargs, exc, part):
     assert part in str(info.value), str(info.value)
 
 
+@pytest.mark.parametrize(
+    ("source", "part"),
+    [
+        ({}, "'kind'"),
+        ({"kind": "iris"}, "'location'"),
+        ({"kind": "warp", "location": "x"}, "'warp'"),
+    ],
+    ids=["empty", "no-location", "unknown-kind"],
+)
+def test_bad_robot_source(source, part):
+    with pytest.raises(fj.RobotModelError) as info:
+        fj.load_robot(source)
+    assert part in str(info.value), str(info.value)
+
+
 def test_mimic_joint_that_is_locked_is_accepted():
     robot = fj.load_urdf(
         mutated(lambda r: element(r, J2).append(_mimic())),
@@ -366,6 +381,9 @@ def test_negative_transmission_reduction_names_joint_and_file(tmp_path):
         (lambda: Drives((("j1", JointDrive(1, 1, 1)), ("j1", JointDrive(1, 1, 1)))), "['j1']"),
         (lambda: Drives((("j1", 5.0),)), "'j1'"),
         (lambda: DRIVES["wrist"], "'wrist'"),
+        (lambda: Drives.of("abc"), "'abc'"),
+        (lambda: Drives.load(None), "None"),
+        (lambda: DRIVES.scaled(stiffness="x"), "'x'"),
     ],
     ids=[
         "text",
@@ -378,6 +396,9 @@ def test_negative_transmission_reduction_names_joint_and_file(tmp_path):
         "duplicate",
         "not-a-drive",
         "unknown-joint",
+        "of-text",
+        "load-none",
+        "scaled-text",
     ],
 )
 def test_bad_drive_objects(make, part):

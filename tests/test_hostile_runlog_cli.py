@@ -135,6 +135,15 @@ def test_bad_run_log_construction(make, part):
     assert part in str(info.value), str(info.value)
 
 
+@pytest.mark.parametrize("path", [123, None, ""], ids=["int", "none", "empty"])
+def test_run_log_path_must_be_a_path(path):
+    with pytest.raises(fj.RunLogError, match="path") as info:
+        fj.RunLog.load(path)
+    assert repr(path) in str(info.value)
+    with pytest.raises(fj.RunLogError, match="path"):
+        small_log().save(path)
+
+
 def test_log_path_that_is_a_folder(tmp_path):
     with pytest.raises(fj.RunLogError, match="is a folder") as info:
         fj.RunLog.load(tmp_path)

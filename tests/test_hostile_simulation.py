@@ -71,6 +71,27 @@ def test_advance_by_zero_is_a_copy(plant):
     assert y is not x
 
 
+def test_plant_needs_a_constrained_robot(iris):
+    check(lambda: fj.Plant(iris), fj.SimulationError, "ConstrainedRobot", "FlexibleJointRobot")
+
+
+@pytest.mark.parametrize(
+    ("args", "part"),
+    [((-1.0,), "-1.0"), ((1.0, 0.0), "0.0"), (("soon",), "'soon'")],
+    ids=["negative", "max-step", "text"],
+)
+def test_bad_integrate_interval(args, part):
+    from flexjoint.integrators import integrate_interval
+
+    duration, *rest = args
+    kwargs = {"max_step": rest[0]} if rest else {}
+    check(
+        lambda: integrate_interval(lambda y: -y, np.ones(1), duration, **kwargs),
+        fj.SimulationError,
+        part,
+    )
+
+
 def test_bad_stabilization(system):
     check(lambda: fj.Plant(system, stabilization=-1.0), fj.SimulationError, "-1.0")
 
@@ -98,6 +119,10 @@ SIM_CASES = [
     ("bound-name", {"bounds": {"speed": 1.0}}, fj.SimulationError, ["'speed'"]),
     ("bound-neg", {"bounds": {"dq": -1.0}}, fj.SimulationError, ["'dq'", "-1.0"]),
     ("start-tol", {"start_tolerance": -1.0}, fj.SimulationError, ["start_tolerance", "-1.0"]),
+    ("bounds-text", {"bounds": "tight"}, fj.SimulationError, ["'tight'"]),
+    ("bound-text", {"bounds": {"dq": "big"}}, fj.SimulationError, ["'dq'", "'big'"]),
+    ("metadata-text", {"metadata": "run 1"}, fj.SimulationError, ["'run 1'"]),
+    ("on-tick", {"on_tick": 5}, fj.SimulationError, ["on_tick", "5"]),
     ("x0-shape", {"x0": np.zeros(5)}, fj.SimulationError, ["(5,)"]),
     ("x0-text", {"x0": "rest"}, fj.SimulationError, ["'rest'"]),
     (
