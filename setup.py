@@ -55,7 +55,13 @@ def _extensions() -> list[Extension]:
         extra_link_args=["-s"],
         language="c++",
         optional=True,
-        depends=["flexjoint/_native/system.hpp"],
+        depends=[
+            "flexjoint/_native/system.hpp",
+            "flexjoint/_native/bind_system.hpp",
+            "flexjoint/_native/control_laws.hpp",
+            "flexjoint/_native/description.hpp",
+            "flexjoint/_native/py_arrays.hpp",
+        ],
     )
     return [
         Extension("flexjoint._native_plant", ["flexjoint/_native/plant.cpp"], **common),

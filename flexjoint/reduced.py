@@ -1,33 +1,29 @@
 """A robot under end-effector constraints: J_c, partition, sigma, L, L' and eqs. (9)-(15).
 
-``Psi(q) = Phi(H(q))`` stacks every constraint (kappa rows). ``J_c = dPhi/dX dH/dq``
-uses Pinocchio frame Jacobians (LOCAL_WORLD_ALIGNED, linear rows), and
-``J_c'`` uses Pinocchio's Jacobian time variation plus the constraint Hessian:
-``J_c' = (H X')^T J + dPhi/dX J'``.
+``Psi(q) = Phi(H(q))`` stacks every constraint (kappa rows). ``J_c = dPhi/dX dH/dq`` uses
+Pinocchio frame Jacobians (LOCAL_WORLD_ALIGNED, linear rows), and ``J_c'`` Pinocchio's Jacobian
+time variation plus the constraint Hessian: ``J_c' = (H X')^T J + dPhi/dX J'``.
 
-The partition ``q = (q^1, q^2)`` puts the ``n - kappa`` independent joints in
-``q^1``; then ``L = [I; -(dPsi/dq^2)^-1 dPsi/dq^1]`` (rows in joint order) and
-``L' = [0; -(dPsi/dq^2)^-1 J_c' L]``.
+The partition ``q = (q^1, q^2)`` puts the ``n - kappa`` independent joints in ``q^1``; then
+``L = [I; -(dPsi/dq^2)^-1 dPsi/dq^1]`` (rows in joint order), ``L' = [0; -(dPsi/dq^2)^-1 J_c' L]``.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Unpack
 
 import numpy as np
 import pinocchio as pin
 import scipy.linalg
 
+from . import native
+from . import sigma as newton
 from .constraints import Constraint
-from .exceptions import (
-    ConstraintError,
-    OffConstraintError,
-    SingularConstraintError,
-)
+from .exceptions import ConstraintError, OffConstraintError, SingularConstraintError
 from .robot import FlexibleJointRobot
-from .sigma import SigmaSolver
+from .sigma import Newton
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -51,7 +47,7 @@ class ConstraintKinematics:
     Jdot: np.ndarray | None
 
 
-class ConstrainedRobot(SigmaSolver):
+class ConstrainedRobot:
     """A :class:`FlexibleJointRobot` whose end effector obeys ``Phi(X) = 0``.
 
     Parameters
@@ -167,15 +163,44 @@ class ConstrainedRobot(SigmaSolver):
 
     def __getstate__(self) -> dict[str, Any]:
         """Copies and pickles leave the compiled kernel behind (it is rebuilt on use)."""
-        state = self.__dict__.copy()
-        state["_native"] = None
-        return state
+        return {**self.__dict__, "_native": None}
 
     # ----------------------------------------------------------- basics
     @property
     def n(self) -> int:
         """Number of joints."""
         return self.robot.n
+
+    @property
+    def n_free(self) -> int:
+        """Degrees of freedom left by the constraints, ``n - kappa``."""
+        return self.robot.n - self.kappa
+
+    def full(self, q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
+        """Assemble ``q`` (n,) from ``q^1`` (n - kappa,) and ``q^2`` (kappa,), eq. (9)."""
+        q = np.empty(self.robot.n)
+        q[self.independent] = q1
+        q[self.dependent] = q2
+        return q
+
+    def sigma(self, q1: np.ndarray, guess: Any = None, **kw: Unpack[Newton]) -> np.ndarray:
+        """``q^2 = sigma(q^1)`` (kappa,), eq. (10): :func:`.sigma.sigma` (``tol``, ``max_iter``)."""
+        return newton.sigma(self, self._kernel(), q1, guess, **kw)
+
+    def sigma_path(self, Q1: np.ndarray, guess: Any, **kw: Unpack[Newton]) -> np.ndarray:
+        """:meth:`sigma` along the rows of ``Q1`` (N, n - kappa): :func:`.sigma.sigma_path`."""
+        return newton.sigma_path(self, self._kernel(), Q1, guess, **kw)
+
+    def project(self, q: np.ndarray, **kw: Unpack[Newton]) -> np.ndarray:
+        """``q`` (n,) moved onto the constraint at the same ``q^1``: :func:`.sigma.project`."""
+        return newton.project(self, self._kernel(), q, **kw)
+
+    def _kernel(self) -> Any:
+        """The compiled kinematics of :mod:`flexjoint.native` (built once), or None."""
+        if self._native is None:
+            ok = self.backend != "python" and native.unsupported_reason(self) is None
+            self._native = native.native_system(self) if ok else False
+        return self._native or None
 
     def __repr__(self) -> str:
         names = [self.robot.joint_names[i] for i in self.independent]
@@ -235,8 +260,7 @@ class ConstrainedRobot(SigmaSolver):
         """``(J_c (kappa, n), gamma (kappa,))`` with ``gamma = J_c' q' + 2 w Psi' + w^2 Psi``.
 
         Hot path of the plant: ``data`` must hold ``pin.computeAllTerms(model, data, q, v)``
-        (joint placements, Jacobians, velocities and zero-acceleration drift), so
-        no kinematics is repeated here.
+        (placements, Jacobians, velocities, zero-acceleration drift): no kinematics repeated.
         """
         model = self.robot.model
         if len(self._pairs) == 1:
@@ -305,9 +329,9 @@ class ConstrainedRobot(SigmaSolver):
     def _dependent_inverse(self, J: np.ndarray, q: np.ndarray) -> np.ndarray:
         """``(dPsi/dq^2)^-1`` (kappa, kappa), with :meth:`_dependent_block`'s singularity test.
 
-        The common, well-conditioned case needs no SVD: ``1/||A2^-1||_F`` bounds
-        the smallest singular value from below and ``||J||_F`` bounds the largest
-        from above, so the exact test runs only when these bounds are inconclusive.
+        The common, well-conditioned case needs no SVD: ``1/||A2^-1||_F`` bounds the smallest
+        singular value from below and ``||J||_F`` the largest from above, so the exact test
+        runs only when these bounds are inconclusive.
         """
         A2 = J[:, self.dependent]
         tol = self.singular_tol

@@ -38,7 +38,6 @@ import flexjoint as fj
 from flexjoint.benchmarking.cases import ARMS, Case, arm_case, iris_case
 from flexjoint.benchmarking.timing import record
 from flexjoint.controllers.base import Controller, ControlOutput
-from flexjoint.controllers.motion import AdaptiveMotionController
 from flexjoint.controllers.recipe import Adaptation, Robust, rigid_baseline, two_stage
 from flexjoint.controllers.reference import ConstrainedReference
 from flexjoint.controllers.two_stage import TwoStageController
@@ -185,15 +184,16 @@ def replay(nat: Any, py: Any, meas: Any) -> dict[str, float]:
     two_stage = isinstance(py, TwoStageController)
     for m in meas:
         if two_stage:  # the Python q'' estimate at this tick, before the Python step
-            terms = py.motion.desired_torque(m.t, m.q, m.dq, py.motion.z)
-            ddq = py.motion.link_acceleration(m.q, m.dq, m.tau_s, terms)
+            P = py.state.P_hat
+            terms = py.motion.desired_torque(m.t, m.q, m.dq, py.state.z, P)
+            ddq = py.motion.link_acceleration(m.q, m.dq, m.tau_s, P, terms)
         a, b = nat.step(m), py.step(m)
         outs.append((a, b))
         taus.append(_max(b.tau_sd))
         note(compare(a, b, max(taus[-3:]), T))
-        note({"z (after)": _rel(nat.motion.z, py.motion.z)})
-        if isinstance(py.motion, AdaptiveMotionController):
-            note({"P_hat (after)": _rel(nat.motion.P_hat, py.motion.P_hat)})
+        note({"z (after)": _rel(nat.state.z, py.state.z)})
+        if py.state.P_hat is not None:
+            note({"P_hat (after)": _rel(nat.state.P_hat, py.state.P_hat)})
         if not two_stage:
             note({"u": _rel(a.u, b.u)})
             continue

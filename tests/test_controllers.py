@@ -15,9 +15,9 @@ import pytest
 import flexjoint as fj
 from flexjoint import native
 from flexjoint.controllers.gains import MotionGains, TorqueGains, check_gains
-from flexjoint.controllers.motion import ConstrainedMotionController
+from flexjoint.controllers.motion import ConstrainedMotionStage
 from flexjoint.controllers.reference import ConstrainedReference
-from flexjoint.controllers.torque import JointTorqueController
+from flexjoint.controllers.torque import JointTorqueStage
 from flexjoint.controllers.two_stage import TwoStageController
 from flexjoint.exceptions import ControllerError, GainError, TrajectoryError
 from flexjoint.measurement import A1_FIELDS, Measurement
@@ -61,8 +61,8 @@ def test_gains_violating_lemma_1_are_refused() -> None:
     ref = iris_reference(system)
     mg = MotionGains.make(2, 1, 0.01, 25.0, 10.0)  # 1/(4 K_lD) = 25 > Lambda_t^2 K_tD
     tg = TorqueGains.make(2, (0.015, 0.012), (20.0, 25.0))
-    motion = ConstrainedMotionController(system, ref, mg)
-    torque = JointTorqueController(system.robot, tg)
+    motion = ConstrainedMotionStage(system, ref, mg)
+    torque = JointTorqueStage(system.robot, tg)
     with pytest.raises(GainError, match="Lemma 1 FAILS"):
         TwoStageController(motion, torque)
     c = TwoStageController(motion, torque, allow_unstable_gains=True)
@@ -91,7 +91,7 @@ def test_bad_torque_gains_and_mismatched_arm() -> None:
         TorqueGains.make(2, 0.1, np.nan)
     system = iris_system()
     with pytest.raises(ControllerError, match="MotionGains.make"):
-        ConstrainedMotionController(system, iris_reference(system), MotionGains.make(3, 1, 1, 1, 1))
+        ConstrainedMotionStage(system, iris_reference(system), MotionGains.make(3, 1, 1, 1, 1))
 
 
 def test_trajectory_leaving_reachable_set() -> None:
@@ -115,12 +115,12 @@ def test_controller_sees_measurements_and_its_own_model(backend: str) -> None:
     b = _build("iris-adaptive-robust", 0.01, backend)
     c = b.controller
     assert isinstance(c, TwoStageController)
-    assert c.motion.model is not b.plant.system
+    assert c.motion.system is not b.plant.system
     assert c.motion.robot is not b.plant.robot
-    assert c.torque.model is not b.plant.robot
+    assert c.torque.robot is not b.plant.robot
     # docs/scenario.md, parameter uncertainty: the model starts wrong
-    assert not np.allclose(c.motion.parameters, b.plant.robot.inertial_parameters())
-    assert not np.allclose(c.torque.model.stiffness, b.plant.robot.stiffness)
+    assert not np.allclose(c.state.P_hat, b.plant.robot.inertial_parameters())
+    assert not np.allclose(c.torque.robot.stiffness, b.plant.robot.stiffness)
     seen = []
 
     class Spy(fj.Controller):
@@ -207,14 +207,15 @@ def test_python_fast_link_acceleration_matches_the_reduced_solve() -> None:
     b = _build("iris-adaptive-robust", 0.01, "python")
     motion = b.controller.motion
     rng = np.random.default_rng(5)
-    system = motion.model
+    system = motion.system
     for _ in range(5):
         q = system.project(np.array([rng.uniform(-1.5, 0.5), 1.0]))
         dq = system.L(q) @ rng.normal(size=1)
         tau_s = rng.normal(size=2)
-        terms = motion.desired_torque(0.3, q, dq, np.zeros(1))
-        fast = motion.link_acceleration(q, dq, tau_s, terms)
-        slow = motion.link_acceleration(q, dq, tau_s)
+        P = b.controller.state.P_hat
+        terms = motion.desired_torque(0.3, q, dq, np.zeros(1), P)
+        fast = motion.link_acceleration(q, dq, tau_s, P, terms)
+        slow = motion.link_acceleration(q, dq, tau_s, P)
         assert np.allclose(fast, slow, rtol=1e-10, atol=1e-10)
 
 
@@ -225,8 +226,8 @@ def test_two_stage_on_a_free_arm_kappa_0(backend: str) -> None:
     plant = fj.Plant(truth, backend=backend)
     x0 = plant.state(np.array([-0.45, 0.55]))  # 0.05 rad off the reference's start
     ref = ConstrainedReference(model, Polynomial([-0.5, 0.5], [0.5, 1.0], 2.0), np.zeros(0))
-    motion = ConstrainedMotionController(model, ref, MotionGains.make(2, 0, 2.0, 25.0))
-    torque = JointTorqueController(model.robot, TorqueGains.make(2, (0.015, 0.012), (20, 25)))
+    motion = ConstrainedMotionStage(model, ref, MotionGains.make(2, 0, 2.0, 25.0))
+    torque = JointTorqueStage(model.robot, TorqueGains.make(2, (0.015, 0.012), (20, 25)))
     controller = TwoStageController(motion, torque, backend=backend)
     log = fj.simulate(plant, controller, x0, 4.0)
     assert log.metadata["plant_backend"] == log.metadata["controller_backend"] == backend
@@ -261,7 +262,7 @@ def test_closed_loop_halving_the_step_changes_nothing_material(
 
 def test_adaptive_with_base_parameters_beats_nonadaptive(backend: str) -> None:
     b, adaptive = _run("iris-adaptive-robust", 5.0, backend, base=True)
-    assert b.controller.motion.parameters.size < 20
+    assert b.controller.state.P_hat.size < 20
     _, fixed = _run("iris-nonadaptive", 6.0, backend)  # its first 5 s (the run is cached)
     late = adaptive.t > 4.0
     e_ad = np.abs(adaptive.q[late] - adaptive.q_des[late]).max()

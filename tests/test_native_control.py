@@ -11,16 +11,17 @@ import numpy as np
 import pytest
 from native_recipe import (
     VARIANTS,
+    _max,
     _rel,
     assert_close,
     case,
+    compare,
     measurements,
     pair,
     replay,
 )
 
 import flexjoint as fj
-from flexjoint.controllers.motion import AdaptiveMotionController
 from flexjoint.controllers.reference import ConstrainedReference
 from flexjoint.controllers.two_stage import TwoStageController
 from flexjoint.trajectories import Polynomial, Spline
@@ -48,9 +49,11 @@ def test_native_step_equals_python_step(name: str, spec: str) -> None:
     # reset() restarts both (state, differences, model); a second replay repeats the first
     nat.reset()
     py.reset()
-    assert np.all(nat.motion.z == 0) and nat.motion.z.shape == py.motion.z.shape
-    if isinstance(nat.motion, AdaptiveMotionController):
-        assert np.array_equal(nat.motion.P_hat, py.motion.P_hat)
+    assert np.all(nat.state.z == 0) and nat.state.z.shape == py.state.z.shape
+    assert not nat.state.has_differences and not py.state.has_differences
+    if nat.state.P_hat is not None:
+        assert py.state.P_hat is not None
+        assert np.array_equal(nat.state.P_hat, py.state.P_hat)
     outs = [nat.step(m) for m in meas[:20]]
     nat.reset()
     again = [nat.step(m) for m in meas[:20]]
@@ -87,7 +90,7 @@ def test_python_evaluated_references() -> None:
     nat, py = pair("iris", "known")
     meas = measurements("iris")
     assert_close(replay(nat, py, meas[:40]))
-    swapped = ConstrainedReference(nat.motion.model, trajectories[0], 10.0, q_guess=c.q0)
+    swapped = ConstrainedReference(nat.motion.system, trajectories[0], 10.0, q_guess=c.q0)
     original = nat.motion.reference
     nat.motion.reference = py.motion.reference = swapped
     assert_close(replay(nat, py, meas[40:80]))
@@ -97,19 +100,42 @@ def test_python_evaluated_references() -> None:
 
 @pytest.mark.parametrize("spec", ["known", "adaptive-base+robust", "rigid-rotor"])
 def test_alternating_python_and_native_steps(spec: str) -> None:
-    """Python steps in between hand the state back and forth (differences, P_hat, model)."""
+    """One controller, its ticks alternating between the backends, equals a pure Python run.
+
+    Each tick takes the state the previous one returned (z, P_hat, the differencing
+    memory), whichever backend made it: nothing is handed over by hand.
+    """
     nat, py = pair("panda", spec)
     meas = measurements("panda")
+    state = nat.state
     worst: dict[str, float] = {}
+    taus: list[float] = []
+    python_ticks = 0
     for k, m in enumerate(meas):
-        if k % 7 in (3, 4):  # two Python steps of the native controller
-            a, b = nat._step_python(m), py.step(m)
-            errors = {
-                "tau_sd": _rel(a.tau_sd, b.tau_sd),
-                "z (after)": _rel(nat.motion.z, py.motion.z),
-            }
+        if k % 7 in (3, 4):  # two Python ticks of the native controller
+            a, state = nat._step_python(m, state)
+            python_ticks += 1
         else:
-            errors = replay(nat, py, [m])
+            a, state = nat.tick(m, state)
+        b = py.step(m)
+        taus.append(_max(b.tau_sd))
+        errors = compare(a, b, max(taus[-3:]), nat.period)
+        errors["z (after)"] = _rel(state.z, py.state.z)
+        if py.state.P_hat is not None:
+            assert state.P_hat is not None
+            errors["P_hat (after)"] = _rel(state.P_hat, py.state.P_hat)
+        if py.state.tau_sd_prev is not None:
+            assert state.tau_sd_prev is not None and state.tau_sd_dot_prev is not None
+            errors["tau_sd (kept)"] = _rel(state.tau_sd_prev, py.state.tau_sd_prev)
+            assert py.state.tau_sd_dot_prev is not None
+            T = nat.period
+            errors["tau_sd' (kept)"] = _rel(
+                state.tau_sd_dot_prev, py.state.tau_sd_dot_prev, 2 * max(taus[-3:]) / T
+            )
         for key, v in errors.items():
             worst[key] = max(worst.get(key, 0.0), v)
+    assert python_ticks > 10 and nat.native
+    assert {"tau_sd", "z", "z (after)"} <= set(worst)
     assert_close(worst)
+    # tick() left the controller's own state alone: it is still the initial one
+    assert not nat.state.has_differences and np.all(nat.state.z == 0)

@@ -14,31 +14,40 @@ from native_recipe import TOL, _rel, assert_close, build, case, measurements, pa
 import flexjoint as fj
 from flexjoint import native
 from flexjoint.controllers.gains import MotionGains, TorqueGains
-from flexjoint.controllers.motion import ConstrainedMotionController, RigidMotionController
+from flexjoint.controllers.motion import ConstrainedMotionStage, RigidMotionStage
 from flexjoint.controllers.reference import ConstrainedReference
 from flexjoint.controllers.rigid import RigidBaselineController
-from flexjoint.controllers.torque import JointTorqueController
+from flexjoint.controllers.torque import JointTorqueStage
 from flexjoint.controllers.two_stage import TwoStageController
 from flexjoint.exceptions import FlexJointError, SingularConstraintError
 from flexjoint.scenarios import IRIS_Q0, IRIS_RADIUS
 
 
-def test_adaptive_model_follows_the_estimate() -> None:
-    """The Python model of the adaptive stage reflects P_hat whenever it is read."""
+def test_adaptive_inertias_are_a_cache_of_the_estimate_given() -> None:
+    """The adaptive stage's Pinocchio inertias follow whichever P_hat it is handed."""
     nat, py = pair("ur5", "adaptive+robust")
-    replay(nat, py, measurements("ur5")[:30])
-    motion = nat.motion
-    assert motion._stale_P is not None  # left behind by the native steps ...
-    model = motion.robot.model  # ... and synced on reading
-    assert motion._stale_P is None
+    meas = measurements("ur5")
+    assert_close(replay(nat, py, meas[:30]))
+    motion = py.motion
+    P_end, P_start = py.state.P_hat, motion.initial_parameters()
+    assert P_end is not None and nat.state.P_hat is not None
+    assert not np.allclose(P_end, P_start, rtol=1e-6)  # the estimate moved
+    m = meas[30]
+    a_end = motion.link_acceleration(m.q, m.dq, m.tau_s, P_end)
+    a_start = motion.link_acceleration(m.q, m.dq, m.tau_s, P_start)
+    assert np.array_equal(motion.link_acceleration(m.q, m.dq, m.tau_s, P_end), a_end)
+    assert not np.allclose(a_end, a_start, rtol=1e-9)
+    model = motion.robot.model  # left at the last estimate given (P_end)
     P = np.concatenate([model.inertias[j].toDynamicParameters() for j in range(1, model.njoints)])
-    ref = py.motion.robot.model
-    P_py = np.concatenate([ref.inertias[j].toDynamicParameters() for j in range(1, ref.njoints)])
-    assert _rel(P, P_py) < TOL
-    assert _rel(P, motion.full_parameters(motion.P_hat)) < TOL
-    assert not np.allclose(P, motion._P0, rtol=1e-6)  # the estimate moved
+    assert _rel(P, motion.full_parameters(P_end)) < TOL
+    # the q'' estimate equals that of a known-parameter stage on a robot with those inertias
+    robot = motion.robot.with_inertial_parameters(motion.full_parameters(P_end))
+    own = motion.system
+    system = fj.ConstrainedRobot(robot, own.constraints, independent=own.independent.tolist())
+    known = ConstrainedMotionStage(system, motion.reference, motion.gains)
+    assert _rel(known.link_acceleration(m.q, m.dq, m.tau_s), a_end) < TOL
     nat.reset()
-    assert motion._stale_P is None and np.array_equal(motion.P_hat, motion._P0)
+    assert nat.state.P_hat is not None and np.array_equal(nat.state.P_hat, P_start)
 
 
 def test_singular_jacobian_raises_the_python_error() -> None:
@@ -73,16 +82,16 @@ def test_user_constraint_falls_back_to_python() -> None:
     g = c.gains
     mg = MotionGains.make(2, 1, g["K_lD"], g["Lambda_l"], g["k_I"])
     tg = TorqueGains.make(2, g["K_tD"], g["Lambda_t"])
-    motion = ConstrainedMotionController(system, ref, mg)
-    auto = TwoStageController(motion, JointTorqueController(robot, tg))
+    motion = ConstrainedMotionStage(system, ref, mg)
+    auto = TwoStageController(motion, JointTorqueStage(robot, tg))
     assert not auto.native
     out = auto.step(measurements("iris")[0])
     assert np.all(np.isfinite(out.u))
     # with the kernels built the reason is the constraint (else that they are not built)
     why = "UserConstraint" if native.available() else "not built"
     with pytest.raises(native.NativeUnavailableError, match=why):
-        TwoStageController(motion, JointTorqueController(robot, tg), backend="native")
-    rigid = RigidMotionController(system, ref, mg)
+        TwoStageController(motion, JointTorqueStage(robot, tg), backend="native")
+    rigid = RigidMotionStage(system, ref, mg)
     assert not RigidBaselineController(rigid).native
     with pytest.raises(native.NativeUnavailableError, match=why):
         RigidBaselineController(rigid, backend="native")
@@ -106,13 +115,13 @@ def test_model_derivatives_and_subclasses_stay_python() -> None:
     with pytest.raises(native.NativeUnavailableError, match="derivatives='model'"):
         TwoStageController(py.motion, py.torque, derivatives="model", backend="native")
 
-    class Mine(JointTorqueController):
+    class Mine(JointTorqueStage):
         pass
 
-    mine = TwoStageController(py.motion, Mine(py.torque.model, py.torque.gains))
+    mine = TwoStageController(py.motion, Mine(py.torque.robot, py.torque.gains))
     assert not mine.native
     with pytest.raises(native.NativeUnavailableError, match="Mine"):
-        TwoStageController(py.motion, Mine(py.torque.model, py.torque.gains), backend="native")
+        TwoStageController(py.motion, Mine(py.torque.robot, py.torque.gains), backend="native")
 
 
 # ------------------------------------------------- the norm is not vacuous
@@ -127,10 +136,10 @@ def _coriolis_sign(c: Any) -> None:
 
 
 def _force_integral_sign(c: Any) -> None:
-    motion = c.motion
-    motion.advance = lambda T, lam, terms, rate=None: setattr(
-        motion, "z", motion.z - T * (lam - terms.lam_d)
-    )
+    f = c.motion.advance
+    c.motion.advance = lambda state, T, lam, terms, rate=None: f(
+        state, T, lam, terms, rate
+    ).replace(z=state.z - T * (lam - terms.lam_d))
 
 
 def _rotor_damping_sign(c: Any) -> None:
@@ -155,8 +164,8 @@ def _robust_sign(c: Any) -> None:
 def _second_difference(c: Any) -> None:
     f = c._difference_derivatives
 
-    def g(tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        d1, d2 = f(tau)
+    def g(tau: np.ndarray, state: Any) -> tuple[np.ndarray, np.ndarray]:
+        d1, d2 = f(tau, state)
         return d1, -d2
 
     c._difference_derivatives = g
@@ -164,7 +173,7 @@ def _second_difference(c: Any) -> None:
 
 def _link_acceleration_sign(c: Any) -> None:
     f = c.motion.link_acceleration
-    c.motion.link_acceleration = lambda q, dq, tau, terms=None: -f(q, dq, tau, terms)
+    c.motion.link_acceleration = lambda q, dq, tau, P=None, terms=None: -f(q, dq, tau, P, terms)
 
 
 #: what is wrong -> (spec, mutation of the Python controller)

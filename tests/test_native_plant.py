@@ -11,6 +11,7 @@ import flexjoint as fj
 from flexjoint import native
 from flexjoint.controllers.reference import ConstrainedReference
 from flexjoint.integrators import integrate_interval
+from flexjoint.sigma import sigma_python
 from flexjoint.trajectories import Polynomial
 
 RNG = np.random.default_rng(7)
@@ -118,12 +119,12 @@ def test_native_kinematics_and_sigma_match_python(cases, name):
         npsi, nJ, nJdot = kernel.kinematics(qq, v)
         assert rel(npsi, psi) < 1e-14 and rel(nJ, J) < 1e-13 and rel(nJdot, Jdot) < 1e-13
         status, J2, Jdot2, L, Ld = kernel.reduced_kinematics(qq, v)
-        assert status == native.OK
+        assert status == native.codes.code("Status", "OK")
         for a, b in zip((J2, Jdot2, L, Ld), system.reduced_kinematics(qq, v), strict=True):
             assert rel(a, b) < 1e-12
         q1 = qq[system.independent]
         guess = qq[system.dependent]
-        py_q2, res, _ = system._sigma_python(q1, guess.copy(), 1e-12, 50)
+        py_q2, res, _ = sigma_python(system, q1, guess.copy(), 1e-12, 50)
         assert res < 1e-12
         assert rel(system.sigma(q1, guess), py_q2) < 1e-10
         assert (

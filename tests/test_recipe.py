@@ -22,14 +22,14 @@ from flexjoint.benchmarking.timing import record
 from flexjoint.controllers.base import Controller
 from flexjoint.controllers.gains import Gains, MotionGains, TorqueGains
 from flexjoint.controllers.motion import (
-    AdaptiveMotionController,
-    ConstrainedMotionController,
-    RigidMotionController,
+    AdaptiveMotionStage,
+    ConstrainedMotionStage,
+    RigidMotionStage,
 )
 from flexjoint.controllers.recipe import Adaptation, Robust, own_model, rigid_baseline, two_stage
 from flexjoint.controllers.reference import ConstrainedReference
 from flexjoint.controllers.rigid import RigidBaselineController
-from flexjoint.controllers.torque import JointTorqueController, RobustTorqueController
+from flexjoint.controllers.torque import JointTorqueStage, RobustTorqueStage
 from flexjoint.controllers.two_stage import TwoStageController
 from flexjoint.exceptions import ControllerError, GainError
 from flexjoint.scenarios import build
@@ -66,25 +66,23 @@ def _hand(c: Case, variant: str, backend: str) -> Controller:
     mg, tg = _hand_gains(c)
     if variant in ("baseline-link", "baseline-rotor"):
         feedback = variant.split("-")[1]
-        return RigidBaselineController(
-            RigidMotionController(system, ref, mg), feedback, backend=backend
-        )
-    motion: ConstrainedMotionController
+        return RigidBaselineController(RigidMotionStage(system, ref, mg), feedback, backend=backend)
+    motion: ConstrainedMotionStage
     if variant == "adaptive":
-        motion = AdaptiveMotionController(system, ref, mg, c.adaptation_gain)
+        motion = AdaptiveMotionStage(system, ref, mg, c.adaptation_gain)
     elif variant == "adaptive-base":
-        motion = AdaptiveMotionController(system, ref, mg, c.adaptation_gain, base=True, q_ref=c.q0)
+        motion = AdaptiveMotionStage(system, ref, mg, c.adaptation_gain, base=True, q_ref=c.q0)
     elif variant == "rigid-model":
-        motion = RigidMotionController(system, ref, mg)
+        motion = RigidMotionStage(system, ref, mg)
     else:
-        motion = ConstrainedMotionController(system, ref, mg)
-    torque: JointTorqueController
+        motion = ConstrainedMotionStage(system, ref, mg)
+    torque: JointTorqueStage
     if variant in ("robust", "adaptive", "adaptive-base"):
-        torque = RobustTorqueController(system.robot, tg, law="per-parameter")
+        torque = RobustTorqueStage(system.robot, tg, law="per-parameter")
     elif variant == "single":
-        torque = RobustTorqueController(system.robot, tg, law="single", rho=2.0, epsilon=0.1)
+        torque = RobustTorqueStage(system.robot, tg, law="single", rho=2.0, epsilon=0.1)
     else:
-        torque = JointTorqueController(system.robot, tg)
+        torque = JointTorqueStage(system.robot, tg)
     derivatives = "model" if variant == "model-derivatives" else "difference"
     return TwoStageController(motion, torque, derivatives=derivatives, backend=backend)
 
@@ -124,10 +122,10 @@ VARIANTS = (
 
 
 def _state(ctrl: Controller) -> list[np.ndarray]:
-    motion = ctrl.motion  # type: ignore[attr-defined]
-    out = [np.asarray(motion.z)]
-    if motion.parameters is not None:
-        out.append(np.asarray(motion.parameters))
+    state = ctrl.state  # type: ignore[attr-defined]
+    out = [np.asarray(state.z)]
+    if state.P_hat is not None:
+        out.append(np.asarray(state.P_hat))
     return out
 
 
@@ -175,12 +173,12 @@ def test_the_recipe_passes_period_and_gain_options() -> None:
     system = c.model()
     ctrl = two_stage(system, c.reference, c.gains, period=2e-3, jet_step=1e-4, backend="python")
     assert ctrl.period == 2e-3 and ctrl.jet_step == 1e-4 and ctrl.gain_check.ok
-    assert ctrl.motion.model is system and ctrl.torque.model is system.robot
+    assert ctrl.motion.system is system and ctrl.torque.robot is system.robot
     assert ctrl.motion.reference.system is system  # the reference function got the system
     base = rigid_baseline(c.model(), c.reference, c.gains, period=5e-4, backend="python")
     assert base.period == 5e-4 and base.feedback == "link"
     robust = two_stage(c.model(), c.reference, c.gains, robust=Robust(rho=[0.1] * 9, epsilon=0.2))
-    assert isinstance(robust.torque, RobustTorqueController)
+    assert isinstance(robust.torque, RobustTorqueStage)
     assert np.array_equal(robust.torque.rho, np.full(9, 0.1))
     assert np.array_equal(robust.torque.epsilon, np.full(9, 0.2))
     mine = np.full(9, 0.1)
@@ -318,10 +316,10 @@ def test_own_model_is_a_separate_exact_copy() -> None:
 def test_scenarios_give_the_controller_its_own_model(name: str) -> None:
     b = build(name, 0.01, backend="python")
     motion = b.controller.motion  # type: ignore[attr-defined]
-    assert motion.model is not b.plant.system and motion.robot is not b.plant.robot
+    assert motion.system is not b.plant.system and motion.robot is not b.plant.robot
     assert motion.robot.model is not b.plant.robot.model
     if isinstance(b.controller, TwoStageController):
-        assert b.controller.torque.model is not b.plant.robot
+        assert b.controller.torque.robot is not b.plant.robot
 
 
 def _constructions(path: Path) -> list[str]:
@@ -337,7 +335,12 @@ def _constructions(path: Path) -> list[str]:
 
 
 #: Tests that test the wrapper classes themselves (and this file's hand-built twins).
-CLASS_TESTS = {"test_controllers.py", "test_native_control_state.py", "test_recipe.py"}
+CLASS_TESTS = {
+    "test_controllers.py",
+    "test_native_control_state.py",
+    "test_recipe.py",
+    "test_stages.py",
+}
 
 
 def test_only_the_recipe_builds_the_wrappers_from_stages() -> None:

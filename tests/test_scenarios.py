@@ -48,6 +48,6 @@ def test_panda_table_presses_and_tracks(backend: str) -> None:
 
 def test_panda_adaptive_runs_with_a_wrong_model(backend: str) -> None:
     b = _build("panda-table-adaptive", 0.3, backend)
-    assert not np.allclose(b.controller.motion.parameters, b.plant.robot.inertial_parameters())
+    assert not np.allclose(b.controller.state.P_hat, b.plant.robot.inertial_parameters())
     log = fj.simulate(b.plant, b.controller, b.x0, b.duration, raise_on_divergence=False)
     assert log.status == "completed"

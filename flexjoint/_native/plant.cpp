@@ -1,19 +1,22 @@
 // flexjoint._native_plant: the plant's derivative, RK4 between ticks and the A1
 // measurements (flexjoint/plant.py), and the constraint kinematics and sigma of
-// flexjoint/reduced.py, all on the native model of system.hpp.
+// flexjoint/reduced.py and flexjoint/sigma.py, all on the native model of system.hpp.
+// Each function names the paper's equation it computes.
 #include <pybind11/eigen.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
 #include <pinocchio/algorithm/aba.hpp>
 
+#include "bind_system.hpp"
 #include "system.hpp"
 
 namespace py = pybind11;
 using namespace fj;
 using CRef = Eigen::Ref<const Vec>;
 
-// Plant.derivative / link_dynamics / measure, and the RK4 loop of integrators.rk4_step.
+// The flexible-joint robot (1)-(3) under the constraint (4) with force (8) (Plant.derivative /
+// link_dynamics / measure), and the RK4 loop of integrators.rk4_step.
 class NativePlant {
  public:
   NativePlant(System system, Vec stiffness, Vec damping, Vec inertia, double rate)
@@ -40,8 +43,8 @@ class NativePlant {
   int n() const { return n_; }
   int kappa() const { return kappa_; }
 
-  // Plant._accelerations: a_ and lam_ at (q, v) with spring torque tau_s.
-  // Plant._accelerations: a_ and lam_ at (q, v) with spring torque tau_s. The same KKT
+  // eq. (1) with (8): the link accelerations a_ and multipliers lam_ at (q, v) with
+  // spring torque tau_s (Plant._accelerations). The same KKT
   // system as Plant._link_dynamics_reference, from two Pinocchio passes (crba in the WORLD
   // convention for M, the placements and the joint Jacobians; nonLinearEffects for
   // C q' + G and the velocities) and a Cholesky solve with the Schur complement. The
@@ -76,7 +79,8 @@ class NativePlant {
     a_.noalias() += DiJt_ * lam_;
   }
 
-  // Plant.derivative into out (4 n,).
+  // eqs. (1)-(3): x' = (q', q'', q_m', q_m'') into out (4 n,) (Plant.derivative), with
+  // tau_s = K (q_m - q) and I_m q_m'' + B_m q_m' + tau_s = u.
   void derivative_into(const Eigen::Ref<const Vec>& x, const Vec& u, Vec& out) {
     const int n = n_;
     q_ = x.segment(0, n);
@@ -90,6 +94,7 @@ class NativePlant {
     out.segment(3 * n, n) = Im_inv_.cwiseProduct(u - Bm_.cwiseProduct(vm) - tau_);
   }
 
+  // eqs. (1)-(3): x' (4 n,) of a checked state and input.
   Vec derivative(const CRef& x, const CRef& u) {
     check(x, u);
     Vec out(4 * n_);
@@ -97,7 +102,8 @@ class NativePlant {
     return out;
   }
 
-  // integrators.integrate_interval(method="rk4"): `steps` RK4 steps of h with u held.
+  // (1)-(3) integrated over `steps` RK4 steps of h with u held
+  // (integrators.integrate_interval(method="rk4")).
   // x is advanced in place; returns false as soon as the state is not finite.
   bool rk4(Eigen::Ref<Vec> x, const CRef& u_in, double h, int steps) {
     check(x, u_in);
@@ -121,7 +127,8 @@ class NativePlant {
     return true;
   }
 
-  // integrators.integrate_interval(method="dopri5"): Dormand-Prince 5(4) with the tableau of
+  // (1)-(3) integrated with u held (integrators.integrate_interval(method="dopri5")):
+  // Dormand-Prince 5(4) with the tableau of
   // SciPy's RK45 (A (6, 5), B (6,), E (7,), passed in) and its error norm (RMS of the error
   // over atol + rtol max(|y|, |y_new|)) and step control (safety 0.9, factor within
   // [0.2, 10], no growth right after a rejection). Each call starts with one step over the
@@ -181,7 +188,7 @@ class NativePlant {
     return steps;
   }
 
-  // Plant.constraint_force
+  // eq. (8): the multipliers lambda of the contact force J_c^T lambda (Plant.constraint_force).
   Vec constraint_force(const CRef& x) {
     check(x, Vec::Zero(n_));
     const int n = n_;
@@ -192,7 +199,8 @@ class NativePlant {
     return kappa_ ? lam_ : Vec(0);
   }
 
-  // Plant.measure's numbers and Psi: (tau_s, tau_s', lambda, lambda', Psi) stacked
+  // The A1 measurements (tau_s = K (q_m - q) of (3), its rate, lambda of (8) and lambda' by a
+  // central difference along x') and Psi of (6): Plant.measure's numbers stacked as
   // (2 n + 3 kappa,).
   Vec measure(const CRef& x_in, const CRef& u, double fd_step) {
     check(x_in, u);
@@ -234,66 +242,103 @@ class NativePlant {
 
 PYBIND11_MODULE(_native_plant, m) {
   m.doc() = "flexjoint's compiled plant and constraint kinematics (see flexjoint.native)";
-  py::class_<System>(m, "System")
-      .def(py::init(&make_system))
-      .def_property_readonly("n", &System::n)
-      .def_property_readonly("kappa", &System::kappa)
-      .def("kinematics",
-           [](System& s, const CRef& q, const CRef& v) {
-             const Vec qv(q), vv(v);
-             s.kinematics(qv, &vv);
-             return py::make_tuple(s.psi, s.J, s.Jdot);
-           })
-      .def("reduced_kinematics",
-           [](System& s, const CRef& q, const CRef& v) {
-             const int status = s.reduced_kinematics(Vec(q), Vec(v));
-             return py::make_tuple(status, s.J, s.Jdot, s.L, s.Ld);
-           })
-      .def("psi",
-           [](System& s, const CRef& q) {
-             s.kinematics(Vec(q), nullptr);
-             return s.psi;
-           })
-      .def("sigma_path",
-           [](System& s, const RowMat& Q1, const CRef& guess, double tol,
-              int max_iter) -> py::tuple {
-             // sigma along rows of Q1, each warm-started from the previous q2
-             // (ConstrainedReference.full_configuration over many times)
-             RowMat Q2(Q1.rows(), s.kappa());
-             Vec q2(guess);
-             double residual = 0.0;
-             int nudges = 0;
-             for (Eigen::Index i = 0; i < Q1.rows(); ++i) {
-               const Vec q1 = Q1.row(i).transpose();
-               const int status = s.sigma(q1, q2, tol, max_iter, residual, nudges);
-               if (status != OK)
-                 return py::make_tuple(status, Q2, static_cast<int>(i), residual, nudges);
-               Q2.row(i) = q2.transpose();
-             }
-             return py::make_tuple(static_cast<int>(OK), Q2, static_cast<int>(Q1.rows()),
-                                   residual, nudges);
-           })
-      .def("sigma", [](System& s, const CRef& q1, const CRef& guess, double tol, int max_iter) {
-        Vec q2(guess);
-        double residual;
-        int nudges;
-        const int status = s.sigma(Vec(q1), q2, tol, max_iter, residual, nudges);
-        return py::make_tuple(status, q2, residual, nudges);
-      });
-  py::class_<NativePlant>(m, "Plant")
+  py::enum_<JointKind>(m, "JointKind", "Joint kinds of the native link model (system.hpp)")
+      .value("RX", RX)
+      .value("RY", RY)
+      .value("RZ", RZ)
+      .value("RU", RU)
+      .value("PX", PX)
+      .value("PY", PY)
+      .value("PZ", PZ)
+      .value("PU", PU);
+  py::enum_<Status>(m, "Status", "Results of the partition and sigma kernels (system.hpp)")
+      .value("OK", OK)
+      .value("SINGULAR", SINGULAR)
+      .value("UNREACHABLE", UNREACHABLE);
+  bind_system_description(m);
+  py::class_<System>(m, "System", "Constraint kinematics (5)-(11) and sigma (10) of a system")
+      .def(py::init(&make_system), py::arg("description"),
+           "The native model of a SystemDescription.")
+      .def_property_readonly("n", &System::n, "Number of joints n.")
+      .def_property_readonly("kappa", &System::kappa, "Number of constraint rows kappa.")
+      .def(
+          "kinematics",
+          [](System& s, const CRef& q, const CRef& v) {
+            const Vec qv(q), vv(v);
+            s.kinematics(qv, &vv);
+            return py::make_tuple(s.psi, s.J, s.Jdot);
+          },
+          py::arg("q"), py::arg("v"), "eqs. (6)-(7): (Psi, J_c, J_c') at (q, q').")
+      .def(
+          "reduced_kinematics",
+          [](System& s, const CRef& q, const CRef& v) {
+            const int status = s.reduced_kinematics(Vec(q), Vec(v));
+            return py::make_tuple(status, s.J, s.Jdot, s.L, s.Ld);
+          },
+          py::arg("q"), py::arg("v"), "eqs. (7), (11): (Status, J_c, J_c', L, L').")
+      .def(
+          "psi",
+          [](System& s, const CRef& q) {
+            s.kinematics(Vec(q), nullptr);
+            return s.psi;
+          },
+          py::arg("q"), "eq. (6): Psi(q) (kappa,).")
+      .def(
+          "sigma_path",
+          [](System& s, const RowMat& Q1, const CRef& guess, double tol,
+             int max_iter) -> py::tuple {
+            // eq. (10) along rows of Q1, each warm-started from the previous q2
+            // (ConstrainedReference.full_configurations)
+            RowMat Q2(Q1.rows(), s.kappa());
+            Vec q2(guess);
+            double residual = 0.0;
+            int nudges = 0;
+            for (Eigen::Index i = 0; i < Q1.rows(); ++i) {
+              const Vec q1 = Q1.row(i).transpose();
+              const int status = s.sigma(q1, q2, tol, max_iter, residual, nudges);
+              if (status != OK)
+                return py::make_tuple(status, Q2, static_cast<int>(i), residual, nudges);
+              Q2.row(i) = q2.transpose();
+            }
+            return py::make_tuple(static_cast<int>(OK), Q2, static_cast<int>(Q1.rows()),
+                                  residual, nudges);
+          },
+          py::arg("Q1"), py::arg("guess"), py::arg("tol"), py::arg("max_iter"),
+          "eq. (10) along the rows of Q1: (Status, Q2, rows done, |Psi|, nudges).")
+      .def(
+          "sigma",
+          [](System& s, const CRef& q1, const CRef& guess, double tol, int max_iter) {
+            Vec q2(guess);
+            double residual;
+            int nudges;
+            const int status = s.sigma(Vec(q1), q2, tol, max_iter, residual, nudges);
+            return py::make_tuple(status, q2, residual, nudges);
+          },
+          py::arg("q1"), py::arg("guess"), py::arg("tol"), py::arg("max_iter"),
+          "eq. (10): q2 = sigma(q1) by Newton's method: (Status, q2, |Psi|, nudges).");
+  py::class_<NativePlant>(m, "Plant", "The plant (1)-(3) under the constraint (4)")
       .def(py::init([](System& s, const Vec& K, const Vec& Bm, const Vec& Im, double rate) {
-        return NativePlant(s, K, Bm, Im, rate);
-      }))
-      .def("derivative", &NativePlant::derivative)
+             return NativePlant(s, K, Bm, Im, rate);
+           }),
+           py::arg("system"), py::arg("stiffness"), py::arg("damping"), py::arg("inertia"),
+           py::arg("rate"),
+           "Drives K, B_m, I_m (n,) and the Baumgarte rate w [1/s] of the constraint rows.")
+      .def("derivative", &NativePlant::derivative, py::arg("x"), py::arg("u"),
+           "eqs. (1)-(3): x' (4 n,) at state x (4 n,) and input u (n,).")
       .def("rk4", &NativePlant::rk4, py::arg("x").noconvert(), py::arg("u"), py::arg("h"),
-           py::arg("steps"))
+           py::arg("steps"), "RK4 steps of (1)-(3) with u held; x advances in place.")
       .def("dopri5", &NativePlant::dopri5, py::arg("x").noconvert(), py::arg("u"), py::arg("T"),
            py::arg("A"), py::arg("B"), py::arg("E"), py::arg("rtol"), py::arg("atol"),
-           py::arg("max_steps"))
-      .def("constraint_force", &NativePlant::constraint_force)
-      .def("measure", &NativePlant::measure)
-      .def("psi", [](NativePlant& p, const CRef& q) {
-        p.system().kinematics(Vec(q), nullptr);
-        return p.system().psi;
-      });
+           py::arg("max_steps"), "Dormand-Prince 5(4) over T with u held; x advances in place.")
+      .def("constraint_force", &NativePlant::constraint_force, py::arg("x"),
+           "eq. (8): lambda (kappa,) at state x.")
+      .def("measure", &NativePlant::measure, py::arg("x"), py::arg("u"), py::arg("fd_step"),
+           "A1 measurements (tau_s, tau_s', lambda, lambda') and Psi, stacked.")
+      .def(
+          "psi",
+          [](NativePlant& p, const CRef& q) {
+            p.system().kinematics(Vec(q), nullptr);
+            return p.system().psi;
+          },
+          py::arg("q"), "eq. (6): Psi(q) (kappa,).");
 }

@@ -1,10 +1,13 @@
 // flexjoint native kernels: the link model and the constraint kinematics shared by
 // the plant (plant.cpp) and the controllers (control.cpp).
 //
-// The Pinocchio model is rebuilt from plain arrays (flexjoint/native.py,
-// `model_arrays`), so these kernels use Pinocchio's headers only and do not link
-// to the `pin` wheel's libraries. Every function here mirrors a Python function
-// of flexjoint (named in its comment); tests pin the two together.
+// The Pinocchio model is rebuilt from a SystemDescription (the named arrays of
+// flexjoint/native/description.py, `system_description`), so these kernels use
+// Pinocchio's headers only and do not link to the `pin` wheel's libraries. Every
+// function here names the paper's equation it computes and mirrors a Python
+// function of flexjoint (named in its comment); tests pin the two together.
+// The codes (JointKind, Status) and SystemDescription are in description.hpp, defined
+// once; Python reads the codes from the module (flexjoint/native/codes.py).
 #pragma once
 
 #include <pinocchio/multibody.hpp>
@@ -24,11 +27,13 @@
 #include <string>
 #include <vector>
 
+#include "description.hpp"
+
 namespace fj {
 
 namespace pin = pinocchio;
 
-// The joint types the kernels rebuild (JOINT_CODES), plus the mimic joint that Pinocchio's
+// The joint types the kernels rebuild (JointKind), plus the mimic joint that Pinocchio's
 // model code expects in any collection. A short variant keeps the compile time and the
 // binary small (Pinocchio's default collection has 25 types).
 template<typename _Scalar, int _Options> struct JointCollectionFJTpl;
@@ -67,23 +72,18 @@ struct JointCollectionFJTpl {
 using Model = pin::ModelTpl<double, 0, JointCollectionFJTpl>;
 using Data = pin::DataTpl<double, 0, JointCollectionFJTpl>;
 
-using Vec = Eigen::VectorXd;
 using Mat = Eigen::MatrixXd;
-using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 using Mat6x = Eigen::Matrix<double, 6, Eigen::Dynamic>;
-using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
 constexpr auto LWA = pin::LOCAL_WORLD_ALIGNED;
 
-// Joint type codes of flexjoint/native.py (JOINT_CODES).
-enum JointCode { RX = 0, RY = 1, RZ = 2, RU = 3, PX = 4, PY = 5, PZ = 6, PU = 7 };
-
-// The link model from arrays: one row per joint (Pinocchio order, universe excluded).
-// placements (4 nj, 4): stacked homogeneous jointPlacements; axes (nj, 3): unaligned axes;
-// params (nj, 10): dynamic parameters (m, m c, I at the frame origin).
-inline Model build_model(const std::vector<int>& codes, const std::vector<int>& parents,
-                              const RowMat& placements, const RowMat& axes, const RowMat& params,
-                              const Vec& armature, const Vec3& gravity) {
+// The link model of (1) (D, C, G from Pinocchio) from a description: one row per joint.
+inline Model build_model(const SystemDescription& d) {
+  const auto& codes = d.joint_kinds;
+  const auto& parents = d.parents;
+  const RowMat& placements = d.placements;
+  const RowMat& axes = d.axes;
+  const RowMat& params = d.inertial_parameters;
   Model model;
   const int nj = static_cast<int>(codes.size());
   for (int i = 0; i < nj; ++i) {
@@ -108,12 +108,12 @@ inline Model build_model(const std::vector<int>& codes, const std::vector<int>& 
     Eigen::Matrix<double, 10, 1> pi = params.row(i).transpose();
     model.appendBodyToJoint(id, pin::Inertia::FromDynamicParameters(pi), pin::SE3::Identity());
   }
-  model.armature = armature;
-  model.gravity.linear(gravity);
+  model.armature = d.armature;
+  model.gravity.linear(d.gravity);
   return model;
 }
 
-// Constraints Phi_k(X) = 1/2 d^T H_k d + g_k . d + c_k with d = X - anchor: the forms of
+// Constraints (4) Phi_k(X) = 1/2 d^T H_k d + g_k . d + c_k with d = X - anchor: the forms of
 // Sphere, Plane and Line (Constraint._quadratic_form). Rows stack to kappa.
 struct Constraints {
   std::vector<pin::FrameIndex> frames;  // one per constraint, in the native model
@@ -126,13 +126,14 @@ struct Constraints {
   int kappa = 0;
 };
 
-// Add one frame per constraint and return the constraint set.
-// frame_parents (m,), frame_placements (4 m, 4), dims (m,), anchors (m, 3),
-// hessians (3 kappa, 3): row k's H in rows 3k..3k+2, gradients (kappa, 3), constants (kappa,).
-inline Constraints build_constraints(Model& model, const std::vector<int>& frame_parents,
-                                     const RowMat& frame_placements, const std::vector<int>& dims,
-                                     const RowMat& anchors, const RowMat& hessians,
-                                     const RowMat& gradients, const Vec& constants) {
+// Add one frame per constraint (the end-effector points X = H(q) of (5)) and return the
+// constraint set of the description's quadratic forms.
+inline Constraints build_constraints(Model& model, const SystemDescription& d) {
+  const auto& frame_parents = d.frame_parents;
+  const RowMat& frame_placements = d.frame_placements;
+  const auto& dims = d.dims;
+  const RowMat& anchors = d.anchors;
+  const RowMat& hessians = d.hessians;
   Constraints cs;
   int row = 0;
   for (std::size_t i = 0; i < frame_parents.size(); ++i) {
@@ -150,13 +151,10 @@ inline Constraints build_constraints(Model& model, const std::vector<int>& frame
   }
   cs.kappa = row;
   for (int k = 0; k < row; ++k) cs.H.push_back(hessians.block<3, 3>(3 * k, 0));
-  cs.g = gradients;
-  cs.c = constants;
+  cs.g = d.gradients;
+  cs.c = d.constants;
   return cs;
 }
-
-// Status codes shared with flexjoint/native.py.
-enum Status { OK = 0, SINGULAR = 1, UNREACHABLE = 2 };
 
 // ConstrainedRobot's kinematics and partition on a private Data.
 class System {
@@ -193,7 +191,8 @@ class System {
   const std::vector<int>& independent() const { return indep_; }
   const std::vector<int>& dependent() const { return dep_; }
 
-  // ConstrainedRobot._kinematics_tuple: psi, J (and Jdot if v) into the members.
+  // eqs. (5)-(7): Psi(q), J_c = dPhi/dX dH/dq and J_c' = (H X')^T J + dPhi/dX J' into the
+  // members psi, J (and Jdot if v) (ConstrainedRobot._kinematics_tuple).
   void kinematics(const Vec& q, const Vec* v) {
     if (v == nullptr)
       pin::computeJointJacobians(model_, data_, q);
@@ -222,7 +221,8 @@ class System {
     }
   }
 
-  // ConstrainedRobot._dependent_inverse into `inv`; SINGULAR where the Python one raises.
+  // eq. (9): (dPsi/dq^2)^-1 into `inv`; SINGULAR where the Python one raises
+  // (ConstrainedRobot._dependent_inverse).
   int dependent_inverse() {
     if (kappa_ == 0) return OK;
     Mat A2(kappa_, kappa_);
@@ -240,7 +240,8 @@ class System {
     return OK;
   }
 
-  // ConstrainedRobot._L_and_Ldot from the members J, Jdot.
+  // eq. (11): L = [I; -(dPsi/dq^2)^-1 dPsi/dq^1] and L' = [0; -(dPsi/dq^2)^-1 J_c' L] from
+  // the members J, Jdot (ConstrainedRobot._L_and_Ldot).
   int L_and_Ldot() {
     const int status = dependent_inverse();
     if (status != OK) return status;
@@ -253,13 +254,13 @@ class System {
     return OK;
   }
 
-  // ConstrainedRobot.reduced_kinematics: J, Jdot, L, Ld at (q, v).
+  // eqs. (7), (11): J, Jdot, L, Ld at (q, v) (ConstrainedRobot.reduced_kinematics).
   int reduced_kinematics(const Vec& q, const Vec& v) {
     kinematics(q, &v);
     return L_and_Ldot();
   }
 
-  // ConstrainedRobot.full
+  // q = (q^1, q^2) assembled in joint order, the partition of (9) (ConstrainedRobot.full).
   Vec full(const Vec& q1, const Vec& q2) const {
     Vec q(n_);
     for (int i = 0; i < n_free(); ++i) q[indep_[i]] = q1[i];
@@ -267,7 +268,8 @@ class System {
     return q;
   }
 
-  // ConstrainedRobot.sigma (the same damped Newton steps and nudges).
+  // eq. (10): q^2 = sigma(q^1) by the same damped Newton steps and nudges as the
+  // Python SigmaSolver.sigma.
   // Returns OK with q2 updated, or UNREACHABLE with `residual` and `nudges` set.
   int sigma(const Vec& q1, Vec& q2, double tol, int max_iter, double& residual, int& nudges) {
     residual = INFINITY;
@@ -295,6 +297,7 @@ class System {
     return UNREACHABLE;
   }
 
+  // eq. (7) with Baumgarte stabilization (the plant's constraint rows J_c q'' = -gamma):
   // ConstrainedRobot._stabilized_terms: J and gamma = J' q' + 2 w Psi' + w^2 Psi into
   // `J`, `gamma` (and Psi into `psi`); `data_` (or `data`) must hold computeAllTerms(q, v).
   void stabilized_terms(Data& data, const Vec& v, double rate, Vec& gamma) {
@@ -318,13 +321,14 @@ class System {
   }
 
  private:
-  // L with its dependent rows replaced by Ldep (kappa, n_free).
+  // L of (11) with its dependent rows replaced by Ldep (kappa, n_free).
   const Mat& fill_L(const Mat& Ldep) {
     for (int j = 0; j < kappa_; ++j) L.row(dep_[j]) = Ldep.row(j);
     return L;
   }
 
-  // ConstrainedRobot._dependent_block's exact (SVD) test, after an inconclusive bound.
+  // eq. (9): the exact (SVD) singularity test of dPsi/dq^2 after an inconclusive bound
+  // (ConstrainedRobot._dependent_block).
   int exact_test(const Mat& A2) {
     const Vec s = Eigen::JacobiSVD<Mat>(A2).singularValues();
     const double scale = std::max(1.0, Eigen::JacobiSVD<Mat>(J).singularValues()[0]);
@@ -351,18 +355,13 @@ class System {
   Mat6x Jf_, dJf_;
 };
 
-// The System from the arrays of flexjoint.native.system_arrays (same order).
-inline System make_system(const std::vector<int>& codes, const std::vector<int>& parents,
-                   const RowMat& placements, const RowMat& axes, const RowMat& params,
-                   const Vec& armature, const Vec3& gravity, const std::vector<int>& frame_parents,
-                   const RowMat& frame_placements, const std::vector<int>& dims,
-                   const RowMat& anchors, const RowMat& hessians, const RowMat& gradients,
-                   const Vec& constants, const std::vector<int>& independent,
-                   const std::vector<int>& dependent, double singular_tol) {
-  Model model = build_model(codes, parents, placements, axes, params, armature, gravity);
-  Constraints cs = build_constraints(model, frame_parents, frame_placements, dims, anchors,
-                                     hessians, gradients, constants);
-  return System(std::move(model), std::move(cs), independent, dependent, singular_tol);
+// The System of a description: the model of (1), the constraints (4), the partition (9)
+// (flexjoint.native.native_system).
+inline System make_system(const SystemDescription& d) {
+  d.check();
+  Model model = build_model(d);
+  Constraints cs = build_constraints(model, d);
+  return System(std::move(model), std::move(cs), d.independent, d.dependent, d.singular_tol);
 }
 
 }  // namespace fj

@@ -1,1 +1,58 @@
-"""Controllers of the paper: motion stages, torque stages, their composition and baselines."""
+"""Controllers of the paper: motion stages, torque stages, their composition and baselines.
+
+* Stage interfaces: :class:`MotionStage` ((17)/(25): ``tau_sd``, the ``q''``
+  estimate (15), the parameter rate (31)) and :class:`TorqueStage` ((20)/(28): ``u``).
+* Built-in stages: :class:`ConstrainedMotionStage` (17), :class:`AdaptiveMotionStage`
+  (25)+(31), :class:`RigidMotionStage` (the rigid baseline), :class:`JointTorqueStage`
+  (20), :class:`RobustTorqueStage` (28) with (30)/(40).
+* Composed controllers: :class:`TwoStageController` and
+  :class:`RigidBaselineController`, each owning one :class:`ControllerState`.
+* Gains and references: :class:`MotionGains`, :class:`TorqueGains`,
+  :func:`check_gains` (Lemma 1), :class:`GainCheck`, :class:`ConstrainedReference`.
+"""
+
+from typing import Any
+
+from . import motion as _motion
+from . import torque as _torque
+from .base import ConstantTorque, Controller, ControlOutput
+from .gains import GainCheck, MotionGains, TorqueGains, check_gains
+from .motion import AdaptiveMotionStage, ConstrainedMotionStage, RigidMotionStage
+from .reference import ConstrainedReference
+from .rigid import RigidBaselineController
+from .stages import MotionStage, MotionTerms, NativeSpec, TorqueStage
+from .state import ControllerState
+from .torque import JointTorqueStage, RobustTorqueStage
+from .two_stage import TwoStageController
+
+
+def __getattr__(name: str) -> Any:
+    """The stages' names of the previous release (``*MotionController``, ``*TorqueController``)."""
+    for module in (_motion, _torque):
+        if name in module._DEPRECATED:
+            return getattr(module, name)  # warns
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+__all__ = [
+    "AdaptiveMotionStage",
+    "ConstantTorque",
+    "ConstrainedMotionStage",
+    "ConstrainedReference",
+    "ControlOutput",
+    "Controller",
+    "ControllerState",
+    "GainCheck",
+    "JointTorqueStage",
+    "MotionGains",
+    "MotionStage",
+    "MotionTerms",
+    "NativeSpec",
+    "RigidBaselineController",
+    "RigidMotionStage",
+    "RobustTorqueStage",
+    "TorqueGains",
+    "TorqueStage",
+    "TwoStageController",
+    "check_gains",
+]

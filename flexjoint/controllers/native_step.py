@@ -1,20 +1,19 @@
-"""The compiled controller step behind the controllers' ``backend`` option (issue 5).
+"""The compiled controller step behind the controllers' ``backend`` option.
 
-:class:`NativeStep` keeps a copy of a motion stage (its model, partition, gains
-and rotor arrays), of the torque stage and of the differencing memory in
-``flexjoint._native_control`` and runs one tick of
+:class:`NativeStep` keeps a copy of a motion stage (its model, partition and the
+arrays of its :meth:`~flexjoint.controllers.stages.MotionStage.native_spec`) and
+of the torque stage in ``flexjoint._native_control`` and runs one tick of
 :class:`~flexjoint.controllers.two_stage.TwoStageController` (``"difference"``
 derivatives) or :class:`~flexjoint.controllers.rigid.RigidBaselineController`
-per call. The Python step stays the reference; the tests pin the two together.
+per call. Like the Python step it is a function of the controller state:
+``(measurement, state) -> (output, next state)``; the kernel keeps no run state
+(the adaptive stage's inertias there are a cache of the ``P_hat`` it is given).
+The Python step stays the reference; the tests pin the two together.
 
 The copy is taken at ``reset()``: change a stage's model, gains or drives, then
-call ``reset()``. ``motion.z`` and ``motion.P_hat`` stay Python's: each native
-tick reads them and leaves fresh arrays there, like the Python step. The
-adaptive stage's Pinocchio inertias (``motion.robot.model``) are brought up to
-``P_hat`` lazily, when ``motion.robot`` is next read (see
-:class:`~flexjoint.controllers.motion.AdaptiveMotionController`). The reference
-is evaluated in Python (every :class:`~flexjoint.trajectories.Trajectory`
-works), except a plain :class:`~flexjoint.trajectories.Polynomial` under a plain
+call ``reset()``. The reference is evaluated in Python (every
+:class:`~flexjoint.trajectories.Trajectory` works), except a plain
+:class:`~flexjoint.trajectories.Polynomial` under a plain
 :class:`~flexjoint.controllers.reference.ConstrainedReference`, which the kernel
 evaluates itself by the same formula.
 """
@@ -27,47 +26,41 @@ import numpy as np
 
 from .. import native
 from ..exceptions import ControllerError
-from ..measurement import Measurement, RotorMeasurement
+from ..measurement import Measurement
+from ..native.codes import member
 from ..trajectories import Polynomial
 from .base import ControlOutput
-from .motion import AdaptiveMotionController, ConstrainedMotionController, RigidMotionController
 from .reference import ConstrainedReference
-from .torque import JointTorqueController, RobustTorqueController
-
-#: Motion stage classes the kernel reproduces, with their codes (control.cpp ``MotionKind``).
-MOTION_KINDS: dict[type, int] = {
-    ConstrainedMotionController: 0,
-    RigidMotionController: 1,
-    AdaptiveMotionController: 2,
-}
-#: Torque stage codes (control.cpp ``TorqueLaw``): plain (20), robust (40), robust (30).
-PLAIN, PER_PARAMETER, SINGLE = 0, 1, 2
+from .stages import MotionStage, TorqueStage
+from .state import ControllerState
 
 
 def native_reason(
-    motion: ConstrainedMotionController,
-    torque: JointTorqueController | None = None,
+    motion: MotionStage,
+    torque: TorqueStage | None = None,
     derivatives: str = "difference",
 ) -> str | None:
     """Why the kernel cannot reproduce this controller's step (None when it can).
 
-    Only the exact classes of :data:`MOTION_KINDS` and the two torque stages are
-    covered (a subclass may change any method), with ``"difference"`` derivatives,
-    on a constrained robot that :func:`flexjoint.native.unsupported_reason` accepts.
+    A stage runs natively when its ``native_spec()`` names a kernel (the built-in
+    stages do, for their exact classes: a subclass may change any method), with
+    ``"difference"`` derivatives, on a constrained robot that
+    :func:`flexjoint.native.unsupported_reason` accepts.
     """
     if derivatives != "difference":
         return f"derivatives={derivatives!r} runs in Python only (the kernel has 'difference')"
-    if type(motion) not in MOTION_KINDS:
-        return (
-            f"motion stage {type(motion).__name__} is not one of "
-            f"{[c.__name__ for c in MOTION_KINDS]} (subclasses run in Python)"
-        )
-    if torque is not None and type(torque) not in (JointTorqueController, RobustTorqueController):
-        return (
-            f"torque stage {type(torque).__name__} is not JointTorqueController or "
-            "RobustTorqueController (subclasses run in Python)"
-        )
-    return native.unsupported_reason(motion.model)
+    for stage in (motion, torque):
+        if stage is not None and stage.native_spec() is None:
+            return (
+                f"{type(stage).__name__} has no native kernel (its native_spec() is None; "
+                "subclasses and your own stages run in Python)"
+            )
+    return native.unsupported_reason(motion.system)
+
+
+def _frozen(x: np.ndarray) -> np.ndarray:
+    x.setflags(write=False)
+    return x
 
 
 class NativeStep:
@@ -75,11 +68,8 @@ class NativeStep:
 
     Parameters
     ----------
-    owner
-        The controller (its ``_prev`` differencing memory is handed over when
-        Python and native steps alternate).
     motion
-        The motion stage (one of :data:`MOTION_KINDS`).
+        The motion stage (its ``native_spec()`` is not None).
     torque
         The torque stage, or None for the rigid baseline (``u = tau_sd``).
     period
@@ -90,67 +80,45 @@ class NativeStep:
 
     def __init__(
         self,
-        owner: Any,
-        motion: ConstrainedMotionController,
-        torque: JointTorqueController | None,
+        motion: MotionStage,
+        torque: TorqueStage | None,
         period: float,
         rotor_feedback: bool = False,
     ) -> None:
-        self.owner = owner
         self.motion = motion
         self.torque = torque
         self.period = float(period)
         self.rotor_feedback = bool(rotor_feedback)
-        self.adaptive = motion if isinstance(motion, AdaptiveMotionController) else None
-        self.owned = False  # True while the kernel holds the differencing memory
         self._kernel: Any = None
 
     def build(self) -> None:
-        """(Re)build the kernel from the Python stages; clears its differencing memory."""
-        module = native.control_module()
-        if module is None:  # pragma: no cover - the owner checked availability
-            raise native.NativeUnavailableError(str(native.unavailable_reason()))
+        """(Re)build the kernel from the stages' ``native_spec()``."""
+        module = native.loader.require_control_module()
         motion, torque = self.motion, self.torque
-        g, robot = motion.gains, motion.model.robot
+        spec = motion.native_spec()
+        assert spec is not None  # native_reason checked it
         kernel = module.Controller(
-            native.system_arrays(motion.model),
-            MOTION_KINDS[type(motion)],
+            native.system_description(motion.system).to_native(module),
+            member("MotionKind", spec.kind),
             self.rotor_feedback,
-            g.K_lD,
-            g.Lambda_l,
-            g.k_I,
             self.period,
-            robot.rotor_inertia,
-            robot.rotor_damping,
+            dict(spec.arrays),
         )
-        if isinstance(motion, AdaptiveMotionController):
-            b = motion.basis
-            kernel.set_adaptive(
-                motion._P0,
-                motion.gamma_inv,
-                [] if b is None else b.independent.tolist(),
-                [] if b is None else b.dependent.tolist(),
-                np.zeros((0, 0)) if b is None else b.beta,
-            )
-            kernel.set_parameters(motion.P_hat)
-        self.robust = isinstance(torque, RobustTorqueController)
+        self.two_stage = torque is not None
         if torque is not None:
-            none = np.zeros(0)
-            if isinstance(torque, RobustTorqueController):
-                law = SINGLE if torque.law == "single" else PER_PARAMETER
-                rho, eps = torque.rho, torque.epsilon
-            else:
-                law, rho, eps = PLAIN, none, none
-            tg = torque.gains
-            kernel.set_torque(law, torque.P_t, tg.K_tD, tg.Lambda_t, rho, eps)
+            tspec = torque.native_spec()
+            assert tspec is not None
+            kernel.set_torque(member("TorqueLaw", tspec.kind), dict(tspec.arrays))
         o = kernel.layout()
         self._u, self._tau, self._d1, self._d2 = (slice(o[i], o[i] + kernel.n) for i in range(4))
         self._z0, self._z1 = slice(o[4], o[5]), slice(o[5], o[6])
         self._du, self._P0, self._P1 = slice(o[6], o[7]), slice(o[7], o[8]), slice(o[8], o[9])
+        self.robust = o[7] > o[6]
+        self.adaptive = kernel.parameters > 0
         self._kernel = kernel
         self._reference: ConstrainedReference | None = None
         self._trajectory: Any = None
-        self.owned = True
+        self._poly = False
 
     def _configure_reference(self) -> None:
         ref = self.motion.reference
@@ -162,32 +130,19 @@ class NativeStep:
                 traj._derivative_rows, traj.start, traj.goal, float(traj.duration)
             )
 
-    def _acquire(self) -> None:
-        """Take over after Python steps: their differencing memory and parameter estimate."""
-        prev = getattr(self.owner, "_prev", None)
-        n = self._kernel.n
-        if prev is None:
-            self._kernel.set_prev(False, np.zeros(n), np.zeros(n))
-        else:
-            self._kernel.set_prev(True, prev[0], prev[1])
-        if self.adaptive is not None:
-            self._kernel.set_parameters(self.adaptive.P_hat)  # Python synced its model to it
-        self.owned = True
+    def step(
+        self, m: Measurement, state: ControllerState
+    ) -> tuple[ControlOutput, ControllerState] | None:
+        """One tick from ``state``: the output and the next state.
 
-    def release(self) -> tuple[np.ndarray, np.ndarray] | None:
-        """Hand the differencing memory back to Python (``(tau_sd, tau_sd')`` or None)."""
-        self.owned = False
-        has, tau, d1 = self._kernel.get_prev()
-        return (tau, d1) if has else None
-
-    def _call(self, m: Measurement) -> tuple[np.ndarray, Any] | None:
-        """The kernel's flat output and ``lam_d``; None where it found dPsi/dq^2 singular."""
-        motion = self.motion
-        ref = motion.reference
+        None where the kernel finds ``dPsi/dq^2`` singular: then the owner's Python
+        step runs this tick (it raises the Python
+        :class:`~flexjoint.exceptions.SingularConstraintError`, or, at the edge of
+        the test, computes what Python computes).
+        """
+        ref = self.motion.reference
         if ref is not self._reference or ref.trajectory is not self._trajectory:
             self._configure_reference()
-        if not self.owned:
-            self._acquire()
         t = m.t
         lam_d = ref.force(t)
         try:
@@ -195,58 +150,36 @@ class NativeStep:
                 m,
                 None if self._poly else ref.motion(t),
                 lam_d,
-                motion.z,
-                None if self.adaptive is None else self.adaptive.P_hat,
+                state.z,
+                state.P_hat,
+                state.tau_sd_prev,
+                state.tau_sd_dot_prev,
             )
         except (ValueError, TypeError) as exc:  # the kernel's shape checks
+            system = self.motion.system
             raise ControllerError(
-                f"the measurement does not fit this controller ({motion.model.n} joints, "
-                f"{motion.model.kappa} constraint rows): {exc}"
+                f"the measurement does not fit this controller ({system.n} joints, "
+                f"{system.kappa} constraint rows): {exc}"
             ) from None
         if out is None:
             return None
-        motion.z = out[self._z1]
-        return out, lam_d
-
-    def step(self, m: Measurement) -> ControlOutput:
-        """:meth:`TwoStageController.step <flexjoint.controllers.TwoStageController.step>`.
-
-        Where the kernel finds ``dPsi/dq^2`` singular (it changes nothing then), the
-        owner's Python step runs this tick: it raises the Python
-        :class:`~flexjoint.exceptions.SingularConstraintError`, or, at the edge of the
-        test, computes what Python computes.
-        """
-        res = self._call(m)
-        if res is None:
-            return self.owner._step_python(m)
-        out, lam_d = res
-        if self.robust:
-            extras = {
-                "delta_u": out[self._du],
-                "z": out[self._z0],
-                "tau_sd_dot": out[self._d1],
-                "tau_sd_ddot": out[self._d2],
-            }
-        else:
-            extras = {"z": out[self._z0], "tau_sd_dot": out[self._d1], "tau_sd_ddot": out[self._d2]}
-        if self.adaptive is not None:
-            extras["P_hat"] = out[self._P0]
-            self.adaptive.P_hat = self.adaptive._stale_P = out[self._P1]
-        return ControlOutput(out[self._u], out[self._tau], None, lam_d, extras)
-
-    def step_rigid(self, m: Measurement) -> ControlOutput:
-        """:meth:`RigidBaselineController.step <flexjoint.controllers.RigidBaselineController>`.
-
-        A singular ``dPsi/dq^2`` is handled as in :meth:`step`.
-        """
-        if self.rotor_feedback and not isinstance(m, RotorMeasurement):
-            raise ControllerError("rotor feedback needs a RotorMeasurement (q_m, q_m')")
-        res = self._call(m)
-        if res is None:
-            return self.owner._step_python(m)
-        out, lam_d = res
         tau = out[self._tau]
-        return ControlOutput(tau, tau, None, lam_d, {"z": out[self._z0]})
+        z0 = out[self._z0]
+        if not self.two_stage:
+            new = ControllerState(_frozen(out[self._z1]), state.P_hat)
+            return ControlOutput(tau, tau, None, lam_d, {"z": z0}), new
+        d1 = out[self._d1]
+        extras = {"z": z0, "tau_sd_dot": d1, "tau_sd_ddot": out[self._d2]}
+        if self.robust:
+            extras = {"delta_u": out[self._du], **extras}
+        P_hat = None
+        if self.adaptive:
+            extras["P_hat"] = out[self._P0]
+            P_hat = _frozen(out[self._P1])
+        new = ControllerState(
+            _frozen(out[self._z1]), P_hat, _frozen(out[self._tau]), _frozen(out[self._d1])
+        )
+        return ControlOutput(out[self._u], tau, None, lam_d, extras), new
 
 
-__all__ = ["MOTION_KINDS", "NativeStep", "native_reason"]
+__all__ = ["NativeStep", "native_reason"]

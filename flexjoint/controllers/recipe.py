@@ -38,10 +38,10 @@ from ..exceptions import ControllerError, GainError
 from ..reduced import ConstrainedRobot
 from ..robot import FlexibleJointRobot
 from .gains import GAIN_KEYS, Gains, MotionGains, diagonal, frozen_vector
-from .motion import AdaptiveMotionController, ConstrainedMotionController, RigidMotionController
+from .motion import AdaptiveMotionStage, ConstrainedMotionStage, RigidMotionStage
 from .reference import ConstrainedReference
 from .rigid import FEEDBACKS, RigidBaselineController
-from .torque import LAWS, JointTorqueController, RobustTorqueController
+from .torque import LAWS, JointTorqueStage, RobustTorqueStage
 from .two_stage import DERIVATIVES, TwoStageController
 
 #: A reference, or a function that builds one on the controller's system.
@@ -294,22 +294,22 @@ def two_stage(
         raise ControllerError(f"unknown derivatives={derivatives!r}; use one of {DERIVATIVES}")
     g = _gains(gains, system)
     ref = _reference(reference, system)
-    motion: ConstrainedMotionController
+    motion: ConstrainedMotionStage
     if adaptive is not None:
-        motion = AdaptiveMotionController(
+        motion = AdaptiveMotionStage(
             system, ref, g.motion, adaptive.gain, base=adaptive.base, q_ref=adaptive.q_ref
         )
     elif rigid_model:
-        motion = RigidMotionController(system, ref, g.motion)
+        motion = RigidMotionStage(system, ref, g.motion)
     else:
-        motion = ConstrainedMotionController(system, ref, g.motion)
-    torque: JointTorqueController
+        motion = ConstrainedMotionStage(system, ref, g.motion)
+    torque: JointTorqueStage
     if robust is not None:
-        torque = RobustTorqueController(
+        torque = RobustTorqueStage(
             system.robot, g.torque, law=robust.law, rho=robust.rho, epsilon=robust.epsilon
         )
     else:
-        torque = JointTorqueController(system.robot, g.torque)
+        torque = JointTorqueStage(system.robot, g.torque)
     return TwoStageController(
         motion,
         torque,
@@ -356,7 +356,7 @@ def rigid_baseline(
     if feedback not in FEEDBACKS:
         raise ControllerError(f"unknown feedback {feedback!r}; use one of {FEEDBACKS}")
     mg = _motion_gains(gains, system)
-    motion = RigidMotionController(system, _reference(reference, system), mg)
+    motion = RigidMotionStage(system, _reference(reference, system), mg)
     return RigidBaselineController(motion, feedback, period, backend=backend)
 
 

@@ -12,19 +12,21 @@ from .. import native
 from ..exceptions import ControllerError
 from ..measurement import Measurement, RotorMeasurement
 from .base import Controller, ControlOutput
-from .motion import RigidMotionController
+from .motion import RigidMotionStage
 from .native_step import NativeStep, native_reason
+from .state import ControllerState
 
 FEEDBACKS: tuple[str, ...] = ("link", "rotor")
 
 
 class RigidBaselineController(Controller):
-    """Apply the rigid-model motion controller's torque directly (no torque loop).
+    """Apply the rigid-model motion stage's torque directly (no torque loop): ``u = tau_sd``.
 
     Parameters
     ----------
     motion
-        A :class:`RigidMotionController`.
+        A :class:`~flexjoint.controllers.motion.RigidMotionStage` ((17) on ``D + I_m``,
+        ``C + B_m``).
     feedback
         ``"link"`` (q_l, q_l') or ``"rotor"`` (q_m, q_m') as the "q" of the rigid law.
     period
@@ -36,7 +38,7 @@ class RigidBaselineController(Controller):
 
     def __init__(
         self,
-        motion: RigidMotionController,
+        motion: RigidMotionStage,
         feedback: str = "link",
         period: float = 1e-3,
         *,
@@ -44,8 +46,10 @@ class RigidBaselineController(Controller):
     ) -> None:
         if feedback not in FEEDBACKS:
             raise ControllerError(f"unknown feedback {feedback!r}; use one of {FEEDBACKS}")
-        if not isinstance(motion, RigidMotionController):
-            raise ControllerError("the rigid baseline needs a RigidMotionController")
+        if not isinstance(motion, RigidMotionStage):
+            raise ControllerError(
+                f"the rigid baseline needs a RigidMotionStage, got {type(motion).__name__}"
+            )
         self.motion = motion
         self.feedback = feedback
         self.uses_rotor_angles = feedback == "rotor"
@@ -53,27 +57,48 @@ class RigidBaselineController(Controller):
         self.backend = backend
         use = native.resolve_backend(backend, native_reason(motion), "RigidBaselineController")
         self._native = (
-            NativeStep(self, motion, None, self.period, self.uses_rotor_angles) if use else None
+            NativeStep(motion, None, self.period, self.uses_rotor_angles) if use else None
         )
-        if self._native is not None:
-            self._native.build()
+        self.reset()
 
     @property
     def native(self) -> bool:
         """True when :meth:`step` runs the compiled kernel."""
         return self._native is not None
 
+    @property
+    def state(self) -> ControllerState:
+        """The controller state that the next :meth:`step` starts from (read-only)."""
+        return self._state
+
     def reset(self) -> None:  # noqa: D102
         self.motion.reset()
+        self._state = ControllerState.initial(
+            self.motion.system.kappa, self.motion.initial_parameters()
+        )
         if self._native is not None:
             self._native.build()
 
-    def step(self, measurement: Measurement) -> ControlOutput:  # noqa: D102
-        if self._native is not None:
-            return self._native.step_rigid(measurement)
-        return self._step_python(measurement)
+    def step(self, measurement: Measurement) -> ControlOutput:
+        """One control tick: ``u = tau_sd`` of (17) on the rigid model; advances :attr:`state`."""
+        out, self._state = self.tick(measurement, self._state)
+        return out
 
-    def _step_python(self, measurement: Measurement) -> ControlOutput:
+    def tick(
+        self, measurement: Measurement, state: ControllerState
+    ) -> tuple[ControlOutput, ControllerState]:
+        """One tick from ``state`` on this controller's backend: the output and the next state."""
+        if self._native is not None:
+            if self.uses_rotor_angles and not isinstance(measurement, RotorMeasurement):
+                raise ControllerError("rotor feedback needs a RotorMeasurement (q_m, q_m')")
+            res = self._native.step(measurement, state)
+            if res is not None:
+                return res
+        return self._step_python(measurement, state)
+
+    def _step_python(
+        self, measurement: Measurement, state: ControllerState
+    ) -> tuple[ControlOutput, ControllerState]:
         """The reference step in Python (the native one reproduces it)."""
         m = measurement
         if self.uses_rotor_angles:
@@ -82,13 +107,13 @@ class RigidBaselineController(Controller):
             q, dq = m.qm, m.dqm
         else:
             q, dq = m.q, m.dq
-        terms = self.motion.desired_torque(m.t, q, dq, self.motion.z)
-        extras = {"z": self.motion.z.copy()}
-        self.motion.advance(self.period, m.lam, terms)
-        return ControlOutput(terms.tau_sd, terms.tau_sd, None, terms.lam_d, extras)
+        terms = self.motion.desired_torque(m.t, q, dq, state.z, state.P_hat)
+        extras = {"z": state.z.copy()}
+        new = self.motion.advance(state, self.period, m.lam, terms)
+        return ControlOutput(terms.tau_sd, terms.tau_sd, None, terms.lam_d, extras), new
 
     def desired_configuration(self, t: float) -> np.ndarray:
-        """``q_d = [q_d^1; sigma(q_d^1)]`` (n,) [rad] at t."""
+        """``q_d = [q_d^1; sigma(q_d^1)]`` (n,) [rad] at t, eq. (10)."""
         return self.motion.reference.full_configuration(t)
 
     def desired_configurations(self, times: np.ndarray) -> np.ndarray:

@@ -1,16 +1,18 @@
 """Torque stages: make the spring torque ``tau_s`` follow ``tau_sd``.
 
-* :class:`JointTorqueController` -- eq. (20), drive parameters from its own model.
-* :class:`RobustTorqueController` -- eq. (28) with the single-bound law (30) or
+* :class:`JointTorqueStage` -- eq. (20), drive parameters from its own model.
+* :class:`RobustTorqueStage` -- eq. (28) with the single-bound law (30) or
   the per-parameter law (40) of Remark 3.
 
 With ``e_t = tau_s - tau_sd``, ``v_t = tau_sd' - Lambda_t e_t``, ``r_t = tau_s' - v_t``:
 ``u = I_ts v_t' + B_ts v_t + h_ts - K_tD r_t`` with
 ``h_ts = I_m q_l'' + B_m q_l' + tau_s`` and ``q_l''`` the model estimate (Remark 2).
+The old ``*TorqueController`` names still import, with a DeprecationWarning.
 """
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from typing import Any
 
@@ -21,6 +23,7 @@ from ..measurement import Measurement
 from ..regressors import torque_parameters, torque_regressor_transpose_times
 from ..robot import FlexibleJointRobot
 from .gains import TorqueGains, diagonal
+from .stages import NativeSpec, TorqueStage
 
 LAWS: tuple[str, ...] = ("per-parameter", "single")
 
@@ -42,35 +45,29 @@ class TorqueSignals:
     r_t: np.ndarray
 
 
-class JointTorqueController:
+class JointTorqueStage(TorqueStage):
     """The joint torque controller (20).
 
     Parameters
     ----------
-    model
+    robot
         The controller's model of the robot (only its drives are used).
     gains
         :class:`TorqueGains` (K_tD, Lambda_t).
     """
 
-    def __init__(self, model: FlexibleJointRobot, gains: TorqueGains) -> None:
-        n = model.n
-        if gains.K_tD.shape != (n,) or gains.Lambda_t.shape != (n,):
-            raise ControllerError(
-                f"torque gains K_tD {gains.K_tD.shape}, Lambda_t {gains.Lambda_t.shape} do not fit "
-                f"{n} joints: build them with TorqueGains.make({n}, ...)"
-            )
-        self.model = model
-        self.gains = gains
-        self.P_t = torque_parameters(model)
-
-    def reset(self) -> None:
-        """No internal state."""
+    def __init__(self, robot: FlexibleJointRobot, gains: TorqueGains) -> None:
+        super().__init__(robot, gains)
+        self.P_t = torque_parameters(robot)
 
     def signals(
         self, m: Measurement, tau_sd: np.ndarray, d1: np.ndarray, d2: np.ndarray
     ) -> TorqueSignals:
-        """``v_t``, ``v_t'``, ``r_t`` from the measurement and ``tau_sd, tau_sd', tau_sd''``."""
+        """``v_t``, ``v_t'``, ``r_t`` from the measurement and ``tau_sd, tau_sd', tau_sd''``.
+
+        ``e_t = tau_s - tau_sd``, ``v_t = tau_sd' - Lambda_t e_t``, ``r_t = tau_s' - v_t``
+        (the signals of (20) and (28)).
+        """
         lam_t = self.gains.Lambda_t
         v_t = d1 - lam_t * (m.tau_s - tau_sd)
         dv_t = d2 - lam_t * (m.dtau_s - d1)
@@ -84,13 +81,13 @@ class JointTorqueController:
         d2: np.ndarray,
         ddq: np.ndarray,
     ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-        """Input torque u (n,) [N m] and values to log."""
+        """Input torque u (n,) [N m] of (20) and values to log (none)."""
         s = self.signals(m, tau_sd, d1, d2)
         return self._law(self.P_t, s, ddq, m), {}
 
     def _law(self, P: np.ndarray, s: TorqueSignals, ddq: np.ndarray, m: Measurement) -> np.ndarray:
-        """``Y_t(v_t', v_t, q'', q', tau_s) P - K_tD r_t`` without forming ``Y_t``."""
-        n = self.model.n
+        """``Y_t(v_t', v_t, q'', q', tau_s) P - K_tD r_t`` without forming ``Y_t``, (20)/(28)."""
+        n = self.robot.n
         return (
             P[:n] * s.dv_t
             + P[n : 2 * n] * s.v_t
@@ -100,8 +97,18 @@ class JointTorqueController:
             - self.gains.K_tD * s.r_t
         )
 
+    def _arrays(self) -> dict[str, Any]:
+        g = self.gains
+        return {"P_t": self.P_t, "K_tD": g.K_tD, "Lambda_t": g.Lambda_t}
 
-class RobustTorqueController(JointTorqueController):
+    def native_spec(self) -> NativeSpec | None:
+        """Torque law ``PLAIN`` (control.cpp, eq. (20)) for this exact class, else None."""
+        if type(self) is not JointTorqueStage:
+            return None
+        return NativeSpec("PLAIN", self._arrays())
+
+
+class RobustTorqueStage(JointTorqueStage):
     """The robust joint torque controller (28) with law (40) or (30).
 
     ``u = Y_t(v_t', v_t) P_t_hat - K_tD r_t + Y_t Delta_u``.
@@ -113,20 +120,21 @@ class RobustTorqueController(JointTorqueController):
         component of ``P_t``; ``"single"`` (30): one bound ``rho`` and one ``epsilon``.
     rho
         Bounds: (4 n + 1,) or scalar for ``"per-parameter"``; a scalar for ``"single"``.
-        Default ``0.5 |P_t_hat|`` component-wise, or ``0.5 ||P_t_hat||`` (SPEC 4.1).
+        Default ``0.5 |P_t_hat|`` component-wise, or ``0.5 ||P_t_hat||``
+        (docs/scenario.md, parameter uncertainty).
     epsilon
         Boundary layer(s), same shapes as ``rho``; default 0.3.
     """
 
     def __init__(
         self,
-        model: FlexibleJointRobot,
+        robot: FlexibleJointRobot,
         gains: TorqueGains,
         law: str = "per-parameter",
         rho: Any = None,
         epsilon: Any = 0.3,
     ) -> None:
-        super().__init__(model, gains)
+        super().__init__(robot, gains)
         if law not in LAWS:
             raise ControllerError(f"unknown robust law {law!r}; use one of {LAWS}")
         self.law = law
@@ -163,5 +171,33 @@ class RobustTorqueController(JointTorqueController):
         u = self._law(self.P_t + du, s, ddq, m)  # Y_t (P_hat + Delta_u) - K_tD r_t
         return u, {"delta_u": du}
 
+    def native_spec(self) -> NativeSpec | None:
+        """Torque law ``PER_PARAMETER`` (40) or ``SINGLE`` (30) of (28) (control.cpp), else None."""
+        if type(self) is not RobustTorqueStage:
+            return None
+        arrays = self._arrays()
+        arrays.update(rho=self.rho, epsilon=self.epsilon)
+        return NativeSpec("SINGLE" if self.law == "single" else "PER_PARAMETER", arrays)
 
-__all__ = ["LAWS", "JointTorqueController", "RobustTorqueController", "TorqueSignals"]
+
+#: Names of the previous release -> the stages that replace them.
+_DEPRECATED: dict[str, type] = {
+    "JointTorqueController": JointTorqueStage,
+    "RobustTorqueController": RobustTorqueStage,
+}
+
+
+def __getattr__(name: str) -> type:
+    if name in _DEPRECATED:
+        new = _DEPRECATED[name]
+        warnings.warn(
+            f"{name} is now {new.__name__} (flexjoint.controllers); the old name goes "
+            "in the next release",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return new
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+__all__ = ["LAWS", "JointTorqueStage", "RobustTorqueStage", "TorqueSignals"]

@@ -1,6 +1,6 @@
 """The two-stage controller: a motion stage feeding a torque stage (Fig. 1).
 
-The torque stage needs ``tau_sd'`` and ``tau_sd''``. Two honest sources (SPEC 5):
+The torque stage needs ``tau_sd'`` and ``tau_sd''``. Two honest sources (docs/signals.md):
 
 * ``"difference"`` (default): backward differences of ``tau_sd`` across control
   ticks (what a plain digital controller does; lags by about one period, but
@@ -18,7 +18,9 @@ The torque stage needs ``tau_sd'`` and ``tau_sd''``. Two honest sources (SPEC 5)
 (:mod:`~flexjoint.controllers.native_step`), which reproduces it to rounding
 for the built-in stages with ``"difference"`` derivatives (``tau_sd`` to about
 1e-15; the differences amplify that by 1/T and 1/T^2, see
-tests/test_native_control.py).
+tests/test_native_control.py). Both are functions ``(measurement, state) ->
+(output, state)`` of one :class:`~flexjoint.controllers.state.ControllerState`
+(``z``, ``P_hat``, the differencing memory) that the controller owns.
 """
 
 from __future__ import annotations
@@ -30,22 +32,24 @@ from ..exceptions import ControllerError, GainError
 from ..measurement import Measurement
 from .base import Controller, ControlOutput
 from .gains import GainCheck, check_gains
-from .motion import ConstrainedMotionController
 from .native_step import NativeStep, native_reason
-from .torque import JointTorqueController
+from .stages import MotionStage, TorqueStage
+from .state import ControllerState
 
 DERIVATIVES: tuple[str, ...] = ("model", "difference")
 
 
 class TwoStageController(Controller):
-    """Constrained motion controller + joint torque controller.
+    """A motion stage (17)/(25) feeding a torque stage (20)/(28) (Fig. 1).
 
     Parameters
     ----------
     motion
-        A motion stage (known-parameter (17) or adaptive (25)).
+        A :class:`~flexjoint.controllers.stages.MotionStage` (known-parameter (17),
+        adaptive (25), or one of your own).
     torque
-        A torque stage (20) or robust (28).
+        A :class:`~flexjoint.controllers.stages.TorqueStage` ((20), robust (28), or
+        one of your own).
     period
         Control period [s].
     derivatives
@@ -63,8 +67,8 @@ class TwoStageController(Controller):
 
     def __init__(
         self,
-        motion: ConstrainedMotionController,
-        torque: JointTorqueController,
+        motion: MotionStage,
+        torque: TorqueStage,
         *,
         period: float = 1e-3,
         derivatives: str = "difference",
@@ -76,9 +80,14 @@ class TwoStageController(Controller):
             raise ControllerError(f"unknown derivatives={derivatives!r}; use one of {DERIVATIVES}")
         if not (np.isfinite(period) and period > 0):
             raise ControllerError(f"period must be finite and > 0 [s], got {period!r}")
-        if motion.model.n != torque.model.n:
+        if not isinstance(motion, MotionStage) or not isinstance(torque, TorqueStage):
             raise ControllerError(
-                f"motion stage has {motion.model.n} joints, torque stage {torque.model.n}"
+                f"TwoStageController needs a MotionStage and a TorqueStage, got "
+                f"{type(motion).__name__} and {type(torque).__name__}"
+            )
+        if motion.system.n != torque.robot.n:
+            raise ControllerError(
+                f"motion stage has {motion.system.n} joints, torque stage {torque.robot.n}"
             )
         self.gain_check: GainCheck = check_gains(motion.gains, torque.gains)
         if not self.gain_check.ok and not allow_unstable_gains:
@@ -95,7 +104,7 @@ class TwoStageController(Controller):
         use = native.resolve_backend(
             backend, native_reason(motion, torque, derivatives), "TwoStageController"
         )
-        self._native = NativeStep(self, motion, torque, self.period) if use else None
+        self._native = NativeStep(motion, torque, self.period) if use else None
         self.reset()
 
     @property
@@ -103,79 +112,108 @@ class TwoStageController(Controller):
         """True when :meth:`step` runs the compiled kernel."""
         return self._native is not None
 
+    @property
+    def state(self) -> ControllerState:
+        """The controller state that the next :meth:`step` starts from (read-only)."""
+        return self._state
+
     def reset(self) -> None:  # noqa: D102
         self.motion.reset()
         self.torque.reset()
-        self._prev: tuple[np.ndarray, np.ndarray] | None = None
+        self._state = ControllerState.initial(
+            self.motion.system.kappa, self.motion.initial_parameters()
+        )
         if self._native is not None:
             self._native.build()
 
     # ---------------------------------------------------------------- parts
     def _model_derivatives(
-        self, m: Measurement, ddq: np.ndarray, tau_sd: np.ndarray, lam_d: np.ndarray, P_rate
+        self,
+        m: Measurement,
+        state: ControllerState,
+        ddq: np.ndarray,
+        tau_sd: np.ndarray,
+        lam_d: np.ndarray,
+        P_rate: np.ndarray | None,
     ) -> tuple[np.ndarray, np.ndarray]:
+        """``tau_sd'``, ``tau_sd''`` by the chain rule through the model (module docstring)."""
         motion, h = self.motion, self.jet_step
         q, dq = m.q, m.dq
+        P = state.P_hat
         a_p = motion.link_acceleration(
-            q + h * dq + 0.5 * h * h * ddq, dq + h * ddq, m.tau_s + h * m.dtau_s
+            q + h * dq + 0.5 * h * h * ddq, dq + h * ddq, m.tau_s + h * m.dtau_s, P
         )
         a_m = motion.link_acceleration(
-            q - h * dq + 0.5 * h * h * ddq, dq - h * ddq, m.tau_s - h * m.dtau_s
+            q - h * dq + 0.5 * h * h * ddq, dq - h * ddq, m.tau_s - h * m.dtau_s, P
         )
         dddq = (a_p - a_m) / (2 * h)
         dz = m.lam - lam_d
-        P = motion.parameters
 
         def at(s: float) -> np.ndarray:
             qs = q + s * dq + (s * s / 2) * ddq + (s**3 / 6) * dddq
             vs = dq + s * ddq + (s * s / 2) * dddq
-            zs = motion.z + s * dz + (s * s / 2) * m.dlam
-            Ps = None if P is None else P + s * P_rate
+            zs = state.z + s * dz + (s * s / 2) * m.dlam
+            Ps = None if P is None or P_rate is None else P + s * P_rate
             return motion.desired_torque(m.t + s, qs, vs, zs, Ps).tau_sd
 
         f_p, f_m = at(h), at(-h)
         return (f_p - f_m) / (2 * h), (f_p - 2 * tau_sd + f_m) / (h * h)
 
-    def _difference_derivatives(self, tau_sd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _difference_derivatives(
+        self, tau_sd: np.ndarray, state: ControllerState
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Backward differences ``tau_sd'``, ``tau_sd''`` from the state's previous tick."""
         T = self.period
-        if self._prev is None:
-            d1 = np.zeros_like(tau_sd)
-            d2 = np.zeros_like(tau_sd)
-        else:
-            prev_tau, prev_d1 = self._prev
-            d1 = (tau_sd - prev_tau) / T
-            d2 = (d1 - prev_d1) / T
-        self._prev = (tau_sd.copy(), d1)
+        if state.tau_sd_prev is None or state.tau_sd_dot_prev is None:
+            return np.zeros_like(tau_sd), np.zeros_like(tau_sd)
+        d1 = (tau_sd - state.tau_sd_prev) / T
+        d2 = (d1 - state.tau_sd_dot_prev) / T
         return d1, d2
 
     def step(self, measurement: Measurement) -> ControlOutput:
-        """One control tick: ``tau_sd`` from the motion stage, then ``u``."""
-        if self._native is not None:
-            return self._native.step(measurement)
-        return self._step_python(measurement)
+        """One tick: ``tau_sd`` of (17)/(25), then ``u`` of (20)/(28); advances :attr:`state`."""
+        out, self._state = self.tick(measurement, self._state)
+        return out
 
-    def _step_python(self, measurement: Measurement) -> ControlOutput:
+    def tick(
+        self, measurement: Measurement, state: ControllerState
+    ) -> tuple[ControlOutput, ControllerState]:
+        """One tick from ``state`` on this controller's backend: the output and the next state.
+
+        Leaves :attr:`state` alone (:meth:`step` is ``tick`` on :attr:`state`).
+        """
+        if self._native is not None:
+            res = self._native.step(measurement, state)
+            if res is not None:
+                return res
+            # dPsi/dq^2 singular: the Python step raises its SingularConstraintError
+            # or, at the edge of the test, computes what Python computes
+        return self._step_python(measurement, state)
+
+    def _step_python(
+        self, measurement: Measurement, state: ControllerState
+    ) -> tuple[ControlOutput, ControllerState]:
         """The reference step in Python (the native one reproduces it)."""
-        if self._native is not None and self._native.owned:
-            self._prev = self._native.release()
         m = measurement
         motion = self.motion
-        terms = motion.desired_torque(m.t, m.q, m.dq, motion.z)
-        ddq = motion.link_acceleration(m.q, m.dq, m.tau_s, terms)
+        P = state.P_hat
+        terms = motion.desired_torque(m.t, m.q, m.dq, state.z, P)
+        ddq = motion.link_acceleration(m.q, m.dq, m.tau_s, P, terms)
         P_rate = motion.parameter_rate(m.t, terms)
         if self.derivatives == "model":
-            d1, d2 = self._model_derivatives(m, ddq, terms.tau_sd, terms.lam_d, P_rate)
+            d1, d2 = self._model_derivatives(m, state, ddq, terms.tau_sd, terms.lam_d, P_rate)
         else:
-            d1, d2 = self._difference_derivatives(terms.tau_sd)
+            d1, d2 = self._difference_derivatives(terms.tau_sd, state)
         u, extras = self.torque.control(m, terms.tau_sd, d1, d2, ddq)
-        extras = {**extras, "z": motion.z.copy(), "tau_sd_dot": d1, "tau_sd_ddot": d2}
-        if motion.parameters is not None:
-            extras["P_hat"] = motion.parameters.copy()
-        motion.advance(self.period, m.lam, terms, P_rate)
-        return ControlOutput(u, terms.tau_sd, None, terms.lam_d, extras)
+        extras = {**extras, "z": state.z.copy(), "tau_sd_dot": d1, "tau_sd_ddot": d2}
+        if P is not None:
+            extras["P_hat"] = P.copy()
+        new = motion.advance(state, self.period, m.lam, terms, P_rate)
+        new = new.replace(tau_sd_prev=terms.tau_sd, tau_sd_dot_prev=d1)
+        return ControlOutput(u, terms.tau_sd, None, terms.lam_d, extras), new
 
     def desired_configuration(self, t: float) -> np.ndarray:
-        """``q_d = [q_d^1; sigma(q_d^1)]`` (n,) [rad] at t."""
+        """``q_d = [q_d^1; sigma(q_d^1)]`` (n,) [rad] at t, eq. (10)."""
         return self.motion.reference.full_configuration(t)
 
     def desired_configurations(self, times: np.ndarray) -> np.ndarray:

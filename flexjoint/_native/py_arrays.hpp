@@ -1,0 +1,51 @@
+// flexjoint native kernels: reading Python arguments into preallocated Eigen vectors
+// without copies where possible (control.cpp's per-tick inputs).
+#pragma once
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+#include "system.hpp"
+
+namespace fj {
+
+namespace py = pybind11;
+using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+// A C-contiguous float64 view of `obj` (converted if needed) with `size` entries.
+inline Array as_array(const py::handle& obj, py::ssize_t size, const char* what) {
+  Array a = Array::ensure(obj);
+  if (!a || a.size() != size)
+    throw std::invalid_argument(std::string(what) + " must have " + std::to_string(size) +
+                                " float entries");
+  return a;
+}
+
+// Copy `obj` (out.size() floats) into `out`; float64 C-contiguous arrays without a conversion.
+inline void read_vec(const py::handle& obj, Vec& out, const char* what) {
+  if (Array::check_(obj)) {
+    const auto a = py::reinterpret_borrow<Array>(obj);
+    if (a.size() == out.size()) {
+      if (out.size()) std::memcpy(out.data(), a.data(), sizeof(double) * out.size());
+      return;
+    }
+  }
+  const Array a = as_array(obj, out.size(), what);
+  if (out.size()) std::memcpy(out.data(), a.data(), sizeof(double) * out.size());
+}
+
+// The array `name` of a stage's NativeSpec.arrays (ValueError naming it if missing).
+template <typename T>
+T named(const py::dict& arrays, const char* name) {
+  if (!arrays.contains(name))
+    throw std::invalid_argument(std::string("the stage's native arrays lack '") + name + "'");
+  return arrays[name].cast<T>();
+}
+
+
+}  // namespace fj

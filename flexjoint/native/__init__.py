@@ -1,0 +1,76 @@
+"""The optional compiled kernels: the plant, its integrator and the controller steps in C++.
+
+``pip install`` builds two extension modules against Pinocchio's C++ headers
+(``flexjoint._native_plant`` and ``flexjoint._native_control``, sources in
+``flexjoint/_native/``). They rebuild the link model from a
+:class:`SystemDescription` (:func:`system_description`), so they use no
+Pinocchio library at run time. Each kernel mirrors a Python implementation,
+which stays the reference: the tests pin the two together on the same inputs
+(about 1e-12).
+
+The package has three layers, none of which imports :mod:`flexjoint.reduced` or
+:mod:`flexjoint.sigma` at run time: :mod:`.loader` (which modules import, the
+backend choice), :mod:`.codes` (the kernels' enums, read by name) and
+:mod:`.description` (the named arrays of a constrained robot).
+"""
+
+from __future__ import annotations
+
+import warnings
+from typing import TYPE_CHECKING, Any
+
+from ..exceptions import NativeUnavailableError
+from .codes import JOINT_KINDS
+from .description import SystemDescription, system_description, unsupported_reason
+from .loader import (
+    BACKENDS,
+    available,
+    control_module,
+    plant_module,
+    require_plant_module,
+    resolve_backend,
+    unavailable_reason,
+)
+
+if TYPE_CHECKING:
+    from ..reduced import ConstrainedRobot
+
+
+def native_system(system: ConstrainedRobot) -> Any:
+    """A ``_native_plant.System`` (kinematics (5)-(11), sigma (10)) for ``system``.
+
+    Raises
+    ------
+    NativeUnavailableError
+        The kernels are not built or do not cover ``system``.
+    """
+    module = require_plant_module()
+    return module.System(system_description(system).to_native(module))
+
+
+def system_arrays(system: ConstrainedRobot) -> SystemDescription:
+    """Deprecated name of :func:`system_description` (it returned a positional tuple)."""
+    warnings.warn(
+        "flexjoint.native.system_arrays is now system_description (a SystemDescription "
+        "with named fields); the old name goes in the next release",
+        DeprecationWarning,
+        stacklevel=2,
+    )
+    return system_description(system)
+
+
+__all__ = [
+    "BACKENDS",
+    "JOINT_KINDS",
+    "NativeUnavailableError",
+    "SystemDescription",
+    "available",
+    "control_module",
+    "native_system",
+    "plant_module",
+    "resolve_backend",
+    "system_arrays",
+    "system_description",
+    "unavailable_reason",
+    "unsupported_reason",
+]

@@ -1,0 +1,102 @@
+"""The low-level loader of the compiled kernels: which modules import, and the backend choice.
+
+This module imports nothing of flexjoint but its exceptions, so any module
+(:mod:`flexjoint.reduced`, :mod:`flexjoint.sigma`, the plant, the controllers)
+may use it without an import circle.
+"""
+
+from __future__ import annotations
+
+import importlib
+from types import ModuleType
+
+from ..exceptions import FlexJointError, NativeUnavailableError
+
+#: Values of the ``backend`` options of :class:`~flexjoint.plant.Plant` and the controllers.
+BACKENDS: tuple[str, ...] = ("auto", "native", "python")
+
+_modules: dict[str, ModuleType | None] = {}
+_errors: dict[str, str] = {}
+
+
+def _module(name: str) -> ModuleType | None:
+    if name not in _modules:
+        try:
+            _modules[name] = importlib.import_module(f"flexjoint.{name}")
+        except ImportError as exc:
+            _modules[name] = None
+            _errors[name] = f"flexjoint.{name} is not built ({exc})"
+    return _modules[name]
+
+
+def plant_module() -> ModuleType | None:
+    """``flexjoint._native_plant`` (plant, kinematics, sigma), or None if it was not built."""
+    return _module("_native_plant")
+
+
+def control_module() -> ModuleType | None:
+    """``flexjoint._native_control`` (the controller step), or None if it was not built."""
+    return _module("_native_control")
+
+
+def available() -> bool:
+    """True when both compiled modules import."""
+    return plant_module() is not None and control_module() is not None
+
+
+def unavailable_reason() -> str | None:
+    """Why :func:`available` is False (None when it is True)."""
+    if available():
+        return None
+    return "; ".join(_errors.values()) + (
+        " - reinstall flexjoint with a C++ compiler (g++) present: pip install -e ."
+    )
+
+
+def require_plant_module() -> ModuleType:
+    """:func:`plant_module`, or :class:`NativeUnavailableError` saying why it is missing."""
+    module = plant_module()
+    if module is None:
+        raise NativeUnavailableError(str(unavailable_reason()))
+    return module
+
+
+def require_control_module() -> ModuleType:
+    """:func:`control_module`, or :class:`NativeUnavailableError` saying why it is missing."""
+    module = control_module()
+    if module is None:
+        raise NativeUnavailableError(str(unavailable_reason()))
+    return module
+
+
+def resolve_backend(backend: str, reason: str | None, what: str) -> bool:
+    """True to use the native kernel: ``"auto"`` when ``reason`` is None, ``"native"`` or raise.
+
+    Raises
+    ------
+    FlexJointError
+        ``backend`` is not one of :data:`BACKENDS`.
+    NativeUnavailableError
+        ``backend="native"`` and ``reason`` says why the kernel cannot run ``what``.
+    """
+    if backend not in BACKENDS:
+        raise FlexJointError(f"unknown backend {backend!r} for {what}; use one of {BACKENDS}")
+    if backend == "python":
+        return False
+    if reason is None:
+        return True
+    if backend == "native":
+        raise NativeUnavailableError(f"{what} cannot run natively: {reason}; use backend='python'")
+    return False
+
+
+__all__ = [
+    "BACKENDS",
+    "available",
+    "control_module",
+    "plant_module",
+    "require_control_module",
+    "require_plant_module",
+    "resolve_backend",
+    "unavailable_reason",
+]
