@@ -15,6 +15,7 @@ import pinocchio as pin
 from .drives import Drives, JointDrive
 from .exceptions import DriveError, RobotModelError, UnknownNameError
 from .sources import RobotSource, build_visual_model
+from .validation import joint_arrays
 
 
 class FlexibleJointRobot:
@@ -119,27 +120,33 @@ class FlexibleJointRobot:
         return np.array(pin.neutral(self.model))
 
     # -------------------------------------------------------- link dynamics (1)
+    @joint_arrays(1)
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
         """Link inertia matrix ``D(q)`` (n, n) [kg m^2], symmetric (Pinocchio CRBA)."""
         M = pin.crba(self.model, self.data, q)
         return np.array(M)
 
+    @joint_arrays(2)
     def coriolis_matrix(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Christoffel-form Coriolis matrix ``C(q, q')`` (n, n) [N m s/rad]."""
         return np.array(pin.computeCoriolisMatrix(self.model, self.data, q, v))
 
+    @joint_arrays(1)
     def gravity(self, q: np.ndarray) -> np.ndarray:
         """Gravity torque ``G(q)`` (n,) [N m]."""
         return np.array(pin.computeGeneralizedGravity(self.model, self.data, q))
 
+    @joint_arrays(2)
     def nonlinear_effects(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """``C(q, q') q' + G(q)`` (n,) [N m] (Pinocchio RNEA at zero acceleration)."""
         return np.array(pin.nonLinearEffects(self.model, self.data, q, v))
 
+    @joint_arrays(1)
     def potential_energy(self, q: np.ndarray) -> float:
         """Gravitational potential energy of the links [J]."""
         return float(pin.computePotentialEnergy(self.model, self.data, q))
 
+    @joint_arrays(2)
     def kinetic_energy(self, q: np.ndarray, v: np.ndarray) -> float:
         """Kinetic energy of the links [J]."""
         return float(pin.computeKineticEnergy(self.model, self.data, q, v))
@@ -204,7 +211,13 @@ class FlexibleJointRobot:
 
         Drive inertia, damping and stiffness are scaled by the other factors.
         """
-        factors = np.broadcast_to(np.asarray(link_factors, dtype=float), (self.n,))
+        try:
+            factors = np.broadcast_to(np.asarray(link_factors, dtype=float), (self.n,))
+        except (TypeError, ValueError):
+            raise RobotModelError(
+                f"link_factors must be a number or {self.n} numbers (one per link), got "
+                f"{link_factors!r}"
+            ) from None
         P = self.inertial_parameters() * np.repeat(factors, 10)
         return self.with_inertial_parameters(P).with_drives(
             self.drives.scaled(inertia, damping, stiffness)

@@ -19,12 +19,14 @@ error message. :func:`resolve_frame` finds a frame by name, index or
 from __future__ import annotations
 
 import contextlib
+import functools
 import math
 import os
 import sys
 import tempfile
 import xml.etree.ElementTree as ET
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from typing import Any, TypeVar
 
 import numpy as np
 import pinocchio as pin
@@ -293,6 +295,37 @@ def pinocchio_stderr() -> Iterator[list[str]]:
                 print(text, file=sys.stderr)
 
 
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+def joint_arrays(count: int = 1) -> Callable[[F], F]:
+    """Name wrong-sized joint arrays given to a method (``count`` (n,) arrays first).
+
+    Pinocchio's shape error for a wrong-sized array becomes a :class:`RobotModelError`
+    naming the shapes. Nothing is checked on the way in (the hot path costs nothing extra); only a
+    ``ValueError`` / ``TypeError`` raised inside is examined.
+    """
+
+    def decorate(method: F) -> F:
+        @functools.wraps(method)
+        def wrapper(self: Any, *args: Any, **kwargs: Any) -> Any:
+            try:
+                return method(self, *args, **kwargs)
+            except (ValueError, TypeError):
+                n = int(self.n)
+                shapes = [np.shape(a) for a in args[:count]]
+                if any(s != (n,) for s in shapes):
+                    raise RobotModelError(
+                        f"{method.__name__} needs {count} joint array(s) of shape ({n},) "
+                        f"[rad, rad/s], got shapes {shapes}"
+                    ) from None
+                raise
+
+        return wrapper  # type: ignore[return-value]
+
+    return decorate
+
+
 def resolve_frame(model: pin.Model, frame: str | int) -> int:
     """Index of a frame given by name, by index, or by ``"name@parent_joint"`` / ``"name:TYPE"``.
 
@@ -357,4 +390,10 @@ def resolve_frame(model: pin.Model, frame: str | int) -> int:
     return matches[0]
 
 
-__all__ = ["check_model", "check_urdf_tree", "pinocchio_stderr", "resolve_frame"]
+__all__ = [
+    "check_model",
+    "check_urdf_tree",
+    "joint_arrays",
+    "pinocchio_stderr",
+    "resolve_frame",
+]

@@ -71,6 +71,24 @@ def test_advance_by_zero_is_a_copy(plant):
     assert y is not x
 
 
+@pytest.mark.parametrize(
+    ("call", "part"),
+    [
+        (lambda r: r.mass_matrix(np.zeros(3)), "[(3,)]"),
+        (lambda r: r.coriolis_matrix(np.zeros(2), np.zeros(5)), "(5,)"),
+        (lambda r: r.gravity(np.zeros((2, 1))), "(2, 1)"),
+        (lambda r: r.nonlinear_effects(np.zeros(1), np.zeros(2)), "(1,)"),
+        (lambda r: r.potential_energy(np.zeros(4)), "(4,)"),
+        (lambda r: r.kinetic_energy(np.zeros(2), np.zeros(3)), "(3,)"),
+        (lambda r: r.scaled([1.0, 2.0, 3.0]), "[1.0, 2.0, 3.0]"),
+        (lambda r: r.with_inertial_parameters(np.zeros(3)), "(3,)"),
+    ],
+    ids=["D", "C", "G", "nle", "potential", "kinetic", "scaled", "parameters"],
+)
+def test_bad_robot_arrays(iris, call, part):
+    check(lambda: call(iris), fj.RobotModelError, part)
+
+
 def test_plant_needs_a_constrained_robot(iris):
     check(lambda: fj.Plant(iris), fj.SimulationError, "ConstrainedRobot", "FlexibleJointRobot")
 
