@@ -66,7 +66,7 @@ def frozen_vector(value: Any, name: str, *, allow_zero: bool = False) -> np.ndar
 
 @dataclass(frozen=True)
 class MotionGains:
-    """Gains of the constrained motion controller (17)/(25).
+    """Gains of the constrained motion stage (17)/(25).
 
     Attributes
     ----------
@@ -104,7 +104,7 @@ class MotionGains:
 
 @dataclass(frozen=True)
 class TorqueGains:
-    """Gains of the joint torque controller (20)/(28).
+    """Gains of the joint torque stage (20)/(28).
 
     Attributes
     ----------
