@@ -76,7 +76,7 @@ def test_advance_by_zero_is_a_copy(plant):
     [
         (lambda r: r.mass_matrix(np.zeros(3)), "[(3,)]"),
         (lambda r: r.coriolis_matrix(np.zeros(2), np.zeros(5)), "(5,)"),
-        (lambda r: r.gravity(np.zeros((2, 1))), "(2, 1)"),
+        (lambda r: r.gravity(np.zeros(0)), "(0,)"),
         (lambda r: r.nonlinear_effects(np.zeros(1), np.zeros(2)), "(1,)"),
         (lambda r: r.potential_energy(np.zeros(4)), "(4,)"),
         (lambda r: r.kinetic_energy(np.zeros(2), np.zeros(3)), "(3,)"),
