@@ -16,7 +16,6 @@ where the bracket (the *feedforward*) is what the variants change. The old
 
 from __future__ import annotations
 
-import warnings
 from typing import Any
 
 import numpy as np
@@ -27,6 +26,7 @@ from ..reduced import ConstrainedRobot
 from ..regressors import BaseParameters, base_parameters, slotine_li_regressor
 from .gains import MotionGains, diagonal
 from .reference import ConstrainedReference
+from .renamed import renamed
 from .stages import MotionStage, MotionTerms, NativeSpec
 
 
@@ -298,16 +298,7 @@ _DEPRECATED: dict[str, type] = {
 
 
 def __getattr__(name: str) -> type:
-    if name in _DEPRECATED:
-        new = _DEPRECATED[name]
-        warnings.warn(
-            f"{name} is now {new.__name__} (flexjoint.controllers); the old name goes "
-            "in the next release",
-            DeprecationWarning,
-            stacklevel=2,
-        )
-        return new
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return renamed(__name__, _DEPRECATED, name)
 
 
 __all__ = [

@@ -26,7 +26,7 @@ import numpy as np
 
 from .. import native
 from ..exceptions import ControllerError
-from ..measurement import Measurement
+from ..measurement import Measurement, RotorMeasurement
 from ..native.codes import member
 from ..trajectories import Polynomial
 from .base import ControlOutput
@@ -140,6 +140,8 @@ class NativeStep:
         :class:`~flexjoint.exceptions.SingularConstraintError`, or, at the edge of
         the test, computes what Python computes).
         """
+        if self.rotor_feedback and not isinstance(m, RotorMeasurement):
+            raise ControllerError("rotor feedback needs a RotorMeasurement (q_m, q_m')")
         ref = self.motion.reference
         if ref is not self._reference or ref.trajectory is not self._trajectory:
             self._configure_reference()

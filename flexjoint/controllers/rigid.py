@@ -6,12 +6,11 @@ angles (Fig. 8: stable, oscillating) as "q".
 
 from __future__ import annotations
 
-import numpy as np
-
 from .. import native
 from ..exceptions import ControllerError
 from ..measurement import Measurement, RotorMeasurement
-from .base import Controller, ControlOutput
+from .base import ControlOutput
+from .composed import ComposedController
 from .motion import RigidMotionStage
 from .native_step import NativeStep, native_reason
 from .state import ControllerState
@@ -19,7 +18,7 @@ from .state import ControllerState
 FEEDBACKS: tuple[str, ...] = ("link", "rotor")
 
 
-class RigidBaselineController(Controller):
+class RigidBaselineController(ComposedController):
     """Apply the rigid-model motion stage's torque directly (no torque loop): ``u = tau_sd``.
 
     Parameters
@@ -61,45 +60,13 @@ class RigidBaselineController(Controller):
         )
         self.reset()
 
-    @property
-    def native(self) -> bool:
-        """True when :meth:`step` runs the compiled kernel."""
-        return self._native is not None
-
-    @property
-    def state(self) -> ControllerState:
-        """The controller state that the next :meth:`step` starts from (read-only)."""
-        return self._state
-
     def reset(self) -> None:  # noqa: D102
-        self.motion.reset()
-        self._state = ControllerState.initial(
-            self.motion.system.kappa, self.motion.initial_parameters()
-        )
-        if self._native is not None:
-            self._native.build()
-
-    def step(self, measurement: Measurement) -> ControlOutput:
-        """One control tick: ``u = tau_sd`` of (17) on the rigid model; advances :attr:`state`."""
-        out, self._state = self.tick(measurement, self._state)
-        return out
-
-    def tick(
-        self, measurement: Measurement, state: ControllerState
-    ) -> tuple[ControlOutput, ControllerState]:
-        """One tick from ``state`` on this controller's backend: the output and the next state."""
-        if self._native is not None:
-            if self.uses_rotor_angles and not isinstance(measurement, RotorMeasurement):
-                raise ControllerError("rotor feedback needs a RotorMeasurement (q_m, q_m')")
-            res = self._native.step(measurement, state)
-            if res is not None:
-                return res
-        return self._step_python(measurement, state)
+        self._restart()
 
     def _step_python(
         self, measurement: Measurement, state: ControllerState
     ) -> tuple[ControlOutput, ControllerState]:
-        """The reference step in Python (the native one reproduces it)."""
+        """One tick in Python: ``u = tau_sd`` of (17) on the rigid model (the reference)."""
         m = measurement
         if self.uses_rotor_angles:
             if not isinstance(m, RotorMeasurement):
@@ -111,14 +78,6 @@ class RigidBaselineController(Controller):
         extras = {"z": state.z.copy()}
         new = self.motion.advance(state, self.period, m.lam, terms)
         return ControlOutput(terms.tau_sd, terms.tau_sd, None, terms.lam_d, extras), new
-
-    def desired_configuration(self, t: float) -> np.ndarray:
-        """``q_d = [q_d^1; sigma(q_d^1)]`` (n,) [rad] at t, eq. (10)."""
-        return self.motion.reference.full_configuration(t)
-
-    def desired_configurations(self, times: np.ndarray) -> np.ndarray:
-        """``q_d`` (N, n) [rad] at each of ``times`` (N,) [s], in one batch."""
-        return self.motion.reference.full_configurations(times)
 
 
 __all__ = ["FEEDBACKS", "RigidBaselineController"]

@@ -12,7 +12,6 @@ The old ``*TorqueController`` names still import, with a DeprecationWarning.
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass
 from typing import Any
 
@@ -23,6 +22,7 @@ from ..measurement import Measurement
 from ..regressors import torque_parameters, torque_regressor_transpose_times
 from ..robot import FlexibleJointRobot
 from .gains import TorqueGains, diagonal
+from .renamed import renamed
 from .stages import NativeSpec, TorqueStage
 
 LAWS: tuple[str, ...] = ("per-parameter", "single")
@@ -188,16 +188,7 @@ _DEPRECATED: dict[str, type] = {
 
 
 def __getattr__(name: str) -> type:
-    if name in _DEPRECATED:
-        new = _DEPRECATED[name]
-        warnings.warn(
-            f"{name} is now {new.__name__} (flexjoint.controllers); the old name goes "
-            "in the next release",
-            DeprecationWarning,
-            stacklevel=2,
-        )
-        return new
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return renamed(__name__, _DEPRECATED, name)
 
 
 __all__ = ["LAWS", "JointTorqueStage", "RobustTorqueStage", "TorqueSignals"]

@@ -30,7 +30,8 @@ import numpy as np
 from .. import native
 from ..exceptions import ControllerError, GainError
 from ..measurement import Measurement
-from .base import Controller, ControlOutput
+from .base import ControlOutput
+from .composed import ComposedController
 from .gains import GainCheck, check_gains
 from .native_step import NativeStep, native_reason
 from .stages import MotionStage, TorqueStage
@@ -39,7 +40,7 @@ from .state import ControllerState
 DERIVATIVES: tuple[str, ...] = ("model", "difference")
 
 
-class TwoStageController(Controller):
+class TwoStageController(ComposedController):
     """A motion stage (17)/(25) feeding a torque stage (20)/(28) (Fig. 1).
 
     Parameters
@@ -107,24 +108,9 @@ class TwoStageController(Controller):
         self._native = NativeStep(motion, torque, self.period) if use else None
         self.reset()
 
-    @property
-    def native(self) -> bool:
-        """True when :meth:`step` runs the compiled kernel."""
-        return self._native is not None
-
-    @property
-    def state(self) -> ControllerState:
-        """The controller state that the next :meth:`step` starts from (read-only)."""
-        return self._state
-
     def reset(self) -> None:  # noqa: D102
-        self.motion.reset()
         self.torque.reset()
-        self._state = ControllerState.initial(
-            self.motion.system.kappa, self.motion.initial_parameters()
-        )
-        if self._native is not None:
-            self._native.build()
+        self._restart()
 
     # ---------------------------------------------------------------- parts
     def _model_derivatives(
@@ -170,30 +156,10 @@ class TwoStageController(Controller):
         d2 = (d1 - state.tau_sd_dot_prev) / T
         return d1, d2
 
-    def step(self, measurement: Measurement) -> ControlOutput:
-        """One tick: ``tau_sd`` of (17)/(25), then ``u`` of (20)/(28); advances :attr:`state`."""
-        out, self._state = self.tick(measurement, self._state)
-        return out
-
-    def tick(
-        self, measurement: Measurement, state: ControllerState
-    ) -> tuple[ControlOutput, ControllerState]:
-        """One tick from ``state`` on this controller's backend: the output and the next state.
-
-        Leaves :attr:`state` alone (:meth:`step` is ``tick`` on :attr:`state`).
-        """
-        if self._native is not None:
-            res = self._native.step(measurement, state)
-            if res is not None:
-                return res
-            # dPsi/dq^2 singular: the Python step raises its SingularConstraintError
-            # or, at the edge of the test, computes what Python computes
-        return self._step_python(measurement, state)
-
     def _step_python(
         self, measurement: Measurement, state: ControllerState
     ) -> tuple[ControlOutput, ControllerState]:
-        """The reference step in Python (the native one reproduces it)."""
+        """One tick in Python: ``tau_sd`` of (17)/(25), then ``u`` of (20)/(28) (the reference)."""
         m = measurement
         motion = self.motion
         P = state.P_hat
@@ -211,14 +177,6 @@ class TwoStageController(Controller):
         new = motion.advance(state, self.period, m.lam, terms, P_rate)
         new = new.replace(tau_sd_prev=terms.tau_sd, tau_sd_dot_prev=d1)
         return ControlOutput(u, terms.tau_sd, None, terms.lam_d, extras), new
-
-    def desired_configuration(self, t: float) -> np.ndarray:
-        """``q_d = [q_d^1; sigma(q_d^1)]`` (n,) [rad] at t, eq. (10)."""
-        return self.motion.reference.full_configuration(t)
-
-    def desired_configurations(self, times: np.ndarray) -> np.ndarray:
-        """``q_d`` (N, n) [rad] at each of ``times`` (N,) [s], in one batch."""
-        return self.motion.reference.full_configurations(times)
 
 
 __all__ = ["DERIVATIVES", "TwoStageController"]
