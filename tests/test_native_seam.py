@@ -148,3 +148,26 @@ def test_no_import_circle_between_native_reduced_and_sigma() -> None:
         "flexjoint.native.codes",
         "flexjoint.native.codes.code",
     }
+
+
+def test_without_the_kernels_python_imports_and_falls_back(monkeypatch) -> None:
+    """No compiled module: no code is looked up, "auto" runs Python, "native" says why."""
+    from flexjoint.native import loader
+
+    codes.member.cache_clear()  # names looked up before, with the kernels there
+    monkeypatch.setattr(loader, "_modules", {"_native_plant": None, "_native_control": None})
+    monkeypatch.setattr(loader, "_errors", {"_native_plant": "flexjoint._native_plant is gone"})
+    assert not native.available() and "is gone" in str(native.unavailable_reason())
+    b = build("iris-known", 0.02)
+    assert b.plant.backend == "python" and not b.controller.native
+    log = fj.simulate(b.plant, b.controller, b.x0, 0.02)
+    assert log.status == "completed" and np.all(np.isfinite(log.u))
+    system = b.controller.motion.system
+    q = b.x0[: system.n]
+    assert np.allclose(
+        system.sigma(q[system.independent], q[system.dependent]), q[system.dependent]
+    )
+    with pytest.raises(fj.NativeUnavailableError, match="is gone"):
+        build("iris-known", 0.02, backend="native")
+    with pytest.raises(fj.NativeUnavailableError, match="is gone"):
+        codes.member("MotionKind", "KNOWN")
