@@ -24,6 +24,7 @@ from .constraints import Constraint
 from .exceptions import ConstraintError, OffConstraintError, SingularConstraintError
 from .robot import FlexibleJointRobot
 from .sigma import Newton
+from .validation import check_constraint_frames, joint_arrays
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -100,13 +101,7 @@ class ConstrainedRobot:
         self.robot = robot
         self.constraints: tuple[Constraint, ...] = tuple(constraints)
         self.frame_ids = tuple(robot.frame_id(c.frame) for c in constraints)
-        for c, fid in zip(constraints, self.frame_ids, strict=True):
-            if robot.model.frames[fid].parentJoint == 0:  # welded to the world
-                raise ConstraintError(
-                    f"{type(c).__name__} constrains frame {c.frame!r}, which never moves (it is "
-                    "fixed to the base, before the first joint); constrain a frame on a moving "
-                    "link, e.g. the tool"
-                )
+        check_constraint_frames(robot.model, self.constraints, self.frame_ids)
         self._pairs = tuple(zip(self.constraints, self.frame_ids, strict=True))
         self._hessians = tuple(
             c.hessian(np.zeros(3)) if c.constant_hessian else None for c in self.constraints
@@ -214,6 +209,7 @@ class ConstrainedRobot:
         return [c.describe() for c in self.constraints]
 
     # ------------------------------------------------------- kinematics (6)-(7)
+    @joint_arrays(1, "points")
     def points(self, q: np.ndarray) -> np.ndarray:
         """World positions of the constrained points (m, 3) [m]."""
         model, data = self.robot.model, self._data
@@ -227,6 +223,7 @@ class ConstrainedRobot:
         """``Psi``, ``J_c`` and (if ``v`` is given) ``J_c'`` at ``(q, v)``."""
         return ConstraintKinematics(*self._kinematics_tuple(q, v))
 
+    @joint_arrays(2, "the constraint kinematics")
     def _kinematics_tuple(
         self, q: np.ndarray, v: np.ndarray | None = None
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:

@@ -31,7 +31,7 @@ from typing import Any, TypeVar
 import numpy as np
 import pinocchio as pin
 
-from .exceptions import AmbiguousNameError, RobotModelError, UnknownNameError
+from .exceptions import AmbiguousNameError, ConstraintError, RobotModelError, UnknownNameError
 
 #: URDF joint types; the 1-dof ones flexjoint can drive are revolute and prismatic.
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
@@ -298,7 +298,7 @@ def pinocchio_stderr() -> Iterator[list[str]]:
 F = TypeVar("F", bound=Callable[..., Any])
 
 
-def joint_arrays(count: int = 1) -> Callable[[F], F]:
+def joint_arrays(count: int = 1, what: str | None = None) -> Callable[[F], F]:
     """Name wrong-sized joint arrays given to a method (``count`` (n,) arrays first).
 
     Pinocchio's shape error for a wrong-sized array becomes a :class:`RobotModelError`
@@ -313,10 +313,10 @@ def joint_arrays(count: int = 1) -> Callable[[F], F]:
                 return method(self, *args, **kwargs)
             except (ValueError, TypeError):
                 n = int(self.n)
-                shapes = [np.shape(a) for a in args[:count]]
+                shapes = [np.shape(a) for a in args[:count] if a is not None]
                 if any(s != (n,) for s in shapes):
                     raise RobotModelError(
-                        f"{method.__name__} needs {count} joint array(s) of shape ({n},) "
+                        f"{what or method.__name__} needs joint arrays of shape ({n},) "
                         f"[rad, rad/s], got shapes {shapes}"
                     ) from None
                 raise
@@ -324,6 +324,25 @@ def joint_arrays(count: int = 1) -> Callable[[F], F]:
         return wrapper  # type: ignore[return-value]
 
     return decorate
+
+
+def check_constraint_frames(
+    model: pin.Model, constraints: Sequence[Any], frame_ids: Sequence[int]
+) -> None:
+    """Refuse a constraint on a frame welded to the world (it never moves).
+
+    Raises
+    ------
+    ConstraintError
+        Naming the constraint and its frame.
+    """
+    for c, fid in zip(constraints, frame_ids, strict=True):
+        if model.frames[fid].parentJoint == 0:
+            raise ConstraintError(
+                f"{type(c).__name__} constrains frame {c.frame!r}, which never moves (it is fixed "
+                "to the base, before the first joint); constrain a frame on a moving link, e.g. "
+                "the tool"
+            )
 
 
 def resolve_frame(model: pin.Model, frame: str | int) -> int:
@@ -391,6 +410,7 @@ def resolve_frame(model: pin.Model, frame: str | int) -> int:
 
 
 __all__ = [
+    "check_constraint_frames",
     "check_model",
     "check_urdf_tree",
     "joint_arrays",

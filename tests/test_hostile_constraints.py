@@ -175,6 +175,23 @@ SIGMA_CASES = [
 
 
 @pytest.mark.parametrize(
+    ("call", "part"),
+    [
+        (lambda s: s.kinematics(np.zeros(3)), "(3,)"),
+        (lambda s: s.kinematics(np.zeros(2), np.zeros(4)), "(4,)"),
+        (lambda s: s.points(np.zeros(5)), "(5,)"),
+        (lambda s: s.L(np.zeros(1)), "(1,)"),
+        (lambda s: s.check_on_constraint(np.zeros(3)), "(3,)"),
+        (lambda s: s.reduced_terms(np.zeros(2), np.zeros(3)), "(3,)"),
+        (lambda s: s.reduced_kinematics(np.zeros(4), np.zeros(2)), "(4,)"),
+    ],
+    ids=["psi", "jdot", "points", "L", "check", "reduced-terms", "reduced-kinematics"],
+)
+def test_bad_kinematics_arrays(system, call, part):
+    check(lambda: call(system), fj.RobotModelError, part, "(2,)")
+
+
+@pytest.mark.parametrize(
     ("call", "exc", "parts"), [c[1:] for c in SIGMA_CASES], ids=[c[0] for c in SIGMA_CASES]
 )
 def test_bad_sigma_arguments(system, call, exc, parts):
