@@ -30,7 +30,7 @@ import pinocchio as pin
 from scipy.integrate import RK45
 
 from . import native
-from .exceptions import SimulationError
+from .exceptions import RobotModelError, SimulationError
 from .integrators import ATOL, RTOL, integrate_interval
 from .measurement import Measurement, RotorMeasurement
 from .reduced import ConstrainedRobot
@@ -232,7 +232,7 @@ class Plant:
             if self._native is not None:
                 return self._native.psi(q)
             return self.system.kinematics(q).psi
-        except (ValueError, TypeError):
+        except (ValueError, TypeError, RobotModelError):
             raise SimulationError(
                 f"q must have shape ({self.n},) [rad], got {np.shape(q)}"
             ) from None

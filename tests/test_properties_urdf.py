@@ -31,17 +31,20 @@ joint_types = st.sampled_from(
 
 def _mass(root, i, text):
     masses = root.findall(".//mass")
-    masses[i % len(masses)].set("value", text)
+    if masses:
+        masses[i % len(masses)].set("value", text)
 
 
 def _inertia(root, i, key, text):
     inertias = root.findall(".//inertia")
-    inertias[i % len(inertias)].set(key, text)
+    if inertias:
+        inertias[i % len(inertias)].set(key, text)
 
 
 def _joint_type(root, i, kind):
     joints = root.findall("joint")
-    joints[i % len(joints)].set("type", kind)
+    if joints:
+        joints[i % len(joints)].set("type", kind)
 
 
 def _remove(root, i, tag):
