@@ -1,5 +1,7 @@
 """Run-log corruption: a damaged file loads the same data or raises RunLogError, never else."""
 
+import os
+
 import numpy as np
 import pytest
 from hostile_fixtures import same_log, small_log
@@ -7,6 +9,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import flexjoint as fj
+
+#: Under CI the examples are fixed (reproducible runs); elsewhere they vary run to run.
+CI = os.environ.get("CI", "").lower() == "true"
 
 
 @pytest.fixture(scope="module")
@@ -46,6 +51,7 @@ def test_every_truncation(saved, tmp_path):
 
 
 @settings(
+    derandomize=CI,
     max_examples=150,
     deadline=None,
     suppress_health_check=[HealthCheck.function_scoped_fixture],
@@ -73,7 +79,10 @@ json_values = st.recursive(
 
 
 @settings(
-    max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+    derandomize=CI,
+    max_examples=40,
+    deadline=None,
+    suppress_health_check=[HealthCheck.function_scoped_fixture],
 )
 @given(
     rows=st.integers(1, 6),

@@ -8,6 +8,7 @@ positive mass and a physical inertia), or is refused with a
 
 import copy
 import math
+import os
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -16,6 +17,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import flexjoint as fj
+
+#: Under CI the examples are fixed (reproducible runs); elsewhere they vary run to run.
+CI = os.environ.get("CI", "").lower() == "true"
 from flexjoint.drives import Drives
 
 numbers = st.one_of(
@@ -106,7 +110,7 @@ def _assert_physical(robot: fj.FlexibleJointRobot) -> None:
         assert eig[0] >= -tol and eig[0] + eig[1] >= eig[2] - tol
 
 
-@settings(max_examples=200, deadline=None)
+@settings(derandomize=CI, max_examples=200, deadline=None)
 @given(st.lists(mutation, min_size=1, max_size=3))
 def test_mutated_urdf_loads_physical_or_is_refused(mutations):
     root = ET.fromstring(ARM_URDF)
@@ -128,7 +132,7 @@ entry_values = st.one_of(numbers, st.integers(-3, 3), st.booleans(), st.text(max
 joint_names = st.sampled_from(["j1", "j2", "elbow", "wrist_3"])
 
 
-@settings(max_examples=300, deadline=None)
+@settings(derandomize=CI, max_examples=300, deadline=None)
 @given(
     table=st.dictionaries(
         joint_names,
