@@ -18,9 +18,10 @@ from hypothesis import strategies as st
 
 import flexjoint as fj
 
+from flexjoint.drives import Drives
+
 #: Under CI the examples are fixed (reproducible runs); elsewhere they vary run to run.
 CI = os.environ.get("CI", "").lower() == "true"
-from flexjoint.drives import Drives
 
 numbers = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True, width=32),
