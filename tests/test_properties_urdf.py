@@ -101,7 +101,8 @@ def _assert_physical(robot: fj.FlexibleJointRobot) -> None:
         q = rng.uniform(-3, 3, robot.n)
         D = robot.mass_matrix(q)
         np.testing.assert_allclose(D, D.T, atol=1e-12)
-        assert np.linalg.eigvalsh(D)[0] > 0, "accepted robot has a D(q) that is not positive"
+        eig = np.linalg.eigvalsh(D)  # positive up to rounding (huge mass ratios are legal)
+        assert eig[0] > -1e-9 * eig[-1] and eig[-1] > 0, "accepted robot has D(q) not positive"
     for j in range(1, robot.model.njoints):
         inertia = robot.model.inertias[j]
         assert inertia.mass > 0
