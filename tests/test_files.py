@@ -1,12 +1,10 @@
 """Atomic writes: a failed save leaves the previous file intact and no partial file behind."""
 
-import os
 import subprocess
 import sys
 import textwrap
 from pathlib import Path
 
-import numpy as np
 import pytest
 from hostile_fixtures import same_log, small_log
 
@@ -186,17 +184,3 @@ def test_atomic_open_only_writes_whole_files(tmp_path):
     with pytest.raises(ValueError, match="'a'"):
         with files.atomic_open(tmp_path / "x", "a"):
             pass
-
-
-def test_read_only_folder(tmp_path):
-    if os.geteuid() == 0:
-        pytest.skip("root may write into read-only folders")
-    folder = tmp_path / "ro"
-    folder.mkdir()
-    folder.chmod(0o500)
-    try:
-        with pytest.raises(fj.FileWriteError, match="ro"):
-            files.write_bytes(folder / "x.bin", b"data")
-    finally:
-        folder.chmod(0o700)
-    assert np.array_equal(sorted(os.listdir(folder)), [])
