@@ -48,3 +48,10 @@ def test_diverged_and_short_runs(tmp_path) -> None:
     text = md.read_text()
     assert "diverged at t = 1.250 s" in text and "n/a" in text
     assert text == markdown_table([run_metrics(_log()), m])
+
+
+def test_stopped_runs_say_how_and_when() -> None:
+    for status in ("interrupted", "failed"):
+        log = _log().truncated(4)
+        log.metadata.update(status=status, stopped_at=1.5, message="why")
+        assert run_metrics(log).status == f"{status} at t = 1.500 s"

@@ -146,3 +146,24 @@ def test_truncated_and_status():
     assert log.diverged and log.status == "diverged"
     with pytest.raises(AttributeError):
         log.nonexistent_signal  # noqa: B018
+
+
+def test_manifest_records_every_array(tmp_path):
+    log = make_log(N=4)
+    back = fj.RunLog.load(log.save(tmp_path / "run.npz"))
+    shapes = back.metadata["array_shapes"]
+    assert shapes["q"] == [4, 2] and shapes["lam"] == [4, 1] and shapes["extra/P_hat"] == [4, 10]
+    assert set(shapes) == set(SIGNALS) | {"extra/P_hat", "extra/rho"}
+    # a truncated copy writes its own manifest
+    short = fj.RunLog.load(back.truncated(2).save(tmp_path / "short.npz"))
+    assert short.metadata["array_shapes"]["q"] == [2, 2] and len(short) == 2
+
+
+def test_failed_save_leaves_the_old_log(tmp_path):
+    path = make_log(N=3).save(tmp_path / "run.npz")
+    bad = make_log(N=5)
+    bad.metadata["oops"] = {1, 2}
+    with pytest.raises(fj.RunLogError, match="'oops'"):
+        bad.save(path)
+    assert len(fj.RunLog.load(path)) == 3
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.npz"]
