@@ -131,7 +131,7 @@ def simulate(
             f"{type(controller).__name__}; simulate at least {period:g} s"
         )
     max_step = number(max_step, "max_step")
-    start_tolerance = number(start_tolerance, "start_tolerance")
+    start_tolerance = number(start_tolerance, "start_tolerance", "units of Phi")
     if not (start_tolerance >= 0 and math.isfinite(start_tolerance)):
         raise SimulationError(f"start_tolerance must be finite and >= 0, got {start_tolerance!r}")
     if integrator not in INTEGRATORS:
@@ -150,7 +150,7 @@ def simulate(
             raise SimulationError(
                 f"cannot bound unknown signal {name!r}; use one of {BOUND_SIGNALS}"
             )
-        value = number(bound, f"bound of {name!r}")
+        value = number(bound, f"bound of {name!r}", "units of the signal")
         if not value > 0:
             raise SimulationError(f"bound of {name!r} must be > 0, got {bound!r}")
         limits[name] = value

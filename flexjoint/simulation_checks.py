@@ -37,12 +37,12 @@ def check_output_shapes(out: ControlOutput, n: int, k: int, name: str) -> None:
             )
 
 
-def number(value: Any, what: str) -> float:
-    """``value`` as a float, or a :class:`SimulationError` naming it."""
+def number(value: Any, what: str, unit: str = "s") -> float:
+    """``value`` as a float, or a :class:`SimulationError` naming it (and its ``unit``)."""
     try:
         return float(value)
     except (TypeError, ValueError):
-        raise SimulationError(f"{what} must be a number [s], got {value!r}") from None
+        raise SimulationError(f"{what} must be a number [{unit}], got {value!r}") from None
 
 
 def checked_start(
