@@ -4,6 +4,7 @@ import subprocess
 import sys
 import warnings
 
+import numpy as np
 import pytest
 
 import flexjoint as fj
@@ -119,3 +120,54 @@ def test_ci_runs_exactly_the_readme_test_command():
     command = readme_commands[0]
     for step in ("ruff check .", "ruff format --check .", "mypy flexjoint", "pytest -q"):
         assert f".venv/bin/{step}" in command or f"-m {step}" in command, step
+
+
+#: What a user needs to build the paper's controllers, by role (independent of __all__).
+USER_API = {
+    "composed controllers": ["TwoStageController", "RigidBaselineController"],
+    "stages": [
+        "ConstrainedMotionStage",
+        "AdaptiveMotionStage",
+        "RigidMotionStage",
+        "JointTorqueStage",
+        "RobustTorqueStage",
+    ],
+    "stage interfaces": ["MotionStage", "TorqueStage", "MotionTerms", "ControllerState"],
+    "gains": ["MotionGains", "TorqueGains", "Gains", "check_gains", "GainCheck"],
+    "references and trajectories": ["ConstrainedReference", "Polynomial", "Spline", "Trajectory"],
+    "recipe": ["two_stage", "rigid_baseline", "Adaptation", "Robust", "own_model"],
+}
+
+
+@pytest.mark.parametrize("role", sorted(USER_API))
+def test_what_a_user_needs_is_at_the_top_level(role):
+    from flexjoint import controllers
+
+    for name in USER_API[role]:
+        assert name in fj.__all__, name
+        if name in controllers.__all__:  # the same object as in flexjoint.controllers
+            assert getattr(fj, name) is getattr(controllers, name), name
+
+
+def test_the_paper_controller_from_top_level_names_only(backend):
+    # IRIS on its circle (docs/iris.md), the Section 4 move and gains (docs/scenario.md)
+    radius = 0.3313305483867716
+    q0 = np.array([-np.pi / 2, np.pi / 3])
+
+    def system():
+        return fj.ConstrainedRobot(fj.load_iris(), fj.Sphere("tool", radius=radius), q_ref=q0)
+
+    plant = fj.Plant(system(), backend=backend)
+    model = fj.own_model(system())
+    reference = fj.ConstrainedReference(model, fj.Polynomial([q0[0]], [0.17], 2.0), [10.0])
+    gains = fj.Gains.make(
+        2, 1, K_lD=2.0, Lambda_l=25.0, k_I=10.0, K_tD=(0.015, 0.012), Lambda_t=(20.0, 25.0)
+    )
+    assert fj.check_gains(gains.motion, gains.torque).ok
+    controller = fj.two_stage(model, reference, gains, backend=backend)
+    assert isinstance(controller, fj.TwoStageController)
+    assert isinstance(controller.motion, fj.ConstrainedMotionStage)
+    assert isinstance(controller.torque, fj.JointTorqueStage)
+    log = fj.simulate(plant, controller, plant.state(q0), 0.02)
+    assert log.metadata["plant_backend"] == log.metadata["controller_backend"] == backend
+    assert len(log) == 21 and np.all(np.isfinite(log.u))
