@@ -57,7 +57,7 @@ def viewer_for_log(log: RunLog | str | Path, **viewer_kwargs: Any) -> Viewer:
     ----------
     log
         The run (or its ``.npz`` path); its metadata must hold ``"robot"`` (a
-        :class:`~flexjoint.RobotSource` dictionary) and ``"constraints"``.
+        :class:`~flexjoint.robot.RobotSource` dictionary) and ``"constraints"``.
     **viewer_kwargs
         Passed to :class:`Viewer` (``server``, ``port``, ``open_browser`` ...).
 
