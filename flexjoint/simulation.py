@@ -297,24 +297,42 @@ def simulate(
     except Exception as exc:
         stopped = True
         reason = f"{type(exc).__name__}: {exc}"
-        log = stopped_log(done, t, "failed", reason)
-        error = (
-            exc
-            if isinstance(exc, FlexJointError)
-            else SimulationError(
-                f"simulation stopped at t = {t:.4f} s by {reason}; the log (error.log) keeps the "
-                f"{done} ticks computed"
-            )
-        )
-        error.log, error.time, error.reason = log, t, reason
-        if error is not exc:
-            raise error from exc
+        error = _with_log(exc, stopped_log(done, t, "failed", reason), t, done)
+        if error is exc:
+            raise
+        raise error from exc
+    bar.close()
+    try:
+        final = signals(N)
+    except Exception as exc:  # the batch of q_des after the loop
+        stopped = True
+        reason = f"{type(controller).__name__}.desired_configurations: {type(exc).__name__}: {exc}"
+        error = _with_log(exc, stopped_log(N, t, "failed", reason), t, N)
+        if error is exc:
+            raise
+        raise error from exc
+    return RunLog(final, extras, {**meta, "status": "completed"})
+
+
+def _with_log(exc: Exception, log: RunLog, t: float, done: int) -> Exception:
+    """``exc`` (a flexjoint error) or a :class:`SimulationError` for it, carrying ``log``.
+
+    ``log``, ``time`` [s] and ``reason`` are set on the returned error; a flexjoint
+    error's message gains the time once.
+    """
+    reason = str(log.metadata["message"])
+    if isinstance(exc, FlexJointError):
+        error: Exception = exc
         note = "(simulation stopped at t = "
         if len(exc.args) == 1 and isinstance(exc.args[0], str) and note not in exc.args[0]:
             exc.args = (f"{exc.args[0]} {note}{t:.4f} s; its log keeps the {done} ticks computed)",)
-        raise
-    bar.close()
-    return RunLog(signals(N), extras, {**meta, "status": "completed"})
+    else:
+        error = SimulationError(
+            f"simulation stopped at t = {t:.4f} s by {reason}; the log (error.log) keeps the "
+            f"{done} ticks computed"
+        )
+    error.log, error.time, error.reason = log, t, reason  # type: ignore[attr-defined]
+    return error
 
 
 def _columns(n: int, k: int) -> dict[str, tuple[int, int]]:

@@ -269,6 +269,26 @@ def test_wrong_shaped_torque_mid_run_keeps_the_log(plant):
     assert info.value.time == pytest.approx(0.007)
 
 
+class _NoDesired(Controller):
+    """Leaves q_des to ``desired_configurations``, which fails."""
+
+    period = 1e-3
+
+    def step(self, measurement):
+        return ControlOutput(np.zeros(2), np.zeros(2), None, np.zeros(1))
+
+    def desired_configurations(self, times):
+        raise RuntimeError("reference lost")
+
+
+def test_failing_q_des_batch_keeps_every_tick(plant):
+    with pytest.raises(fj.SimulationError, match="reference lost") as info:
+        _sim(plant, controller=_NoDesired(), duration=0.01)
+    log = info.value.log
+    assert log.status == "failed" and len(log) == 11 and np.all(np.isnan(log.q_des))
+    assert "desired_configurations" in log.metadata["message"]
+
+
 def test_error_in_on_tick_keeps_the_ticks_computed(plant):
     def on_tick(t, x, out):
         if t > 0.0035:
