@@ -247,7 +247,7 @@ def simulate(
     tau_sd, lam_des, q_des = sig["tau_sd"], sig["lam_des"], sig["q_des"]
     sig["t"][:] = np.arange(N) * period
     done, t = 0, 0.0  # rows complete; time of the tick being computed [s]
-    stopped = False
+    stopped, failure, where = False, None, ""  # failure: the error that stopped the run
     try:
         for i in range(N):
             t = i * period
@@ -295,22 +295,21 @@ def simulate(
             log=stopped_log(done, t, "interrupted", "interrupted (KeyboardInterrupt)"),
         ) from None
     except Exception as exc:
+        failure = exc
+    if failure is None:
+        bar.close()
+        try:
+            final = signals(N)
+        except Exception as exc:  # the batch of q_des after the loop
+            failure, where = exc, f"{type(controller).__name__}.desired_configurations: "
+    if failure is not None:
         stopped = True
-        reason = f"{type(exc).__name__}: {exc}"
-        error = _with_log(exc, stopped_log(done, t, "failed", reason), t, done)
-        if error is exc:
-            raise
-        raise error from exc
-    bar.close()
-    try:
-        final = signals(N)
-    except Exception as exc:  # the batch of q_des after the loop
-        stopped = True
-        reason = f"{type(controller).__name__}.desired_configurations: {type(exc).__name__}: {exc}"
-        error = _with_log(exc, stopped_log(N, t, "failed", reason), t, N)
-        if error is exc:
-            raise
-        raise error from exc
+        rows = N if where else done
+        reason = f"{where}{type(failure).__name__}: {failure}"
+        error = _with_log(failure, stopped_log(rows, t, "failed", reason), t, rows)
+        if error is failure:
+            raise failure
+        raise error from failure
     return RunLog(final, extras, {**meta, "status": "completed"})
 
 

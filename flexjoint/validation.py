@@ -59,6 +59,15 @@ def _numbers(text: str | None, count: int, what: str, where: str) -> list[float]
     return values
 
 
+def _check_origin(parent: ET.Element, what: str, where: str) -> None:
+    """The ``<origin xyz rpy>`` under ``parent`` (if any): three finite numbers each."""
+    origin = parent.find("origin")
+    if origin is not None:
+        for attr in ("xyz", "rpy"):
+            if origin.get(attr) is not None:
+                _numbers(origin.get(attr), 3, f"{what} {attr}", where)
+
+
 def _check_inertial(link: ET.Element, where: str) -> None:
     """Mass >= 0 and a physical inertia tensor (PSD, triangle inequality) for one link."""
     name = link.get("name")
@@ -77,11 +86,7 @@ def _check_inertial(link: ET.Element, where: str) -> None:
                 f"{where}: link {name!r} has mass {raw!r}; masses must be >= 0 [kg] and "
                 "finite, and every moving body needs a positive total mass"
             )
-    origin = inertial.find("origin")
-    if origin is not None:
-        for attr in ("xyz", "rpy"):
-            if origin.get(attr) is not None:
-                _numbers(origin.get(attr), 3, f"link {name!r} inertial origin {attr}", where)
+    _check_origin(inertial, f"link {name!r} inertial origin", where)
     el = inertial.find("inertia")
     if el is None:
         return
@@ -139,11 +144,7 @@ def _check_joint(
         ends.append(link)
     if ends[0] == ends[1]:
         raise RobotModelError(f"{where}: joint {name!r} connects link {ends[0]!r} to itself")
-    origin = joint.find("origin")
-    if origin is not None:
-        for attr in ("xyz", "rpy"):
-            if origin.get(attr) is not None:
-                _numbers(origin.get(attr), 3, f"joint {name!r} origin {attr}", where)
+    _check_origin(joint, f"joint {name!r} origin", where)
     axis = joint.find("axis")
     if axis is not None and kind in ("revolute", "continuous", "prismatic"):
         xyz = _numbers(axis.get("xyz", "1 0 0"), 3, f"joint {name!r} axis", where)

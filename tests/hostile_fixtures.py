@@ -88,3 +88,8 @@ def check(make, exc, *parts):
     for part in parts:
         assert part in msg, (part, msg)
     return info.value
+
+
+#: The IRIS circle radius [m] and a start on it (independent of tests/conftest.py).
+RADIUS = 0.3313305483867716
+Q_START = np.array([-np.pi / 2, np.pi / 3])

@@ -7,14 +7,11 @@ import math
 
 import numpy as np
 import pytest
-from hostile_fixtures import check
+from hostile_fixtures import Q_START, RADIUS, check
 
 import flexjoint as fj
 from flexjoint.controllers.gains import MotionGains, TorqueGains
 from flexjoint.controllers.reference import ConstrainedReference
-
-RADIUS = 0.3313305483867716  # the IRIS circle (tests/conftest.py)
-Q_START = np.array([-np.pi / 2, np.pi / 3])
 
 
 @pytest.fixture(scope="module")
