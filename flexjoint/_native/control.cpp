@@ -102,21 +102,26 @@ class NativeController {
   int kappa() const { return k_; }
   int parameters() const { return r_par_; }
 
-  // Layout of step's output: offsets of u, tau_sd, d1, d2, z (pre), z (post), delta_u,
-  // P_hat (pre), P_hat (post), end. Rigid baseline: u == tau_sd, no d1, d2, delta_u.
+  // Layout of step's output: offsets of the tick's output u, tau_sd, d1, d2, z (pre),
+  // delta_u, P_hat (pre), then of the next state z, P_hat, tau_sd, d1 (a block of its own,
+  // not shared with the output), and the end. Rigid baseline: u == tau_sd, no d1, d2,
+  // delta_u, no differences in the state.
   std::vector<int> layout() const {
     const bool two = ts_.law != NO_TORQUE;
-    std::vector<int> o(10);
+    const int nd = two ? n_ : 0;
+    std::vector<int> o(12);
     o[0] = 0;                                        // u
     o[1] = two ? n_ : 0;                             // tau_sd
     o[2] = o[1] + n_;                                // d1
-    o[3] = o[2] + (two ? n_ : 0);                    // d2
-    o[4] = o[3] + (two ? n_ : 0);                    // z pre
-    o[5] = o[4] + k_;                                // z post
-    o[6] = o[5] + k_;                                // delta_u
-    o[7] = o[6] + static_cast<int>(tw_.du.size());   // P pre
-    o[8] = o[7] + r_par_;                            // P post
-    o[9] = o[8] + r_par_;                            // end
+    o[3] = o[2] + nd;                                // d2
+    o[4] = o[3] + nd;                                // z pre
+    o[5] = o[4] + k_;                                // delta_u
+    o[6] = o[5] + static_cast<int>(tw_.du.size());   // P pre
+    o[7] = o[6] + r_par_;                            // next state: z
+    o[8] = o[7] + k_;                                // next state: P_hat
+    o[9] = o[8] + r_par_;                            // next state: tau_sd
+    o[10] = o[9] + nd;                               // next state: d1
+    o[11] = o[10] + nd;                              // end
     return o;
   }
 
@@ -125,8 +130,8 @@ class NativeController {
   // RigidBaselineController._step_python. m: the Measurement; ref: reference.motion(t)
   // (>= 3 rows of n1) or None for the native polynomial; lam_d: reference.force(t); the
   // state: z, P_hat (None if not adaptive), tau_sd_prev, tau_sd_dot_prev (None on the first
-  // tick). Returns the flat output of `layout` (the next state is z post, P_hat post,
-  // tau_sd and d1), or None if dPsi/dq^2 is singular.
+  // tick). Returns the flat output of `layout` (the tick's output, then the next state),
+  // or None if dPsi/dq^2 is singular.
   py::object step(const py::handle& m, const py::handle& ref, const py::handle& lam_d,
                   const py::handle& z, const py::handle& P, const py::handle& tau_sd_prev,
                   const py::handle& tau_sd_dot_prev) {
@@ -156,7 +161,7 @@ class NativeController {
     if (desired_torque() != OK) return py::none();
     if (o_.empty()) o_ = layout();
     const std::vector<int>& o = o_;
-    Array out(o[9]);
+    Array out(o[11]);
     double* y = out.mutable_data();
     auto put = [y](int at, const Vec& v) {
       if (v.size()) std::memcpy(y + at, v.data(), sizeof(double) * v.size());
@@ -164,7 +169,7 @@ class NativeController {
     put(o[1], tau_sd_);
     put(o[4], z_);
     if (kind_ == ADAPTIVE) {
-      put(o[7], P_);
+      put(o[6], P_);
       parameter_rate();
     }
     if (two) {
@@ -175,10 +180,12 @@ class NativeController {
       put(o[0], tw_.u);
       put(o[2], d1_);
       put(o[3], d2_);
-      put(o[6], tw_.du);
+      put(o[5], tw_.du);
+      put(o[9], tau_sd_);
+      put(o[10], d1_);
     }
     advance();
-    put(o[5], z_);
+    put(o[7], z_);
     if (kind_ == ADAPTIVE) put(o[8], P_post_);
     return std::move(out);
   }

@@ -22,8 +22,6 @@ from __future__ import annotations
 
 from typing import Any
 
-import numpy as np
-
 from .. import native
 from ..exceptions import ControllerError
 from ..measurement import Measurement, RotorMeasurement
@@ -56,11 +54,6 @@ def native_reason(
                 "subclasses and your own stages run in Python)"
             )
     return native.unsupported_reason(motion.system)
-
-
-def _frozen(x: np.ndarray) -> np.ndarray:
-    x.setflags(write=False)
-    return x
 
 
 class NativeStep:
@@ -111,9 +104,13 @@ class NativeStep:
             kernel.set_torque(member("TorqueLaw", tspec.kind), dict(tspec.arrays))
         o = kernel.layout()
         self._u, self._tau, self._d1, self._d2 = (slice(o[i], o[i] + kernel.n) for i in range(4))
-        self._z0, self._z1 = slice(o[4], o[5]), slice(o[5], o[6])
-        self._du, self._P0, self._P1 = slice(o[6], o[7]), slice(o[7], o[8]), slice(o[8], o[9])
-        self.robust = o[7] > o[6]
+        self._z0, self._du, self._P0 = slice(o[4], o[5]), slice(o[5], o[6]), slice(o[6], o[7])
+        # the next state: a block of its own (made read-only), z, P_hat, tau_sd, tau_sd'
+        self._next = o[7]
+        self._z1, self._P1, self._tau1, self._d11 = (
+            slice(o[i] - o[7], o[i + 1] - o[7]) for i in range(7, 11)
+        )
+        self.robust = o[6] > o[5]
         self.adaptive = kernel.parameters > 0
         self._kernel = kernel
         self._reference: ConstrainedReference | None = None
@@ -165,22 +162,21 @@ class NativeStep:
             ) from None
         if out is None:
             return None
+        nxt = out[self._next :]
+        nxt.setflags(write=False)  # the state's views are read-only; the output stays writable
         tau = out[self._tau]
         z0 = out[self._z0]
         if not self.two_stage:
-            new = ControllerState(_frozen(out[self._z1]), state.P_hat)
+            new = ControllerState._of_kernel(nxt[self._z1], state.P_hat, None, None)
             return ControlOutput(tau, tau, None, lam_d, {"z": z0}), new
-        d1 = out[self._d1]
-        extras = {"z": z0, "tau_sd_dot": d1, "tau_sd_ddot": out[self._d2]}
+        extras = {"z": z0, "tau_sd_dot": out[self._d1], "tau_sd_ddot": out[self._d2]}
         if self.robust:
             extras = {"delta_u": out[self._du], **extras}
         P_hat = None
         if self.adaptive:
             extras["P_hat"] = out[self._P0]
-            P_hat = _frozen(out[self._P1])
-        new = ControllerState(
-            _frozen(out[self._z1]), P_hat, _frozen(out[self._tau]), _frozen(out[self._d1])
-        )
+            P_hat = nxt[self._P1]
+        new = ControllerState._of_kernel(nxt[self._z1], P_hat, nxt[self._tau1], nxt[self._d11])
         return ControlOutput(out[self._u], tau, None, lam_d, extras), new
 
 

@@ -82,6 +82,23 @@ class ControllerState:
         """The state before the first tick: ``z = 0`` (kappa,), ``P_hat``, no differences."""
         return cls(np.zeros(int(kappa)), None if P_hat is None else np.array(P_hat, dtype=float))
 
+    @classmethod
+    def _of_kernel(
+        cls,
+        z: np.ndarray,
+        P_hat: np.ndarray | None,
+        tau_sd_prev: np.ndarray | None,
+        tau_sd_dot_prev: np.ndarray | None,
+    ) -> ControllerState:
+        """A state of read-only views of the kernel's next-state block, unchecked (hot path)."""
+        state = object.__new__(cls)
+        put = object.__setattr__
+        put(state, "z", z)
+        put(state, "P_hat", P_hat)
+        put(state, "tau_sd_prev", tau_sd_prev)
+        put(state, "tau_sd_dot_prev", tau_sd_dot_prev)
+        return state
+
     @property
     def has_differences(self) -> bool:
         """True once a tick has left its ``tau_sd`` and ``tau_sd'`` for the next one."""
