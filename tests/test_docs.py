@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib
 import re
+import subprocess
 import warnings
 from pathlib import Path
 
@@ -214,3 +215,27 @@ def test_scenario_page_gives_the_settings_of_the_shipped_scenarios() -> None:
         # 5 s with the model right and for the rigid baselines, 10 s with a wrong model
         wrong_model = name in ("iris-nonadaptive",) or name.startswith("iris-adaptive")
         assert scenario.duration == (10.0 if wrong_model else 5.0), name
+
+
+# --------------------------------------------------- no citation of the design notes
+# The external design notes are not in the repository; docs/ holds their content.
+NOTES = re.compile(r"\b" + "SP" + r"EC\b")  # split so that this file does not cite it
+
+
+def test_no_tracked_file_cites_the_external_design_notes() -> None:
+    files = subprocess.run(
+        ["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True
+    ).stdout.split("\n")
+    found = []
+    for name in filter(None, files):
+        path = ROOT / name
+        if not path.is_file():
+            continue  # deleted in the working tree
+        try:
+            text = path.read_text(encoding="utf-8")
+        except UnicodeDecodeError:
+            continue  # binary
+        for number, line in enumerate(text.splitlines(), 1):
+            if NOTES.search(line):
+                found.append(f"{name}:{number}: {line.strip()}")
+    assert not found, "cite the docs/ pages instead:\n" + "\n".join(found)
