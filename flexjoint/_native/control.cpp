@@ -1,8 +1,7 @@
-// flexjoint._native_control: one control tick of the two-stage controller
-// (flexjoint/controllers/two_stage.py, "difference" derivatives) and of the rigid
-// baseline (rigid.py), with the motion stages of motion.py (known (17), rigid, adaptive
-// (25) with (31)) and the torque stages of torque.py ((20), robust (28) with law (40) or
-// (30), in control_laws.hpp).
+// flexjoint._native_control: one control tick of the two-stage controller (two_stage.py,
+// "difference" derivatives) and of the rigid baseline (rigid.py), with the motion stages of
+// motion.py (known (17), rigid, adaptive (25) with (31)) and the torque stages of torque.py
+// ((20), robust (28) with law (40) or (30), in control_laws.hpp).
 //
 // The kernel holds no run state: each step takes the controller state (z, P_hat, the
 // previous tau_sd and tau_sd') in and returns the next one in its output. The adaptive
@@ -31,11 +30,11 @@ using namespace fj;
 
 class NativeController {
  public:
-  // The motion stage `kind` ((17), its rigid variant, or (25) with (31)) on the system,
-  // with its NativeSpec arrays: K_lD (n,),
-  // Lambda_l (n - kappa,), k_I (kappa,); RIGID: I_m, B_m (n,); ADAPTIVE: P0 (10 n,),
-  // gamma_inv (r,), independent, dependent, beta (BaseParameters, or empty ones).
-  // rotor_feedback: the rigid baseline's "q" is q_m; period T [s].
+  // The motion stage `kind` ((17), its rigid variant, or (25) with (31)) on the system, with
+  // its NativeSpec arrays: K_lD (n,), Lambda_l (n - kappa,), k_I (kappa,); RIGID: I_m, B_m
+  // (n,); ADAPTIVE: P0 (10 n,), gamma_inv (r,), independent, dependent, beta
+  // (BaseParameters, or empty ones). rotor_feedback: the rigid baseline's "q" is q_m;
+  // period T [s].
   NativeController(const SystemDescription& system, MotionKind kind, bool rotor_feedback,
                    double period, const py::dict& motion)
       : sys_(make_system(system)),
@@ -69,8 +68,7 @@ class NativeController {
   }
 
   // The torque stage (20), or (28) with (40) / (30): law and its NativeSpec arrays P_t
-  // (4 n + 1,), K_tD, Lambda_t (n,),
-  // and for PER_PARAMETER / SINGLE rho, epsilon ((4 n + 1,) / (1,)).
+  // (4 n + 1,), K_tD, Lambda_t (n,), and for PER_PARAMETER / SINGLE rho, epsilon.
   void set_torque(TorqueLaw law, const py::dict& torque) {
     const int p = 4 * n_ + 1;
     if (law < PLAIN || law > SINGLE) throw std::invalid_argument("unknown torque law");
@@ -125,13 +123,12 @@ class NativeController {
     return o;
   }
 
-  // One tick: (17)/(25), (15), (20)/(28) and (31), TwoStageController._step_python (torque
-  // stage set) or
-  // RigidBaselineController._step_python. m: the Measurement; ref: reference.motion(t)
-  // (>= 3 rows of n1) or None for the native polynomial; lam_d: reference.force(t); the
-  // state: z, P_hat (None if not adaptive), tau_sd_prev, tau_sd_dot_prev (None on the first
-  // tick). Returns the flat output of `layout` (the tick's output, then the next state),
-  // or None if dPsi/dq^2 is singular.
+  // One tick of (17)/(25), (15), (20)/(28), (31): TwoStageController._step_python (torque
+  // stage set) or RigidBaselineController._step_python. m: the Measurement; ref:
+  // reference.motion(t) (>= 3 rows of n1) or None for the native polynomial; lam_d:
+  // reference.force(t); the state z, P_hat (None if not adaptive), tau_sd_prev,
+  // tau_sd_dot_prev (None on the first tick). Returns the flat output of `layout` (the
+  // tick's output, then the next state), or None if dPsi/dq^2 is singular.
   py::object step(const py::handle& m, const py::handle& ref, const py::handle& lam_d,
                   const py::handle& z, const py::handle& P, const py::handle& tau_sd_prev,
                   const py::handle& tau_sd_dot_prev) {
@@ -191,8 +188,7 @@ class NativeController {
   }
 
  private:
-  // The adaptive stage's arrays for (25), (31) (AdaptiveMotionStage: P0, Gamma^-1,
-  // BaseParameters).
+  // The adaptive stage's arrays for (25), (31) (AdaptiveMotionStage: P0, Gamma^-1, basis).
   void set_adaptive(const py::dict& motion) {
     P0_ = named<Vec>(motion, "P0");
     gamma_inv_ = named<Vec>(motion, "gamma_inv");
