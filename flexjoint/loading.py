@@ -5,7 +5,10 @@ masses) so that errors are readable; Pinocchio's own ``ValueError`` is turned
 into a :class:`~flexjoint.exceptions.RobotModelError`. Drives come from a
 sidecar ``<urdf stem>.drives.toml`` next to the URDF, from ``drives=``, or
 (for arms without either) from :func:`~flexjoint.robot.default_drive` when
-``default_drives=True``.
+``default_drives=True``. Continuous joints become revolute joints whose
+coordinate is the angle (:func:`~flexjoint.joints.revolute_model`) before any
+joint is locked; example-robot-data grippers are locked by default
+(:mod:`flexjoint.example_robots`, docs/arms_loading.md).
 """
 
 from __future__ import annotations
@@ -20,12 +23,22 @@ import numpy as np
 import pinocchio as pin
 
 from .drives import Drives, JointDrive
+from .example_robots import DEFAULT_LOCKS, default_locks
 from .exceptions import DriveError, RobotModelError, UnknownNameError
+from .joints import revolute_model
 from .robot import FlexibleJointRobot, default_drive
 from .sources import RobotSource, data_path, example_robot_urdf
 from .validation import check_model, check_urdf_tree, pinocchio_stderr
 
-DriveSpec = Drives | Mapping[str, JointDrive] | str | Path | None
+#: Drives as given to the loaders: every joint's drive, one drive for all joints,
+#: a mapping joint -> drive, a drive table (TOML) path, or None (sidecar / defaults).
+DriveSpec = Drives | JointDrive | Mapping[str, JointDrive] | str | Path | None
+
+#: How to pass drives, for error messages.
+DRIVES_HOW = (
+    "pass drives=Drives(...), one JointDrive(inertia=..., damping=..., stiffness=...) for "
+    "every joint, a mapping {joint: JointDrive}, or the path of a drive table (.drives.toml)"
+)
 
 
 def _transmission_ratios(root: ET.Element) -> dict[str, float]:
@@ -108,18 +121,22 @@ def _resolve_drives(
 ) -> Drives:
     if isinstance(drives, Drives):
         return drives
+    if isinstance(drives, JointDrive):
+        return Drives.uniform(joint_names, drives)
     if isinstance(drives, Mapping):
         return Drives.of(drives)
     if isinstance(drives, (str, Path)):
         return Drives.load(drives, gear_ratios=gear_ratios)
+    if drives is not None:
+        raise DriveError(f"drives={drives!r} is a {type(drives).__name__}; {DRIVES_HOW}")
     if sidecar is not None and sidecar.exists():
         return Drives.load(sidecar, gear_ratios=gear_ratios)
     if default_drives:
         return Drives.uniform(joint_names, default_drive())
-    where = f" (looked for {str(sidecar)!r})" if sidecar is not None else ""
+    where = f" and no drive table {str(sidecar)!r} next to the URDF" if sidecar is not None else ""
     raise DriveError(
-        f"no drive parameters for joints {list(joint_names)}{where}; pass drives=..., write a "
-        "sidecar <urdf>.drives.toml, or default_drives=True for generic ones"
+        f"no drives given for joints {list(joint_names)}{where}: {DRIVES_HOW}, or "
+        "default_drives=True for generic ones"
     )
 
 
@@ -141,7 +158,22 @@ def _lock(
             f"lock_configuration must have shape ({model.nq},) for the full model, "
             f"got {q_ref.shape}"
         )
-    return pin.buildReducedModel(model, ids, q_ref), q_ref
+    # Pinocchio's buildReducedModel refuses a locked joint whose name is also a frame's (a link
+    # named like its joint, as on so100): lock it under a unique name, then give the name back.
+    model = pin.Model(model)
+    renamed = {}
+    for jid in ids:
+        name = model.names[jid]
+        if sum(f.name == name for f in model.frames) > 1:
+            renamed[f"{name}#locked"] = name
+            model.names[jid] = f"{name}#locked"
+            for frame in model.frames:
+                if frame.name == name and frame.type == pin.FrameType.JOINT:
+                    frame.name = f"{name}#locked"
+    reduced = pin.buildReducedModel(model, ids, q_ref)
+    for frame in reduced.frames:
+        frame.name = renamed.get(frame.name, frame.name)
+    return reduced, q_ref
 
 
 def load_urdf(
@@ -161,10 +193,12 @@ def load_urdf(
     urdf
         Path to a ``.urdf`` file, or a string holding URDF XML.
     drives
-        :class:`Drives`, a ``{joint: JointDrive}`` mapping, or a sidecar path.
-        ``None`` looks for ``<stem>.drives.toml`` next to the file.
+        :class:`Drives`, one :class:`JointDrive` for every joint, a
+        ``{joint: JointDrive}`` mapping, or a drive table path. ``None`` looks
+        for ``<stem>.drives.toml`` next to the file.
     locked_joints
-        Joints to remove, fixed at ``lock_configuration`` (full-model q; neutral if None).
+        Joints to remove, fixed at ``lock_configuration`` (the q of every joint
+        of the URDF, continuous joints as angles [rad]; neutral if None).
     package_dirs
         Folders searched for ``package://`` meshes (visuals only).
     default_drives
@@ -202,6 +236,7 @@ def load_urdf(
     said = " ".join((printed[0] if printed else "").split())
     if "Error:" in said:  # urdfdom skipped an element it could not parse and went on
         raise RobotModelError(f"{where}: Pinocchio's URDF parser reports: {said}; fix the URDF")
+    model = revolute_model(model)  # continuous joints: their angle is the coordinate
     model, q_ref = _lock(model, locked_joints, lock_configuration)
     check_model(model, where)
     sidecar = path.with_name(path.stem + ".drives.toml") if path is not None else None
@@ -242,34 +277,71 @@ def load_iris(formula: str = "paper") -> FlexibleJointRobot:
     return robot
 
 
-EXAMPLE_ROBOT_LOCKS: dict[str, tuple[str, ...]] = {
-    "panda": ("panda_finger_joint1", "panda_finger_joint2"),
-}
+#: Joints locked by default per robot (the old name of
+#: :data:`flexjoint.example_robots.DEFAULT_LOCKS`).
+EXAMPLE_ROBOT_LOCKS = DEFAULT_LOCKS
+
+
+def _example_locks(
+    name: str,
+    locked_joints: Sequence[str] | None,
+    lock: Sequence[str],
+    unlock: Sequence[str],
+) -> tuple[str, ...]:
+    """The joints to lock: the defaults (or ``locked_joints``), plus ``lock``, less ``unlock``."""
+    for what, value in (("lock", lock), ("unlock", unlock), ("locked_joints", locked_joints)):
+        if isinstance(value, str):
+            raise UnknownNameError(
+                f"{what}={value!r} is one string; give a list of joint names, e.g. "
+                f"{what}=[{value!r}]"
+            )
+    base = default_locks(name) if locked_joints is None else tuple(locked_joints)
+    not_locked = [j for j in unlock if j not in base]
+    if not_locked:
+        raise UnknownNameError(
+            f"cannot unlock {not_locked} on {name!r}: they are not locked; the joints locked "
+            f"are {list(base)} (defaults of {name!r}: {list(default_locks(name))})"
+        )
+    return tuple(j for j in (*base, *lock) if j not in unlock)
 
 
 def load_example_robot(
     name: str,
     drives: DriveSpec = None,
     *,
+    lock: Sequence[str] = (),
+    unlock: Sequence[str] = (),
     locked_joints: Sequence[str] | None = None,
     lock_configuration: np.ndarray | None = None,
 ) -> FlexibleJointRobot:
     """Load an arm from ``example-robot-data`` by name (offline).
 
+    Gripper and finger joints are locked by default (the list per robot is
+    :data:`flexjoint.example_robots.DEFAULT_LOCKS`, docs/arms_loading.md);
+    continuous joints become revolute joints without a limit.
+
     Parameters
     ----------
     name
-        e.g. ``"panda"``, ``"ur5"``, ``"double_pendulum"``, ``"talos_arm"``.
+        e.g. ``"panda"``, ``"ur5"``, ``"kinova"``, ``"talos_arm"``
+        (:data:`flexjoint.example_robots.SERIAL_ARMS` lists the serial arms).
     drives
-        As for :func:`load_urdf`; ``None`` gives :func:`~flexjoint.robot.default_drive`
-        on every joint.
+        As for :func:`load_urdf`: :class:`Drives`, one :class:`JointDrive` for
+        every joint, a ``{joint: JointDrive}`` mapping or a drive table path;
+        ``None`` gives :func:`~flexjoint.robot.default_drive` on every joint.
+    lock
+        Joints to lock besides the defaults.
+    unlock
+        Default-locked joints to keep moving (a mimic joint cannot move on its
+        own: unlock the joint it mimics and lock the mimic, or keep both locked).
     locked_joints
-        Defaults: Panda's two finger joints; none otherwise.
+        Replaces the default list (``lock`` and ``unlock`` then apply to it).
     lock_configuration
-        Full-model configuration the locked joints are fixed at (neutral if None).
+        Configuration of all the URDF's joints (continuous ones as angles [rad])
+        the locked joints are fixed at (neutral if None).
     """
     urdf_path, package_dirs = example_robot_urdf(name)
-    locks = EXAMPLE_ROBOT_LOCKS.get(name, ()) if locked_joints is None else tuple(locked_joints)
+    locks = _example_locks(name, locked_joints, lock, unlock)
     robot = load_urdf(
         urdf_path,
         drives,

@@ -14,6 +14,7 @@ import pinocchio as pin
 
 from .drives import Drives, JointDrive
 from .exceptions import DriveError, RobotModelError, UnknownNameError
+from .joints import revolute_model
 from .sources import RobotSource, build_visual_model
 from .validation import joint_arrays
 
@@ -24,8 +25,10 @@ class FlexibleJointRobot:
     Parameters
     ----------
     model
-        Pinocchio model with only 1-dof joints (revolute or prismatic); it is
-        copied, never modified.
+        Pinocchio model with only 1-dof joints (revolute, continuous or
+        prismatic); it is copied, never modified. Continuous (unbounded
+        revolute) joints become revolute joints without a limit whose
+        coordinate is the angle [rad] (:func:`flexjoint.joints.revolute_model`).
     drives
         One :class:`~flexjoint.drives.JointDrive` for every joint of ``model``.
     name
@@ -42,7 +45,7 @@ class FlexibleJointRobot:
         name: str | None = None,
         source: RobotSource | None = None,
     ) -> None:
-        self.model = pin.Model(model)
+        self.model = revolute_model(model)  # a copy; continuous joints become angles
         self.data = self.model.createData()
         self.name = name or model.name
         self.source = source
@@ -52,8 +55,8 @@ class FlexibleJointRobot:
             if joint.nq != 1 or joint.nv != 1:
                 raise RobotModelError(
                     f"joint {self.model.names[jid]!r} is a {joint.shortname()} with nq={joint.nq}, "
-                    f"nv={joint.nv}; flexjoint needs 1-dof joints (revolute with limits, or "
-                    "prismatic): lock it or change its type"
+                    f"nv={joint.nv}; flexjoint needs 1-dof joints (revolute, continuous or "
+                    "prismatic): lock it (locked_joints=[...]) or give it one of those types"
                 )
         for jid in range(1, self.model.njoints):
             inertia = self.model.inertias[jid]

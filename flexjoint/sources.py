@@ -18,6 +18,7 @@ import numpy as np
 import pinocchio as pin
 
 from .exceptions import RobotModelError
+from .joints import revolute_model
 from .validation import pinocchio_stderr
 
 
@@ -112,7 +113,7 @@ def build_visual_model(source: RobotSource) -> pin.GeometryModel:
     locked at ``source.lock_configuration`` as when the robot was loaded.
     """
     text = urdf_text(source)
-    full = pin.buildModelFromXML(text)
+    full = revolute_model(pin.buildModelFromXML(text))  # continuous joints as angles
     dirs = list(source.package_dirs)
     try:
         with pinocchio_stderr() as printed:  # Pinocchio says which mesh on C++ stderr

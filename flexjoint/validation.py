@@ -123,12 +123,12 @@ def _check_joint(
     if not name:
         raise RobotModelError(f"{where}: a <joint> has no name attribute: name every joint")
     kind = joint.get("type")  # unknown types: Pinocchio's error, explained by yourdfpy
-    if joint.find("mimic") is not None and name not in locked:
+    if joint.find("mimic") is not None and name not in locked and kind != "fixed":
         other = joint.find("mimic").get("joint")  # type: ignore[union-attr]
         raise RobotModelError(
             f"{where}: joint {name!r} mimics joint {other!r}; flexjoint does not support mimic "
-            "joints yet (each joint gets its own drive): lock it (locked_joints=[...]) or remove "
-            "the <mimic> element and give it a drive"
+            "joints yet (each joint gets its own drive): lock it (load_urdf(locked_joints=[...]) "
+            "or load_example_robot(lock=[...])) or remove the <mimic> element and give it a drive"
         )
     ends = []
     for end in ("parent", "child"):

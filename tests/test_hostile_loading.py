@@ -87,7 +87,6 @@ URDF_CASES = [
     ("text-origin", set_attr(f"{J2}/origin", "xyz", "a b c"), ["'j2'", "origin xyz", "'a b c'"]),
     ("nan-origin", set_attr(f"{J2}/origin", "rpy", "0 nan 0"), ["'j2'", "origin rpy"]),
     ("telescopic", set_attr(J2, "type", "telescopic"), ["telescopic", "Pinocchio"]),
-    ("continuous", set_attr(J2, "type", "continuous"), ["'j2'", "nq=2"]),
     ("floating", set_attr(J2, "type", "floating"), ["'j2'", "nq=7"]),
     ("planar", set_attr(J2, "type", "planar"), ["'j2'", "nq=4"]),
     ("massless-body", set_attr(f"{L2}/inertial/mass", "value", "0"), ["'j2'", "mass 0.0"]),
