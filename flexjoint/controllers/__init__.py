@@ -16,10 +16,12 @@ from typing import Any
 from . import motion as _motion
 from . import torque as _torque
 from .base import ConstantTorque, Controller, ControlOutput
+from .design import design_gains
 from .gains import GainCheck, MotionGains, TorqueGains, check_gains
 from .motion import AdaptiveMotionStage, ConstrainedMotionStage, RigidMotionStage
 from .reference import ConstrainedReference
 from .rigid import RigidBaselineController
+from .sampled import SampledMargin, sampled_margin
 from .stages import MotionStage, MotionTerms, NativeSpec, TorqueStage
 from .state import ControllerState
 from .torque import JointTorqueStage, RobustTorqueStage
@@ -51,8 +53,11 @@ __all__ = [
     "RigidBaselineController",
     "RigidMotionStage",
     "RobustTorqueStage",
+    "SampledMargin",
     "TorqueGains",
     "TorqueStage",
     "TwoStageController",
     "check_gains",
+    "design_gains",
+    "sampled_margin",
 ]

@@ -1,0 +1,324 @@
+"""Gains designed for the arm and the control period: :func:`design_gains`.
+
+The rule (derived in docs/gain_design.md): each joint's loop is a link of
+effective inertia ``a_j`` (along the constraint, :func:`~.sampled.effective_inertia`)
+on a spring and a rotor, closed once per period ``T`` through the motion law (17)
+and the torque law (20) with the input held. Every loop is given both poles of its
+continuous-time error dynamics at one rate ``omega``:
+
+* torque loop (21): ``(B_ts + K_tD) / I_ts = Lambda_t = omega_t``, i.e.
+  ``K_tD = omega_t I_ts - B_ts``, ``I_ts = I_m / K_s``, ``B_ts = B_m / K_s``;
+* motion loop (19): ``K_lD,j / a_j = Lambda_l = omega_l``, and ``k_I = omega_l``.
+
+``omega_t`` and then ``omega_l`` of each joint are the largest rates whose sampled
+loop (:func:`~.sampled.joint_loops`, exact under the zero-order hold) stays stable
+with every gain multiplied by ``margin`` (a gain margin: the loop also survives an
+inertia ``margin`` times smaller than the model's). Then the motion gains are scaled
+down so that no mode of ``A^-1 L^T K_lD L`` (the coupled arm, (19)) is faster than
+the joints' own rates, and Lemma 1 is checked. With a reference, the whole sampled
+loop (:func:`~.sampled.sampled_margin`) is checked at the gains times ``margin``, and
+the motion rates are lowered until it is stable.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..exceptions import ControllerError, GainError
+from ..reduced import ConstrainedRobot
+from .gains import Gains, check_gains
+from .motion import ConstrainedMotionStage
+from .reference import ConstrainedReference
+from .sampled import (
+    JointDrive1,
+    effective_inertia,
+    joint_loop_matrix,
+    radius,
+    sampled_margin,
+    torque_loop_radius,
+)
+from .torque import JointTorqueStage
+from .two_stage import DERIVATIVES, TwoStageController
+
+#: The rates tried, as multiples of 1/T (a geometric grid, refined by bisection).
+_GRID = np.geomspace(1e-4, 3.0, 40)
+#: Torque-loop rates tried, as fractions of the fastest one the margin allows.
+_TORQUE_FRACTIONS = (1.0, 0.85, 0.7, 0.55, 0.4, 0.3, 0.2)
+
+
+def _largest(stable: Any, T: float) -> float:
+    """Largest rate omega [1/s] on the grid (then bisected) with ``stable(omega)``; 0 if none."""
+    good = 0.0
+    bad = None
+    for x in _GRID:
+        if stable(x / T):
+            good = x / T
+        else:
+            bad = x / T
+            break
+    if good == 0.0:
+        return 0.0
+    if bad is None:
+        return good
+    for _ in range(20):
+        mid = 0.5 * (good + bad)
+        good, bad = (mid, bad) if stable(mid) else (good, mid)
+    return good
+
+
+def _torque_gains(omega: float, I_ts: float, B_ts: float) -> tuple[float, float]:
+    """``(K_tD, Lambda_t)`` with both torque-loop poles at ``-omega`` (K_tD kept > 0)."""
+    return max(omega * I_ts - B_ts, 0.1 * omega * I_ts), omega
+
+
+def _configurations(
+    system: ConstrainedRobot, reference: ConstrainedReference | None, q: Any, samples: int
+) -> np.ndarray:
+    if q is not None:
+        Q = np.atleast_2d(np.asarray(q, dtype=float))
+        if Q.ndim != 2 or Q.shape[1] != system.n or not np.all(np.isfinite(Q)):
+            raise GainError(
+                f"q must be a finite configuration ({system.n},) or configurations (N, "
+                f"{system.n}) [rad], got shape {np.shape(q)}"
+            )
+        return Q
+    if reference is None:
+        raise GainError(
+            "design_gains needs the arm's configurations: pass reference= (the motion to "
+            "design for) or q= (one configuration or several, (N, n) [rad])"
+        )
+    traj = reference.trajectory
+    duration = float(getattr(traj, "duration", None) or getattr(traj, "times", [1.0])[-1])
+    return reference.full_configurations(np.linspace(0.0, duration, samples))
+
+
+def design_gains(
+    system: ConstrainedRobot,
+    period: float = 1e-3,
+    *,
+    margin: float = 2.0,
+    reference: ConstrainedReference | None = None,
+    q: Any = None,
+    derivatives: str = "difference",
+    max_rate: float | None = None,
+    samples: int = 11,
+    verify: bool = True,
+) -> Gains:
+    """Motion and torque gains per joint for this arm, its drives and the control period.
+
+    Parameters
+    ----------
+    system
+        The controller's model of the constrained robot (its inertia and drives).
+    period
+        Control period T [s].
+    margin
+        Gain margin (> 1): the sampled loop stays stable with every gain this many times
+        larger (or every inertia this many times smaller). 2 by default.
+    reference
+        The motion to design for: its configurations give the inertia (the smallest
+        effective inertia along it counts), and the whole sampled loop is verified about
+        points of it (``verify``).
+    q
+        Instead of a reference: a configuration (n,) or configurations (N, n) [rad].
+    derivatives
+        How the controller gets ``tau_sd'``, ``tau_sd''`` (``"difference"`` or ``"model"``).
+    max_rate
+        Upper bound [1/s] on the motion-loop rate ``omega_l`` (None: as fast as the
+        margin allows).
+    samples
+        Number of reference times used for the inertia.
+    verify
+        With a reference: check the whole loop (:func:`~.sampled.sampled_margin`) with the
+        gains times ``margin`` and lower the motion rates until it is stable.
+
+    Returns
+    -------
+    Gains
+        ``K_lD`` (n,), ``Lambda_l`` (n - kappa,), ``k_I`` (kappa,), ``K_tD`` (n,),
+        ``Lambda_t`` (n,).
+
+    Raises
+    ------
+    GainError
+        A bad option (named), no configuration to design at, or no gains with the margin
+        (the joint and the reason named).
+    """
+    if not isinstance(system, ConstrainedRobot):
+        raise GainError(f"system must be a ConstrainedRobot, got {type(system).__name__}")
+    T = _positive(period, "period [s]")
+    m = _positive(margin, "margin")
+    if m < 1.0:
+        raise GainError(f"margin must be >= 1 (a gain margin), got {margin!r}")
+    if derivatives not in DERIVATIVES:
+        raise GainError(f"unknown derivatives={derivatives!r}; use one of {DERIVATIVES}")
+    cap = np.inf if max_rate is None else _positive(max_rate, "max_rate [1/s]")
+    Q = _configurations(system, reference, q, int(samples))
+    robot = system.robot
+    names = list(robot.joint_names)
+    I_m, B_m, K_s = robot.rotor_inertia, robot.rotor_damping, robot.stiffness
+    a = effective_inertia(system, Q)
+    n = system.n
+    K_tD, Lam_t, omega_l = np.zeros(n), np.zeros(n), np.zeros(n)
+    for j in range(n):
+        d = JointDrive1(float(a[j]), float(I_m[j]), float(B_m[j]), float(K_s[j]))
+        I_ts, B_ts = d.I_m / d.K_s, d.B_m / d.K_s
+
+        def torque_ok(w: float, d: JointDrive1 = d, I_ts: float = I_ts, B_ts: float = B_ts) -> bool:
+            k, lam = _torque_gains(w, I_ts, B_ts)
+            return torque_loop_radius(d, m * k, m * lam, T) < 1.0
+
+        w_t = _largest(torque_ok, T)
+        if w_t == 0.0:
+            raise GainError(
+                f"no stable torque loop for joint {names[j]!r} at T = {T:g} s with margin {m:g} "
+                f"(I_ts = {I_ts:.3g} s^2, B_ts = {B_ts:.3g} s): shorten the period"
+            )
+        if np.isinf(d.a):
+            K_tD[j], Lam_t[j] = _torque_gains(w_t, I_ts, B_ts)
+            continue
+        best = (0.0, 0.0)  # (omega_l, omega_t): the fastest motion loop over torque rates
+        for f in _TORQUE_FRACTIONS:
+            kt, lt = _torque_gains(f * w_t, I_ts, B_ts)
+
+            def joint_ok(w: float, d: JointDrive1 = d, kt: float = kt, lt: float = lt) -> bool:
+                g = (m * w * d.a, m * w, m * kt, m * lt)
+                return radius(joint_loop_matrix(d, g, T, derivatives)) < 1.0
+
+            w_l = min(_largest(joint_ok, T), cap)
+            if w_l > best[0] * 1.02:
+                best = (w_l, f * w_t)
+        omega_l[j] = best[0]
+        K_tD[j], Lam_t[j] = _torque_gains(best[1] or w_t, I_ts, B_ts)
+        if omega_l[j] == 0.0:
+            raise GainError(
+                f"no stable motion loop for joint {names[j]!r} at T = {T:g} s with margin "
+                f"{m:g} (effective inertia {a[j]:.3g} kg m^2): shorten the period"
+            )
+    moving = np.isfinite(a)
+    w_slow = float(omega_l[moving].min())
+    omega_l[~moving] = w_slow
+    K_lD = omega_l * np.where(moving, a, 0.0)
+    K_lD[~moving] = w_slow * np.diag(robot.mass_matrix(Q[0]))[~moving]
+    K_lD /= _coupling(system, Q, K_lD, omega_l)
+    # Lemma 1: Lambda_t^2 K_tD > 1 / (4 K_lD); raise K_lD where needed (x1.5 to spare)
+    K_lD = np.maximum(K_lD, 1.5 / (4.0 * Lam_t**2 * K_tD))
+    for j in map(int, np.flatnonzero(moving)):
+        d = JointDrive1(float(a[j]), float(I_m[j]), float(B_m[j]), float(K_s[j]))
+        g = (m * K_lD[j], m * omega_l[j], m * K_tD[j], m * Lam_t[j])
+        if radius(joint_loop_matrix(d, g, T, derivatives)) >= 1.0:
+            raise GainError(
+                f"joint {names[j]!r}: Lemma 1 needs K_lD >= {K_lD[j]:.3g} N m s/rad, which "
+                f"the sampled loop at T = {T:g} s does not allow with margin {m:g}; shorten "
+                "the period or raise max_rate"
+            )
+    gains = _assemble(system, K_lD, omega_l, w_slow, K_tD, Lam_t)
+    if verify and reference is not None:
+        gains = _verified(system, reference, gains, T, m, derivatives)
+    lemma = check_gains(gains.motion, gains.torque)
+    if not lemma.ok:
+        j = int(np.argmin(lemma.margins))
+        raise GainError(
+            f"the designed gains fail Lemma 1 at joint {names[j]!r} ({lemma}); the period "
+            f"T = {T:g} s is too long for this arm's drives: shorten it"
+        )
+    return gains
+
+
+def _positive(value: Any, name: str) -> float:
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise GainError(f"{name} must be a number, got {value!r}") from None
+    if not (np.isfinite(x) and x > 0):
+        raise GainError(f"{name} must be finite and > 0, got {value!r}")
+    return x
+
+
+def _coupling(
+    system: ConstrainedRobot, Q: np.ndarray, K_lD: np.ndarray, omega: np.ndarray
+) -> float:
+    """Factor (>= 1) by which the fastest mode of ``A^-1 L^T K_lD L`` exceeds the joints' rates."""
+    worst = 1.0
+    for q in Q:
+        L = system.L(q)
+        A = L.T @ system.robot.mass_matrix(q) @ L
+        rates = np.linalg.eigvals(np.linalg.solve(A, L.T @ (K_lD[:, None] * L))).real
+        worst = max(worst, float(rates.max() / omega.max()))
+    return worst
+
+
+def _assemble(
+    system: ConstrainedRobot,
+    K_lD: np.ndarray,
+    omega_l: np.ndarray,
+    w_slow: float,
+    K_tD: np.ndarray,
+    Lam_t: np.ndarray,
+) -> Gains:
+    return Gains.make(
+        system.n,
+        system.kappa,
+        K_lD=K_lD,
+        Lambda_l=omega_l[system.independent],
+        k_I=w_slow,
+        K_tD=K_tD,
+        Lambda_t=Lam_t,
+    )
+
+
+def _scaled(g: Gains, s: float, motion_only: bool = False) -> Gains:
+    t = 1.0 if motion_only else s
+    return Gains.make(
+        g.n,
+        g.kappa,
+        K_lD=s * g.motion.K_lD,
+        Lambda_l=s * g.motion.Lambda_l,
+        k_I=s * g.motion.k_I,
+        K_tD=t * g.torque.K_tD,
+        Lambda_t=t * g.torque.Lambda_t,
+    )
+
+
+def _controller(
+    system: ConstrainedRobot, reference: ConstrainedReference, g: Gains, T: float, derivatives: str
+) -> TwoStageController:
+    return TwoStageController(
+        ConstrainedMotionStage(system, reference, g.motion),
+        JointTorqueStage(system.robot, g.torque),
+        period=T,
+        derivatives=derivatives,
+        allow_unstable_gains=True,
+    )
+
+
+def _verified(
+    system: ConstrainedRobot,
+    reference: ConstrainedReference,
+    gains: Gains,
+    T: float,
+    m: float,
+    derivatives: str,
+) -> Gains:
+    """``gains`` with the motion rates lowered (x0.7 a try) until the loop at ``m`` x is stable."""
+    g = gains
+    for _ in range(12):
+        c = _controller(system, reference, _scaled(g, m), T, derivatives)
+        if sampled_margin(c, times=_times(reference)).stable:
+            return g
+        g = _scaled(g, 0.7, motion_only=True)
+    raise ControllerError(
+        f"design_gains found no motion gains whose sampled loop is stable with margin {m:g} "
+        f"at T = {T:g} s; shorten the period or lower margin"
+    )
+
+
+def _times(reference: ConstrainedReference) -> np.ndarray:
+    traj = reference.trajectory
+    duration = float(getattr(traj, "duration", None) or getattr(traj, "times", [1.0])[-1])
+    return np.linspace(0.0, duration, 3)
+
+
+__all__ = ["design_gains"]
