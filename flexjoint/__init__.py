@@ -73,6 +73,7 @@ from .plant import Plant
 from .reduced import ConstrainedRobot
 from .robot import FlexibleJointRobot
 from .runlog import RunLog
+from .scenarios.table import table_under
 from .simulation import simulate
 from .trajectories import Polynomial, Spline, Trajectory
 
@@ -168,5 +169,6 @@ __all__ = [
     "own_model",
     "rigid_baseline",
     "simulate",
+    "table_under",
     "two_stage",
 ]

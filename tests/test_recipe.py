@@ -173,8 +173,9 @@ def test_the_recipe_passes_period_and_gain_options() -> None:
     system = c.model()
     ctrl = two_stage(system, c.reference, c.gains, period=2e-3, jet_step=1e-4, backend="python")
     assert ctrl.period == 2e-3 and ctrl.jet_step == 1e-4 and ctrl.gain_check.ok
-    assert ctrl.motion.system is system and ctrl.torque.robot is system.robot
-    assert ctrl.motion.reference.system is system  # the reference function got the system
+    mine = ctrl.motion.system  # the controller's own copy of the system given
+    assert mine is not system and mine.robot is not system.robot and ctrl.torque.robot is mine.robot
+    assert ctrl.motion.reference.system is mine  # the reference function got the copy
     base = rigid_baseline(c.model(), c.reference, c.gains, period=5e-4, backend="python")
     assert base.period == 5e-4 and base.feedback == "link"
     robust = two_stage(c.model(), c.reference, c.gains, robust=Robust(rho=[0.1] * 9, epsilon=0.2))
@@ -261,7 +262,7 @@ def test_bad_recipe_calls_are_refused_by_name() -> None:
         two_stage(system, ref, IRIS_GAINS, robust="single")  # type: ignore[arg-type]
     with pytest.raises(ControllerError, match="unknown feedback 'motor'"):
         rigid_baseline(system, ref, IRIS_GAINS, feedback="motor")
-    with pytest.raises(ControllerError, match="own ConstrainedRobot, got FlexibleJointRobot"):
+    with pytest.raises(ControllerError, match="ConstrainedRobot .*, got FlexibleJointRobot"):
         two_stage(system.robot, ref, IRIS_GAINS)  # type: ignore[arg-type]
     with pytest.raises(ControllerError, match="got int"):
         two_stage(system, lambda s: 3, IRIS_GAINS)  # type: ignore[arg-type,return-value]

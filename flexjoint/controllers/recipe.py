@@ -1,4 +1,4 @@
-"""One recipe for the paper's controllers: :func:`two_stage` and :func:`rigid_baseline`.
+"""One call for the paper's controllers: :func:`two_stage` and :func:`rigid_baseline`.
 
 Every controller that flexjoint builds (the named scenarios, the benchmark
 cases, the native-step tests) comes from these two functions, so the stages,
@@ -11,25 +11,29 @@ their order and their options are written down once:
   (Section 4's baseline, Figs. 7-8): a
   :class:`~flexjoint.controllers.rigid.RigidBaselineController`.
 
-The ``system`` given to either is **the controller's model**: its own
-:class:`~flexjoint.reduced.ConstrainedRobot`, built on its own
-:class:`~flexjoint.robot.FlexibleJointRobot` object, separate from the plant's
-(the plant is the truth; the controller only ever reads its model, see
-docs/signals.md). It may be deliberately wrong (``robot.scaled(...)``, see
-docs/scenario.md, parameter uncertainty). The adaptive stage copies it once
-more, since its estimate rewrites the Pinocchio inertias.
+The ``system`` given to either may be the plant's own
+:class:`~flexjoint.reduced.ConstrainedRobot`: the controller never uses it
+directly. It builds **the controller's model**, its own copy of the system
+(:func:`own_model`: the same constraints and partition on a separate
+:class:`~flexjoint.robot.FlexibleJointRobot` object with its own ``pin.Model``),
+optionally on a deliberately wrong robot (``model=robot.scaled(...)``, see
+docs/scenario.md, parameter uncertainty), and rebinds the reference to that
+copy. The plant is the truth; the controller only ever reads its model and the
+measurements (docs/signals.md). The adaptive stage copies the model once more,
+since its estimate rewrites the Pinocchio inertias.
 
-:func:`own_model` builds such a copy of a system (same constraints, same
-partition, a separate robot object). The options are small frozen dataclasses,
-validated when made:
-:class:`~flexjoint.controllers.gains.Gains` (or a mapping of the five gain
-names), :class:`Adaptation` and :class:`Robust`.
+Gains are :class:`~flexjoint.controllers.gains.Gains` (or a mapping of the five
+gain names), or ``"auto"``: designed for the controller's model and period by
+:func:`flexjoint.controllers.design.design_gains`. The options
+:class:`~flexjoint.controllers.options.Adaptation` and
+:class:`~flexjoint.controllers.options.Robust` are small frozen dataclasses,
+validated when made.
 """
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -37,107 +41,16 @@ import numpy as np
 from ..exceptions import ControllerError, GainError
 from ..reduced import ConstrainedRobot
 from ..robot import FlexibleJointRobot
-from .gains import GAIN_KEYS, Gains, MotionGains, diagonal, frozen_vector
+from .gains import GAIN_KEYS, Gains, MotionGains
 from .motion import AdaptiveMotionStage, ConstrainedMotionStage, RigidMotionStage
+from .options import Adaptation, Robust
 from .reference import ConstrainedReference
 from .rigid import FEEDBACKS, RigidBaselineController
-from .torque import LAWS, JointTorqueStage, RobustTorqueStage
+from .torque import JointTorqueStage, RobustTorqueStage
 from .two_stage import DERIVATIVES, TwoStageController
 
 #: A reference, or a function that builds one on the controller's system.
 ReferenceLike = ConstrainedReference | Callable[[ConstrainedRobot], ConstrainedReference]
-
-
-def _numbers(value: Any, name: str, error: type[ControllerError]) -> np.ndarray:
-    try:
-        return np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise error(f"{name} must be numbers, got {value!r}") from None
-
-
-def _bound(value: Any, name: str, *, positive: bool) -> Any:
-    """``value`` as a float or a read-only 1-D copy, entries finite and >= 0 (> 0)."""
-    arr = _numbers(value, name, GainError)
-    if arr.ndim == 0:
-        return float(diagonal(arr, 1, name, allow_zero=not positive)[0])
-    if arr.ndim > 1 or arr.size == 0:
-        raise GainError(
-            f"{name} must be a scalar or a non-empty 1-D array, got shape {arr.shape} ({value!r})"
-        )
-    return frozen_vector(arr, name, allow_zero=not positive)
-
-
-@dataclass(frozen=True)
-class Adaptation:
-    """Option of :func:`two_stage`: adapt the link parameters, eq. (25) with (31).
-
-    Attributes
-    ----------
-    gain
-        ``Gamma^-1``: a scalar or the (r,) diagonal, finite and >= 0
-        [parameter units^2 / (N m rad)]; r = 10 n, or the number of base
-        parameters with ``base``.
-    base
-        Adapt the identifiable base parameters only
-        (:func:`~flexjoint.regressors.base_parameters`).
-    q_ref
-        A configuration (n,) [rad] on the constraint around which the base
-        parameters are found; needed with ``base``.
-    """
-
-    gain: Any = 1.0
-    base: bool = False
-    q_ref: Any = None
-
-    def __post_init__(self) -> None:
-        object.__setattr__(
-            self, "gain", _bound(self.gain, "Adaptation gain (Gamma^-1)", positive=False)
-        )
-        if not isinstance(self.base, bool):
-            raise ControllerError(f"Adaptation base must be True or False, got {self.base!r}")
-        if self.q_ref is not None:
-            q = _numbers(self.q_ref, "Adaptation q_ref", ControllerError)
-            if q.ndim != 1 or not np.all(np.isfinite(q)):
-                raise ControllerError(
-                    f"Adaptation q_ref must be a finite 1-D configuration [rad], got {self.q_ref!r}"
-                )
-            q = q.copy()
-            q.setflags(write=False)
-            object.__setattr__(self, "q_ref", q)
-        if self.base and self.q_ref is None:
-            raise ControllerError(
-                "Adaptation(base=True) needs q_ref, a configuration on the constraint "
-                "around which the base parameters are found"
-            )
-
-
-@dataclass(frozen=True)
-class Robust:
-    """Option of :func:`two_stage`: the robust torque stage (28).
-
-    Attributes
-    ----------
-    law
-        ``"per-parameter"`` (40): a bound and a layer per component of ``P_t``;
-        ``"single"`` (30): one bound and one layer.
-    rho
-        Bounds [units of ``P_t``]: None for the default ``0.5 |P_t_hat|`` per component
-        (or ``0.5 ||P_t_hat||`` for ``"single"``, see docs/scenario.md), else a
-        scalar or (4 n + 1,) vector, finite and >= 0.
-    epsilon
-        Boundary layer(s), finite and > 0, a scalar or (4 n + 1,).
-    """
-
-    law: str = "per-parameter"
-    rho: Any = None
-    epsilon: Any = 0.3
-
-    def __post_init__(self) -> None:
-        if self.law not in LAWS:
-            raise ControllerError(f"unknown robust law {self.law!r}; use one of {LAWS}")
-        if self.rho is not None:
-            object.__setattr__(self, "rho", _bound(self.rho, "Robust rho", positive=False))
-        object.__setattr__(self, "epsilon", _bound(self.epsilon, "Robust epsilon", positive=True))
 
 
 def _gains(gains: Gains | Mapping[str, Any], system: ConstrainedRobot) -> Gains:
@@ -175,26 +88,104 @@ def _motion_gains(
 
 
 def _reference(reference: ReferenceLike, system: ConstrainedRobot) -> ConstrainedReference:
-    ref = reference if isinstance(reference, ConstrainedReference) else reference(system)
+    """``reference`` on ``system`` (the controller's model): built by it, or a rebound copy."""
+    if isinstance(reference, ConstrainedReference):
+        ref = reference
+    elif callable(reference):
+        ref = reference(system)
+    else:
+        raise ControllerError(
+            f"reference must be a ConstrainedReference or a function of the system returning "
+            f"one, got {type(reference).__name__}"
+        )
     if not isinstance(ref, ConstrainedReference):
         raise ControllerError(
             f"reference must be a ConstrainedReference or a function of the system returning "
             f"one, got {type(ref).__name__}"
         )
     mine, its = system.independent.tolist(), ref.system.independent.tolist()
-    if ref.system.n != system.n or its != mine:
+    if ref.system.n != system.n or ref.system.kappa != system.kappa or its != mine:
         raise ControllerError(
             f"the reference is for independent joints {its} of {ref.system.n}, the system has "
-            f"{mine} of {system.n}: build the reference on the controller's system"
+            f"{mine} of {system.n}: build the reference on a system with the same constraints "
+            "and partition"
         )
-    return ref
+    return rebind(ref, system)
+
+
+def rebind(reference: ConstrainedReference, system: ConstrainedRobot) -> ConstrainedReference:
+    """A copy of ``reference`` that follows ``system`` (the controller's model).
+
+    The trajectory, the force profile and the start of ``sigma``'s warm start are
+    kept; the arrays are copied, so the copy shares no mutable state with
+    ``reference``. ``reference`` itself is returned if it is already on ``system``.
+
+    Parameters
+    ----------
+    reference
+        A reference (any :class:`~flexjoint.controllers.reference.ConstrainedReference`,
+        task-space ones too) on a system with the same partition as ``system``.
+    system
+        The system the copy follows; only its kinematics are used (``sigma``).
+    """
+    if reference.system is system:
+        return reference
+    mine = copy.copy(reference)
+    for name, value in vars(mine).items():
+        if isinstance(value, np.ndarray):
+            setattr(mine, name, value.copy())
+    mine.system = system
+    mine.reset()
+    return mine
 
 
 def _check_system(system: Any) -> None:
     if not isinstance(system, ConstrainedRobot):
         raise ControllerError(
-            f"system must be the controller's own ConstrainedRobot, got {type(system).__name__}"
+            f"system must be a ConstrainedRobot (a robot on its constraints), got "
+            f"{type(system).__name__}"
         )
+
+
+def _controller_model(system: Any, model: Any) -> ConstrainedRobot:
+    """The controller's own copy of ``system``, on a copy of ``model`` if one is given."""
+    _check_system(system)
+    if model is None:
+        return own_model(system)
+    if not isinstance(model, FlexibleJointRobot):
+        raise ControllerError(
+            f"model must be the controller's robot (a FlexibleJointRobot, e.g. "
+            f"robot.scaled(1.2)) or None for an exact copy, got {type(model).__name__}"
+        )
+    if model.n != system.n or list(model.joint_names) != list(system.robot.joint_names):
+        raise ControllerError(
+            f"model has joints {list(model.joint_names)}, the system's robot has "
+            f"{list(system.robot.joint_names)}: give the controller a model of the same arm"
+        )
+    if model is system.robot:
+        return own_model(system)
+    return own_model(system, model.with_drives(model.drives))  # its own pin.Model too
+
+
+def _designed(gains: Any, ref: ConstrainedReference, period: float, derivatives: str) -> Any:
+    """``gains``, or for ``"auto"`` those designed for ``ref`` (its system and motion)."""
+    if not isinstance(gains, str):
+        return gains
+    if gains != "auto":
+        raise GainError(
+            f"gains must be Gains, a mapping of {list(GAIN_KEYS)} or 'auto', got {gains!r}"
+        )
+    try:
+        from .design import design_gains
+    except ModuleNotFoundError as exc:
+        if exc.name != f"{__package__}.design":
+            raise
+        raise GainError(
+            f"gains='auto' needs the gain design module {__package__}.design, which this "
+            "version lacks; pass gains=Gains.make(n, kappa, K_lD=..., Lambda_l=..., k_I=..., "
+            "K_tD=..., Lambda_t=...) or a mapping of those names"
+        ) from None
+    return design_gains(ref.system, period, reference=ref, derivatives=derivatives)
 
 
 def own_model(
@@ -236,10 +227,11 @@ def own_model(
 def two_stage(
     system: ConstrainedRobot,
     reference: ReferenceLike,
-    gains: Gains | Mapping[str, Any],
-    *,
+    gains: Gains | Mapping[str, Any] | str = "auto",
     adaptive: Adaptation | None = None,
     robust: Robust | None = None,
+    *,
+    model: FlexibleJointRobot | None = None,
     rigid_model: bool = False,
     derivatives: str = "difference",
     period: float = 1e-3,
@@ -247,25 +239,33 @@ def two_stage(
     backend: str = "auto",
     allow_unstable_gains: bool = False,
 ) -> TwoStageController:
-    """The two-stage controller (Fig. 1): a motion stage feeding a torque stage.
+    """The two-stage controller (Fig. 1) in one call: a motion stage feeding a torque stage.
 
     Parameters
     ----------
     system
-        The controller's own model of the constrained robot (never the plant's
-        object; see the module docstring). The torque stage reads the drives of
-        ``system.robot``.
+        The constrained robot to control, e.g. the plant's own system: the
+        controller works on its own copy (:func:`own_model`), never on this object.
     reference
-        ``q_d^1(t)``, ``lambda_d(t)`` on ``system``, or a function
-        ``reference(system)`` that builds it.
+        ``q_d^1(t)``, ``lambda_d(t)``: a reference on ``system`` (or on any system
+        with the same partition; it is rebound to the controller's model, see
+        :func:`rebind`), or a function ``reference(model_system)`` that builds it
+        on the controller's model.
     gains
-        :class:`~flexjoint.controllers.gains.Gains`, or a mapping with the keys
-        ``K_lD, Lambda_l, k_I, K_tD, Lambda_t`` (scalars broadcast).
+        :class:`~flexjoint.controllers.gains.Gains`, a mapping with the keys
+        ``K_lD, Lambda_l, k_I, K_tD, Lambda_t`` (scalars broadcast), or
+        ``"auto"``: :func:`flexjoint.controllers.design.design_gains` for the
+        controller's model, the reference's motion, ``period`` and ``derivatives``.
     adaptive
-        :class:`Adaptation`: the adaptive motion stage (25) with (31); None:
-        parameters known, (17).
+        :class:`~flexjoint.controllers.options.Adaptation`: the adaptive motion
+        stage (25) with (31); None: parameters known, (17).
     robust
-        :class:`Robust`: the robust torque stage (28); None: (20).
+        :class:`~flexjoint.controllers.options.Robust`: the robust torque stage
+        (28); None: (20).
+    model
+        The controller's robot, e.g. ``robot.scaled(1.2)`` for a deliberately
+        wrong model (docs/scenario.md, parameter uncertainty); it is copied.
+        None: an exact copy of ``system.robot``. The torque stage reads its drives.
     rigid_model
         The motion stage uses the rigid model ``D + I_m``, ``C + B_m`` (the
         baseline's law) instead of (17); not with ``adaptive``.
@@ -275,13 +275,19 @@ def two_stage(
         period [s]; the model-differencing step [s]; ``"auto"``, ``"native"`` or
         ``"python"``; build despite a failed Lemma 1 check.
 
+    Returns
+    -------
+    TwoStageController
+        Its stages hold the controller's model (``controller.motion.system``),
+        which shares no object with ``system`` beyond its immutable constraints.
+
     Raises
     ------
     ControllerError
         A bad option (named with its value); :class:`GainError` for gains that
-        do not fit the system or fail Lemma 1.
+        do not fit the system or fail Lemma 1, or ``"auto"`` without the design module.
     """
-    _check_system(system)
+    mine = _controller_model(system, model)
     if adaptive is not None and not isinstance(adaptive, Adaptation):
         raise ControllerError(f"adaptive must be an Adaptation or None, got {adaptive!r}")
     if robust is not None and not isinstance(robust, Robust):
@@ -292,24 +298,24 @@ def two_stage(
         )
     if derivatives not in DERIVATIVES:
         raise ControllerError(f"unknown derivatives={derivatives!r}; use one of {DERIVATIVES}")
-    g = _gains(gains, system)
-    ref = _reference(reference, system)
+    ref = _reference(reference, mine)
+    g = _gains(_designed(gains, ref, period, derivatives), mine)
     motion: ConstrainedMotionStage
     if adaptive is not None:
         motion = AdaptiveMotionStage(
-            system, ref, g.motion, adaptive.gain, base=adaptive.base, q_ref=adaptive.q_ref
+            mine, ref, g.motion, adaptive.gain, base=adaptive.base, q_ref=adaptive.q_ref
         )
     elif rigid_model:
-        motion = RigidMotionStage(system, ref, g.motion)
+        motion = RigidMotionStage(mine, ref, g.motion)
     else:
-        motion = ConstrainedMotionStage(system, ref, g.motion)
+        motion = ConstrainedMotionStage(mine, ref, g.motion)
     torque: JointTorqueStage
     if robust is not None:
         torque = RobustTorqueStage(
-            system.robot, g.torque, law=robust.law, rho=robust.rho, epsilon=robust.epsilon
+            mine.robot, g.torque, law=robust.law, rho=robust.rho, epsilon=robust.epsilon
         )
     else:
-        torque = JointTorqueStage(system.robot, g.torque)
+        torque = JointTorqueStage(mine.robot, g.torque)
     return TwoStageController(
         motion,
         torque,
@@ -324,24 +330,33 @@ def two_stage(
 def rigid_baseline(
     system: ConstrainedRobot,
     reference: ReferenceLike,
-    gains: Gains | MotionGains | Mapping[str, Any],
+    gains: Gains | MotionGains | Mapping[str, Any] | str = "auto",
     *,
+    model: FlexibleJointRobot | None = None,
     feedback: str = "link",
     period: float = 1e-3,
     backend: str = "auto",
 ) -> RigidBaselineController:
-    """The rigid-model baseline of Section 4: ``u = tau_sd`` of (17) on ``D + I_m``, ``C + B_m``.
+    """The rigid-model baseline of Section 4 in one call: ``u = tau_sd`` of (17) on the rigid model.
+
+    The rigid model is ``D + I_m``, ``C + B_m`` of the controller's model.
 
     Parameters
     ----------
     system
-        The controller's own model of the constrained robot (never the plant's object).
+        The constrained robot to control, e.g. the plant's own system: the
+        controller works on its own copy (:func:`own_model`), never on this object.
     reference
-        ``q_d^1(t)``, ``lambda_d(t)`` on ``system``, or ``reference(system)`` building it.
+        A reference on a system with the same partition (rebound to the
+        controller's model), or ``reference(model_system)`` building it.
     gains
         :class:`~flexjoint.controllers.gains.Gains` (only its motion gains are
-        used), :class:`~flexjoint.controllers.gains.MotionGains`, or a mapping
-        with ``K_lD, Lambda_l`` and optionally ``k_I`` (torque gains ignored).
+        used), :class:`~flexjoint.controllers.gains.MotionGains`, a mapping with
+        ``K_lD, Lambda_l`` and optionally ``k_I`` (torque gains ignored), or
+        ``"auto"`` (the motion gains of ``design_gains``).
+    model
+        The controller's robot (copied), e.g. ``robot.scaled(1.2)``; None: an
+        exact copy of ``system.robot``.
     feedback
         ``"link"`` (Fig. 7) or ``"rotor"`` (Fig. 8): the angles fed to the rigid law as "q".
     period, backend
@@ -352,12 +367,22 @@ def rigid_baseline(
     ControllerError
         A bad option (named with its value); :class:`GainError` for gains that do not fit.
     """
-    _check_system(system)
+    mine = _controller_model(system, model)
     if feedback not in FEEDBACKS:
         raise ControllerError(f"unknown feedback {feedback!r}; use one of {FEEDBACKS}")
-    mg = _motion_gains(gains, system)
-    motion = RigidMotionStage(system, _reference(reference, system), mg)
+    ref = _reference(reference, mine)
+    mg = _motion_gains(_designed(gains, ref, period, "difference"), mine)
+    motion = RigidMotionStage(mine, ref, mg)
     return RigidBaselineController(motion, feedback, period, backend=backend)
 
 
-__all__ = ["Adaptation", "ReferenceLike", "Robust", "own_model", "rigid_baseline", "two_stage"]
+__all__ = [
+    "Adaptation",
+    "Gains",
+    "ReferenceLike",
+    "Robust",
+    "own_model",
+    "rebind",
+    "rigid_baseline",
+    "two_stage",
+]

@@ -1,4 +1,4 @@
-"""A table under the tool: a plane through a frame's position at a configuration."""
+"""A table under the tool in one call: a plane through a frame's position at a configuration."""
 
 from __future__ import annotations
 
@@ -8,25 +8,60 @@ import numpy as np
 import pinocchio as pin
 
 from ..constraints import Plane
+from ..exceptions import RobotModelError
 from ..robot import FlexibleJointRobot
 
 
-def frame_position(robot: FlexibleJointRobot, frame: str, q: np.ndarray) -> np.ndarray:
-    """Position (3,) [m] of ``frame`` in the world frame at configuration ``q`` (n,) [rad]."""
+def frame_position(robot: FlexibleJointRobot, frame: str | int, q: np.ndarray) -> np.ndarray:
+    """Position (3,) [m] of ``frame`` in the world frame at configuration ``q`` (n,) [rad].
+
+    Raises
+    ------
+    RobotModelError
+        ``robot`` is not a robot, or ``q`` has the wrong shape or is not finite.
+    UnknownNameError
+        ``frame`` does not exist (the message lists the robot's frames).
+    """
+    if not isinstance(robot, FlexibleJointRobot):
+        raise RobotModelError(
+            f"robot must be a FlexibleJointRobot (e.g. from load_example_robot), got "
+            f"{type(robot).__name__}"
+        )
+    fid = robot.frame_id(frame)
+    q = robot.check_q(q, "q (the configuration the table is put under)")
     data = robot.model.createData()
-    pin.framesForwardKinematics(robot.model, data, np.asarray(q, dtype=float))
-    return np.array(data.oMf[robot.frame_id(frame)].translation)
+    pin.framesForwardKinematics(robot.model, data, q)
+    return np.array(data.oMf[fid].translation)
 
 
 def table_under(
     robot: FlexibleJointRobot,
-    frame: str,
+    frame: str | int,
     q: np.ndarray,
     normal: Sequence[float] = (0.0, 0.0, 1.0),
 ) -> tuple[Plane, np.ndarray]:
-    """The plane on ``frame`` through its position at ``q`` [rad], and that point (3,) [m].
+    """A table (a :class:`~flexjoint.constraints.Plane` on ``frame``) through the frame at ``q``.
 
-    ``normal`` (3,) is in the world frame (default: a horizontal table).
+    Parameters
+    ----------
+    robot
+        The robot whose ``frame`` touches the table.
+    frame
+        The constrained frame (name or index), e.g. ``"panda_hand_tcp"``.
+    q
+        Configuration (n,) [rad] at which ``frame`` is on the table.
+    normal
+        The table's normal (3,), world frame (default: a horizontal table, z up).
+
+    Returns
+    -------
+    plane, point
+        The constraint, and the frame's position (3,) [m] at ``q`` (a point on the table).
+
+    Examples
+    --------
+    >>> table, p = table_under(robot, "panda_hand_tcp", q0)  # doctest: +SKIP
+    >>> system = ConstrainedRobot(robot, table, q_ref=q0)  # doctest: +SKIP
     """
     point = frame_position(robot, frame, q)
     return Plane(frame, point, normal), point
