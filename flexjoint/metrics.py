@@ -1,4 +1,10 @@
-"""Scalar summaries of a run: the metrics table of ``flexjoint reproduce``."""
+"""Scalar summaries of a run: the metrics table of ``flexjoint reproduce``.
+
+The status of a run is computed here, from its log (:func:`flexjoint.status.run_status`):
+the log's metadata key ``status`` says how the simulation ended (``"completed"``,
+``"diverged"``, ...); :attr:`RunMetrics.status` says what the closed loop did in the
+settle window (``"stable"`` only when its errors settled; docs/arms_loading.md).
+"""
 
 from __future__ import annotations
 
@@ -9,8 +15,10 @@ from pathlib import Path
 
 import numpy as np
 
+from .exceptions import SimulationError
 from .files import write_text
 from .runlog import RunLog
+from .status import DEFAULT_SETTLE, SettleTolerances, check_settle, input_chatter, run_status
 
 
 @dataclass(frozen=True)
@@ -24,16 +32,23 @@ class RunMetrics:
     max_tracking_error
         max |q - q_d| over all joints after ``settle`` [rad] (NaN if the run ended before).
     max_force_error
-        max |lambda - lambda_d| after ``settle`` (NaN likewise).
+        max |lambda - lambda_d| after ``settle`` [N] (NaN likewise).
     max_input
         max |u| over the run [N m].
     max_drift
         max |Psi| over the run (constraint drift).
     status
-        ``"stable"``, ``"diverged at t = ... s"``, ``"interrupted at t = ... s"`` or
-        ``"failed at t = ... s"`` (a run stopped by Ctrl-C or an error).
+        ``"stable"``, ``"not settled"``, ``"oscillating"``, ``"chattering"``, ``"too
+        short"`` (:func:`flexjoint.status.run_status`), or ``"diverged at t = ... s"``,
+        ``"interrupted at t = ... s"``, ``"failed at t = ... s"`` (a stopped run).
     duration
         Simulated time reached [s].
+    settle
+        Start of the window the errors and the status are judged on [s].
+    reason
+        The status in words, with the measured values and tolerances.
+    max_input_step
+        Largest tick-to-tick change of any ``u`` after ``settle`` [N m] (NaN if none).
     """
 
     scenario: str
@@ -43,21 +58,33 @@ class RunMetrics:
     max_drift: float
     status: str
     duration: float
+    settle: float = DEFAULT_SETTLE
+    reason: str = ""
+    max_input_step: float = float("nan")
 
 
 def _max_abs(a: np.ndarray) -> float:
     return float(np.max(np.abs(a))) if a.size else float("nan")
 
 
-def run_metrics(log: RunLog, settle: float = 3.0) -> RunMetrics:
-    """Compute :class:`RunMetrics` from a log; ``settle`` [s] starts the error window."""
+def run_metrics(
+    log: RunLog, settle: float = DEFAULT_SETTLE, tolerances: SettleTolerances | None = None
+) -> RunMetrics:
+    """Compute :class:`RunMetrics` from a log.
+
+    Parameters
+    ----------
+    log
+        The run log.
+    settle
+        Start of the settle window [s] (default 3 s, the paper's).
+    tolerances
+        What "settled" means for the status (default :class:`SettleTolerances`).
+    """
+    settle = check_settle(settle)
+    status, reason = run_status(log, settle, tolerances)
     after = log.t > settle
-    status = "stable"
-    if log.diverged:
-        status = f"diverged at t = {float(log.metadata.get('diverged_at', log.t[-1])):.3f} s"
-    elif log.status in ("interrupted", "failed"):
-        end = float(log.t[-1]) if len(log) else 0.0
-        status = f"{log.status} at t = {float(log.metadata.get('stopped_at', end)):.3f} s"
+    u_after = log.u[after]
     return RunMetrics(
         scenario=str(log.metadata.get("scenario", "")),
         max_tracking_error=_max_abs(log.q[after] - log.q_des[after]),
@@ -66,22 +93,41 @@ def run_metrics(log: RunLog, settle: float = 3.0) -> RunMetrics:
         max_drift=_max_abs(log.psi),
         status=status,
         duration=float(log.t[-1]) if len(log) else 0.0,
+        settle=settle,
+        reason=reason,
+        max_input_step=input_chatter(u_after)[0] if len(u_after) >= 2 else float("nan"),
     )
 
 
-def markdown_table(rows: Sequence[RunMetrics], settle: float = 3.0) -> str:
-    """The metrics as a Markdown table."""
+def markdown_table(rows: Sequence[RunMetrics], settle: float | None = None) -> str:
+    """The metrics as a Markdown table; the header names the settle time the rows used.
+
+    ``settle`` [s] (deprecated, optional) must then equal the rows' own; rows judged
+    with different settle times name theirs in the scenario column.
+    """
+    used = sorted({r.settle for r in rows})
+    if settle is not None and used and used != [check_settle(settle)]:
+        raise SimulationError(
+            f"markdown_table(settle={settle!r}) but the rows were computed with settle "
+            f"{used} [s]: the header shows the rows' own value, pass settle=None"
+        )
+    if settle is not None and not used:
+        used = [check_settle(settle)]
+    after = f"after {used[0]:g} s" if len(used) == 1 else "after settle"
     head = (
-        f"| scenario | max abs(q - q_d) after {settle:g} s [rad] | max abs(lambda - lambda_d) "
-        f"after {settle:g} s | max abs(u) [N m] | max constraint drift | status |\n"
+        f"| scenario | max abs(q - q_d) {after} [rad] | max abs(lambda - lambda_d) "
+        f"{after} [N] | max abs(u) [N m] | max constraint drift | status {after} |\n"
         "| --- | --- | --- | --- | --- | --- |\n"
     )
 
     def f(x: float) -> str:
         return "n/a" if not np.isfinite(x) else f"{x:.3g}"
 
+    def name(r: RunMetrics) -> str:
+        return r.scenario if len(used) == 1 else f"{r.scenario} (settle {r.settle:g} s)"
+
     body = "".join(
-        f"| {r.scenario} | {f(r.max_tracking_error)} | {f(r.max_force_error)} | "
+        f"| {name(r)} | {f(r.max_tracking_error)} | {f(r.max_force_error)} | "
         f"{f(r.max_input)} | {f(r.max_drift)} | {r.status} |\n"
         for r in rows
     )
@@ -89,7 +135,7 @@ def markdown_table(rows: Sequence[RunMetrics], settle: float = 3.0) -> str:
 
 
 def write_metrics(
-    rows: Sequence[RunMetrics], folder: Path, settle: float = 3.0
+    rows: Sequence[RunMetrics], folder: Path, settle: float | None = None
 ) -> tuple[Path, Path]:
     """Write ``metrics.md`` and ``metrics.json`` into ``folder`` (each atomically)."""
     folder = Path(folder)

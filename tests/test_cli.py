@@ -69,6 +69,8 @@ def test_reproduce_reports_divergence_in_the_table(tmp_path) -> None:
             "iris-rigid-link",
             "--duration",
             "3.0",
+            "--settle",
+            "2.5",
             "--no-html",
         ]
     )
