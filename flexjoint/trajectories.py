@@ -3,7 +3,9 @@
 :class:`Polynomial` is a point-to-point move: order 5 (the paper's quintic,
 zero velocity and acceleration at both ends, C^2 where it starts and stops) or
 order 9 (also zero jerk and snap there, C^4 as A2 asks), constant afterwards.
-:class:`Spline` interpolates samples with a quintic B-spline (C^4).
+:class:`Spline` interpolates samples with a quintic B-spline (C^4), or with
+``rest=True`` a 9th-order one whose derivatives 1..4 vanish at both ends (C^4
+also where it starts and stops, as a rest-to-rest task-space path needs).
 """
 
 from __future__ import annotations
@@ -144,7 +146,7 @@ class Polynomial(Trajectory):
 
 
 class Spline(Trajectory):
-    """A C^4 quintic interpolating spline through samples, constant outside them.
+    """A C^4 interpolating spline through samples, constant outside them.
 
     Parameters
     ----------
@@ -152,18 +154,31 @@ class Spline(Trajectory):
         (N,) increasing sample times [s].
     values
         (N, dim) samples.
+    rest
+        False: a quintic B-spline with scipy's not-a-knot ends (C^4 inside the
+        samples; at the first and last sample the derivatives jump to the
+        constant extension's zeros). True: a 9th-order B-spline with derivatives
+        1..4 zero at both ends, so the trajectory is C^4 everywhere (rest to rest).
+
+    Notes
+    -----
+    Each polynomial piece is kept as Taylor coefficients at its left breakpoint,
+    ``f(t) = sum_j D_j(x_i) (t - x_i)^j / j!``: :meth:`evaluate` is one small
+    matmul and the compiled controller step evaluates the same pieces
+    (:meth:`pieces`).
     """
 
-    def __init__(self, times: np.ndarray, values: np.ndarray) -> None:
+    def __init__(self, times: np.ndarray, values: np.ndarray, *, rest: bool = False) -> None:
         times = _floats(times, "times", atleast_1d=False)
         values = _floats(values, "values", atleast_1d=False)
         if values.ndim == 1:
             values = values[:, None]
         if values.ndim != 2:
             raise TrajectoryError(f"values must be (N, dim), got shape {values.shape}")
-        if times.ndim != 1 or len(times) < 6 or values.shape[0] != len(times):
+        need = 10 if rest else 6
+        if times.ndim != 1 or len(times) < need or values.shape[0] != len(times):
             raise TrajectoryError(
-                "need >= 6 sample times (N,) and values (N, dim), got "
+                f"need >= {need} sample times (N,) and values (N, dim), got "
                 f"{times.shape}, {values.shape}"
             )
         if np.any(np.diff(times) <= 0):
@@ -172,13 +187,18 @@ class Spline(Trajectory):
             raise TrajectoryError("samples must be finite")
         self.times = times
         self.dim = values.shape[1]
-        self._spline: BSpline = make_interp_spline(times, values, k=5)
+        self.rest = bool(rest)
+        degree = 9 if rest else 5
+        if rest:
+            still = [(d, np.zeros(self.dim)) for d in range(1, ORDER + 1)]
+            self._spline: BSpline = make_interp_spline(
+                times, values, k=degree, bc_type=(still, still)
+            )
+        else:
+            self._spline = make_interp_spline(times, values, k=degree)
         self._ends = (values[0].copy(), values[-1].copy())
-        # Each polynomial piece as Taylor coefficients at its left breakpoint:
-        # f(t) = sum_j D_j(x_i) (t - x_i)^j / j!, so evaluation is one small matmul.
         knots = np.unique(self._spline.t)
         self._breaks = knots[(knots >= times[0]) & (knots < times[-1])]
-        degree = 5
         taylor = [self._spline(self._breaks)] + [
             self._spline.derivative(j)(self._breaks) for j in range(1, degree + 1)
         ]
@@ -189,6 +209,19 @@ class Spline(Trajectory):
         self._mask = shift >= 0
         self._inv_fact = 1.0 / np.array([float(np.prod(np.arange(1, k + 1))) for k in j])
         self._powers = j.astype(float)
+
+    @property
+    def degree(self) -> int:
+        """Polynomial degree of each piece: 5, or 9 with ``rest=True``."""
+        return int(self._taylor.shape[1]) - 1
+
+    def pieces(self) -> tuple[np.ndarray, np.ndarray]:
+        """Breakpoints (P,) [s] and Taylor coefficients (P, degree + 1, dim) of the pieces.
+
+        Row j of piece i is the j-th derivative at breakpoint i; the piece is
+        ``sum_j taylor[i, j] (t - breaks[i])^j / j!`` on ``[breaks[i], breaks[i + 1])``.
+        """
+        return self._breaks.copy(), self._taylor.copy()
 
     def evaluate(self, t: float) -> np.ndarray:  # noqa: D102
         if t <= self.times[0] or t >= self.times[-1]:

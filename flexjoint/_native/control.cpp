@@ -90,9 +90,15 @@ class NativeController {
     o_.clear();
   }
 
-  // The reference q_d^1 of (17) evaluated in here (Polynomial.evaluate, rows 0..2).
+  // The reference q_d^1 of (17) evaluated in here (Polynomial / Spline.evaluate, rows 0..2).
   void set_polynomial(const RowMat& rows, Vec start, Vec goal, double duration) {
     poly_.set(rows, std::move(start), std::move(goal), duration, n1_);
+    spline_.active = false;
+  }
+  void set_spline(const Vec& breaks, const RowMat& taylor, Vec first, Vec last, double t0,
+                  double t1) {
+    spline_.set(breaks, taylor, std::move(first), std::move(last), t0, t1, n1_);
+    poly_.active = false;
   }
 
   const Mat& jacobian() const { return sys_.J; }
@@ -139,11 +145,12 @@ class NativeController {
     read_vec(z, z_, "z");
     if (kind_ == ADAPTIVE) read_vec(P, P_, "P_hat");
     if (ref.is_none()) {
-      if (!poly_.active)
-        throw std::invalid_argument("no native reference: pass reference.motion(t)");
-      poly_.evaluate(m.attr(q_names_[5]).cast<double>(), ref0_, ref1_, ref2_);
+      const double t = m.attr(q_names_[5]).cast<double>();
+      if (poly_.active) poly_.evaluate(t, ref0_, ref1_, ref2_);
+      else if (spline_.active) spline_.evaluate(t, ref0_, ref1_, ref2_);
+      else throw std::invalid_argument("no native reference: pass reference.motion(t)");
     } else {
-      read_reference(ref);
+      read_reference(ref, n1_, ref0_, ref1_, ref2_);
     }
     const bool two = ts_.law != NO_TORQUE;
     const bool has_prev = two && !tau_sd_prev.is_none();
@@ -212,19 +219,6 @@ class NativeController {
     rate_.resize(r);
     Yb_.resize(n_, r);
     P_full_.resize(10 * n_);
-  }
-
-  // reference.motion(t): rows q_d^1, q_d^1', q_d^1'' of (17) into ref0_..ref2_.
-  void read_reference(const py::handle& ref) {
-    const Array a = Array::ensure(ref);
-    if (!a || a.ndim() != 2 || a.shape(0) < 3 || a.shape(1) != n1_)
-      throw std::invalid_argument("reference.motion(t) must have >= 3 rows of n - kappa");
-    const double* p = a.data();
-    if (n1_) {
-      std::memcpy(ref0_.data(), p, sizeof(double) * n1_);
-      std::memcpy(ref1_.data(), p + n1_, sizeof(double) * n1_);
-      std::memcpy(ref2_.data(), p + 2 * n1_, sizeof(double) * n1_);
-    }
   }
 
   // eq. (17): tau_sd = D L v^1' + B v^1 + G - K_lD L r_l - F_c with B = D L' + C L (12),
@@ -351,8 +345,9 @@ class NativeController {
   ParameterBasis basis_;
   int r_par_ = 0;
   Vec P0_, gamma_inv_, P_, P_post_, rate_, P_full_, synced_;
-  // native polynomial reference
+  // native references (at most one active)
   PolynomialReference poly_;
+  SplineReference spline_;
   // inputs and work
   std::vector<py::str> q_names_;
   Vec q_, dq_, tau_s_, dtau_s_, lam_, lamd_, z_, ref0_, ref1_, ref2_;
@@ -385,6 +380,9 @@ PYBIND11_MODULE(_native_control, m) {
       .def("set_polynomial", &NativeController::set_polynomial, py::arg("rows"),
            py::arg("start"), py::arg("goal"), py::arg("duration"),
            "Evaluate a Polynomial reference q_d^1(t) in the kernel.")
+      .def("set_spline", &NativeController::set_spline, py::arg("breaks"), py::arg("taylor"),
+           py::arg("first"), py::arg("last"), py::arg("t0"), py::arg("t1"),
+           "Evaluate a Spline reference q_d^1(t) in the kernel (Spline.pieces()).")
       .def("jacobian", &NativeController::jacobian, "J_c (kappa, n) of the last step.")
       .def("layout", &NativeController::layout, "Offsets of the entries of step's output.")
       .def_property_readonly("n", &NativeController::n, "Number of joints n.")

@@ -1,9 +1,10 @@
 // flexjoint native kernels: the pieces of one control tick that need no model: the
-// polynomial reference q_d^1(t), the backward differences of tau_sd, the torque laws
+// polynomial and spline references q_d^1(t), the backward differences of tau_sd, the torque laws
 // (20), (28), (30), (40), and the expansion of a base-parameter estimate. control.cpp
 // composes them with the motion laws (17), (25), (31) and the q'' estimate (15).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -55,6 +56,59 @@ struct PolynomialReference {
     r0 = s0 * delta + start;
     r1 = s1 * delta;
     r2 = s2 * delta;
+  }
+};
+
+// The reference q_d^1(t) of a flexjoint.trajectories.Spline (Spline.evaluate, rows 0..2):
+// piece i on [breaks_i, breaks_i+1) is sum_j c_ij (t - breaks_i)^j / j!, c_ij its j-th
+// derivative at breaks_i (Spline.pieces(): (P, k, n1) stacked as (P k, n1)); held at the
+// first / last sample outside (t0, t1).
+struct SplineReference {
+  bool active = false;
+  std::vector<double> breaks;
+  Mat taylor;  // (P k, n1): piece i in rows i k .. i k + k - 1
+  Vec first, last, w, inv_fact;
+  double t0 = 0.0, t1 = 0.0;
+  Eigen::Index k = 0;
+
+  void set(const Vec& b, const RowMat& c, Vec f, Vec l, double start, double end,
+           Eigen::Index n1) {
+    const Eigen::Index P = b.size();
+    if (P < 1 || c.rows() % P != 0 || c.rows() / P < 3 || c.cols() != n1 || f.size() != n1 ||
+        l.size() != n1 || !(end > start))
+      throw std::invalid_argument("spline reference does not fit the system");
+    active = true;
+    breaks.assign(b.data(), b.data() + P);
+    taylor = Mat(c);
+    first = std::move(f);
+    last = std::move(l);
+    t0 = start;
+    t1 = end;
+    k = c.rows() / P;
+    w.resize(k);
+    inv_fact.resize(k);
+    double fact = 1.0;
+    for (Eigen::Index j = 0; j < k; ++j) {
+      if (j) fact *= static_cast<double>(j);
+      inv_fact[j] = 1.0 / fact;
+    }
+  }
+
+  // q_d^1, q_d^1', q_d^1'' at t [s] into r0, r1, r2.
+  void evaluate(double t, Vec& r0, Vec& r1, Vec& r2) {
+    if (t <= t0 || t >= t1) {
+      r0 = t <= t0 ? first : last;
+      r1.setZero();
+      r2.setZero();
+      return;
+    }
+    const auto at = std::upper_bound(breaks.begin(), breaks.end(), t) - breaks.begin() - 1;
+    const double s = t - breaks[static_cast<std::size_t>(at)];
+    for (Eigen::Index j = 0; j < k; ++j) w[j] = std::pow(s, static_cast<double>(j)) * inv_fact[j];
+    const auto c = taylor.middleRows(at * k, k);
+    r0.noalias() = c.transpose() * w;
+    r1.noalias() = c.bottomRows(k - 1).transpose() * w.head(k - 1);
+    r2.noalias() = c.bottomRows(k - 2).transpose() * w.head(k - 2);
   }
 };
 

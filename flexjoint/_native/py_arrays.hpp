@@ -47,5 +47,17 @@ T named(const py::dict& arrays, const char* name) {
   return arrays[name].cast<T>();
 }
 
+// reference.motion(t): rows q_d^1, q_d^1', q_d^1'' of (17) (>= 3 rows of n1) into r0..r2.
+inline void read_reference(const py::handle& ref, Eigen::Index n1, Vec& r0, Vec& r1, Vec& r2) {
+  const Array a = Array::ensure(ref);
+  if (!a || a.ndim() != 2 || a.shape(0) < 3 || a.shape(1) != n1)
+    throw std::invalid_argument("reference.motion(t) must have >= 3 rows of n - kappa");
+  const double* p = a.data();
+  if (n1) {
+    std::memcpy(r0.data(), p, sizeof(double) * n1);
+    std::memcpy(r1.data(), p + n1, sizeof(double) * n1);
+    std::memcpy(r2.data(), p + 2 * n1, sizeof(double) * n1);
+  }
+}
 
 }  // namespace fj

@@ -11,11 +11,13 @@ per call. Like the Python step it is a function of the controller state:
 The Python step stays the reference; the tests pin the two together.
 
 The copy is taken at ``reset()``: change a stage's model, gains or drives, then
-call ``reset()``. The reference is evaluated in Python (every
-:class:`~flexjoint.trajectories.Trajectory` works), except a plain
-:class:`~flexjoint.trajectories.Polynomial` under a plain
-:class:`~flexjoint.controllers.reference.ConstrainedReference`, which the kernel
-evaluates itself by the same formula.
+call ``reset()``. The kernel evaluates ``q_d^1(t)`` itself, by the same formula, for a
+plain :class:`~flexjoint.trajectories.Polynomial` or
+:class:`~flexjoint.trajectories.Spline` (its Taylor pieces) under a reference whose
+``motion`` is :meth:`ConstrainedReference.motion` (a ConstrainedReference or a
+:class:`~flexjoint.taskspace.TaskSpaceReference`); any other
+:class:`~flexjoint.trajectories.Trajectory` is evaluated in Python each tick.
+``lambda_d(t)`` is always the reference's ``force(t)``, in Python.
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ from .. import native
 from ..exceptions import ControllerError
 from ..measurement import Measurement, RotorMeasurement
 from ..native.codes import member
-from ..trajectories import Polynomial
+from ..trajectories import Polynomial, Spline
 from .base import ControlOutput
 from .reference import ConstrainedReference
 from .stages import MotionStage, TorqueStage
@@ -116,15 +118,30 @@ class NativeStep:
         self._reference: ConstrainedReference | None = None
         self._trajectory: Any = None
         self._poly = False
+        self._spline = False
 
     def _configure_reference(self) -> None:
         ref = self.motion.reference
         traj = ref.trajectory
         self._reference, self._trajectory = ref, traj
-        self._poly = type(ref) is ConstrainedReference and type(traj) is Polynomial
+        plain = type(ref).motion is ConstrainedReference.motion
+        self._poly = plain and type(traj) is Polynomial
+        # (a kernel built before set_spline existed evaluates the spline in Python)
+        self._spline = plain and type(traj) is Spline and hasattr(self._kernel, "set_spline")
         if isinstance(traj, Polynomial) and self._poly:
             self._kernel.set_polynomial(
                 traj._derivative_rows, traj.start, traj.goal, float(traj.duration)
+            )
+        elif isinstance(traj, Spline) and self._spline:
+            breaks, taylor = traj.pieces()
+            first, last = traj.evaluate(traj.times[0])[0], traj.evaluate(traj.times[-1])[0]
+            self._kernel.set_spline(
+                breaks,
+                taylor.reshape(-1, traj.dim),
+                first,
+                last,
+                float(traj.times[0]),
+                float(traj.times[-1]),
             )
 
     def step(
@@ -147,7 +164,7 @@ class NativeStep:
         try:
             out = self._kernel.step(
                 m,
-                None if self._poly else ref.motion(t),
+                None if self._poly or self._spline else ref.motion(t),
                 lam_d,
                 state.z,
                 state.P_hat,

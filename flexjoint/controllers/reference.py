@@ -22,7 +22,10 @@ class ConstrainedReference:
     trajectory
         Trajectory of dimension n - kappa for ``q^1`` [rad].
     lam_d
-        Desired multipliers: a constant (kappa,) or a :class:`Trajectory` of dimension kappa.
+        Desired multipliers: a constant (kappa,), a :class:`Trajectory` of dimension
+        kappa, or a force profile: a :class:`~flexjoint.taskspace.ForceProfile` or any
+        callable ``t [s] -> lambda_d`` (a number or (kappa,)), checked at t = 0 and
+        evaluated each tick. Units of the constraint's multiplier ([N] for a Plane).
     q_guess
         A configuration near the start, to seed ``sigma`` for ``q_d^2``.
     check_samples
@@ -52,11 +55,20 @@ class ConstrainedReference:
             )
         self.system = system
         self.trajectory = trajectory
+        self._lam_fn: Any = None
+        constant = getattr(lam_d, "constant_value", None)  # a constant ForceProfile
+        if constant is not None:
+            lam_d = constant
         if isinstance(lam_d, Trajectory):
             if lam_d.dim != system.kappa:
                 raise TrajectoryError(f"lam_d trajectory must have dimension {system.kappa}")
             self._lam_traj: Trajectory | None = lam_d
             self._lam_const = np.zeros(system.kappa)
+        elif callable(lam_d):
+            self._lam_traj = None
+            self._lam_const = np.zeros(system.kappa)
+            self._lam_fn = lam_d
+            self.force(0.0)  # the profile's shape and values, named at t = 0
         else:
             try:
                 arr = np.broadcast_to(np.asarray(lam_d, dtype=float), (system.kappa,)).copy()
@@ -96,9 +108,28 @@ class ConstrainedReference:
 
     def force(self, t: float) -> np.ndarray:
         """``lambda_d(t)`` (kappa,)."""
+        if self._lam_fn is not None:
+            return self._profile(t)
         if self._lam_traj is None:
             return self._lam_const
         return self._lam_traj.evaluate(t)[0]
+
+    def _profile(self, t: float) -> np.ndarray:
+        """The force profile's value at t as (kappa,), or a TrajectoryError naming it."""
+        kappa = self.system.kappa
+        value = self._lam_fn(t)
+        try:
+            arr = np.asarray(value, dtype=float)
+            if arr.shape != (kappa,):
+                arr = np.broadcast_to(arr, (kappa,)).copy()
+        except (TypeError, ValueError):
+            raise TrajectoryError(
+                f"the force profile gave {value!r} at t = {t:.6g} s; it must give a number or "
+                f"{kappa} numbers (one per constraint row)"
+            ) from None
+        if not np.all(np.isfinite(arr)):
+            raise TrajectoryError(f"the force profile gave {value!r} at t = {t:.6g} s (not finite)")
+        return arr
 
     def full_configuration(self, t: float) -> np.ndarray:
         """Desired ``q_d = [q_d^1; sigma(q_d^1)]`` (n,) at t (for logs and views)."""

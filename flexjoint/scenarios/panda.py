@@ -5,17 +5,15 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-import pinocchio as pin
 
 from ..controllers.base import Controller
 from ..controllers.recipe import Adaptation, Robust, two_stage
-from ..controllers.reference import ConstrainedReference
 from ..drives import Drives
 from ..loading import load_example_robot
 from ..plant import Plant
 from ..reduced import ConstrainedRobot
 from ..robot import FlexibleJointRobot
-from ..trajectories import Polynomial, Spline
+from ..taskspace import CirclePath, TaskSpaceReference, task_space_reference
 from .constants import (
     ARM_GAINS,
     PANDA_ADAPTATION_GAIN,
@@ -53,31 +51,24 @@ def panda_circle_reference(
     centre: np.ndarray,
     period: float = PANDA_CIRCLE_PERIOD,
     samples: int = 161,
-) -> ConstrainedReference:
-    """``q1_d``: the tcp traces a circle on the table, rest to rest, orientation held (IK)."""
-    robot = system.robot
-    model, data = robot.model, robot.model.createData()
-    fid = robot.frame_id(PANDA_TOOL)
-    pin.framesForwardKinematics(model, data, PANDA_Q_START)
-    R0 = data.oMf[fid].rotation.copy()
-    s_of_t = Polynomial([0.0], [1.0], period, order=9)
-    times = np.linspace(0.0, period, samples)
-    q = PANDA_Q_START.copy()
-    out = []
-    start = centre - np.array([PANDA_CIRCLE_RADIUS, 0.0, 0.0])
-    for t in times:
-        th = 2 * np.pi * s_of_t.evaluate(float(t))[0, 0]
-        target = start + PANDA_CIRCLE_RADIUS * np.array([1 - np.cos(th), np.sin(th), 0.0])
-        for _ in range(50):
-            pin.framesForwardKinematics(model, data, q)
-            M = data.oMf[fid]
-            err = np.concatenate([target - M.translation, pin.log3(R0 @ M.rotation.T)])
-            if np.max(np.abs(err)) < 1e-12:
-                break
-            J = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED)
-            q = q + J.T @ np.linalg.solve(J @ J.T + 1e-12 * np.eye(6), err)
-        out.append(q[system.independent].copy())
-    return ConstrainedReference(system, Spline(times, np.array(out)), PANDA_FORCE, q_guess=q)
+) -> TaskSpaceReference:
+    """``q1_d``: the tcp traces a circle on the table, rest to rest, orientation held.
+
+    The circle around ``centre`` (3,) [m] of radius
+    :data:`~flexjoint.scenarios.constants.PANDA_CIRCLE_RADIUS` starts at
+    ``centre - (r, 0, 0)`` (the start position) and runs clockwise seen from
+    above over ``period`` [s]; :func:`~flexjoint.taskspace.task_space_reference`
+    with ``samples`` IK samples, redundancy resolved towards ``PANDA_Q_START``.
+    """
+    path = CirclePath(centre, PANDA_CIRCLE_RADIUS, start_angle=np.pi, turns=-1.0, duration=period)
+    return task_space_reference(
+        system,
+        path,
+        PANDA_FORCE,
+        frame=PANDA_TOOL,
+        q_start=PANDA_Q_START,
+        rate=(samples - 1) / period,
+    )
 
 
 def build_panda(
