@@ -75,6 +75,14 @@ from .robot import FlexibleJointRobot
 from .runlog import RunLog
 from .scenarios.table import table_under
 from .simulation import simulate
+from .taskspace import (
+    CirclePath,
+    ForceProfile,
+    LinePath,
+    TaskSpaceReference,
+    WaypointPath,
+    task_space_reference,
+)
 from .trajectories import Polynomial, Spline, Trajectory
 
 #: Names that left the top level: name -> the module that has it now.
@@ -106,6 +114,7 @@ __all__ = [
     "Adaptation",
     "AdaptiveMotionStage",
     "AmbiguousNameError",
+    "CirclePath",
     "ConstantTorque",
     "ConstrainedMotionStage",
     "ConstrainedReference",
@@ -122,12 +131,14 @@ __all__ = [
     "FileWriteError",
     "FlexJointError",
     "FlexibleJointRobot",
+    "ForceProfile",
     "GainCheck",
     "GainError",
     "Gains",
     "JointDrive",
     "JointTorqueStage",
     "Line",
+    "LinePath",
     "Measurement",
     "MotionGains",
     "MotionStage",
@@ -151,6 +162,7 @@ __all__ = [
     "SingularConstraintError",
     "Sphere",
     "Spline",
+    "TaskSpaceReference",
     "TorqueGains",
     "TorqueStage",
     "Trajectory",
@@ -160,6 +172,7 @@ __all__ = [
     "UnreachableConstraintError",
     "UserConstraint",
     "ViewerError",
+    "WaypointPath",
     "__version__",
     "check_gains",
     "load_example_robot",
@@ -170,5 +183,6 @@ __all__ = [
     "rigid_baseline",
     "simulate",
     "table_under",
+    "task_space_reference",
     "two_stage",
 ]
