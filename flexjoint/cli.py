@@ -67,6 +67,9 @@ def _run(
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from .metrics import markdown_table, run_metrics
+    from .status import check_settle
+
+    check_settle(args.settle)  # before the run
 
     live = None
     views: list = []
@@ -99,6 +102,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     except (FlexJointError, SimulationInterrupted) as exc:
         _save_partial(exc, Path(args.out) if args.out else None)
         raise
+    metrics = run_metrics(log, args.settle)
+    log.metadata.update(run_status=metrics.status, settle=metrics.settle)
     if args.out:
         print(f"run log: {log.save(args.out)}")
     if args.plot:
@@ -109,7 +114,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         p = plot_parameters(log, folder / f"{args.scenario}_parameters.png")
         if p:
             print(f"figure: {p}")
-    print(markdown_table([run_metrics(log)]), end="")
+    print(markdown_table([metrics]), end="")
+    print(f"status: {metrics.status} ({metrics.reason})")
     print(f"wall time {log.metadata['wall_time']:.2f} s for {log.t[-1]:.2f} s simulated")
     if views:
         from .viewer.cli import finish_live
@@ -132,6 +138,9 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     from .metrics import run_metrics, write_metrics
     from .plots import plot_parameters, plot_response
     from .scenarios import IRIS_SCENARIOS
+    from .status import check_settle
+
+    check_settle(args.settle)  # before the runs
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -145,6 +154,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
             _save_partial(exc, out / f"{name}.npz")
             raise
         stem = FIGURE_FILES.get(name, name)
+        m = run_metrics(log, args.settle)
+        log.metadata.update(run_status=m.status, settle=m.settle)
         log.save(out / f"{name}.npz")
         plot_response(log, out / f"{stem}.png")
         if name == "iris-adaptive-robust":
@@ -158,10 +169,9 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
                 write_replay_html(log, out / f"{name}.html")
             except FlexJointError as exc:
                 print(f"   (no HTML replay: {exc})")
-        m = run_metrics(log)
         rows.append(m)
         print(
-            f"   {m.status}; max|q-q_d| after 3 s = {m.max_tracking_error:.3g} rad, "
+            f"   {m.status}; max|q-q_d| after {m.settle:g} s = {m.max_tracking_error:.3g} rad, "
             f"max|lambda-lambda_d| = {m.max_force_error:.3g}, max|u| = {m.max_input:.3g} N m, "
             f"wall {log.metadata['wall_time']:.1f} s",
             flush=True,
@@ -240,6 +250,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default=None, help="save the run log (.npz)")
     p.add_argument("--plot", default=None, help="write figures into this folder")
     p.add_argument("--integrator", default="rk4", choices=INTEGRATORS)
+    p.add_argument(
+        "--settle",
+        type=float,
+        default=3.0,
+        help="start of the settle window [s]: errors and status are judged after it (default 3)",
+    )
     p.add_argument("--max-step", type=float, default=1e-4, help="largest RK4 step [s]")
     p.add_argument(
         "--backend",
@@ -274,6 +290,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--only", nargs="+", default=None, help="run only these scenarios")
     p.add_argument("--duration", type=float, default=None, help="override every duration [s]")
     p.add_argument("--no-html", action="store_true", help="skip the HTML replays")
+    p.add_argument(
+        "--settle",
+        type=float,
+        default=3.0,
+        help="start of the settle window [s]: errors and status are judged after it (default 3)",
+    )
     p.set_defaults(func=_cmd_reproduce)
 
     try:
