@@ -12,9 +12,14 @@ and every frame stay the same, so ``D(q)``, ``C(q, q')`` and ``G(q)`` are those
 of the unbounded joint at that angle (an angle and the same angle plus
 ``2 pi`` are two coordinates of one pose). Both backends then run the robot
 unchanged: the kernels rebuild revolute joints (docs/arms_loading.md).
+:func:`reduced_model` locks joints (Pinocchio's ``buildReducedModel``, also for
+a joint that has the name of a link).
 """
 
 from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import overload
 
 import numpy as np
 import pinocchio as pin
@@ -140,4 +145,66 @@ def revolute_model(model: pin.Model) -> pin.Model:
     return new
 
 
-__all__ = ["UNBOUNDED_TO_REVOLUTE", "continuous_joints", "is_unbounded", "revolute_model"]
+@overload
+def reduced_model(
+    model: pin.Model, joint_ids: Sequence[int], q_lock: np.ndarray, geometry: None = None
+) -> pin.Model: ...
+
+
+@overload
+def reduced_model(
+    model: pin.Model, joint_ids: Sequence[int], q_lock: np.ndarray, geometry: pin.GeometryModel
+) -> tuple[pin.Model, pin.GeometryModel]: ...
+
+
+def reduced_model(
+    model: pin.Model,
+    joint_ids: Sequence[int],
+    q_lock: np.ndarray,
+    geometry: pin.GeometryModel | None = None,
+) -> pin.Model | tuple[pin.Model, pin.GeometryModel]:
+    """``pin.buildReducedModel`` that also locks a joint named like a frame.
+
+    Pinocchio refuses to lock a joint whose name another frame has too (so100's
+    ``gripper`` joint and link): such a joint is locked under a unique name, and
+    the frame it becomes gets its name back. ``model`` is not modified.
+
+    Parameters
+    ----------
+    model
+        The full model.
+    joint_ids
+        Indices of the joints to lock.
+    q_lock
+        (model.nq,) configuration the locked joints are fixed at [rad or m].
+    geometry
+        A geometry model of ``model`` to reduce with it (returned as a pair).
+    """
+    model = pin.Model(model)
+    renamed = {}
+    for jid in joint_ids:
+        name = model.names[jid]
+        if sum(f.name == name for f in model.frames) > 1:
+            unique = f"{name}#locked"
+            renamed[unique] = name
+            model.names[jid] = unique
+            for frame in model.frames:
+                if frame.name == name and frame.type == pin.FrameType.JOINT:
+                    frame.name = unique
+    if geometry is None:
+        reduced = pin.buildReducedModel(model, list(joint_ids), q_lock)
+        geom = None
+    else:
+        reduced, geom = pin.buildReducedModel(model, geometry, list(joint_ids), q_lock)
+    for frame in reduced.frames:
+        frame.name = renamed.get(frame.name, frame.name)
+    return reduced if geom is None else (reduced, geom)
+
+
+__all__ = [
+    "UNBOUNDED_TO_REVOLUTE",
+    "continuous_joints",
+    "is_unbounded",
+    "reduced_model",
+    "revolute_model",
+]

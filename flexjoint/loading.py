@@ -25,7 +25,7 @@ import pinocchio as pin
 from .drives import Drives, JointDrive
 from .example_robots import DEFAULT_LOCKS, default_locks
 from .exceptions import DriveError, RobotModelError, UnknownNameError
-from .joints import revolute_model
+from .joints import reduced_model, revolute_model
 from .robot import FlexibleJointRobot, default_drive
 from .sources import RobotSource, data_path, example_robot_urdf
 from .validation import check_model, check_urdf_tree, pinocchio_stderr
@@ -158,22 +158,7 @@ def _lock(
             f"lock_configuration must have shape ({model.nq},) for the full model, "
             f"got {q_ref.shape}"
         )
-    # Pinocchio's buildReducedModel refuses a locked joint whose name is also a frame's (a link
-    # named like its joint, as on so100): lock it under a unique name, then give the name back.
-    model = pin.Model(model)
-    renamed = {}
-    for jid in ids:
-        name = model.names[jid]
-        if sum(f.name == name for f in model.frames) > 1:
-            renamed[f"{name}#locked"] = name
-            model.names[jid] = f"{name}#locked"
-            for frame in model.frames:
-                if frame.name == name and frame.type == pin.FrameType.JOINT:
-                    frame.name = f"{name}#locked"
-    reduced = pin.buildReducedModel(model, ids, q_ref)
-    for frame in reduced.frames:
-        frame.name = renamed.get(frame.name, frame.name)
-    return reduced, q_ref
+    return reduced_model(model, ids, q_ref), q_ref
 
 
 def load_urdf(

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from functools import lru_cache
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -18,7 +19,7 @@ import numpy as np
 import pinocchio as pin
 
 from .exceptions import RobotModelError
-from .joints import revolute_model
+from .joints import reduced_model, revolute_model
 from .validation import pinocchio_stderr
 
 
@@ -131,8 +132,90 @@ def build_visual_model(source: RobotSource) -> pin.GeometryModel:
         ids = [full.getJointId(n) for n in source.locked_joints]
         q_lock = source.lock_configuration
         q_ref = np.array(q_lock) if q_lock else pin.neutral(full)
-        _, geom = pin.buildReducedModel(full, geom, ids, q_ref)
+        _, geom = reduced_model(full, ids, q_ref, geom)
     return geom
 
 
-__all__ = ["RobotSource", "build_visual_model", "data_path", "example_robot_urdf", "urdf_text"]
+@lru_cache(maxsize=16)
+def _source_frames(source: RobotSource) -> frozenset[tuple[str, str]]:
+    """``(frame name, parent joint name)`` of every frame the source's model has."""
+    full = pin.buildModelFromXML(urdf_text(source))
+    model = full
+    if source.locked_joints:
+        ids = [full.getJointId(n) for n in source.locked_joints]
+        q_lock = source.lock_configuration
+        q_ref = np.array(q_lock) if q_lock else pin.neutral(full)
+        model = pin.buildReducedModel(full, ids, q_ref)
+    return frozenset((f.name, model.names[f.parentJoint]) for f in model.frames)
+
+
+def added_frames(model: pin.Model, source: RobotSource | None) -> list[dict[str, Any]]:
+    """Frames of ``model`` that its source does not define (added in code, e.g. a contact point).
+
+    Each is a JSON-ready dictionary: ``name``, ``parent_joint`` and ``parent_frame``
+    (names), ``placement`` (4, 4) in the parent joint's frame [m], ``type`` (a
+    ``pin.FrameType`` name). A run log records them (metadata ``"added_frames"``)
+    so that a replay can re-add them with :func:`add_frames`. Empty without a source.
+    """
+    if source is None or source.kind == "unknown":
+        return []
+    try:
+        known = _source_frames(source)
+    except (ValueError, RuntimeError, OSError):
+        return []  # the source cannot be read here; a replay will say so
+    return [
+        {
+            "name": f.name,
+            "parent_joint": model.names[f.parentJoint],
+            "parent_frame": model.frames[f.parentFrame].name,
+            "placement": f.placement.homogeneous.tolist(),
+            "type": str(f.type.name),
+        }
+        for f in model.frames
+        if (f.name, model.names[f.parentJoint]) not in known
+    ]
+
+
+def add_frames(model: pin.Model, frames: Any) -> int:
+    """Add the frames recorded by :func:`added_frames` that ``model`` lacks; returns how many.
+
+    Raises
+    ------
+    RobotModelError
+        A record is damaged, or names a parent joint the model does not have.
+    """
+    count = 0
+    for record in frames or ():
+        try:
+            name, joint = str(record["name"]), str(record["parent_joint"])
+            M = np.asarray(record["placement"], dtype=float).reshape(4, 4)
+            kind = getattr(pin.FrameType, str(record.get("type", "OP_FRAME")))
+        except (KeyError, TypeError, ValueError, AttributeError) as exc:
+            raise RobotModelError(
+                f"added frame record {record!r} is damaged ({type(exc).__name__}: {exc}); it "
+                "needs name, parent_joint, placement (4 x 4) and type, as added_frames writes"
+            ) from None
+        if not model.existJointName(joint):
+            raise RobotModelError(
+                f"frame {name!r} was added on joint {joint!r}, which this robot does not have; "
+                f"its joints are {list(model.names)[1:]}"
+            )
+        jid = model.getJointId(joint)
+        if any(f.name == name and f.parentJoint == jid for f in model.frames):
+            continue
+        parent = str(record.get("parent_frame", ""))
+        fid = model.getFrameId(parent) if parent and model.existFrame(parent) else 0
+        model.addFrame(pin.Frame(name, jid, fid, pin.SE3(M[:3, :3], M[:3, 3]), kind))
+        count += 1
+    return count
+
+
+__all__ = [
+    "RobotSource",
+    "add_frames",
+    "added_frames",
+    "build_visual_model",
+    "data_path",
+    "example_robot_urdf",
+    "urdf_text",
+]

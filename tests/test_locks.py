@@ -74,6 +74,16 @@ def test_talos_arm_loads_and_its_gripper_can_be_unlocked() -> None:
     assert free.joint_names[-1] == "gripper_left_joint" and free.n == 7
 
 
+def test_a_locked_joint_named_like_a_link_and_the_visuals() -> None:
+    """so100's gripper joint and link are both 'gripper' (Pinocchio's reduction refuses it)."""
+    so100 = load_example_robot("so100")
+    assert "gripper" not in so100.joint_names
+    assert [f.name for f in so100.model.frames].count("gripper") == 2  # link and locked joint
+    for robot in (so100, load_example_robot("kinova")):
+        visuals = robot.visual_model()
+        assert visuals.ngeoms > 0
+
+
 def test_lock_and_unlock() -> None:
     z1 = load_example_robot("z1", unlock=["jointGripper"])
     assert z1.n == 7 and "jointGripper" in z1.joint_names
