@@ -83,6 +83,7 @@ from .taskspace import (
     WaypointPath,
     task_space_reference,
 )
+from .taskspace_metrics import tool_path_error
 from .trajectories import Polynomial, Spline, Trajectory
 
 #: Names that left the top level: name -> the module that has it now.
@@ -184,5 +185,6 @@ __all__ = [
     "simulate",
     "table_under",
     "task_space_reference",
+    "tool_path_error",
     "two_stage",
 ]

@@ -1,4 +1,5 @@
-"""One call (issue 12 item 2): two_stage / rigid_baseline on the plant's system, table_under.
+"""One call (issue 12 item 2): two_stage / rigid_baseline on the plant's system, table_under,
+the tool-path error, and the README's quick start (run as written).
 
 The controller built from the plant's own system works on its own copy: no
 mutable object reachable from the controller is reachable from the plant
@@ -8,9 +9,11 @@ controller built by hand on a separate model.
 
 from __future__ import annotations
 
+import re
 import sys
 import types
 from collections.abc import Iterator
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -20,6 +23,7 @@ import pytest
 import flexjoint as fj
 from flexjoint.controllers.recipe import rebind
 from flexjoint.exceptions import RobotModelError, UnknownNameError
+from flexjoint.taskspace_metrics import relative_force_error
 
 # IRIS on its circle and the Section 4 move (docs/iris.md, docs/scenario.md), stated here
 RADIUS = 0.3313305483867716
@@ -271,3 +275,90 @@ def test_table_under_refuses_bad_input_by_name(panda: fj.FlexibleJointRobot) -> 
         fj.table_under("panda", "panda_hand_tcp", q)  # type: ignore[arg-type]
     with pytest.raises(fj.ConstraintError, match="normal must be non-zero"):
         fj.table_under(panda, "panda_hand_tcp", q, normal=(0.0, 0.0, 0.0))
+
+
+# ------------------------------------------------------------ tool-path error
+def _log(t: np.ndarray, q: np.ndarray, lam: np.ndarray, lam_d: np.ndarray) -> fj.RunLog:
+    N, n = q.shape
+    signals = {name: np.zeros((N, n)) for name in fj.runlog.SIGNALS}
+    signals.update(t=t, q=q, lam=lam, lam_des=lam_d, psi=np.zeros((N, lam.shape[1])))
+    return fj.RunLog(signals)
+
+
+class _Offset:
+    """A "path": the tool point at the logged q (Pinocchio here) shifted by a known offset."""
+
+    def __init__(self, robot: fj.FlexibleJointRobot, q: np.ndarray, t: np.ndarray) -> None:
+        data = robot.model.createData()
+        fid = robot.model.getFrameId("panda_hand_tcp")
+        self.points = []
+        for qk in q:
+            pin.framesForwardKinematics(robot.model, data, qk)
+            self.points.append(data.oMf[fid].translation.copy())
+        self.t = t
+
+    def position(self, t: float) -> np.ndarray:
+        k = int(np.argmin(np.abs(self.t - t)))
+        shift = [0.0, 0.003, 0.004] if t >= 0.5 else [0.05, 0.0, 0.0]  # 5 mm late, 50 mm early
+        return self.points[k] + np.array(shift)
+
+
+def test_tool_path_error_is_the_largest_distance_after_settling(
+    panda: fj.FlexibleJointRobot,
+) -> None:
+    t = np.linspace(0.0, 1.0, 11)
+    q = np.array([0.1, -0.6, 0.2, -2.2, 0.1, 1.7, 0.6]) + 0.05 * np.sin(np.outer(t, np.arange(7)))
+    log = _log(t, q, np.full((11, 1), 10.0), np.full((11, 1), 10.0))
+    path = _Offset(panda, q, t)
+    system = fj.ConstrainedRobot(panda, fj.table_under(panda, "panda_hand_tcp", q[0])[0])
+    assert fj.tool_path_error(log, system, path, settle=0.5) == pytest.approx(0.005, abs=1e-12)
+    assert fj.tool_path_error(log, panda, path, "panda_hand_tcp", 0.0) == pytest.approx(0.05)
+
+    class Reference:  # a task-space reference: .path and .frame
+        frame = "panda_hand_tcp"
+
+    ref = Reference()
+    ref.path = path  # type: ignore[attr-defined]
+    assert fj.tool_path_error(log, panda, ref, settle=0.5) == pytest.approx(0.005, abs=1e-12)
+    with pytest.raises(fj.RunLogError, match=r"ends at t = 1.000 s, before settle = 2.0 s"):
+        fj.tool_path_error(log, system, path, settle=2.0)
+    with pytest.raises(fj.RunLogError, match="path must have position.*got float"):
+        fj.tool_path_error(log, system, 0.05)
+    with pytest.raises(fj.RunLogError, match="give frame="):
+        fj.tool_path_error(log, panda, path)
+    with pytest.raises(fj.RunLogError, match="settle must be a finite time >= 0"):
+        fj.tool_path_error(log, system, path, settle=-1.0)
+
+
+def test_relative_force_error_after_settling() -> None:
+    t = np.linspace(0.0, 1.0, 11)
+    lam = np.full((11, 1), 10.0)
+    lam[2] = 30.0  # before settle: not counted
+    lam[8] = 10.05  # 0.5 % of 10 N
+    log = _log(t, np.zeros((11, 2)), lam, np.full((11, 1), 10.0))
+    assert relative_force_error(log, settle=0.5) == pytest.approx(0.005, rel=1e-9)
+    assert relative_force_error(log, settle=0.0) == pytest.approx(2.0)
+    with pytest.raises(fj.RunLogError, match="lambda_d is 0"):
+        relative_force_error(_log(t, np.zeros((11, 2)), lam, np.zeros((11, 1))), 0.5)
+
+
+# ------------------------------------------------------------- README quick start
+def _quick_start() -> str:
+    text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    section = text.split("\n## Quick start\n", 1)[1].split("\n## ", 1)[0]
+    blocks = section.split("```python\n")
+    assert len(blocks) == 2, "the quick start has one python block"
+    return blocks[1].split("```", 1)[0]
+
+
+def test_the_readme_quick_start_runs_as_written(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    code = _quick_start()
+    assert 8 <= len([line for line in code.splitlines() if line.strip()]) <= 16  # about 10 lines
+    monkeypatch.chdir(tmp_path)
+    exec(compile(code, "README.md (quick start)", "exec"), {"__name__": "__readme__"})
+    printed = capsys.readouterr().out
+    found = re.fullmatch(r"tool-path error after 1 s: (\d+\.\d+) mm\n", printed)
+    assert found, printed
+    assert float(found.group(1)) < 1.0  # the goal: < 1 mm with the known model
