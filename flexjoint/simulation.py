@@ -21,6 +21,7 @@ from .plant import Plant
 from .progress import Progress
 from .runlog import RunLog
 from .simulation_checks import START_TOLERANCE, check_output_shapes, checked_start, number
+from .sources import added_frames
 
 #: Default divergence bounds (max absolute value) per signal.
 DEFAULT_BOUNDS: dict[str, float] = {"dq": 1e3, "dqm": 1e4, "tau_s": 1e5, "lam": 1e8}
@@ -177,6 +178,7 @@ def simulate(
     bar = Progress(duration, enabled=progress)
     meta: dict[str, Any] = {
         "robot": plant.robot.source.to_dict() if plant.robot.source else {"kind": "unknown"},
+        "added_frames": added_frames(plant.robot.model, plant.robot.source),
         "robot_name": plant.robot.name,
         "joint_names": list(plant.robot.joint_names),
         "constraints": plant.system.describe(),

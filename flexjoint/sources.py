@@ -139,13 +139,13 @@ def build_visual_model(source: RobotSource) -> pin.GeometryModel:
 @lru_cache(maxsize=16)
 def _source_frames(source: RobotSource) -> frozenset[tuple[str, str]]:
     """``(frame name, parent joint name)`` of every frame the source's model has."""
-    full = pin.buildModelFromXML(urdf_text(source))
+    full = revolute_model(pin.buildModelFromXML(urdf_text(source)))
     model = full
-    if source.locked_joints:
+    if source.locked_joints:  # as build_visual_model and the loader lock them
         ids = [full.getJointId(n) for n in source.locked_joints]
         q_lock = source.lock_configuration
         q_ref = np.array(q_lock) if q_lock else pin.neutral(full)
-        model = pin.buildReducedModel(full, ids, q_ref)
+        model = reduced_model(full, ids, q_ref)
     return frozenset((f.name, model.names[f.parentJoint]) for f in model.frames)
 
 

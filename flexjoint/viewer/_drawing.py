@@ -43,36 +43,46 @@ def draw_arrow(node: Any, radius: float) -> None:
     node["head"].set_transform(translation(0, 0.9, 0))
 
 
-def ghost_mesh(node: Any, mesh_path: str, rgba: Sequence[float]) -> None:
+def ghost_mesh(node: Any, mesh_path: str, rgba: Sequence[float]) -> bool:
     """Give meshcat ``node`` the mesh file at ``mesh_path`` in one translucent colour.
 
     Pinocchio's visualizer keeps a Collada file's own materials (its material
     override does not reach meshcat 0.3's loader), so a translucent copy
     loads the file as a plain geometry with its own material. Other files
-    (and primitives, ``mesh_path == ""``) are left as they are.
+    (and primitives, ``mesh_path == ""``) are left as they are. Returns True
+    when the node got the mesh.
     """
     import meshcat.geometry as mg
 
     loaders = {".dae": mg.DaeMeshGeometry, ".stl": mg.StlMeshGeometry, ".obj": mg.ObjMeshGeometry}
     loader = loaders.get(Path(mesh_path).suffix.lower()) if mesh_path else None
     if loader is None or not Path(mesh_path).is_file():
-        return
+        return False
     material = mg.MeshLambertMaterial(
         color=hex_color(rgba), transparent=True, opacity=float(rgba[3])
     )
     node.set_object(loader.from_file(mesh_path), material)
+    return True
 
 
 def draw_constraint(
-    node: Any, c: Constraint | None, X0: np.ndarray, plane: Any, reach: float
+    node: Any,
+    c: Constraint | None,
+    X0: np.ndarray,
+    plane: Any,
+    reach: float,
+    base: Sequence[np.ndarray] = (),
 ) -> None:
     """Draw constraint ``c`` under meshcat ``node``; nothing for a user constraint.
 
     A sphere becomes a ring when the point moves in a plane (``plane = (n, d)``
     from :func:`~flexjoint.viewer._geometry.plane_of_motion`), a translucent
     ball otherwise; a plane a translucent slab through the projection of
-    ``X0`` (the point at the neutral pose) [m]; a line a thin cylinder. Sizes
-    follow the arm's ``reach`` [m].
+    ``X0`` (the constrained point, e.g. at a run's first state) [m], kept clear of
+    the base: ``base`` holds the points (k, 3) [m] of each base-link geometry; those
+    that reach across the plane are kept out (:func:`~flexjoint.viewer._geometry.plane_patch`);
+    a line a thin cylinder through the foot of ``X0``. Sizes follow the arm's
+    ``reach`` [m].
     """
     import meshcat.geometry as mg
 
@@ -97,9 +107,14 @@ def draw_constraint(
             node.set_object(mg.Sphere(c.radius), surface)
             T[:3, 3] = c.center
     elif isinstance(c, Plane):
-        node.set_object(mg.Box([size, size, thin]), surface)
-        T[:3, :3] = geo.rotation_from_axis(c.normal, 2)
-        T[:3, 3] = X0 - float(c.normal @ (X0 - c.point)) * c.normal
+        foot = X0 - float(c.normal @ (X0 - c.point)) * c.normal
+        heights = [(P - foot) @ c.normal for P in base]
+        cut = [P for P, h in zip(base, heights, strict=True) if h.min() < thin and h.max() > -thin]
+        pts = np.vstack(cut) if cut else None
+        centre, R, (a, b) = geo.plane_patch(foot, c.normal, size / 2, pts, 0.02 * reach)
+        node.set_object(mg.Box([a, b, thin]), surface)
+        T[:3, :3] = R
+        T[:3, 3] = centre
     elif isinstance(c, Line):
         node.set_object(mg.Cylinder(size, thin), mg.MeshLambertMaterial(color=hex_color(RING_RGB)))
         T[:3, :3] = geo.rotation_from_axis(c.direction, 1)

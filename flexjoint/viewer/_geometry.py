@@ -202,6 +202,56 @@ def sphere_outline(center: np.ndarray, radius: float, normal: np.ndarray | None)
     return c + radius * (np.outer(np.cos(a), R[:, 0]) + np.outer(np.sin(a), R[:, 1]))
 
 
+def plane_patch(
+    point: np.ndarray,
+    normal: np.ndarray,
+    half: float,
+    base: np.ndarray | None = None,
+    margin: float = 0.0,
+) -> tuple[np.ndarray, np.ndarray, tuple[float, float]]:
+    """The rectangle of a plane drawn around a point, kept clear of the arm's base.
+
+    Parameters
+    ----------
+    point
+        The constrained point (3,) [m]; the rectangle is centred on its projection
+        onto the plane, unless the base is near.
+    normal
+        Unit normal (3,) of the plane (world frame).
+    half
+        Half the rectangle's side [m].
+    base
+        Points (k, 3) [m] of the arm's base links (world frame), or None. The
+        rectangle ends ``margin`` before the nearest base point on the side
+        facing the base (but always keeps ``0.1 half`` around the point).
+    margin
+        Clearance [m] between the rectangle and the base.
+
+    Returns
+    -------
+    tuple
+        Centre (3,) [m], rotation (3, 3) whose columns are the rectangle's side
+        directions u, w and the normal, and the side lengths (along u, along w) [m].
+    """
+    n = np.asarray(normal, dtype=float)
+    n = n / np.linalg.norm(n)
+    X = np.asarray(point, dtype=float)
+    pts = None if base is None else np.asarray(base, dtype=float).reshape(-1, 3)
+    u = np.zeros(3)
+    if pts is not None and len(pts):
+        towards = pts.mean(axis=0) - X
+        u = towards - (towards @ n) * n
+    if np.linalg.norm(u) < 1e-9:  # no base, or right above it: any in-plane direction
+        u = np.cross(n, np.eye(3)[int(np.argmin(np.abs(n)))])
+    u = u / np.linalg.norm(u)
+    w = np.cross(n, u)
+    front = half
+    if pts is not None and len(pts):
+        front = min(half, max(float(np.min((pts - X) @ u)) - margin, 0.1 * half))
+    centre = X + 0.5 * (front - half) * u
+    return centre, np.column_stack([u, w, n]), (front + half, 2.0 * half)
+
+
 def camera_for(
     center: np.ndarray, radius: float, direction: np.ndarray, fov: float = CAMERA_FOV
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -244,6 +294,7 @@ __all__ = [
     "frame_positions",
     "meshcat_camera_position",
     "plane_of_motion",
+    "plane_patch",
     "rotation_from_axis",
     "sample_configurations",
     "sphere_outline",

@@ -10,7 +10,9 @@ server raises :class:`~flexjoint.exceptions.ViewerError` instead of hanging.
 
 from __future__ import annotations
 
+import base64
 import warnings
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -50,24 +52,86 @@ def _split(path: str) -> list[str]:
     return [p for p in path.split("/") if p]
 
 
-def scene_html(tree: Any) -> str:
-    """The self-contained HTML page of a meshcat scene tree (meshcat's ``get_scene``)."""
+#: Commands larger than this [bytes] are embedded gzip-compressed (the page inflates them).
+COMPRESS_ABOVE = 32_768
+
+#: A compressed command: inflated with the browser's ``DecompressionStream`` (ES2020+).
+_COMPRESSED = """
+fetch("data:application/octet-binary;base64,{}")
+    .then(res => new Response(res.body.pipeThrough(new DecompressionStream("gzip"))).arrayBuffer())
+    .then(buffer => {{ viewer.handle_command_bytearray(new Uint8Array(buffer)); flexjoint_pending -= 1; }});
+    """  # noqa: E501
+
+#: Gives each shared node a clone of its source's mesh (same geometry, own material).
+_SHARE = """
+var flexjoint_ready = false;
+(function () {{
+    var shared = {shared};
+    var timer = setInterval(function () {{
+        if (flexjoint_pending > 0) {{ return; }}
+        shared = shared.filter(function (s) {{
+            var source = viewer.scene_tree.find(s[1]).children["<object>"];
+            if (source === undefined || !source.object.isMesh) {{ return true; }}
+            var mesh = source.object.clone();  /* a clone shares the geometry */
+            var material = new MeshCat.THREE.MeshLambertMaterial(
+                {{color: s[2], transparent: s[3] < 1, opacity: s[3]}});
+            mesh.material = Array.isArray(mesh.material)
+                ? mesh.material.map(function () {{ return material; }}) : material;
+            viewer.scene_tree.find(s[0].concat(["<object>"])).set_object(mesh);
+            return false;
+        }});
+        if (shared.length === 0) {{
+            clearInterval(timer); flexjoint_ready = true; viewer.set_dirty();
+        }}
+    }}, 20);
+}})();
+"""
+
+
+def scene_html(tree: Any, shared: Mapping[str, tuple[str, int, float]] | None = None) -> str:
+    """The self-contained HTML page of a meshcat scene tree (meshcat's ``get_scene``).
+
+    Two additions keep large scenes small; a scene without large commands or
+    shared nodes gives meshcat's page unchanged.
+
+    - Commands above :data:`COMPRESS_ABOVE` bytes are embedded gzip-compressed.
+    - ``shared`` maps a node path to ``(source path, colour 0xRRGGBB, opacity)``:
+      once the page has loaded the source's mesh, the node gets a clone of it
+      (the geometry is stored once) in a Lambert material of that colour.
+      ``flexjoint_ready`` becomes true in the page when every clone is made.
+    """
+    import json
+    import zlib
+
     from meshcat.servers.tree import walk
 
     with warnings.catch_warnings():  # meshcat's server module imports a deprecated pyzmq API
         warnings.simplefilter("ignore", DeprecationWarning)
         from meshcat.servers.zmqserver import VIEWER_ROOT, create_command
 
-    commands = []
+    packed: list[bytes] = []
     for node in walk(tree):
         if node.object is not None:
-            commands.append(create_command(node.object))
-        for p in node.properties:
-            commands.append(create_command(p))
+            packed.append(node.object)
+        packed.extend(node.properties)
         if node.transform is not None:
-            commands.append(create_command(node.transform))
+            packed.append(node.transform)
         if node.animation is not None:
-            commands.append(create_command(node.animation))
+            packed.append(node.animation)
+    commands, large = [], 0
+    for data in packed:
+        if len(data) > COMPRESS_ABOVE:
+            gz = zlib.compressobj(6, zlib.DEFLATED, 31)  # 31: gzip container
+            body = gz.compress(data) + gz.flush()
+            commands.append(_COMPRESSED.format(base64.b64encode(body).decode("ascii")))
+            large += 1
+        else:
+            commands.append(create_command(data))
+    if large or shared:
+        commands.insert(0, f"\nvar flexjoint_pending = {large};\n")
+    if shared:
+        rows = [[_split(t), _split(s), int(c), float(o)] for t, (s, c, o) in shared.items()]
+        commands.append(_SHARE.format(shared=json.dumps(rows)))
     js = (Path(VIEWER_ROOT) / "main.min.js").read_text()
     return _HTML.format(mainminjs=js, commands="".join(commands))
 
@@ -83,6 +147,9 @@ class RecordingWindow:
         Always None (nothing is served).
     sent
         Number of commands received.
+    shared
+        ``{node path: (source path, colour 0xRRGGBB, opacity)}``: nodes whose
+        mesh is a clone of another node's in the page (see :meth:`share`).
     """
 
     web_url: str | None = None
@@ -92,6 +159,21 @@ class RecordingWindow:
 
         self.tree = SceneTree()
         self.sent = 0
+        self.shared: dict[str, tuple[str, int, float]] = {}
+
+    def share(self, path: str, source: str, color: int, opacity: float) -> None:
+        """Draw node ``path`` with the mesh of node ``source`` (stored once in the page).
+
+        Parameters
+        ----------
+        path, source
+            meshcat paths (e.g. ``"/meshcat/flexjoint/ghost/visuals/link1_0"``).
+        color
+            ``0xRRGGBB`` of the clone's material.
+        opacity
+            In [0, 1] (1: opaque).
+        """
+        self.shared["/".join(_split(path))] = ("/".join(_split(source)), int(color), float(opacity))
 
     def send(self, command: Any) -> None:
         """Apply a meshcat command (``SetObject``, ``SetTransform``, ...) to the tree."""
@@ -114,6 +196,12 @@ class RecordingWindow:
         elif kind == "set_animation":
             find_node(self.tree, path).animation = packed
         elif kind == "delete":
+            prefix = "/".join(path)
+            self.shared = {
+                k: v
+                for k, v in self.shared.items()
+                if prefix and not (k + "/").startswith(prefix + "/")
+            }
             if path:
                 parent = find_node(self.tree, path[:-1])
                 parent.pop(path[-1], None)
@@ -143,7 +231,7 @@ class RecordingWindow:
 
     def get_scene(self) -> str:
         """The self-contained HTML page of the scene."""
-        return scene_html(self.tree)
+        return scene_html(self.tree, self.shared)
 
     def get_image(self) -> Any:
         """Not available offline."""

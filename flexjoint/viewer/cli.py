@@ -95,7 +95,7 @@ def make_live_callback(args: argparse.Namespace, plant: Any) -> Any:
 
 
 def add_replay_parser(subparsers: Any) -> argparse.ArgumentParser:
-    """Register ``replay RUN.npz [--html OUT.html] [--no-browser] [--speed S]``.
+    """Register ``replay RUN.npz [--html OUT.html] [--detail low] [--no-browser] [--speed S]``.
 
     The parser's ``func`` default is :func:`run_replay`.
     """
@@ -116,6 +116,13 @@ def add_replay_parser(subparsers: Any) -> argparse.ArgumentParser:
     )
     p.add_argument("--fps", type=float, default=30.0, help="animation frames per second")
     p.add_argument("--port", type=int, default=None, help="web port (default: first free >= 7000)")
+    p.add_argument(
+        "--detail",
+        choices=("full", "low"),
+        default="full",
+        help="meshes: the URDF's visuals (full, default) or simplified ones in one colour per "
+        "link (low: a much smaller --html file)",
+    )
     p.set_defaults(func=run_replay)
     return p
 
@@ -132,7 +139,8 @@ def run_replay(args: argparse.Namespace, *, wait: bool | None = None) -> int:
     if speed <= 0:
         raise ViewerError(f"replay speed must be > 0 (1 = real time), got {speed:g}")
     if args.html:
-        out = write_replay_html(args.run, Path(args.html), fps=args.fps, speed=speed)
+        detail = getattr(args, "detail", "full")
+        out = write_replay_html(args.run, Path(args.html), fps=args.fps, speed=speed, detail=detail)
         print(f"HTML replay: {out.resolve()} ({out.stat().st_size / 1e6:.1f} MB)")
         return 0
     viewer = replay(
@@ -142,6 +150,7 @@ def run_replay(args: argparse.Namespace, *, wait: bool | None = None) -> int:
         port=getattr(args, "port", None),
         open_browser=not args.no_browser,
         quiet=True,
+        detail=getattr(args, "detail", "full"),
     )
     print(f"replay of {args.run}: {viewer.url}")
     try:

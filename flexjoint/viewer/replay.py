@@ -23,7 +23,8 @@ from .viewer import GHOST, ROOT, Viewer
 #: Scene node that holds the animation command (browsers ignore the path).
 ANIMATION_NODE = "/flexjoint_animation"
 
-#: Restarts the animation after the page's first two frames (see write_replay_html).
+#: Restarts the animation after the page's first two frames, once every mesh is
+#: in (``flexjoint_ready``, see :func:`~flexjoint.viewer._window.scene_html`).
 RESTART_JS = """<script>
 (function () {
     var tries = 0;
@@ -31,6 +32,7 @@ RESTART_JS = """<script>
         tries += 1;
         if (tries > 1200) { clearInterval(timer); return; }
         if (typeof viewer === "undefined" || !(viewer.animator.duration > 0)) { return; }
+        if (typeof flexjoint_ready !== "undefined" && !flexjoint_ready) { return; }
         clearInterval(timer);
         requestAnimationFrame(function () { requestAnimationFrame(function () {
             viewer.animator.reset();
@@ -58,6 +60,8 @@ def viewer_for_log(log: RunLog | str | Path, **viewer_kwargs: Any) -> Viewer:
     log
         The run (or its ``.npz`` path); its metadata must hold ``"robot"`` (a
         :class:`~flexjoint.robot.RobotSource` dictionary) and ``"constraints"``.
+        Frames the run's robot had beyond its source (``model.addFrame`` in code,
+        metadata ``"added_frames"``) are added to the rebuilt robot.
     **viewer_kwargs
         Passed to :class:`Viewer` (``server``, ``port``, ``open_browser`` ...).
 
@@ -67,6 +71,7 @@ def viewer_for_log(log: RunLog | str | Path, **viewer_kwargs: Any) -> Viewer:
         The log does not say which robot it ran, or that robot cannot be rebuilt.
     """
     from ..loading import load_robot
+    from ..sources import add_frames
 
     log = _as_log(log)
     meta = log.metadata
@@ -82,6 +87,10 @@ def viewer_for_log(log: RunLog | str | Path, **viewer_kwargs: Any) -> Viewer:
         raise ViewerError(
             f"cannot rebuild the run's robot from {dict(source)!r}: {exc}; is the URDF still there?"
         ) from None
+    try:
+        add_frames(robot.model, meta.get("added_frames", ()))
+    except FlexJointError as exc:
+        raise ViewerError(f"cannot re-add the frames the run added in code: {exc}") from None
     names = meta.get("joint_names")
     if names is not None and list(names) != list(robot.joint_names):
         raise ViewerError(
@@ -125,7 +134,8 @@ def animate(
 ) -> Any:
     """Put the whole run into ``viewer`` as a meshcat animation; returns the ``Animation``.
 
-    Also draws the desired and actual end-effector paths, shows the first
+    Also draws the constraint surfaces around the constrained points at the
+    first state, the desired and actual end-effector paths, shows the first
     state, and aims the camera at the motion.
 
     Parameters
@@ -149,6 +159,7 @@ def animate(
     t, q, qm, lam = log.t, log.q, log.qm, log.lam
     rows = _frame_rows(t, float(fps), float(speed))
     stride = max(1, len(t) // 4000)
+    viewer.draw_surfaces(q[0])
     viewer.set_paths(viewer.path_points(q[::stride]), viewer.path_points(log.q_des[::stride]))
     viewer.fit_camera(q[rows[:: max(1, len(rows) // 50)]])
     viewer.display(q[0], qm[0], lam[0])
@@ -189,6 +200,7 @@ def write_replay_html(
     fps: float = 30.0,
     speed: float = 1.0,
     loop: bool = False,
+    detail: str = "full",
     **viewer_kwargs: Any,
 ) -> Path:
     """Write a self-contained HTML replay of a run (opens from ``file://``, no Python).
@@ -205,15 +217,22 @@ def write_replay_html(
         Run seconds per playback second.
     loop
         Repeat the animation instead of playing it once.
+    detail
+        ``"full"`` (the URDF's meshes) or ``"low"`` (simplified meshes, one colour
+        per link: a much smaller file that opens faster).
     **viewer_kwargs
         Passed to :class:`Viewer` (``ghost``, ``ghost_exaggeration``, ``force_scale``).
+
+    Each mesh is stored once (the rotor ghost reuses the links' meshes) and
+    large parts are gzip-compressed; the page needs a browser with
+    ``DecompressionStream`` (Chrome/Edge 80, Firefox 113, Safari 16.4 or newer).
 
     Returns
     -------
     Path
         The written file.
     """
-    viewer = viewer_for_log(log, server=False, open_browser=False, **viewer_kwargs)
+    viewer = viewer_for_log(log, server=False, open_browser=False, detail=detail, **viewer_kwargs)
     animate(viewer, log, fps=fps, speed=speed, loop=loop)
     out = Path(path)
     page = viewer.static_html()
@@ -243,7 +262,7 @@ def replay(
     ----------
     speed
         Run seconds per playback second.
-    port, open_browser
+    port, open_browser, detail
         As for :class:`Viewer`.
     """
     viewer = viewer_for_log(log, port=port, open_browser=False, **viewer_kwargs)

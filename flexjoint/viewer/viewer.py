@@ -32,13 +32,13 @@ from . import _geometry as geo
 from ._drawing import (
     ACTUAL_RGB,
     DESIRED_RGB,
-    GHOST_RGBA,
     draw_arrow,
     draw_constraint,
-    ghost_mesh,
     hex_color,
     translation,
 )
+from ._links import base_points, load_ghost, load_links
+from ._meshes import check_detail, low_detail
 
 ROOT = "flexjoint"
 ROBOT = f"{ROOT}/robot"
@@ -90,6 +90,10 @@ class Viewer:
         Number of lambda columns (only needed for a user constraint read from a log).
     quiet
         Do not print the URL.
+    detail
+        ``"full"``: the URDF's visual meshes; ``"low"``: simplified meshes in one
+        colour per link (:func:`~flexjoint.viewer._meshes.low_detail`), for small
+        HTML replays.
     """
 
     def __init__(
@@ -105,6 +109,7 @@ class Viewer:
         force_scale: float = 0.01,
         kappa: int | None = None,
         quiet: bool = False,
+        detail: str = "full",
     ) -> None:
         meshcat = _import_meshcat()
         if isinstance(system, ConstrainedRobot):
@@ -133,6 +138,7 @@ class Viewer:
         ]
         self.constraint_ids = [robot.frame_id(f) for f in self.constraint_frames]
         self.dims = geo.constraint_dims(self.constraints, kappa, descs)
+        self.detail = check_detail(detail)
         self.force_scale = float(force_scale)
         self.ghost_exaggeration = float(ghost_exaggeration)
         frames = list(dict.fromkeys(self.constraint_frames)) or [self.model.frames[-1].name]
@@ -164,11 +170,10 @@ class Viewer:
 
     # ------------------------------------------------------------ building
     def _build(self, ghost: bool) -> None:
-        from pinocchio.visualize import MeshcatVisualizer
-
         self.reach_center, self.reach = self._reach()
         plane = geo.plane_of_motion(self.model, self.path_ids[0]) if self.model.nv else None
         self.plane_normal = None if plane is None else plane[0]
+        self.plane_offset = 0.0 if plane is None else plane[1]
         view = geo.view_direction(self.plane_normal)
         self.ghost_offset = (
             np.zeros(3) if plane is None else 0.04 * self.reach * view / np.linalg.norm(view)
@@ -179,33 +184,21 @@ class Viewer:
         self.set_camera(target, position)
         self.vis[ROOT].delete()
         try:
-            self.visual_model = self.robot.visual_model()
+            full = self.robot.visual_model()
         except RobotModelError as exc:
             raise ViewerError(
                 f"cannot show robot {self.robot.name!r}: {exc}; load it with load_urdf, "
                 "load_example_robot or load_iris so that its visuals can be found"
             ) from None
+        self.visual_model = full if self.detail == "full" else low_detail(full)
         self.visual_data = self.visual_model.createData()
-        viz = MeshcatVisualizer(self.model, None, self.visual_model)
-        viz.initViewer(viewer=self.vis)
-        viz.loadViewerModel(rootNodeName=ROBOT)
-        ghost_model = self.visual_model.copy()
-        for obj in ghost_model.geometryObjects:
-            obj.meshColor = np.array(GHOST_RGBA)
-            obj.overrideMaterial = True
-        gviz = MeshcatVisualizer(self.model, None, ghost_model)
-        gviz.initViewer(viewer=self.vis)
-        gviz.loadViewerModel(rootNodeName=GHOST)
-        for obj in ghost_model.geometryObjects:  # meshes: Pinocchio drops the ghost material
-            ghost_mesh(self.vis[f"{GHOST}/visuals/{obj.name}"], obj.meshPath, GHOST_RGBA)
+        load_links(self.vis, self.model, self.visual_model, ROBOT)
         self.visual_nodes = [f"{ROBOT}/visuals/{o.name}" for o in self.visual_model.geometryObjects]
-        self.ghost_nodes = [f"{GHOST}/visuals/{o.name}" for o in ghost_model.geometryObjects]
+        self.ghost_nodes = [f"{GHOST}/visuals/{o.name}" for o in self.visual_model.geometryObjects]
+        load_ghost(self.vis, self.model, self.visual_model, self.ghost_nodes, self.visual_nodes)
         self.ghost_visible = True
         self.show_ghost(ghost)
-
-        X0 = geo.frame_positions(self.model, self.data, self.robot.neutral(), self.constraint_ids)
-        for i, c in enumerate(self.constraints):
-            draw_constraint(self.vis[f"{ROOT}/constraints/{i}"], c, X0[i], plane, self.reach)
+        self.draw_surfaces(self.robot.neutral())
         self.force_nodes: list[str | None] = []
         for i, c in enumerate(self.constraints):
             if self.dims[i] is None or c is None:
@@ -213,6 +206,23 @@ class Viewer:
                 continue
             self.force_nodes.append(f"{ROOT}/force/{i}")
             draw_arrow(self.vis[f"{ROOT}/force/{i}"], max(0.004, 0.01 * self.reach))
+
+    def draw_surfaces(self, q: np.ndarray) -> None:
+        """Draw the constraint surfaces around the constrained points at ``q`` (n,) [rad or m].
+
+        A table (:class:`~flexjoint.Plane`) is centred on the point's projection
+        onto it, a :class:`~flexjoint.Line` on the point's foot on it; spheres do
+        not depend on ``q``. :func:`~flexjoint.viewer.animate` draws them at the
+        run's first state.
+        """
+        q = self.robot.check_q(q, "q")
+        X0 = geo.frame_positions(self.model, self.data, q, self.constraint_ids)
+        plane = None if self.plane_normal is None else (self.plane_normal, self.plane_offset)
+        base = base_points(self.model, self.data, self.visual_model, self.visual_data, q)
+        for i, c in enumerate(self.constraints):
+            node = self.vis[f"{ROOT}/constraints/{i}"]
+            draw_constraint(node, c, X0[i], plane, self.reach, base)
+        self.surface_points = X0
 
     def _reach(self) -> tuple[np.ndarray, float]:
         """The first joint's origin and the farthest any frame gets from it [m]."""

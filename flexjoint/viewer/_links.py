@@ -1,0 +1,91 @@
+"""The robot's geometry in the scene: the links, the rotor ghost, the base's points.
+
+The links are loaded by Pinocchio's ``MeshcatVisualizer`` (URDF visuals, or
+their simplified meshes at ``detail="low"``). The ghost is the same geometry
+in one translucent colour: in an HTML export each mesh is stored once and the
+page draws the ghost with clones of the links' meshes
+(:meth:`~flexjoint.viewer._window.RecordingWindow.share`); a server gets a
+copy of each mesh for the ghost.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from ._drawing import GHOST_RGBA, ghost_mesh, hex_color
+from ._meshes import mesh_arrays
+
+
+def load_links(vis: Any, model: pin.Model, visual_model: pin.GeometryModel, root: str) -> None:
+    """Send the links' geometry to meshcat visualizer ``vis`` under ``root``/visuals."""
+    from pinocchio.visualize import MeshcatVisualizer
+
+    viz = MeshcatVisualizer(model, None, visual_model)
+    viz.initViewer(viewer=vis)
+    viz.loadViewerModel(rootNodeName=root)
+
+
+def load_ghost(
+    vis: Any,
+    model: pin.Model,
+    visual_model: pin.GeometryModel,
+    nodes: list[str],
+    sources: list[str],
+) -> None:
+    """Send the rotor ghost: ``visual_model`` at ``nodes``, in :data:`GHOST_RGBA`.
+
+    Parameters
+    ----------
+    vis
+        The meshcat visualizer; when its window can ``share`` (offline), each
+        mesh node of the ghost reuses the link mesh at the matching ``sources`` node.
+    nodes, sources
+        Ghost and link node paths, one per geometry object.
+    """
+    from pinocchio.visualize import MeshcatVisualizer
+
+    ghost_model = visual_model.copy()
+    for obj in ghost_model.geometryObjects:
+        obj.meshColor = np.array(GHOST_RGBA)
+        obj.overrideMaterial = True
+    gviz = MeshcatVisualizer(model, None, ghost_model)
+    gviz.initViewer(viewer=vis)
+    gviz.viewerVisualGroupName = nodes[0].rsplit("/", 1)[0] if nodes else ""
+    share = getattr(vis.window, "share", None)
+    for obj, node, source in zip(ghost_model.geometryObjects, nodes, sources, strict=True):
+        is_mesh = bool(obj.meshPath) or mesh_arrays(obj.geometry, faces=False) is not None
+        if share is not None and is_mesh:
+            path, of = vis[node].path.lower(), vis[source].path.lower()
+            share(path, of, hex_color(GHOST_RGBA), GHOST_RGBA[3])
+        elif not ghost_mesh(vis[node], obj.meshPath, GHOST_RGBA):
+            gviz.loadViewerGeometryObject(obj, pin.GeometryType.VISUAL)
+
+
+def base_points(
+    model: pin.Model,
+    data: pin.Data,
+    visual_model: pin.GeometryModel,
+    visual_data: pin.GeometryData,
+    q: np.ndarray,
+) -> list[np.ndarray]:
+    """Points (k, 3) [m] of each base-link geometry at ``q`` (n,), world frame.
+
+    Base links are those fixed to the world or moved by the first joint only;
+    the points are a mesh's vertices, or a primitive shape's origin.
+    """
+    pin.forwardKinematics(model, data, np.asarray(q, dtype=float))
+    pin.updateGeometryPlacements(model, data, visual_model, visual_data)
+    out = []
+    for obj, M in zip(visual_model.geometryObjects, visual_data.oMg, strict=True):
+        if obj.parentJoint > 1:
+            continue
+        arrays = mesh_arrays(obj.geometry, faces=False)
+        V = np.zeros((1, 3)) if arrays is None else arrays[0]
+        out.append(V @ M.rotation.T + M.translation)
+    return out
+
+
+__all__ = ["base_points", "load_ghost", "load_links"]

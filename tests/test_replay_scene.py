@@ -1,0 +1,166 @@
+"""HTML replays stay small and true: meshes stored once, a lower detail, surfaces at the contact.
+
+The pages are read back as a browser would: every embedded command is
+base64-decoded, inflated when gzip-compressed, and unpacked (msgpack).
+"""
+
+from __future__ import annotations
+
+import base64
+import re
+import zlib
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import flexjoint as fj
+from flexjoint.exceptions import ViewerError
+from flexjoint.scenarios.panda import PANDA_TOOL
+from flexjoint.viewer import Viewer, animate, viewer_for_log, write_replay_html
+from flexjoint.viewer._meshes import cluster_vertices
+
+pytest.importorskip("meshcat")
+
+BLOB = re.compile(
+    r'fetch\("data:application/octet-binary;base64,([A-Za-z0-9+/=]*)"\)'
+    r"(\s*\.then\(res => new Response\(res\.body\.pipeThrough\(new DecompressionStream)?"
+)
+
+
+def page_commands(html: str) -> list[dict[str, Any]]:
+    """The meshcat commands embedded in an HTML page, decoded."""
+    import umsgpack
+
+    out = []
+    for match in BLOB.finditer(html):
+        data = base64.b64decode(match.group(1))
+        if match.group(2):
+            data = zlib.decompress(data, 31)
+        out.append(umsgpack.unpackb(data))
+    return out
+
+
+@pytest.fixture(scope="module")
+def panda_run() -> fj.RunLog:
+    """A short run of the panda-table scenario (the tool on the table at t = 0)."""
+    built = fj.scenarios.build("panda-table", duration=0.05)
+    return built.simulate()
+
+
+def test_each_mesh_is_embedded_once_and_the_page_is_small(
+    panda_run: fj.RunLog, tmp_path: Path
+) -> None:
+    robot = fj.load_example_robot("panda")
+    visuals = robot.visual_model().geometryObjects
+    dae_bytes = sum(Path(o.meshPath).stat().st_size for o in visuals)
+    html = write_replay_html(panda_run, tmp_path / "panda.html")
+    commands = page_commands(html.read_text())
+    meshes = [
+        c["path"]
+        for c in commands
+        if c["type"] == "set_object" and c["object"]["object"].get("type") == "_meshfile_object"
+    ]
+    # one Collada mesh per link, none for the ghost, which the page clones from the links
+    assert sorted(meshes) == sorted(f"/meshcat/flexjoint/robot/visuals/{o.name}" for o in visuals)
+    text = html.read_text()
+    for o in visuals:
+        assert f'["meshcat", "flexjoint", "ghost", "visuals", "{o.name}"]' in text
+    # the 10.6 MB of Collada text once, compressed: the page is well under the files' size
+    assert html.stat().st_size < 0.75 * dae_bytes, (html.stat().st_size, dae_bytes)
+    assert html.stat().st_size < 8e6
+
+
+def test_low_detail_is_a_fraction_of_the_full_page(panda_run: fj.RunLog, tmp_path: Path) -> None:
+    full = write_replay_html(panda_run, tmp_path / "full.html")
+    low = write_replay_html(panda_run, tmp_path / "low.html", detail="low")
+    assert low.stat().st_size < 0.35 * full.stat().st_size
+    commands = page_commands(low.read_text())
+    kinds = {
+        c["path"].rsplit("/", 1)[1]: c["object"]["geometries"][0]["type"]
+        for c in commands
+        if c["type"] == "set_object" and "/robot/visuals/" in c["path"]
+    }
+    assert len(kinds) == 11 and set(kinds.values()) == {"BufferGeometry"}
+
+
+def test_cluster_vertices_keeps_the_shape_and_the_winding() -> None:
+    import trimesh
+
+    sphere = trimesh.creation.icosphere(subdivisions=5, radius=0.1)  # 20480 triangles
+    V, F = cluster_vertices(sphere.vertices, sphere.faces, cells=20)
+    assert 0 < len(F) < len(sphere.faces) / 10
+    cell = np.linalg.norm(np.ptp(sphere.vertices, axis=0)) / 20
+    # merged vertices stay within a cell of the surface
+    assert np.max(np.abs(np.linalg.norm(V, axis=1) - 0.1)) < cell
+    # triangles still face outwards (counter-clockwise seen from outside)
+    normals = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    assert np.mean(np.einsum("ij,ij->i", normals, V[F].mean(axis=1)) > 0) > 0.98
+    assert len(np.unique(np.sort(F, axis=1), axis=0)) == len(F)  # no repeated triangle
+
+
+def test_unknown_detail_is_refused() -> None:
+    with pytest.raises(ViewerError, match=r"detail must be one of \['full', 'low'\], got 'medium'"):
+        Viewer(fj.load_iris(), server=False, detail="medium")
+
+
+def _box(window: Any, path: str) -> tuple[np.ndarray, np.ndarray]:
+    """Transform (4, 4) and size (3,) [m] of the box drawn at ``path``."""
+    T = np.array(window.decoded(path)["matrix"]).reshape(4, 4).T
+    geom = window.decoded(path, "object")["object"]["geometries"][0]
+    assert geom["type"] == "BoxGeometry"
+    return T, np.array([geom["width"], geom["height"], geom["depth"]])
+
+
+def test_the_table_is_drawn_under_the_tool_at_the_start_clear_of_the_base(
+    panda_run: fj.RunLog,
+) -> None:
+    viewer = viewer_for_log(panda_run, server=False, detail="low")
+    animate(viewer, panda_run)
+    T, size = _box(viewer.window, "/meshcat/flexjoint/constraints/0")
+    robot = viewer.robot
+    model, data = robot.model, robot.model.createData()
+    pin.framesForwardKinematics(model, data, panda_run.q[0])
+    tool = data.oMf[robot.frame_id(PANDA_TOOL)].translation
+    local = T[:3, :3].T @ (tool - T[:3, 3])
+    assert np.all(np.abs(local[:2]) < size[:2] / 2 - 0.05), (local, size)  # 5 cm inside
+    assert abs(local[2]) < 1e-9  # on the drawn plane
+    n = T[:3, 2]
+    plane = panda_run.metadata["constraints"][0]
+    assert np.allclose(np.abs(n @ np.asarray(plane["normal"])), 1.0)
+    # base links (panda_link0, panda_link1) from the URDF's visual meshes: none inside the table
+    geom = robot.visual_model()
+    gdata = geom.createData()
+    pin.forwardKinematics(model, data, panda_run.q[0])
+    pin.updateGeometryPlacements(model, data, geom, gdata)
+    checked = 0
+    for obj, M in zip(geom.geometryObjects, gdata.oMg, strict=True):
+        if obj.name not in ("panda_link0_0", "panda_link1_0"):
+            continue
+        P = np.asarray(obj.geometry.vertices()) @ M.rotation.T + M.translation
+        heights = (P - T[:3, 3]) @ n
+        if obj.name == "panda_link1_0":  # this link does reach across the table's height
+            assert heights.min() < 0 < heights.max()
+        inside = np.all(np.abs((P - T[:3, 3]) @ T[:3, :2]) < size[:2] / 2, axis=1)
+        assert not inside.any(), f"{obj.name}: {inside.sum()} vertices under the table"
+        checked += 1
+    assert checked == 2
+
+
+def test_a_line_is_drawn_through_the_foot_of_the_start_point() -> None:
+    robot = fj.load_iris()
+    q0 = np.array([-np.pi / 2, np.pi / 3])
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, q0)
+    X = data.oMf[robot.frame_id("tool")].translation.copy()
+    line = fj.Line("tool", X + np.array([0.0, 0.0, 0.0]), (1.0, 0.0, 0.0))
+    viewer = Viewer(robot, constraints=[line], server=False)
+    q1 = q0 + np.array([0.4, -0.3])
+    viewer.draw_surfaces(q1)
+    pin.framesForwardKinematics(robot.model, data, q1)
+    X1 = data.oMf[robot.frame_id("tool")].translation
+    T = np.array(viewer.window.decoded("/meshcat/flexjoint/constraints/0")["matrix"]).reshape(4, 4)
+    foot = X + (X1 - X)[0] * np.array([1.0, 0.0, 0.0])
+    assert np.allclose(T.T[:3, 3], foot, atol=1e-12)
