@@ -1,23 +1,25 @@
-"""Inverse kinematics of one frame along sampled targets: pink's QP, polished by Newton.
+"""Inverse kinematics of one frame along sampled targets: pink, then Newton with a posture step.
 
-Each sample is solved from the previous one (the first from ``q_start``):
+1. **pink** (``pin-pink``, a maintained differential-IK library on Pinocchio)
+   brings ``q_start`` to the first target: a :class:`pink.tasks.FrameTask` on
+   the frame (position, and orientation unless it is free) and a
+   :class:`pink.tasks.PostureTask` towards ``q_start`` with the small weight
+   ``posture_cost``, inside the model's joint limits, solved as QPs (``daqp``)
+   until the frame is within ``coarse_tol`` of the target. That is the large
+   move, where joint limits and the QP's damping matter.
+2. **Newton** with Pinocchio's frame Jacobian, at every sample from the
+   previous one: ``dq = J^+ e + (I - J^+ J)(q_start - q)`` until the task error
+   and the null-space step are below ``tol`` and ``null_tol``. The fixed point
+   is the documented secondary objective: of the configurations that place
+   the frame, the one (locally) nearest ``q_start`` (it acts only on a
+   redundant arm, e.g. Panda's elbow). pink is not used here: its weighted QP
+   stops where the posture cost balances a small frame error (1e-8 .. 1e-6 m,
+   the reference needs 1e-12) and took ~20 QPs (~25 ms) per sample to get there
+   (23 s for Panda's 4 s circle at 200 Hz, against 1.5 s now).
 
-1. **pink** (``pin-pink``, a maintained differential-IK library on Pinocchio):
-   a :class:`pink.tasks.FrameTask` on the frame (position, and orientation
-   unless it is free) and a :class:`pink.tasks.PostureTask` towards
-   ``q_start`` with the small weight ``posture_cost``, inside the model's joint
-   limits, solved as a QP (``daqp``) a few steps until the frame is within
-   ``coarse_tol`` of its target. The posture task is the documented
-   secondary objective: of the configurations that place the frame, the one
-   nearest ``q_start`` (it acts only in the null space of a redundant arm,
-   e.g. Panda's elbow).
-2. **Newton polish** with Pinocchio's frame Jacobian: minimal-norm steps on the
-   task error until it is below ``tol`` (pink's weighted QP stops where the
-   posture cost balances a small frame error, 1e-8 .. 1e-6 m; the reference
-   needs the tool on the path to 1e-9 m).
-
-The task directions are those the arm can move at ``q_start``: the left
-singular vectors of the task Jacobian with a singular value above 1e-9 (a
+The task directions are those the arm can move near ``q_start``: the left
+singular vectors of the task Jacobians at ``q_start`` and two configurations
+0.05 rad from it, side by side, with a singular value above 1e-9 (a
 planar arm has 2 position directions and 1 rotation; a 6-joint arm all 6).
 The smallest singular value of the task Jacobian in those directions is the
 singularity measure checked at every sample.
@@ -124,9 +126,11 @@ class FrameIK:
         self.posture = PostureTask(cost=options.posture_cost)
         self.posture.set_target(self.q_start)
         rows = 6 if orient else 3
-        J = self._jacobian(self.q_start)[:rows]
+        # at q_start and two nearby configurations: a singular q_start loses no direction
+        nudge = 0.05 * np.sin(np.arange(1, model.nv + 1))
+        J = np.hstack([self._jacobian(self.q_start + k * nudge)[:rows] for k in (0.0, 1.0, -1.0)])
         U, S, _ = np.linalg.svd(J)
-        self.directions = U[:, : int(np.sum(S > STRUCTURAL_TOL))]  # (rows, d)
+        self.directions = U[:, : int(np.sum(S > STRUCTURAL_TOL * np.sqrt(3)))]  # (rows, d)
 
     def _jacobian(self, q: np.ndarray) -> np.ndarray:
         pin.computeJointJacobians(self.model, self.data, q)
@@ -201,8 +205,8 @@ def solve_samples(
 
     ``rotation(i)`` is the target orientation (3, 3) of sample i (None: free).
     Raises :class:`IKFailure` at the first sample that does not converge to
-    ``options.accept`` ("unreachable"; "singular" if the task Jacobian there is
-    below ``options.singular_tol``) or converges at a singular configuration.
+    ``options.accept`` ("unreachable") or converges where the task Jacobian's
+    smallest singular value is below ``options.singular_tol`` ("singular").
     """
     q = ik.q_start.copy()
     out = np.empty((len(targets), ik.model.nq))
@@ -212,9 +216,10 @@ def solve_samples(
             q = ik.coarse(q, p, rotation(0))
         q, err = ik.solve(q, p, rotation(i))
         smin = ik.sigma_min(q)
-        if not err < o.accept or smin < o.singular_tol:
-            reason = "singular" if smin < o.singular_tol else "unreachable"
-            raise IKFailure(i, reason, err, smin, q)
+        if not err < o.accept:
+            raise IKFailure(i, "unreachable", err, smin, q)
+        if smin < o.singular_tol:
+            raise IKFailure(i, "singular", err, smin, q)
         out[i] = q
     return out
 

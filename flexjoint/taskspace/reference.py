@@ -156,8 +156,10 @@ def task_space_reference(
         The frame on the path; default: the frame of the system's first constraint.
     orientation
         ``"hold"``: the frame's orientation at ``q_start``; a (3, 3) rotation
-        (world frame); a callable ``t [s] -> R``; or ``"free"`` (position only, for
-        arms that cannot hold an orientation).
+        (world frame); a callable ``t [s] -> R`` (at rest where the path starts and
+        stops, like the path, else the C^4 joint spline, at rest there, leaves
+        it near the ends); or ``"free"`` (position only, for arms that cannot
+        hold an orientation).
     q_start
         (n,) [rad]: start of the IK and target of its posture task (the
         secondary objective: the configuration nearest ``q_start`` in the null
