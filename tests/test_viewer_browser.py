@@ -312,7 +312,7 @@ def test_panda_replay_renders_its_meshes(page: Any, artifacts: Path) -> None:
     try:
         page.goto(viewer.url)
         names = [n.rsplit("/", 1)[1] for n in viewer.visual_nodes]
-        page.wait_for_function(  # every mesh arrived (about 20 MB of Collada over the socket)
+        page.wait_for_function(  # every mesh arrived (about 10 MB of Collada over the socket)
             """(names) => viewer.animator.duration > 0 && names.every(n =>
                 "<object>" in viewer.scene_tree.find(["meshcat", "flexjoint", "robot",
                                                       "visuals", n]).children)
@@ -341,3 +341,82 @@ def test_panda_replay_renders_its_meshes(page: Any, artifacts: Path) -> None:
         assert sum(drawn) >= len(middles) - 1, f"link middles showing a mesh: {drawn}"
     finally:
         viewer.close()
+
+
+def test_panda_html_replay_is_small_loads_fast_and_draws_arm_and_ghost(
+    page: Any, artifacts: Path
+) -> None:
+    import time
+
+    from flexjoint.viewer import animate, viewer_for_log, write_replay_html
+
+    log = fj.scenarios.build("panda-table", duration=2.5).simulate()
+    html = write_replay_html(log, artifacts / "panda_replay_low.html", detail="low")
+    size = html.stat().st_size
+    assert size <= 8e6, f"the 2.5 s Panda replay is {size / 1e6:.1f} MB"
+    reference = viewer_for_log(log, server=False, detail="low")
+    animate(reference, log)
+    names = [n.rsplit("/", 1)[1] for n in reference.visual_nodes]
+    start = time.perf_counter()
+    page.goto(html.resolve().as_uri())
+    page.wait_for_function(  # every link mesh and every ghost clone in, the animation loaded
+        """(names) => typeof flexjoint_ready !== "undefined" && flexjoint_ready
+            && viewer.animator.duration > 0 && names.every(n => ["robot", "ghost"].every(g =>
+                "<object>" in viewer.scene_tree.find(["meshcat", "flexjoint", g, "visuals", n])
+                    .children))""",
+        arg=names,
+        timeout=30_000,
+        polling=20,
+    )
+    frames(page)
+    loaded = time.perf_counter() - start
+    print(
+        f"\nPanda 2.5 s HTML replay (detail='low'): {size / 1e6:.2f} MB, loaded in {loaded:.2f} s"
+    )
+    assert loaded <= 5.0, f"the replay took {loaded:.1f} s to load"
+    meshes = page.evaluate(
+        """(names) => names.map(n => {
+            const of = g => viewer.scene_tree.find(["meshcat", "flexjoint", g, "visuals", n,
+                                                    "<object>"]).object;
+            const arm = of("robot"), ghost = of("ghost");
+            return [arm.isMesh, ghost.isMesh, ghost.geometry === arm.geometry,
+                    ghost.material.transparent, arm.geometry.attributes.position.count];
+        })""",
+        names,
+    )
+    for name, (arm, ghost, shared, translucent, vertices) in zip(names, meshes, strict=True):
+        assert arm and ghost and shared and translucent and vertices > 100, (name, meshes)
+
+    page.evaluate("() => { viewer.animator.pause(); viewer.animator.seek(0); }")
+    wait_camera(page, reference.camera)
+    link4 = reference.placements(log.q[0])["flexjoint/robot/visuals/panda_link4_0"][:3, 3]
+    settle(page, ROBOT + ["panda_link4_0"], link4)
+    both = shot(page, artifacts, "panda_replay_low_start")
+
+    def show(group: str, visible: bool) -> None:
+        page.evaluate(
+            "([g, v]) => { viewer.scene_tree.find(['meshcat', 'flexjoint', g]).object.visible = v;"
+            " viewer.set_dirty(); }",
+            [group, visible],
+        )
+        frames(page)
+
+    show("robot", False)
+    ghost_only = shot(page, artifacts, "panda_replay_low_ghost_only")
+    show("ghost", False)
+    empty = shot(page, artifacts, "panda_replay_low_empty")
+    import pinocchio as pin
+
+    robot = reference.robot
+    data = robot.model.createData()
+    pin.forwardKinematics(robot.model, data, log.q[0])
+    origins = [data.oMi[j].translation for j in range(1, robot.model.njoints)]
+    middles = [(a + b) / 2 for a, b in zip(origins[:-1], origins[1:], strict=True)]
+    arm_drawn, ghost_drawn = [], []
+    for X in middles:
+        px = project(reference.camera, X)
+        bg = color(empty, px)
+        arm_drawn.append(bool(np.abs(color(both, px) - bg).sum() > 60))
+        ghost_drawn.append(bool(np.abs(color(ghost_only, px) - bg).sum() > 30))
+    assert sum(arm_drawn) >= len(middles) - 1, f"link middles showing the arm: {arm_drawn}"
+    assert sum(ghost_drawn) >= len(middles) - 1, f"link middles showing the ghost: {ghost_drawn}"
