@@ -14,8 +14,8 @@
    the frame, the one (locally) nearest ``q_start`` (it acts only on a
    redundant arm, e.g. Panda's elbow). pink is not used here: its weighted QP
    stops where the posture cost balances a small frame error (1e-8 .. 1e-6 m,
-   the reference needs 1e-12) and took ~20 QPs (~25 ms) per sample to get there
-   (23 s for Panda's 4 s circle at 200 Hz, against 1.5 s now).
+   the reference needs 1e-12) and took ~23 QPs per sample to get within 1e-6
+   (6.8 s for Panda's 4 s circle at 200 Hz, against 1.8 s now).
 
 The task directions are those the arm can move near ``q_start``: the left
 singular vectors of the task Jacobians at ``q_start`` and two configurations
