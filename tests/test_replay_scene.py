@@ -164,3 +164,23 @@ def test_a_line_is_drawn_through_the_foot_of_the_start_point() -> None:
     T = np.array(viewer.window.decoded("/meshcat/flexjoint/constraints/0")["matrix"]).reshape(4, 4)
     foot = X + (X1 - X)[0] * np.array([1.0, 0.0, 0.0])
     assert np.allclose(T.T[:3, 3], foot, atol=1e-12)
+
+
+def test_a_node_is_shared_only_when_its_source_has_a_mesh_and_until_deleted() -> None:
+    import meshcat
+    import meshcat.geometry as mg
+
+    from flexjoint.viewer._window import RecordingWindow
+
+    window = RecordingWindow()
+    vis = meshcat.Visualizer(window=window)
+    assert not window.share("/meshcat/ghost/a", "/meshcat/links/a", 0xD9D9D9, 0.45)
+    vis["links/a"].set_object(mg.Box([0.1, 0.2, 0.3]))
+    assert window.share("/meshcat/ghost/a", "/meshcat/links/a", 0xD9D9D9, 0.45)
+    assert window.shared == {"meshcat/ghost/a": ("meshcat/links/a", 0xD9D9D9, 0.45)}
+    page = window.get_scene()
+    assert '[[["meshcat", "ghost", "a"], ["meshcat", "links", "a"], 14277081, 0.45]]' in page
+    assert "var flexjoint_ready = false;" in page
+    vis["ghost"].delete()
+    assert window.shared == {}
+    assert "flexjoint_ready" not in window.get_scene()  # a small scene: meshcat's page

@@ -57,10 +57,10 @@ def load_ghost(
     share = getattr(vis.window, "share", None)
     for obj, node, source in zip(ghost_model.geometryObjects, nodes, sources, strict=True):
         is_mesh = bool(obj.meshPath) or mesh_arrays(obj.geometry, faces=False) is not None
-        if share is not None and is_mesh:
-            path, of = vis[node].path.lower(), vis[source].path.lower()
-            share(path, of, hex_color(GHOST_RGBA), GHOST_RGBA[3])
-        elif not ghost_mesh(vis[node], obj.meshPath, GHOST_RGBA):
+        path, of = vis[node].path.lower(), vis[source].path.lower()
+        if share is not None and is_mesh and share(path, of, hex_color(GHOST_RGBA), GHOST_RGBA[3]):
+            continue
+        if not ghost_mesh(vis[node], obj.meshPath, GHOST_RGBA):
             gviz.loadViewerGeometryObject(obj, pin.GeometryType.VISUAL)
 
 

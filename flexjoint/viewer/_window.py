@@ -98,7 +98,9 @@ def scene_html(tree: Any, shared: Mapping[str, tuple[str, int, float]] | None = 
     - ``shared`` maps a node path to ``(source path, colour 0xRRGGBB, opacity)``:
       once the page has loaded the source's mesh, the node gets a clone of it
       (the geometry is stored once) in a Lambert material of that colour.
-      ``flexjoint_ready`` becomes true in the page when every clone is made.
+
+    With either, ``flexjoint_ready`` becomes true in the page once every
+    compressed command is handled and every clone made.
     """
     import json
     import zlib
@@ -128,9 +130,8 @@ def scene_html(tree: Any, shared: Mapping[str, tuple[str, int, float]] | None = 
         else:
             commands.append(create_command(data))
     if large or shared:
+        rows = [[_split(t), _split(s), int(c), float(o)] for t, (s, c, o) in (shared or {}).items()]
         commands.insert(0, f"\nvar flexjoint_pending = {large};\n")
-    if shared:
-        rows = [[_split(t), _split(s), int(c), float(o)] for t, (s, c, o) in shared.items()]
         commands.append(_SHARE.format(shared=json.dumps(rows)))
     js = (Path(VIEWER_ROOT) / "main.min.js").read_text()
     return _HTML.format(mainminjs=js, commands="".join(commands))
@@ -161,8 +162,10 @@ class RecordingWindow:
         self.sent = 0
         self.shared: dict[str, tuple[str, int, float]] = {}
 
-    def share(self, path: str, source: str, color: int, opacity: float) -> None:
+    def share(self, path: str, source: str, color: int, opacity: float) -> bool:
         """Draw node ``path`` with the mesh of node ``source`` (stored once in the page).
+
+        Returns False (and shares nothing) when ``source`` has no object.
 
         Parameters
         ----------
@@ -173,7 +176,13 @@ class RecordingWindow:
         opacity
             In [0, 1] (1: opaque).
         """
+        try:
+            if self.node(source).object is None:
+                return False
+        except KeyError:
+            return False
         self.shared["/".join(_split(path))] = ("/".join(_split(source)), int(color), float(opacity))
+        return True
 
     def send(self, command: Any) -> None:
         """Apply a meshcat command (``SetObject``, ``SetTransform``, ...) to the tree."""
