@@ -11,8 +11,12 @@ from nbclient import NotebookClient
 NOTEBOOKS = sorted((Path(__file__).resolve().parents[1] / "notebooks").glob("*.ipynb"))
 
 
-def test_there_are_two_notebooks() -> None:
-    assert [p.name for p in NOTEBOOKS] == ["01_reproduce_section4.ipynb", "02_your_own_arm.ipynb"]
+def test_there_are_three_notebooks() -> None:
+    assert [p.name for p in NOTEBOOKS] == [
+        "01_reproduce_section4.ipynb",
+        "02_your_own_arm.ipynb",
+        "03_task_space.ipynb",
+    ]
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
