@@ -6,6 +6,10 @@
 - :class:`LiveView`: ``simulate(..., on_tick=LiveView(plant))`` draws a run as
   it is computed, paced to real time.
 - :func:`replay`, :func:`write_replay_html`: play a saved :class:`~flexjoint.RunLog`.
+  An HTML file stores each mesh once (the ghost reuses the links' meshes);
+  ``detail="low"`` draws simplified meshes for a much smaller file. Surfaces
+  are drawn at the run's first contact point; frames the run's robot had
+  beyond its URDF (``model.addFrame``) are re-added from the log.
 
 meshcat is imported only when a viewer is created, so ``import flexjoint``
 and ``import flexjoint.viewer`` work without it.

@@ -4,6 +4,8 @@ Both build the same meshcat ``Animation`` of the whole motion (links,
 rotor ghost, force arrows) over a static scene (constraint surfaces, the
 desired and actual end-effector paths). The HTML file is meshcat's static
 page with that animation inside; it opens from ``file://`` without Python.
+Each mesh is stored in it once and large parts are compressed
+(:func:`~flexjoint.viewer._window.scene_html`).
 """
 
 from __future__ import annotations
