@@ -9,6 +9,8 @@
   :class:`RigidBaselineController`, each owning one :class:`ControllerState`.
 * Gains and references: :class:`MotionGains`, :class:`TorqueGains`,
   :func:`check_gains` (Lemma 1), :class:`GainCheck`, :class:`ConstrainedReference`.
+* One call (:mod:`.recipe`): :func:`two_stage`, :func:`rigid_baseline`,
+  :func:`own_model`, with :class:`Gains`, :class:`Adaptation`, :class:`Robust`.
 """
 
 from typing import Any
@@ -17,8 +19,10 @@ from . import motion as _motion
 from . import torque as _torque
 from .base import ConstantTorque, Controller, ControlOutput
 from .design import design_gains
-from .gains import GainCheck, MotionGains, TorqueGains, check_gains
+from .gains import GainCheck, Gains, MotionGains, TorqueGains, check_gains
 from .motion import AdaptiveMotionStage, ConstrainedMotionStage, RigidMotionStage
+from .options import Adaptation, Robust
+from .recipe import own_model, rigid_baseline, two_stage
 from .reference import ConstrainedReference
 from .rigid import RigidBaselineController
 from .sampled import SampledMargin, sampled_margin
@@ -37,6 +41,7 @@ def __getattr__(name: str) -> Any:
 
 
 __all__ = [
+    "Adaptation",
     "AdaptiveMotionStage",
     "ConstantTorque",
     "ConstrainedMotionStage",
@@ -45,6 +50,7 @@ __all__ = [
     "Controller",
     "ControllerState",
     "GainCheck",
+    "Gains",
     "JointTorqueStage",
     "MotionGains",
     "MotionStage",
@@ -52,6 +58,7 @@ __all__ = [
     "NativeSpec",
     "RigidBaselineController",
     "RigidMotionStage",
+    "Robust",
     "RobustTorqueStage",
     "SampledMargin",
     "TorqueGains",
@@ -59,5 +66,8 @@ __all__ = [
     "TwoStageController",
     "check_gains",
     "design_gains",
+    "own_model",
+    "rigid_baseline",
     "sampled_margin",
+    "two_stage",
 ]
