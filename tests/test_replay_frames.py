@@ -84,3 +84,20 @@ def test_add_frames_refuses_damaged_records() -> None:
     good = {**record, "parent_joint": "wrist_3_joint", "type": "OP_FRAME"}
     assert add_frames(model, [good]) == 1
     assert add_frames(model, [good]) == 0  # already there
+
+
+def test_replay_takes_the_robot_object(tip_run: Path, tmp_path: Path) -> None:
+    log = fj.RunLog.load(tip_run)
+    del log.metadata["added_frames"]  # as a log written before frames were recorded
+    with pytest.raises(
+        fj.ViewerError, match="frame 'tip' is not on the robot rebuilt .* pass robot="
+    ):
+        viewer_for_log(log, server=False, detail="low")
+    from flexjoint.viewer import write_replay_html
+
+    out = write_replay_html(log, tmp_path / "tip.html", detail="low", robot=ur5_with_tip())
+    assert out.stat().st_size > 100_000
+    viewer = viewer_for_log(log, server=False, detail="low", robot=ur5_with_tip())
+    assert viewer.path_frames == ["tip"]
+    with pytest.raises(fj.ViewerError, match="differ from the given robot's"):
+        viewer_for_log(log, server=False, robot=fj.load_example_robot("panda"))

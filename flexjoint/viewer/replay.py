@@ -19,6 +19,7 @@ import numpy as np
 
 from ..exceptions import FlexJointError, ViewerError
 from ..files import write_text
+from ..robot import FlexibleJointRobot
 from ..runlog import RunLog
 from .viewer import GHOST, ROOT, Viewer
 
@@ -54,7 +55,9 @@ def _as_log(log: RunLog | str | Path) -> RunLog:
     raise ViewerError(f"expected a RunLog or the path of a .npz run log, got {type(log).__name__}")
 
 
-def viewer_for_log(log: RunLog | str | Path, **viewer_kwargs: Any) -> Viewer:
+def viewer_for_log(
+    log: RunLog | str | Path, *, robot: FlexibleJointRobot | None = None, **viewer_kwargs: Any
+) -> Viewer:
     """A :class:`Viewer` of the robot and constraints recorded in a run log.
 
     Parameters
@@ -64,19 +67,35 @@ def viewer_for_log(log: RunLog | str | Path, **viewer_kwargs: Any) -> Viewer:
         :class:`~flexjoint.robot.RobotSource` dictionary) and ``"constraints"``.
         Frames the run's robot had beyond its source (``model.addFrame`` in code,
         metadata ``"added_frames"``) are added to the rebuilt robot.
+    robot
+        Show this robot instead of rebuilding it from the log (e.g. the run's own
+        robot object); its joints must be the log's.
     **viewer_kwargs
         Passed to :class:`Viewer` (``server``, ``port``, ``open_browser`` ...).
 
     Raises
     ------
     ViewerError
-        The log does not say which robot it ran, or that robot cannot be rebuilt.
+        The log does not say which robot it ran, or that robot cannot be rebuilt,
+        or ``robot`` has other joints than the log.
     """
     from ..loading import load_robot
     from ..sources import add_frames
 
     log = _as_log(log)
     meta = log.metadata
+    kappa = int(log.lam.shape[1]) if log.lam.ndim == 2 else None
+    constraints = list(meta.get("constraints", []))
+    names = meta.get("joint_names")
+    if robot is not None:
+        if not isinstance(robot, FlexibleJointRobot):
+            raise ViewerError(f"robot must be a FlexibleJointRobot, got {type(robot).__name__}")
+        if names is not None and list(names) != list(robot.joint_names):
+            raise ViewerError(
+                f"the run log's joints {list(names)} differ from the given robot's "
+                f"{list(robot.joint_names)}; pass the robot the run used"
+            )
+        return Viewer(robot, constraints=constraints, kappa=kappa, **viewer_kwargs)
     source = meta.get("robot")
     if not isinstance(source, Mapping) or source.get("kind") in (None, "unknown"):
         raise ViewerError(
@@ -93,14 +112,19 @@ def viewer_for_log(log: RunLog | str | Path, **viewer_kwargs: Any) -> Viewer:
         add_frames(robot.model, meta.get("added_frames", ()))
     except FlexJointError as exc:
         raise ViewerError(f"cannot re-add the frames the run added in code: {exc}") from None
-    names = meta.get("joint_names")
     if names is not None and list(names) != list(robot.joint_names):
         raise ViewerError(
             f"the run log's joints {list(names)} differ from the rebuilt robot's "
             f"{list(robot.joint_names)}; replay it with the flexjoint version that wrote it"
         )
-    kappa = int(log.lam.shape[1]) if log.lam.ndim == 2 else None
-    constraints = list(meta.get("constraints", []))
+    for desc in constraints:
+        frame = desc.get("frame") if isinstance(desc, Mapping) else None
+        if frame is not None and not robot.model.existFrame(str(frame).split("@")[0]):
+            raise ViewerError(
+                f"the run's constraint frame {frame!r} is not on the robot rebuilt from its source "
+                "(added in code by a flexjoint that did not record it?); pass robot= the run's "
+                "robot object, or re-run the simulation with this flexjoint"
+            )
     return Viewer(robot, constraints=constraints, kappa=kappa, **viewer_kwargs)
 
 
@@ -223,7 +247,8 @@ def write_replay_html(
         ``"full"`` (the URDF's meshes) or ``"low"`` (simplified meshes, one colour
         per link: a much smaller file that opens faster).
     **viewer_kwargs
-        Passed to :class:`Viewer` (``ghost``, ``ghost_exaggeration``, ``force_scale``).
+        Passed to :func:`viewer_for_log` (``robot``) and :class:`Viewer` (``ghost``,
+        ``ghost_exaggeration``, ``force_scale``).
 
     Each mesh is stored once (the rotor ghost reuses the links' meshes) and
     large parts are gzip-compressed; the page needs a browser with
@@ -266,6 +291,9 @@ def replay(
         Run seconds per playback second.
     port, open_browser, detail
         As for :class:`Viewer`.
+    **viewer_kwargs
+        Passed to :func:`viewer_for_log` (``robot``: show this robot object) and
+        :class:`Viewer`.
     """
     viewer = viewer_for_log(log, port=port, open_browser=False, **viewer_kwargs)
     try:
