@@ -14,14 +14,10 @@ import pytest
 import flexjoint as fj
 from flexjoint.controllers.design import design_gains
 from flexjoint.controllers.gains import Gains
+from flexjoint.controllers.loops import LoopJoint, motion_loop_radius, torque_loop_radius
 from flexjoint.controllers.recipe import own_model, two_stage
 from flexjoint.controllers.reference import ConstrainedReference
-from flexjoint.controllers.sampled import (
-    JointDrive1,
-    motion_loop_radius,
-    sampled_margin,
-    torque_loop_radius,
-)
+from flexjoint.controllers.sampled import sampled_margin
 from flexjoint.exceptions import DivergenceError, GainError
 from flexjoint.metrics import run_metrics
 from flexjoint.scenarios.table import table_under
@@ -58,8 +54,15 @@ def ur10() -> Case:
 
 def test_notebook_gains_on_ur10_predicted_unstable_and_diverge(ur10) -> None:
     system, model, q0, ref = ur10
+    with pytest.raises(GainError, match=r"wrist_3_joint.*K_lD"):
+        two_stage(model, ref, NOTEBOOK_GAINS)  # refused: the joint and the gain named
     c = two_stage(model, ref, NOTEBOOK_GAINS, allow_unstable_gains=True)
-    assert c.gain_check.ok  # Lemma 1 (continuous time) accepts them ...
+    check = c.gain_check
+    assert check.lemma_ok and not check.sampled_ok  # Lemma 1 accepts them, the sampled check not
+    assert check.sampled is not None and int(np.argmax(check.sampled)) == 5
+    ((joint, gain, value, bound),) = check.limits
+    assert (joint, gain, value) == ("wrist_3_joint", "K_lD", 5.0)
+    assert 0.5 < bound < 2.0  # about 2 D / T = 1.05 N m s/rad (D = 5.3e-4 kg m^2)
     margin = sampled_margin(c, times=[0.0, 1.0])
     assert margin.radius > 1.2  # ... the sampled loop does not
     assert set(margin.joints.tolist()) == {5}  # wrist_3, D = 5.3e-4 kg m^2
@@ -112,7 +115,7 @@ def test_torque_loop_limit_is_K_tD_T_over_I_ts_2() -> None:
     """A slow spring (1/sqrt(I_ts) << 1/T), no damping, Lambda_t -> 0: the r_t loop of
     (21) sampled is ``r_{k+1} = (1 - K_tD T / I_ts) r_k``, on the unit circle at 2."""
     T, I_m, K_s = 1e-3, 1.0, 1.0  # I_ts = 1 s^2
-    d = JointDrive1(np.inf, I_m, 0.0, K_s)
+    d = LoopJoint(np.inf, I_m, 0.0, K_s)
     assert torque_loop_radius(d, 1.9 * (I_m / K_s) / T, 1e-6, T) < 1.0
     assert torque_loop_radius(d, 2.1 * (I_m / K_s) / T, 1e-6, T) > 1.0
 

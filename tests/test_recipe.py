@@ -346,10 +346,11 @@ CLASS_TESTS = {
 
 def test_only_the_recipe_builds_the_wrappers_from_stages() -> None:
     allowed = ROOT / "flexjoint" / "controllers" / "recipe.py"
+    design = ROOT / "flexjoint" / "controllers" / "design.py"  # (17)+(20) to check its gains
     found = []
     for folder in ("flexjoint", "benchmarks", "tests"):
         for path in sorted((ROOT / folder).rglob("*.py")):
-            if path == allowed or path.name in CLASS_TESTS:
+            if path in (allowed, design) or path.name in CLASS_TESTS:
                 continue
             found += _constructions(path)
     assert found == [], f"build controllers with flexjoint.controllers.recipe: {found}"

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from ..controllers.base import Controller
+from ..controllers.design import design_gains
 from ..controllers.recipe import Adaptation, Robust, rigid_baseline, two_stage
 from ..controllers.reference import ConstrainedReference
 from ..drives import Drives, JointDrive
@@ -24,7 +25,6 @@ from ..plant import Plant
 from ..reduced import ConstrainedRobot
 from ..robot import FlexibleJointRobot
 from ..scenarios.constants import (
-    ARM_GAINS,
     IRIS_ADAPTATION_GAIN,
     IRIS_FORCE,
     IRIS_GAINS,
@@ -61,7 +61,9 @@ class Case:
     q_start
         Start configuration (n,) [rad], projected onto the constraint.
     gains
-        Mapping ``K_lD, Lambda_l, k_I, K_tD, Lambda_t`` (see :class:`~flexjoint.controllers.Gains`).
+        Mapping ``K_lD, Lambda_l, k_I, K_tD, Lambda_t`` (see :class:`~flexjoint.controllers.Gains`),
+        or ``"auto"``: designed once for the true arm, its reference and a 1 ms period
+        (:func:`~flexjoint.controllers.design.design_gains`); :attr:`gains` then holds them.
     wrong
         ``robot.scaled`` keywords of the wrong (adaptive) model.
     adaptation_gain
@@ -76,7 +78,7 @@ class Case:
         load: Callable[[], FlexibleJointRobot],
         system: Callable[[FlexibleJointRobot], ConstrainedRobot],
         q_start: np.ndarray,
-        gains: Mapping[str, Any],
+        gains: Mapping[str, Any] | str,
         wrong: Mapping[str, Any],
         adaptation_gain: float,
         trajectory: Callable[[np.ndarray], Trajectory],
@@ -89,6 +91,9 @@ class Case:
         self.x0 = self.plant.state(self.q0)
         self.n, self.kappa = truth.n, truth.kappa
         self.trajectory = trajectory(self.q0[truth.independent])
+        if isinstance(gains, str):  # "auto": designed once, on the true arm and its reference
+            designed = design_gains(truth, 1e-3, reference=self.reference(truth))
+            self.gains = designed.as_dict()
 
     def model(self, wrong: bool = False) -> ConstrainedRobot:
         """A fresh controller's model: its own robot on the constraint, never the plant's object.
@@ -155,7 +160,7 @@ def plane_case(
         load,
         lambda r: ConstrainedRobot(r, plane, q_ref=q0),
         q0,
-        ARM_GAINS,
+        "auto",  # designed for the arm and the period (controllers.design)
         arm_wrong(probe.n),
         REPLAY_ADAPTATION_GAIN,
         lambda q1: Polynomial(q1, q1 + 0.1, 2.0),

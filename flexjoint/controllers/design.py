@@ -1,7 +1,7 @@
 """Gains designed for the arm and the control period: :func:`design_gains`.
 
 The rule (derived in docs/gain_design.md): each joint's loop is a link of
-effective inertia ``a_j`` (along the constraint, :func:`~.sampled.effective_inertia`)
+effective inertia ``a_j`` (along the constraint, :func:`~.loops.effective_inertia`)
 on a spring and a rotor, closed once per period ``T`` through the motion law (17)
 and the torque law (20) with the input held. Every loop is given both poles of its
 continuous-time error dynamics at one rate ``omega``:
@@ -11,7 +11,7 @@ continuous-time error dynamics at one rate ``omega``:
 * motion loop (19): ``K_lD,j / a_j = Lambda_l = omega_l``, and ``k_I = omega_l``.
 
 ``omega_t`` and then ``omega_l`` of each joint are the largest rates whose sampled
-loop (:func:`~.sampled.joint_loops`, exact under the zero-order hold) stays stable
+loop (:func:`~.loops.joint_loops`, exact under the zero-order hold) stays stable
 with every gain multiplied by ``margin`` (a gain margin: the loop also survives an
 inertia ``margin`` times smaller than the model's). Then the motion gains are scaled
 down so that no mode of ``A^-1 L^T K_lD L`` (the coupled arm, (19)) is faster than
@@ -29,23 +29,27 @@ import numpy as np
 from ..exceptions import ControllerError, GainError
 from ..reduced import ConstrainedRobot
 from .gains import Gains, check_gains
-from .motion import ConstrainedMotionStage
-from .reference import ConstrainedReference
-from .sampled import (
-    JointDrive1,
+from .loops import (
+    LoopJoint,
     effective_inertia,
     joint_loop_matrix,
     radius,
-    sampled_margin,
     torque_loop_radius,
 )
+from .motion import ConstrainedMotionStage
+from .reference import ConstrainedReference
+from .sampled import sampled_margin
 from .torque import JointTorqueStage
 from .two_stage import DERIVATIVES, TwoStageController
 
 #: The rates tried, as multiples of 1/T (a geometric grid, refined by bisection).
-_GRID = np.geomspace(1e-4, 3.0, 40)
+_GRID = np.geomspace(1e-4, 3.0, 32)
+#: Lemma 1 is met with this factor to spare: K_lD >= spare / (4 Lambda_t^2 K_tD).
+_LEMMA_SPARE = 1.5
+#: A torque rate is taken if its motion loop is at least this fraction of the fastest.
+_NEAR = 0.8
 #: Torque-loop rates tried, as fractions of the fastest one the margin allows.
-_TORQUE_FRACTIONS = (1.0, 0.85, 0.7, 0.55, 0.4, 0.3, 0.2)
+_TORQUE_FRACTIONS = tuple(np.geomspace(1.0, 0.01, 14))
 
 
 def _largest(stable: Any, T: float) -> float:
@@ -62,7 +66,7 @@ def _largest(stable: Any, T: float) -> float:
         return 0.0
     if bad is None:
         return good
-    for _ in range(20):
+    for _ in range(16):
         mid = 0.5 * (good + bad)
         good, bad = (mid, bad) if stable(mid) else (good, mid)
     return good
@@ -163,10 +167,10 @@ def design_gains(
     n = system.n
     K_tD, Lam_t, omega_l = np.zeros(n), np.zeros(n), np.zeros(n)
     for j in range(n):
-        d = JointDrive1(float(a[j]), float(I_m[j]), float(B_m[j]), float(K_s[j]))
+        d = LoopJoint(float(a[j]), float(I_m[j]), float(B_m[j]), float(K_s[j]))
         I_ts, B_ts = d.I_m / d.K_s, d.B_m / d.K_s
 
-        def torque_ok(w: float, d: JointDrive1 = d, I_ts: float = I_ts, B_ts: float = B_ts) -> bool:
+        def torque_ok(w: float, d: LoopJoint = d, I_ts: float = I_ts, B_ts: float = B_ts) -> bool:
             k, lam = _torque_gains(w, I_ts, B_ts)
             return torque_loop_radius(d, m * k, m * lam, T) < 1.0
 
@@ -179,17 +183,21 @@ def design_gains(
         if np.isinf(d.a):
             K_tD[j], Lam_t[j] = _torque_gains(w_t, I_ts, B_ts)
             continue
-        best = (0.0, 0.0)  # (omega_l, omega_t): the fastest motion loop over torque rates
+        tried = []  # (omega_l, omega_t) for each torque rate
         for f in _TORQUE_FRACTIONS:
             kt, lt = _torque_gains(f * w_t, I_ts, B_ts)
+            k_min = _LEMMA_SPARE / (4.0 * lt * lt * kt)  # Lemma 1: K_lD > 1/(4 Lambda_t^2 K_tD)
 
-            def joint_ok(w: float, d: JointDrive1 = d, kt: float = kt, lt: float = lt) -> bool:
-                g = (m * w * d.a, m * w, m * kt, m * lt)
+            def joint_ok(
+                w: float, d: LoopJoint = d, kt: float = kt, lt: float = lt, k0: float = k_min
+            ) -> bool:
+                g = (m * max(w * d.a, k0), m * w, m * kt, m * lt)
                 return radius(joint_loop_matrix(d, g, T, derivatives)) < 1.0
 
-            w_l = min(_largest(joint_ok, T), cap)
-            if w_l > best[0] * 1.02:
-                best = (w_l, f * w_t)
+            tried.append((min(_largest(joint_ok, T), cap), f * w_t))
+        # the fastest torque loop whose motion loop is within _NEAR of the fastest one
+        top = max(w for w, _ in tried)
+        best = next((w, wt) for w, wt in tried if w >= _NEAR * top)
         omega_l[j] = best[0]
         K_tD[j], Lam_t[j] = _torque_gains(best[1] or w_t, I_ts, B_ts)
         if omega_l[j] == 0.0:
@@ -203,10 +211,10 @@ def design_gains(
     K_lD = omega_l * np.where(moving, a, 0.0)
     K_lD[~moving] = w_slow * np.diag(robot.mass_matrix(Q[0]))[~moving]
     K_lD /= _coupling(system, Q, K_lD, omega_l)
-    # Lemma 1: Lambda_t^2 K_tD > 1 / (4 K_lD); raise K_lD where needed (x1.5 to spare)
-    K_lD = np.maximum(K_lD, 1.5 / (4.0 * Lam_t**2 * K_tD))
+    # Lemma 1: Lambda_t^2 K_tD > 1 / (4 K_lD); raise K_lD where needed (with some to spare)
+    K_lD = np.maximum(K_lD, _LEMMA_SPARE / (4.0 * Lam_t**2 * K_tD))
     for j in map(int, np.flatnonzero(moving)):
-        d = JointDrive1(float(a[j]), float(I_m[j]), float(B_m[j]), float(K_s[j]))
+        d = LoopJoint(float(a[j]), float(I_m[j]), float(B_m[j]), float(K_s[j]))
         g = (m * K_lD[j], m * omega_l[j], m * K_tD[j], m * Lam_t[j])
         if radius(joint_loop_matrix(d, g, T, derivatives)) >= 1.0:
             raise GainError(

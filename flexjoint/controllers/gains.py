@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from ..exceptions import GainError
+from .loops import effective_inertia, joint_loops, limiting_gain
 
 
 def diagonal(value: Any, size: int, name: str, *, allow_zero: bool = False) -> np.ndarray:
@@ -227,6 +228,17 @@ class Gains:
             )
         return cls.make(n, kappa, **dict(gains))
 
+    def as_dict(self) -> dict[str, np.ndarray]:
+        """The five gains by name (:data:`GAIN_KEYS`); :meth:`from_mapping` inverts it."""
+        m, t = self.motion, self.torque
+        return {
+            "K_lD": m.K_lD,
+            "Lambda_l": m.Lambda_l,
+            "k_I": m.k_I,
+            "K_tD": t.K_tD,
+            "Lambda_t": t.Lambda_t,
+        }
+
     def check(self) -> GainCheck:
         """The Lemma 1 check of these gains (:func:`check_gains`)."""
         return check_gains(self.motion, self.torque)
@@ -234,34 +246,108 @@ class Gains:
 
 @dataclass(frozen=True)
 class GainCheck:
-    """Result of the Lemma 1 check ``Lambda_t K_tD Lambda_t > 1/4 K_lD^-1``.
+    """Result of the gain check: Lemma 1 and, when given a system and a period, the sampled loop.
 
     Attributes
     ----------
     margins
-        Per joint ``Lambda_t,i^2 K_tD,i - 1 / (4 K_lD,i)`` (n,); all > 0 passes.
+        Per joint ``Lambda_t,i^2 K_tD,i - 1 / (4 K_lD,i)`` (n,); all > 0 passes Lemma 1.
     q_min_eig
-        Smallest eigenvalue of Q of eq. (24) (> 0 iff the check passes).
+        Smallest eigenvalue of Q of eq. (24) (> 0 iff Lemma 1 passes).
+    sampled
+        Spectral radius of each joint's sampled loop (n,) under the zero-order hold
+        (:func:`~flexjoint.controllers.loops.joint_loops`; < 1 is stable), or None
+        when no system and period were given.
+    period
+        The control period [s] of ``sampled`` (None without it).
+    limits
+        For each joint whose sampled loop is unstable: ``(joint, gain name, value,
+        largest stable value)`` of the gain that limits it (the one that needs the
+        smallest reduction).
     """
 
     margins: np.ndarray
     q_min_eig: float
+    sampled: np.ndarray | None = None
+    period: float | None = None
+    limits: tuple[tuple[str, str, float, float], ...] = ()
+
+    @property
+    def lemma_ok(self) -> bool:
+        """True when Q > 0 (Lemma 1, the continuous-time loop)."""
+        return bool(np.all(self.margins > 0))
+
+    @property
+    def sampled_ok(self) -> bool:
+        """True when every joint's sampled loop is stable (or it was not checked)."""
+        return self.sampled is None or bool(np.all(self.sampled < 1.0))
 
     @property
     def ok(self) -> bool:
-        """True when Q > 0."""
-        return bool(np.all(self.margins > 0))
+        """True when Lemma 1 passes and the sampled loops (if checked) are stable."""
+        return self.lemma_ok and self.sampled_ok
+
+    @property
+    def advice(self) -> str:
+        """What to change when the check fails."""
+        if not self.sampled_ok:
+            return (
+                "; ".join(
+                    f"lower {gain} of joint {joint!r} below {best:.4g} (it is {value:.4g})"
+                    for joint, gain, value, best in self.limits
+                )
+                + " (or design the gains: flexjoint.controllers.design.design_gains)"
+            )
+        return "raise Lambda_t or K_tD or K_lD"
 
     def __str__(self) -> str:
-        verdict = "passes" if self.ok else "FAILS"
-        return (
+        verdict = "passes" if self.lemma_ok else "FAILS"
+        text = (
             f"Lemma 1 {verdict}: margins Lambda_t K_tD Lambda_t - K_lD^-1/4 = "
             f"{np.array2string(self.margins, precision=4)}, lambda_min(Q) = {self.q_min_eig:.4g}"
         )
+        if self.sampled is not None:
+            verdict = "stable" if self.sampled_ok else "UNSTABLE"
+            text += (
+                f"; sampled loop at T = {self.period:g} s {verdict}: joint spectral radii "
+                f"{np.array2string(self.sampled, precision=4)}"
+            )
+            for joint, gain, value, best in self.limits:
+                text += f"; joint {joint!r} is limited by {gain} = {value:.4g} (stable below "
+                text += f"{best:.4g})"
+        return text
 
 
-def check_gains(motion: MotionGains, torque: TorqueGains) -> GainCheck:
-    """Check Lemma 1: ``Q = [[K_lD, -I/2], [-I/2, Lambda_t K_tD Lambda_t]] > 0``."""
+def check_gains(
+    motion: MotionGains,
+    torque: TorqueGains,
+    *,
+    system: Any = None,
+    period: float | None = None,
+    configurations: Any = None,
+    derivatives: str = "difference",
+) -> GainCheck:
+    """Check Lemma 1 and, given ``system`` and ``period``, each joint's sampled loop.
+
+    Lemma 1: ``Q = [[K_lD, -I/2], [-I/2, Lambda_t K_tD Lambda_t]] > 0`` (eq. (24)).
+    Sampled: each joint's loop (link of effective inertia along the constraint at
+    ``configurations``, spring, rotor, the laws (17) and (20) and the differencing of
+    ``tau_sd``) under the zero-order hold of ``period`` [s]
+    (:func:`~flexjoint.controllers.loops.joint_loops`, docs/gain_design.md); about a
+    millisecond per configuration and joint.
+
+    Parameters
+    ----------
+    system
+        The controller's :class:`~flexjoint.reduced.ConstrainedRobot` (None: Lemma 1 only).
+    period
+        Control period [s] (needed with ``system``).
+    configurations
+        Configurations (N, n) [rad] for the inertia (default: the system's neutral one
+        projected onto the constraint).
+    derivatives
+        ``"difference"`` or ``"model"``: how the controller gets ``tau_sd'``, ``tau_sd''``.
+    """
     if motion.K_lD.shape != torque.K_tD.shape:
         raise GainError(
             f"K_lD has {motion.K_lD.size} entries but K_tD has {torque.K_tD.size}; "
@@ -270,7 +356,26 @@ def check_gains(motion: MotionGains, torque: TorqueGains) -> GainCheck:
     n = motion.K_lD.size
     Q22 = torque.Lambda_t**2 * torque.K_tD
     Q = np.block([[np.diag(motion.K_lD), -0.5 * np.eye(n)], [-0.5 * np.eye(n), np.diag(Q22)]])
-    return GainCheck(Q22 - 0.25 / motion.K_lD, float(np.linalg.eigvalsh(Q)[0]))
+    margins, q_min = Q22 - 0.25 / motion.K_lD, float(np.linalg.eigvalsh(Q)[0])
+    if system is None:
+        return GainCheck(margins, q_min)
+    if period is None or not (np.isfinite(period) and period > 0):
+        raise GainError(f"the sampled check needs a period > 0 [s], got {period!r}")
+    period = float(period)
+    Qs = system.project(system.robot.neutral()) if configurations is None else configurations
+    a = effective_inertia(system, Qs)
+    r = system.robot
+    drives = (r.rotor_inertia, r.rotor_damping, r.stiffness)
+    lam_l = np.full(n, float(np.max(motion.Lambda_l)))
+    lam_l[system.independent] = motion.Lambda_l
+    gains = [motion.K_lD, lam_l, torque.K_tD, torque.Lambda_t]
+    loops = joint_loops(drives, a, (gains[0], gains[1], gains[2], gains[3]), period, derivatives)
+    radii = np.maximum(loops.joint, np.maximum(loops.torque, loops.motion))
+    limits = []
+    for j in np.flatnonzero(radii >= 1.0):
+        limits.append(limiting_gain(drives, a, gains, int(j), period, derivatives))
+    named = tuple((r.joint_names[j], g, v, b) for j, g, v, b in limits)
+    return GainCheck(margins, q_min, radii, float(period), named)
 
 
 __all__ = [

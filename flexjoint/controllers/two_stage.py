@@ -34,6 +34,7 @@ from .base import ControlOutput
 from .composed import ComposedController
 from .gains import GainCheck, check_gains
 from .native_step import NativeStep, native_reason
+from .sampled import reference_configurations
 from .stages import MotionStage, TorqueStage
 from .state import ControllerState
 
@@ -90,10 +91,17 @@ class TwoStageController(ComposedController):
             raise ControllerError(
                 f"motion stage has {motion.system.n} joints, torque stage {torque.robot.n}"
             )
-        self.gain_check: GainCheck = check_gains(motion.gains, torque.gains)
+        self.gain_check: GainCheck = check_gains(
+            motion.gains,
+            torque.gains,
+            system=motion.system,
+            period=period,
+            configurations=reference_configurations(motion.reference),
+            derivatives=derivatives,
+        )  # Lemma 1 and each joint's sampled loop (docs/gain_design.md)
         if not self.gain_check.ok and not allow_unstable_gains:
             raise GainError(
-                f"{self.gain_check}; raise Lambda_t or K_tD or K_lD, or pass "
+                f"{self.gain_check}; {self.gain_check.advice}, or pass "
                 "allow_unstable_gains=True to build it anyway"
             )
         self.motion = motion

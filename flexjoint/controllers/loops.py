@@ -1,0 +1,262 @@
+"""Each joint's sampled loop alone: linear, exact under the zero-order hold (docs/gain_design.md).
+
+A joint's loop is its link (effective inertia ``a_j`` along the constraint,
+:func:`effective_inertia`), its spring and its rotor, closed once per period ``T``
+through the motion law (17), the differencing of ``tau_sd`` and the torque law
+(20), with the input held: a ``6 x 6`` tick matrix (:func:`joint_loop_matrix`).
+The two stages alone: the torque loop with the link held
+(:func:`torque_loop_radius`) and the motion loop with an ideal torque
+(:func:`motion_loop_radius`). Microseconds per joint:
+:func:`~flexjoint.controllers.gains.check_gains` runs :func:`joint_loops` when given
+a system and a period, and :func:`limiting_gain` names the gain that limits an
+unstable joint; :func:`~flexjoint.controllers.design.design_gains` places the loops.
+The whole coupled loop is :func:`~flexjoint.controllers.sampled.sampled_margin`.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import scipy.linalg
+
+from ..reduced import ConstrainedRobot
+
+
+def zoh(A: np.ndarray, B: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:
+    """``Phi = exp(A T)``, ``Gamma = int_0^T exp(A s) ds B`` of ``x' = A x + B u``, u held."""
+    n, m = B.shape
+    E = np.zeros((n + m, n + m))
+    E[:n, :n], E[:n, n:] = A * T, B * T
+    F = scipy.linalg.expm(E)
+    return F[:n, :n], F[:n, n:]
+
+
+def radius(M: np.ndarray) -> float:
+    """Spectral radius of a square matrix (0 for an empty one)."""
+    return float(np.max(np.abs(np.linalg.eigvals(M)))) if M.size else 0.0
+
+
+@functools.lru_cache(maxsize=4096)
+def _joint_plant(a: float, I_m: float, B_m: float, K_s: float, T: float) -> tuple[Any, Any]:
+    """``Phi``, ``Gamma`` of one joint's link, spring and rotor over ``T`` (cached)."""
+    ka = 0.0 if np.isinf(a) else K_s / a
+    A = np.array(
+        [[0, 1, 0, 0], [-ka, 0, ka, 0], [0, 0, 0, 1], [K_s / I_m, 0, -K_s / I_m, -B_m / I_m]]
+    )
+    return zoh(A, np.array([[0.0], [0.0], [0.0], [1.0 / I_m]]), T)
+
+
+@dataclass(frozen=True)
+class LoopJoint:
+    """One joint's drive and effective link inertia, for :func:`joint_loop_matrix`.
+
+    Attributes
+    ----------
+    a
+        Effective link inertia [kg m^2] (``inf``: the link does not move).
+    I_m, B_m, K_s
+        Rotor inertia [kg m^2], rotor damping [N m s/rad], spring stiffness [N m/rad].
+    """
+
+    a: float
+    I_m: float
+    B_m: float
+    K_s: float
+
+
+def joint_loop_matrix(
+    drive: LoopJoint, gains: tuple[float, float, float, float], T: float, derivatives: str
+) -> np.ndarray:
+    """The tick matrix of one joint's closed loop (6, 6) about rest.
+
+    State ``(p, p', q_m, q_m', tau_sd_prev, tau_sd'_prev)`` (deviations); ``gains`` =
+    ``(K_lD, Lambda_l, K_tD, Lambda_t)``. The tick: ``tau_sd`` of (17), its
+    derivatives by backward differences (``"difference"``) or the chain rule through
+    the model (``"model"``), ``u`` of (20); then the link ``a p'' = tau_s`` and the
+    rotor ``I_m q_m'' + B_m q_m' + tau_s = u`` over ``T`` with ``u`` held.
+    """
+    a, I_m, B_m, K_s = drive.a, drive.I_m, drive.B_m, drive.K_s
+    K_l, lam_l, K_t, lam_t = gains
+    Phi, Gam = _joint_plant(a, I_m, B_m, K_s, T)
+    I_ts, B_ts = I_m / K_s, B_m / K_s
+    inv_a = 0.0 if np.isinf(a) else 1.0 / a
+    c_v = 0.0 if np.isinf(a) else a * lam_l + K_l  # tau_sd = -c_v p' - c_p p
+    c_p = 0.0 if np.isinf(a) else K_l * lam_l
+    X = np.eye(6)  # row i: state component i as a function of the state (the columns)
+    p, v, qm, vm, tau_prev, d1_prev = X
+    s, ds = K_s * (qm - p), K_s * (vm - v)
+    ddq = s * inv_a
+    tau_sd = -c_v * v - c_p * p
+    if derivatives == "model":
+        d1 = -c_v * ddq - c_p * v
+        d2 = -c_v * ds * inv_a - c_p * ddq
+    else:
+        d1 = (tau_sd - tau_prev) / T
+        d2 = (d1 - d1_prev) / T
+    v_t = d1 - lam_t * (s - tau_sd)
+    dv_t = d2 - lam_t * (ds - d1)
+    u = I_ts * dv_t + B_ts * v_t + I_m * ddq + B_m * v + s - K_t * (ds - v_t)
+    M = np.empty((6, 6))
+    M[:4] = Phi @ X[:4] + np.outer(Gam[:, 0], u)
+    M[4], M[5] = tau_sd, d1
+    return M
+
+
+def torque_loop_radius(drive: LoopJoint, K_tD: float, Lambda_t: float, T: float) -> float:
+    """Spectral radius of the torque loop alone (link held, ``tau_sd`` constant)."""
+    held = LoopJoint(np.inf, drive.I_m, drive.B_m, drive.K_s)
+    M = joint_loop_matrix(held, (0.0, 0.0, K_tD, Lambda_t), T, "model")
+    return radius(M[2:4, 2:4])
+
+
+def motion_loop_radius(a: float, K_lD: float, Lambda_l: float, T: float) -> float:
+    """Spectral radius of the motion loop alone: ``a p'' = tau_sd`` held (an ideal torque)."""
+    if np.isinf(a):
+        return 0.0
+    Phi = np.array([[1.0, T], [0.0, 1.0]])
+    Gam = np.array([T * T / (2 * a), T / a])
+    return radius(Phi + np.outer(Gam, [-K_lD * Lambda_l, -(a * Lambda_l + K_lD)]))
+
+
+def effective_inertia(system: ConstrainedRobot, configurations: np.ndarray) -> np.ndarray:
+    """Smallest effective link inertia ``a_j = 1 / (L A^-1 L^T)_jj`` (n,) [kg m^2] over q.
+
+    ``A = L^T D L`` is the reduced inertia of (19); ``L A^-1 L^T`` is the joint
+    mobility of the constrained arm, so ``a_j`` is the inertia that a torque on joint
+    j alone meets with the other joints free along the constraint (``inf``: joint j
+    does not move along the constraint).
+    """
+    Q = np.atleast_2d(np.asarray(configurations, dtype=float))
+    out = np.full(system.n, np.inf)
+    for q in Q:
+        L = system.L(q)
+        D = system.robot.mass_matrix(q)
+        mob = np.diag(L @ np.linalg.solve(L.T @ D @ L, L.T))
+        scale = float(np.max(np.diag(D)))
+        with np.errstate(divide="ignore"):
+            a = np.where(mob > 1e-9 / scale, 1.0 / np.maximum(mob, 1e-300), np.inf)
+        out = np.minimum(out, a)
+    return out
+
+
+@dataclass(frozen=True)
+class JointLoops:
+    """Spectral radii of each joint's sampled loop (:func:`joint_loops`), (n,) each.
+
+    Attributes
+    ----------
+    joint
+        The whole joint loop (both stages and the differencing).
+    torque
+        The torque loop alone (link held).
+    motion
+        The motion loop alone (ideal torque).
+    inertia
+        The effective link inertias ``a_j`` [kg m^2] used.
+    """
+
+    joint: np.ndarray
+    torque: np.ndarray
+    motion: np.ndarray
+    inertia: np.ndarray
+
+    @property
+    def worst(self) -> float:
+        """The largest radius of any loop (< 1: every joint's loop is stable)."""
+        return float(max(self.joint.max(), self.torque.max(), self.motion.max()))
+
+
+def joint_loops(
+    drives: tuple[np.ndarray, np.ndarray, np.ndarray],
+    inertia: np.ndarray,
+    gains: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    T: float,
+    derivatives: str = "difference",
+) -> JointLoops:
+    """Per-joint sampled loop radii from the drives ``(I_m, B_m, K_s)`` and the inertias ``a_j``.
+
+    ``gains = (K_lD, Lambda_l_j, K_tD, Lambda_t)``, each (n,) per joint (``Lambda_l``
+    of the joint's independent coordinate, or the largest one for a dependent joint).
+    """
+    I_m, B_m, K_s = (np.asarray(d, dtype=float) for d in drives)
+    n = I_m.size
+    out = np.zeros((3, n))
+    for j in range(n):
+        d = LoopJoint(float(inertia[j]), float(I_m[j]), float(B_m[j]), float(K_s[j]))
+        g = tuple(float(x[j]) for x in gains)
+        out[1, j] = torque_loop_radius(d, g[2], g[3], T)
+        if np.isinf(d.a):  # the link does not move: only the torque loop is left
+            out[0, j] = out[1, j]
+        else:
+            out[0, j] = radius(joint_loop_matrix(d, g, T, derivatives))  # type: ignore[arg-type]
+        out[2, j] = motion_loop_radius(d.a, g[0], g[1], T)
+    return JointLoops(out[0], out[1], out[2], np.asarray(inertia, dtype=float).copy())
+
+
+#: The gains of one joint's loop, in the order of :func:`joint_loops`.
+LOOP_GAINS: tuple[str, ...] = ("K_lD", "Lambda_l", "K_tD", "Lambda_t")
+
+
+def limiting_gain(
+    drives: tuple[np.ndarray, np.ndarray, np.ndarray],
+    inertia: np.ndarray,
+    gains: list[np.ndarray],
+    j: int,
+    T: float,
+    derivatives: str = "difference",
+) -> tuple[int, str, float, float]:
+    """The gain that limits joint ``j``'s unstable sampled loop: ``(j, name, value, bound)``.
+
+    For each of :data:`LOOP_GAINS` alone, the largest value below the current one
+    that makes the joint's loops stable (bisection on a factor in (0, 1)); the gain
+    that needs the smallest reduction limits the loop (``bound`` 0: lowering it alone
+    does not help).
+    """
+    d = LoopJoint(float(inertia[j]), *(float(x[j]) for x in drives))
+    g0 = [float(x[j]) for x in gains]
+
+    def stable(k: int, f: float) -> bool:
+        g = list(g0)
+        g[k] *= f
+        whole = (
+            0.0
+            if np.isinf(d.a)
+            else radius(joint_loop_matrix(d, (g[0], g[1], g[2], g[3]), T, derivatives))
+        )
+        return (
+            whole < 1.0
+            and torque_loop_radius(d, g[2], g[3], T) < 1.0
+            and motion_loop_radius(d.a, g[0], g[1], T) < 1.0
+        )
+
+    best: tuple[float, int] = (0.0, 2 if np.isinf(d.a) else 0)
+    for k in range(4):
+        lo, hi = 0.0, 1.0
+        if not stable(k, 1e-3):
+            continue
+        lo = 1e-3
+        for _ in range(30):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if stable(k, mid) else (lo, mid)
+        if lo > best[0]:
+            best = (lo, k)
+    f, k = best
+    return j, LOOP_GAINS[k], g0[k], f * g0[k]
+
+
+__all__ = [
+    "LOOP_GAINS",
+    "JointLoops",
+    "LoopJoint",
+    "effective_inertia",
+    "joint_loop_matrix",
+    "joint_loops",
+    "limiting_gain",
+    "motion_loop_radius",
+    "radius",
+    "torque_loop_radius",
+    "zoh",
+]
