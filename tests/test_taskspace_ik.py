@@ -124,6 +124,10 @@ def test_planar_arm_free_and_held_orientation(backend: str) -> None:
     check_on_path(free)
     held = fj.task_space_reference(system, path, 5.0, q_start=PLANAR_Q)
     check_on_path(held)
+    waypoints = p + np.array([[0, 0, 0], [0.01, 0, 0], [0.025, 0, 0], [0.04, 0, 0]])
+    check_on_path(
+        fj.task_space_reference(system, fj.WaypointPath(waypoints, speed=0.05), q_start=PLANAR_Q)
+    )
     R0 = rotations(held, np.array([0.0]))[0]
     for R in rotations(held, held.times):
         assert np.max(np.abs(pin.log3(R @ R0.T))) < TOL
@@ -155,6 +159,10 @@ def test_joint_reference_is_c4_across_knots() -> None:
         left, right = spline.evaluate(b - h)[4], spline.evaluate(b + h)[4]
         # a jump of the 4th derivative would stay O(1) as h -> 0; continuity leaves O(h q^(5))
         assert np.max(np.abs(right - left)) <= 4 * h * max(d5, 1.0), i
+    # the 4th-derivative row is the finite difference of the 3rd, across knots too
+    for b in breaks[5:-5:7]:
+        fd = (spline.evaluate(b + 1e-5)[3] - spline.evaluate(b - 1e-5)[3]) / 2e-5
+        np.testing.assert_allclose(fd, spline.evaluate(b)[4], rtol=1e-4, atol=1e-6 * d5)
     for t in (0.0, 1.0):
         inside = spline.evaluate(t + (h if t == 0.0 else -h))
         # derivatives 1..4 -> 0 at the ends: O(h^(5-k)) for the k-th
