@@ -59,17 +59,20 @@ class TaskSpaceReference(ConstrainedReference):
     def tool_positions(self, times: Any) -> np.ndarray:
         """World position (N, 3) [m] of :attr:`frame` along the reference at ``times`` (N,) [s].
 
-        Forward kinematics of ``q_d = [q_d^1; sigma(q_d^1)]``: compare with
-        ``path.positions(times)`` for the reference's own tool-path error.
+        Forward kinematics of ``q_d = [q_d^1; sigma(q_d^1)]`` (``times`` in order, sigma
+        warm-started from the start): compare with ``path.positions(times)`` for the
+        reference's own tool-path error.
         """
         robot = self.system.robot
         data = robot.model.createData()
         fid = robot.frame_id(self.frame)
         out = []
+        guess = self._q2_guess.copy()  # from the start's warm start; then leave it as it was
+        self.reset()
         for q in self.full_configurations(np.asarray(times, dtype=float)):
             pin.framesForwardKinematics(robot.model, data, q)
             out.append(np.array(data.oMf[fid].translation))
-        self.reset()
+        self._q2_guess = guess
         return np.array(out).reshape(-1, 3)
 
 
