@@ -165,3 +165,45 @@ def test_other_multi_dof_joints_are_refused_with_the_fix() -> None:
     model.appendBodyToJoint(jid, pin.Inertia.Random(), pin.SE3.Identity())
     with pytest.raises(fj.RobotModelError, match="'ball'.*lock it"):
         fj.FlexibleJointRobot(model, fj.Drives.uniform(["ball"], DRIVE))
+
+
+@pytest.fixture(scope="module")
+def kinova_runs() -> dict[str, object]:
+    """Kinova (3 continuous joints) pressing 10 N on a plane while its free joints move 0.05 rad."""
+    from flexjoint.controllers.gains import Gains
+    from flexjoint.controllers.recipe import two_stage
+
+    logs = {}
+    for backend in ("python", "native"):
+        if backend == "native" and not fj.native.available():
+            continue
+        kinova = load_example_robot("kinova")
+        q0 = np.array([0.0, 2.9, 1.3, -2.07, 1.4, 0.0])
+        tool = "j2s6s200_end_effector"
+        data = kinova.model.createData()
+        pin.framesForwardKinematics(kinova.model, data, q0)
+        p = np.array(data.oMf[kinova.frame_id(tool)].translation)
+        system = fj.ConstrainedRobot(kinova, fj.Plane(tool, p, (0.0, 0.0, 1.0)), q_ref=q0)
+        plant = fj.Plant(system, backend=backend)
+        free = list(system.independent)
+        path = fj.Polynomial(list(q0[free]), list(q0[free] + 0.05), 1.0)
+        reference = fj.ConstrainedReference(system, path, 10.0, q_guess=q0)
+        gains = Gains.make(6, 1, K_lD=0.5, Lambda_l=10.0, k_I=5.0, K_tD=0.002, Lambda_t=30.0)
+        controller = two_stage(system, reference, gains, backend=backend)
+        log = fj.simulate(plant, controller, plant.state(q0), 2.0, progress=False)
+        logs[backend] = (plant.backend, controller.backend, log)
+    return logs
+
+
+def test_kinova_tracks_on_a_plane_alike_on_both_backends(kinova_runs, backend) -> None:
+    from flexjoint.metrics import run_metrics
+
+    plant_backend, controller_backend, log = kinova_runs[backend]
+    assert plant_backend == controller_backend == backend
+    m = run_metrics(log, settle=1.5)
+    assert m.status == "stable", m.reason
+    assert m.max_tracking_error < 1e-3 and m.max_force_error < 0.1  # 1 % of 10 N
+    if backend == "native":
+        python = kinova_runs["python"][2]
+        np.testing.assert_allclose(log.q, python.q, rtol=0, atol=1e-8)
+        np.testing.assert_allclose(log.lam, python.lam, rtol=0, atol=1e-6)
