@@ -9,6 +9,7 @@ logged q on a freshly loaded robot).
 from __future__ import annotations
 
 import functools
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -158,3 +159,18 @@ def test_bad_paths_are_refused_with_one_line_and_exit_2(
     assert err.startswith("flexjoint: error: ") and expect in err and err.count("\n") == 1
     if bad != "out-is-a-file":
         assert not out.exists()  # nothing drawn before every run log was read
+
+
+def test_a_run_without_a_robot_source_takes_the_robot_given(
+    runs: tuple[Path, Path], tmp_path: Path
+) -> None:
+    log = fj.RunLog.load(runs[0])
+    log.metadata["robot"] = {"kind": "unknown"}  # e.g. a robot built in code
+    with pytest.warns(UserWarning, match="iris-known: no tool path .*no usable robot source"):
+        written = plot_runs(log, out_dir=tmp_path / "a")
+    assert written[-1].name == RUN_FIGURES["tool_path"] and written[-1].stat().st_size > 0
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        plot_runs(log, out_dir=tmp_path / "b", robots=[fj.load_iris()])
+    with pytest.raises(fj.RunLogError, match="2 robots for 1 runs"):
+        plot_runs(log, out_dir=tmp_path / "c", robots=[None, None])
