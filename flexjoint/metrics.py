@@ -19,6 +19,7 @@ from .exceptions import SimulationError
 from .files import write_text
 from .runlog import RunLog
 from .status import DEFAULT_SETTLE, SettleTolerances, check_settle, input_chatter, run_status
+from .taskspace_metrics import relative_force_error, tool_path_error
 
 
 @dataclass(frozen=True)
@@ -152,4 +153,11 @@ def write_metrics(
     return md, js
 
 
-__all__ = ["RunMetrics", "markdown_table", "run_metrics", "write_metrics"]
+__all__ = [
+    "RunMetrics",
+    "markdown_table",
+    "relative_force_error",
+    "run_metrics",
+    "tool_path_error",
+    "write_metrics",
+]
