@@ -76,3 +76,25 @@ def test_spline_pieces_reproduce_evaluate() -> None:
             fact = np.array([float(np.prod(np.arange(1, j + 1))) for j in k])
             value = (s**k / fact) @ taylor[i]
             np.testing.assert_allclose(value, spline.evaluate(t)[0], rtol=1e-13, atol=1e-15)
+
+
+def test_native_quintic_spline_equals_python() -> None:
+    """A plain ConstrainedReference with a quintic (rest=False) Spline runs in the kernel too.
+
+    The known-model step: on this wiggly reference (0.01 sin(20 t) on top) the
+    robust specs' ``delta_u`` differs by 1.7e-11 relative (the q_d rounding of Eigen
+    and numpy summing the Taylor terms in another order, ~3e-14 in tau_sd, times the
+    robust term's rho / epsilon), above the recipe's 1e-12; the task-space
+    references above pass it with the robust and adaptive specs.
+    """
+    c = case("ur5")
+    times = np.linspace(0.0, 0.2, 41)
+    q1 = c.trajectory.positions(times) + 0.01 * np.sin(20 * times)[:, None]
+
+    def reference(system: fj.ConstrainedRobot) -> fj.ConstrainedReference:
+        return fj.ConstrainedReference(system, Spline(times, q1), 10.0, q_guess=c.q0)
+
+    nat, py = pair("ur5", "known", reference=reference)
+    worst = replay(nat, py, measurements("ur5"))
+    assert nat._native._spline is True and nat.motion.reference.trajectory.degree == 5
+    assert_close(worst)
