@@ -26,16 +26,19 @@ from .viewer import GHOST, ROOT, Viewer
 #: Scene node that holds the animation command (browsers ignore the path).
 ANIMATION_NODE = "/flexjoint_animation"
 
-#: Restarts the animation after the page's first two frames, once every mesh is
-#: in (``flexjoint_ready``, see :func:`~flexjoint.viewer._window.scene_html`).
+#: Starts the animation (loaded paused, so that nothing is drawn per frame while
+#: the meshes load) after the page's first two frames, once every mesh is in
+#: (``flexjoint_ready``, see :func:`~flexjoint.viewer._window.scene_html`), or
+#: after 30 s in any case.
 RESTART_JS = """<script>
 (function () {
     var tries = 0;
     var timer = setInterval(function () {
         tries += 1;
-        if (tries > 1200) { clearInterval(timer); return; }
+        if (tries > 2400) { clearInterval(timer); return; }
         if (typeof viewer === "undefined" || !(viewer.animator.duration > 0)) { return; }
-        if (typeof flexjoint_ready !== "undefined" && !flexjoint_ready) { return; }
+        var waiting = typeof flexjoint_ready !== "undefined" && !flexjoint_ready;
+        if (waiting && tries < 600) { return; }
         clearInterval(timer);
         requestAnimationFrame(function () { requestAnimationFrame(function () {
             viewer.animator.reset();
@@ -260,11 +263,11 @@ def write_replay_html(
         The written file.
     """
     viewer = viewer_for_log(log, server=False, open_browser=False, detail=detail, **viewer_kwargs)
-    animate(viewer, log, fps=fps, speed=speed, loop=loop)
+    animate(viewer, log, fps=fps, speed=speed, loop=loop, play=False)  # RESTART_JS plays it
     out = Path(path)
     page = viewer.static_html()
     # The first frame (shader compilation, mesh parsing) can take longer than a
-    # short run: restart the animation once the page has drawn itself.
+    # short run: start the animation once the page has drawn itself.
     page = page.replace("</body>", RESTART_JS + "</body>", 1)
     return write_text(out, page)  # atomic: a failed write keeps the previous file
 
