@@ -50,13 +50,17 @@ def panda_run() -> fj.RunLog:
     return built.simulate()
 
 
-def test_each_mesh_is_embedded_once_and_the_page_is_small(
-    panda_run: fj.RunLog, tmp_path: Path
-) -> None:
+@pytest.fixture(scope="module")
+def full_html(panda_run: fj.RunLog, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The full-detail HTML replay of :func:`panda_run`."""
+    return write_replay_html(panda_run, tmp_path_factory.mktemp("html") / "panda.html")
+
+
+def test_each_mesh_is_embedded_once_and_the_page_is_small(full_html: Path) -> None:
     robot = fj.load_example_robot("panda")
     visuals = robot.visual_model().geometryObjects
     dae_bytes = sum(Path(o.meshPath).stat().st_size for o in visuals)
-    html = write_replay_html(panda_run, tmp_path / "panda.html")
+    html = full_html
     commands = page_commands(html.read_text())
     meshes = [
         c["path"]
@@ -73,10 +77,11 @@ def test_each_mesh_is_embedded_once_and_the_page_is_small(
     assert html.stat().st_size < 8e6
 
 
-def test_low_detail_is_a_fraction_of_the_full_page(panda_run: fj.RunLog, tmp_path: Path) -> None:
-    full = write_replay_html(panda_run, tmp_path / "full.html")
+def test_low_detail_is_a_fraction_of_the_full_page(
+    panda_run: fj.RunLog, full_html: Path, tmp_path: Path
+) -> None:
     low = write_replay_html(panda_run, tmp_path / "low.html", detail="low")
-    assert low.stat().st_size < 0.35 * full.stat().st_size
+    assert low.stat().st_size < 0.35 * full_html.stat().st_size
     commands = page_commands(low.read_text())
     kinds = {
         c["path"].rsplit("/", 1)[1]: c["object"]["geometries"][0]["type"]
