@@ -202,7 +202,8 @@ def replay(nat: Any, py: Any, meas: Any) -> dict[str, float]:
         u, extras = py.torque.control(m, a.tau_sd, d1, d2, ddq)
         note({"u | native tau_sd": _rel(a.u, u)})
         if "delta_u" in extras:
-            note({"delta_u | native tau_sd": _rel(a.extras["delta_u"], extras["delta_u"])})
+            rho = _max(py.torque.rho)  # delta_u lies in [-rho, rho]: errors relative to that
+            note({"delta_u | native tau_sd": _rel(a.extras["delta_u"], extras["delta_u"], rho)})
         if len(outs) > 1:  # the native differences are those of its own tau_sd
             note({"tau_sd_dot | native": _rel(d1, (a.tau_sd - outs[-2][0].tau_sd) / T)})
     return worst

@@ -26,6 +26,36 @@ from .renamed import renamed
 from .stages import NativeSpec, TorqueStage
 
 LAWS: tuple[str, ...] = ("per-parameter", "single")
+#: The versions of the default robust bounds (docs/scenario.md, parameter uncertainty).
+BOUNDS: tuple[str, ...] = ("amended", "v1")
+
+
+def default_rho(P_t: np.ndarray, law: str, version: str = "amended") -> np.ndarray:
+    """The default bounds of law (40) (4 n + 1,) or (30) (1,) from the model's ``P_t``.
+
+    ``"amended"`` (the amendment of 2026-12-16, docs/scenario.md): ``rho_i = 0.5
+    |P_t_hat_i|`` with ``rho = 0`` on the last component, the constant 1 that
+    multiplies ``tau_s`` in ``h_ts`` (known exactly); law (30): ``rho = 0.5
+    ||P_t_hat[:-1]||``, the constant left out. ``"v1"`` (the first version):
+    ``0.5 |P_t_hat|`` on every component and ``0.5 ||P_t_hat||``.
+
+    Raises
+    ------
+    ControllerError
+        An unknown ``law`` or ``version``.
+    """
+    if law not in LAWS:
+        raise ControllerError(f"unknown robust law {law!r}; use one of {LAWS}")
+    if version not in BOUNDS:
+        raise ControllerError(f"unknown robust bounds {version!r}; use one of {BOUNDS}")
+    P = np.asarray(P_t, dtype=float)
+    uncertain = P if version == "v1" else P[:-1]
+    if law == "single":
+        return np.array([0.5 * float(np.linalg.norm(uncertain))])
+    rho = 0.5 * np.abs(P)
+    if version == "amended":
+        rho[-1] = 0.0
+    return rho
 
 
 @dataclass(frozen=True)
@@ -120,8 +150,9 @@ class RobustTorqueStage(JointTorqueStage):
         component of ``P_t``; ``"single"`` (30): one bound ``rho`` and one ``epsilon``.
     rho
         Bounds: (4 n + 1,) or scalar for ``"per-parameter"``; a scalar for ``"single"``.
-        Default ``0.5 |P_t_hat|`` component-wise, or ``0.5 ||P_t_hat||``
-        (docs/scenario.md, parameter uncertainty).
+        Default :func:`default_rho` (the amended bounds: ``0.5 |P_t_hat_i|`` with 0 on
+        the constant last component, or ``0.5 ||P_t_hat[:-1]||``; docs/scenario.md,
+        parameter uncertainty).
     epsilon
         Boundary layer(s), same shapes as ``rho``; default 0.3.
     """
@@ -139,12 +170,11 @@ class RobustTorqueStage(JointTorqueStage):
             raise ControllerError(f"unknown robust law {law!r}; use one of {LAWS}")
         self.law = law
         p = self.P_t.size
+        rho_v = default_rho(self.P_t, law) if rho is None else rho
         if law == "single":
-            rho_v = 0.5 * float(np.linalg.norm(self.P_t)) if rho is None else rho
             self.rho = diagonal(rho_v, 1, "rho", allow_zero=True)
             self.epsilon = diagonal(epsilon, 1, "epsilon")
         else:
-            rho_v = 0.5 * np.abs(self.P_t) if rho is None else rho
             self.rho = diagonal(rho_v, p, "rho", allow_zero=True)
             self.epsilon = diagonal(epsilon, p, "epsilon")
 
@@ -191,4 +221,11 @@ def __getattr__(name: str) -> type:
     return renamed(__name__, _DEPRECATED, name)
 
 
-__all__ = ["LAWS", "JointTorqueStage", "RobustTorqueStage", "TorqueSignals"]
+__all__ = [
+    "BOUNDS",
+    "LAWS",
+    "JointTorqueStage",
+    "RobustTorqueStage",
+    "TorqueSignals",
+    "default_rho",
+]

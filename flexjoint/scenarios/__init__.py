@@ -70,6 +70,22 @@ SCENARIOS: dict[str, Scenario] = {
             lambda **o: build_iris("adaptive-robust-single", **o),
         ),
         Scenario(
+            "iris-adaptive-robust-v1",
+            "IRIS, wrong model: adaptive + robust (40), the first version's bounds (rho 0.5 on "
+            "the constant of P_t too; it chatters)",
+            10.0,
+            "Figs. 4-5 (first version)",
+            lambda **o: build_iris("adaptive-robust-v1", **o),
+        ),
+        Scenario(
+            "iris-adaptive-robust-single-v1",
+            "IRIS, wrong model: adaptive + robust (30), the first version's single bound "
+            "(0.5 ||P_t_hat||, the constant included)",
+            10.0,
+            "Figs. 4-5 (law 30, first version)",
+            lambda **o: build_iris("adaptive-robust-single-v1", **o),
+        ),
+        Scenario(
             "iris-rigid-link",
             "IRIS, rigid-model controller fed link angles",
             5.0,

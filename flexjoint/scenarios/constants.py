@@ -3,8 +3,8 @@
 IRIS (the paper's Section 4 arm): its geometry on the circle and the paper's
 gains (docs/iris.md), the deliberately wrong model of the uncertainty study
 (docs/scenario.md, parameter uncertainty) and our adaptation gain. The arms
-(UR5, Panda, generated chains): one set of gains, the wrong-model factors, and
-Panda's drives, start, circle and force on its table.
+(UR5, Panda, generated chains): gains designed per arm (``ARM_GAINS = "auto"``),
+the wrong-model factors, and Panda's drives, start, circle and force on its table.
 
 The library (:mod:`flexjoint.scenarios`), the benchmark code
 (:mod:`flexjoint.benchmarking`) and the ``benchmarks/`` scripts import these;
@@ -53,10 +53,15 @@ IRIS_WRONG: dict[str, Any] = {
 }
 
 # ------------------------------------------------------------------------ the arms
-#: Gains of the arms (UR5, Panda, the generated chains). K_tD = 0.02 with the default
-#: drives (I_m / K_s = 1e-5 s^2) puts the sampled torque-loop pole at K_tD T / I_ts = 2
-#: (unstable at 1 kHz: UR5 and Panda diverge at 0.29 s); 0.01 is stable.
-ARM_GAINS: dict[str, Any] = {
+#: Gains of the arms (Panda, the benchmark arms and chains): ``"auto"``, i.e. designed
+#: for each arm, its reference and the control period by
+#: :func:`~flexjoint.controllers.design.design_gains` (docs/gain_design.md).
+ARM_GAINS: str = "auto"
+#: The one fixed set the arms used before the gain design (notebook 02's). K_lD T / D is
+#: about 9 on UR10's wrist_3 at 1 kHz (it diverges in 0.1 s), and K_tD = 0.02 with the
+#: default drives (I_m / K_s = 1e-5 s^2) would put the torque-loop pole at
+#: K_tD T / I_ts = 2; kept to show what the sampled-data check refuses.
+FIXED_ARM_GAINS: dict[str, Any] = {
     "K_lD": 5.0,
     "Lambda_l": 10.0,
     "k_I": 5.0,
@@ -101,6 +106,7 @@ PANDA_CIRCLE_PERIOD = 4.0  # [s]
 
 __all__ = [
     "ARM_GAINS",
+    "FIXED_ARM_GAINS",
     "IRIS_ADAPTATION_GAIN",
     "IRIS_FORCE",
     "IRIS_GAINS",

@@ -14,9 +14,11 @@ from ..constraints import Sphere
 from ..controllers.base import Controller
 from ..controllers.recipe import Adaptation, Robust, rigid_baseline, two_stage
 from ..controllers.reference import ConstrainedReference
+from ..controllers.torque import default_rho
 from ..loading import load_iris
 from ..plant import Plant
 from ..reduced import ConstrainedRobot
+from ..regressors import torque_parameters
 from ..robot import FlexibleJointRobot
 from ..trajectories import Polynomial
 from .constants import (
@@ -37,11 +39,24 @@ IRIS_KINDS: tuple[str, ...] = (
     "nonadaptive",
     "adaptive-robust",
     "adaptive-robust-single",
+    "adaptive-robust-v1",
+    "adaptive-robust-single-v1",
     "rigid-link",
     "rigid-rotor",
 )
 #: The kinds whose controller has the wrong model (docs/scenario.md, parameter uncertainty).
-WRONG_KINDS: tuple[str, ...] = ("nonadaptive", "adaptive-robust", "adaptive-robust-single")
+WRONG_KINDS: tuple[str, ...] = (
+    "nonadaptive",
+    "adaptive-robust",
+    "adaptive-robust-single",
+    "adaptive-robust-v1",
+    "adaptive-robust-single-v1",
+)
+#: What the robust bounds of each version are (the scenarios' metadata).
+ROBUST_BOUNDS: dict[str, str] = {
+    "amended": "0.5 |P_t_hat_i|, 0 on the constant (per component) or 0.5 ||P_t_hat[:-1]||",
+    "v1": "0.5 |P_t_hat| (per component) or 0.5 ||P_t_hat|| (first version)",
+}
 
 
 def iris_system(robot: FlexibleJointRobot | None = None) -> ConstrainedRobot:
@@ -98,17 +113,17 @@ def build_iris(
         feedback = "link" if kind == "rigid-link" else "rotor"
         controller = rigid_baseline(model, ref, IRIS_GAINS, feedback=feedback, backend=backend)
     elif kind.startswith("adaptive"):
-        law = "single" if kind.endswith("single") else "per-parameter"
+        law = "single" if "single" in kind else "per-parameter"
+        version = "v1" if kind.endswith("-v1") else "amended"
         meta.update(adaptation_gain=adaptation_gain, base_parameters=base)
-        meta.update(
-            robust_law=law, rho="0.5 |P_t_hat| (per component) or 0.5 ||P_t_hat||", epsilon=0.3
-        )
+        meta.update(robust_law=law, robust_bounds=version, rho=ROBUST_BOUNDS[version], epsilon=0.3)
+        rho = default_rho(torque_parameters(model.robot), law, version)
         controller = two_stage(
             model,
             ref,
             IRIS_GAINS,
             adaptive=Adaptation(adaptation_gain, base=base, q_ref=IRIS_Q0),
-            robust=Robust(law),
+            robust=Robust(law, rho=rho),
             derivatives=derivatives,
             backend=backend,
         )
@@ -120,6 +135,7 @@ def build_iris(
 
 __all__ = [
     "IRIS_KINDS",
+    "ROBUST_BOUNDS",
     "WRONG_KINDS",
     "build_iris",
     "iris_reference",
