@@ -64,7 +64,7 @@ def test_native_step_equals_python_step(name: str, spec: str) -> None:
 
 
 def test_python_evaluated_references() -> None:
-    """A Spline, a Polynomial subclass and a lam_d trajectory run through Python's evaluate."""
+    """A Spline (now in the kernel), a Polynomial subclass and a lam_d trajectory (Python)."""
     c = case("iris")
 
     class Shifted(Polynomial):
