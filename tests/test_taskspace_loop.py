@@ -1,10 +1,11 @@
 """A closed loop on a task-space reference, on both backends: UR5 draws a line on a table.
 
 The plant is UR5 on the table (its own robot), the controller the paper's two-stage
-controller on a separate copy (known model, ``ARM_GAINS``) with a reference from
+controller on a separate copy (known model) with a reference from
 :func:`flexjoint.task_space_reference` (a 2 cm line in 0.4 s, a force ramp 5 -> 10 N).
-Measured (both backends, equal to 1e-11): after 0.5 s the tool is within 1.5e-5 m of
-the path and lambda within 0.086 N of 10 N (these gains, 0.2 s after the ramp).
+Measured (both backends, agreeing to 1e-7 relative) with ``ARM_GAINS = "auto"`` (designed
+for UR5): after 0.5 s the tool is within 1.5e-8 m of the path and lambda within 2e-5 N
+of 10 N (with the former fixed arm gains: 1.5e-5 m and 0.086 N).
 """
 
 from __future__ import annotations
@@ -46,6 +47,6 @@ def test_ur5_line_closed_loop(backend: str) -> None:
         tool.append(np.array(data.oMf[fid].translation))
     path_error = np.max(np.linalg.norm(np.array(tool) - path.positions(log.t[late]), axis=1))
     force_error = np.max(np.abs(log.lam[late] - 10.0))
-    assert path_error < 1e-4, path_error
-    assert force_error < 0.2, force_error
+    assert path_error < 1e-6, path_error
+    assert force_error < 1e-2, force_error
     np.testing.assert_allclose(log.lam_des[late], 10.0)
