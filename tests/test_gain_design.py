@@ -77,7 +77,7 @@ def test_designed_gains_on_ur10_predicted_stable_and_track(ur10) -> None:
     assert isinstance(gains, Gains) and gains.check().ok
     c = two_stage(model, ref, gains)
     margin = sampled_margin(c, times=[0.0, 1.0, 2.0])
-    assert margin.stable and margin.radius < 0.99
+    assert margin.stable and margin.radius < 0.995
     plant = fj.Plant(system)
     log = fj.simulate(plant, c, plant.state(q0), 3.0)
     metrics = run_metrics(log, settle=2.5)

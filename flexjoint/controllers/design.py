@@ -266,11 +266,14 @@ def _assemble(
     K_tD: np.ndarray,
     Lam_t: np.ndarray,
 ) -> Gains:
+    # a dependent joint moves with every independent coordinate: its rate caps their Lambda_l
+    dependent = omega_l[system.dependent]
+    cap = float(dependent.min()) if dependent.size else np.inf
     return Gains.make(
         system.n,
         system.kappa,
         K_lD=K_lD,
-        Lambda_l=omega_l[system.independent],
+        Lambda_l=np.minimum(omega_l[system.independent], cap),
         k_I=w_slow,
         K_tD=K_tD,
         Lambda_t=Lam_t,
