@@ -217,6 +217,13 @@ def test_scenario_page_gives_the_settings_of_the_shipped_scenarios() -> None:
         assert scenario.duration == (10.0 if wrong_model else 5.0), name
 
 
+def test_every_docs_page_is_in_the_readme_list() -> None:
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    listed = readme.split("## Documentation", 1)[1].split("\n## ", 1)[0]
+    missing = [p.name for p in PAGES if f"`docs/{p.name}`" not in listed]
+    assert not missing, f"README's Documentation list lacks {missing}"
+
+
 # --------------------------------------------------- no citation of the design notes
 # The external design notes are not in the repository; docs/ holds their content.
 NOTES = re.compile(r"\b" + "SP" + r"EC\b")  # split so that this file does not cite it
