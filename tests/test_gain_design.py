@@ -62,7 +62,7 @@ def test_notebook_gains_on_ur10_predicted_unstable_and_diverge(ur10) -> None:
     assert check.sampled is not None and int(np.argmax(check.sampled)) == 5
     ((joint, gain, value, bound),) = check.limits
     assert (joint, gain, value) == ("wrist_3_joint", "K_lD", 5.0)
-    assert 0.5 < bound < 2.0  # about 2 D / T = 1.05 N m s/rad (D = 5.3e-4 kg m^2)
+    assert 0.5 < bound < 5.0  # of the order of 2 D / T = 1.05 N m s/rad (D = 5.3e-4 kg m^2)
     margin = sampled_margin(c, times=[0.0, 1.0])
     assert margin.radius > 1.2  # ... the sampled loop does not
     assert set(margin.joints.tolist()) == {5}  # wrist_3, D = 5.3e-4 kg m^2

@@ -12,12 +12,12 @@ continuous-time error dynamics at one rate ``omega``:
 
 ``omega_t`` and then ``omega_l`` of each joint are the largest rates whose sampled
 loop (:func:`~.loops.joint_loops`, exact under the zero-order hold) stays stable
-with every gain multiplied by ``margin`` (a gain margin: the loop also survives an
-inertia ``margin`` times smaller than the model's). Then the motion gains are scaled
-down so that no mode of ``A^-1 L^T K_lD L`` (the coupled arm, (19)) is faster than
-the joints' own rates, and Lemma 1 is checked. With a reference, the whole sampled
-loop (:func:`~.sampled.sampled_margin`) is checked at the gains times ``margin``, and
-the motion rates are lowered until it is stable.
+with every gain multiplied by 1, sqrt(``margin``) and ``margin`` (a gain margin: the
+loop also survives an inertia ``margin`` times smaller than the model's). Then the
+motion gains are scaled down so that no mode of ``A^-1 L^T K_lD L`` (the coupled
+arm, (19)) is faster than the joints' own rates, and Lemma 1 is checked. With a
+reference, the whole sampled loop (:func:`~.sampled.sampled_margin`) is checked the
+same way, and the gains are lowered until it is stable.
 """
 
 from __future__ import annotations
@@ -136,7 +136,7 @@ def design_gains(
         Number of reference times used for the inertia.
     verify
         With a reference: check the whole loop (:func:`~.sampled.sampled_margin`) with the
-        gains times ``margin`` and lower the motion rates until it is stable.
+        gains times 1, sqrt(``margin``) and ``margin``, and lower the gains until it is stable.
 
     Returns
     -------
@@ -172,7 +172,7 @@ def design_gains(
 
         def torque_ok(w: float, d: LoopJoint = d, I_ts: float = I_ts, B_ts: float = B_ts) -> bool:
             k, lam = _torque_gains(w, I_ts, B_ts)
-            return torque_loop_radius(d, m * k, m * lam, T) < 1.0
+            return all(torque_loop_radius(d, f * k, f * lam, T) < 1.0 for f in _factors(m))
 
         w_t = _largest(torque_ok, T)
         if w_t == 0.0:
@@ -191,8 +191,7 @@ def design_gains(
             def joint_ok(
                 w: float, d: LoopJoint = d, kt: float = kt, lt: float = lt, k0: float = k_min
             ) -> bool:
-                g = (m * max(w * d.a, k0), m * w, m * kt, m * lt)
-                return radius(joint_loop_matrix(d, g, T, derivatives)) < 1.0
+                return _joint_ok(d, (max(w * d.a, k0), w, kt, lt), T, derivatives, m)
 
             tried.append((min(_largest(joint_ok, T), cap), f * w_t))
         # the fastest torque loop whose motion loop is within _NEAR of the fastest one
@@ -215,8 +214,7 @@ def design_gains(
     K_lD = np.maximum(K_lD, _LEMMA_SPARE / (4.0 * Lam_t**2 * K_tD))
     for j in map(int, np.flatnonzero(moving)):
         d = LoopJoint(float(a[j]), float(I_m[j]), float(B_m[j]), float(K_s[j]))
-        g = (m * K_lD[j], m * omega_l[j], m * K_tD[j], m * Lam_t[j])
-        if radius(joint_loop_matrix(d, g, T, derivatives)) >= 1.0:
+        if not _joint_ok(d, (K_lD[j], omega_l[j], K_tD[j], Lam_t[j]), T, derivatives, m):
             raise GainError(
                 f"joint {names[j]!r}: Lemma 1 needs K_lD >= {K_lD[j]:.3g} N m s/rad, which "
                 f"the sampled loop at T = {T:g} s does not allow with margin {m:g}; shorten "
@@ -225,6 +223,16 @@ def design_gains(
     gains = _assemble(system, K_lD, omega_l, w_slow, K_tD, Lam_t)
     if verify and reference is not None:
         gains = _verified(system, reference, gains, T, m, derivatives)
+    check = check_gains(
+        gains.motion,
+        gains.torque,
+        system=system,
+        period=T,
+        configurations=Q,
+        derivatives=derivatives,
+    )
+    if not check.sampled_ok:
+        raise GainError(f"the designed gains fail the controller's sampled check: {check}")
     lemma = check_gains(gains.motion, gains.torque)
     if not lemma.ok:
         j = int(np.argmin(lemma.margins))
@@ -233,6 +241,25 @@ def design_gains(
             f"T = {T:g} s is too long for this arm's drives: shorten it"
         )
     return gains
+
+
+def _factors(m: float) -> tuple[float, ...]:
+    """The gain factors a loop must be stable at: 1, sqrt(m) and m.
+
+    Stability need not be monotonic in the gains when a link mode lies near the
+    Nyquist rate.
+    """
+    return (1.0, float(np.sqrt(m)), m)
+
+
+def _joint_ok(
+    d: LoopJoint, g: tuple[float, float, float, float], T: float, derivatives: str, m: float
+) -> bool:
+    """True when the joint loop with the gains ``g`` times each of :func:`_factors` is stable."""
+    return all(
+        radius(joint_loop_matrix(d, (f * g[0], f * g[1], f * g[2], f * g[3]), T, derivatives)) < 1.0
+        for f in _factors(m)
+    )
 
 
 def _positive(value: Any, name: str) -> float:
@@ -280,16 +307,16 @@ def _assemble(
     )
 
 
-def _scaled(g: Gains, s: float, motion_only: bool = False) -> Gains:
-    t = 1.0 if motion_only else s
+def _scaled(g: Gains, s: float) -> Gains:
+    """Every gain times ``s``."""
     return Gains.make(
         g.n,
         g.kappa,
         K_lD=s * g.motion.K_lD,
         Lambda_l=s * g.motion.Lambda_l,
         k_I=s * g.motion.k_I,
-        K_tD=t * g.torque.K_tD,
-        Lambda_t=t * g.torque.Lambda_t,
+        K_tD=s * g.torque.K_tD,
+        Lambda_t=s * g.torque.Lambda_t,
     )
 
 
@@ -305,6 +332,24 @@ def _controller(
     )
 
 
+def _worst(
+    system: ConstrainedRobot,
+    reference: ConstrainedReference,
+    g: Gains,
+    T: float,
+    m: float,
+    derivatives: str,
+) -> tuple[float, set[int]]:
+    """Largest whole-loop radius over the points and the factors, and the joints unstable."""
+    worst, joints = 0.0, set()
+    for f in _factors(m):
+        c = _controller(system, reference, _scaled(g, f), T, derivatives)
+        sm = sampled_margin(c, times=_times(reference))
+        worst = max(worst, sm.radius)
+        joints |= set(sm.joints[sm.radii >= 1.0].tolist())
+    return worst, joints
+
+
 def _verified(
     system: ConstrainedRobot,
     reference: ConstrainedReference,
@@ -313,16 +358,40 @@ def _verified(
     m: float,
     derivatives: str,
 ) -> Gains:
-    """``gains`` with the motion rates lowered (x0.7 a try) until the loop at ``m`` x is stable."""
+    """``gains`` lowered until the whole loop with them times 1, sqrt(m) and m is stable.
+
+    Each try changes either the torque gains of the joints that dominate an unstable
+    point (x0.8 or x1.25: near the Nyquist rate of a light link either can help) or
+    all motion gains (x0.8), whichever lowers the largest radius most.
+    """
     g = gains
-    for _ in range(12):
-        c = _controller(system, reference, _scaled(g, m), T, derivatives)
-        if sampled_margin(c, times=_times(reference)).stable:
+    worst, joints = _worst(system, reference, g, T, m, derivatives)
+    for _ in range(16):
+        if worst < 1.0:
             return g
-        g = _scaled(g, 0.7, motion_only=True)
+        torque = np.ones(g.n)
+        torque[sorted(joints)] = 0.8
+        faster = np.where(torque < 1.0, 1.25, 1.0)
+        tries = [_lowered(g, 1.0, torque), _lowered(g, 0.8, np.ones(g.n)), _lowered(g, 1.0, faster)]
+        results = [_worst(system, reference, t, T, m, derivatives) for t in tries]
+        k = int(np.argmin([r[0] for r in results]))
+        g, (worst, joints) = tries[k], results[k]
     raise ControllerError(
-        f"design_gains found no motion gains whose sampled loop is stable with margin {m:g} "
+        f"design_gains found no gains whose sampled loop is stable with margin {m:g} "
         f"at T = {T:g} s; shorten the period or lower margin"
+    )
+
+
+def _lowered(g: Gains, motion: float, torque: np.ndarray) -> Gains:
+    """The motion gains times ``motion``, each joint's torque gains times ``torque`` (n,)."""
+    return Gains.make(
+        g.n,
+        g.kappa,
+        K_lD=motion * g.motion.K_lD,
+        Lambda_l=motion * g.motion.Lambda_l,
+        k_I=motion * g.motion.k_I,
+        K_tD=torque * g.torque.K_tD,
+        Lambda_t=torque * g.torque.Lambda_t,
     )
 
 

@@ -370,7 +370,7 @@ def check_gains(
     lam_l[system.independent] = motion.Lambda_l
     gains = [motion.K_lD, lam_l, torque.K_tD, torque.Lambda_t]
     loops = joint_loops(drives, a, (gains[0], gains[1], gains[2], gains[3]), period, derivatives)
-    radii = np.maximum(loops.joint, np.maximum(loops.torque, loops.motion))
+    radii = loops.joint  # the whole joint loop (the stages alone only name the culprit)
     limits = []
     for j in np.flatnonzero(radii >= 1.0):
         limits.append(limiting_gain(drives, a, gains, int(j), period, derivatives))

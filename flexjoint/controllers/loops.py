@@ -211,7 +211,7 @@ def limiting_gain(
     """The gain that limits joint ``j``'s unstable sampled loop: ``(j, name, value, bound)``.
 
     For each of :data:`LOOP_GAINS` alone, the largest value below the current one
-    that makes the joint's loops stable (bisection on a factor in (0, 1)); the gain
+    that makes the joint's loop stable (bisection on a factor in (0, 1)); the gain
     that needs the smallest reduction limits the loop (``bound`` 0: lowering it alone
     does not help).
     """
@@ -226,11 +226,7 @@ def limiting_gain(
             if np.isinf(d.a)
             else radius(joint_loop_matrix(d, (g[0], g[1], g[2], g[3]), T, derivatives))
         )
-        return (
-            whole < 1.0
-            and torque_loop_radius(d, g[2], g[3], T) < 1.0
-            and motion_loop_radius(d.a, g[0], g[1], T) < 1.0
-        )
+        return whole < 1.0 and (not np.isinf(d.a) or torque_loop_radius(d, g[2], g[3], T) < 1.0)
 
     best: tuple[float, int] = (0.0, 2 if np.isinf(d.a) else 0)
     for k in range(4):
