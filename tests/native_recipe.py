@@ -19,10 +19,15 @@ different order) into ``1e-16 ||tau_sd|| / T`` and ``/ T^2``: for them
 about 1e-11 relative on IRIS); they are pinned with ``a_k = 0`` to the Python
 torque stage evaluated on the native ``tau_sd, tau_sd', tau_sd''`` and the
 Python ``q''`` estimate of the tick (and the native ``tau_sd'`` to the difference
-of its own ``tau_sd``). ``test_the_norm_catches_a_wrong_term`` (in
-test_native_control_state.py) shows that one wrong sign anywhere lifts these
-errors far above 1e-12. Without the compiled kernels :func:`pair` skips the
-test (fails it under ``CI=true``, ``conftest.require_native``).
+of its own ``tau_sd``), except that ``delta_u``, which lies in ``[-rho, rho]``, takes
+``a_k = max rho``: since the amended bounds (docs/scenario.md) put ``rho = 0`` on the
+constant component of ``P_t``, ``||delta_u||`` can be far below its bound and a plain
+relative error would measure rounding of near-zero entries. The arm cases replay
+their fixed gains (``FIXED_ARM_GAINS``), with which this norm was set.
+``test_the_norm_catches_a_wrong_term`` (in test_native_control_state.py) shows that
+one wrong sign anywhere lifts these errors far above 1e-12. Without the compiled
+kernels :func:`pair` skips the test (fails it under ``CI=true``,
+``conftest.require_native``).
 """
 
 from __future__ import annotations
@@ -42,7 +47,7 @@ from flexjoint.controllers.recipe import Adaptation, Robust, rigid_baseline, two
 from flexjoint.controllers.reference import ConstrainedReference
 from flexjoint.controllers.two_stage import TwoStageController
 from flexjoint.measurement import RotorMeasurement
-from flexjoint.scenarios.constants import ARM_GAINS, REPLAY_ADAPTATION_GAIN
+from flexjoint.scenarios.constants import FIXED_ARM_GAINS, REPLAY_ADAPTATION_GAIN
 from flexjoint.scenarios.table import frame_position
 from flexjoint.trajectories import Polynomial
 
@@ -76,7 +81,7 @@ def _other_case(name: str) -> Case:
         load,
         system,
         q0,
-        ARM_GAINS,
+        FIXED_ARM_GAINS,
         wrong,
         REPLAY_ADAPTATION_GAIN,
         lambda q1: Polynomial(q1, q1 + 0.1, 2.0),
@@ -87,7 +92,8 @@ def _other_case(name: str) -> Case:
 def case(name: str) -> Case:
     if name in ("panda-line", "ur5-free"):
         return _other_case(name)
-    return iris_case() if name == "iris" else arm_case(name)
+    # the fixed arm gains the norm was set with (designed gains change the recorded ticks)
+    return iris_case() if name == "iris" else arm_case(name, FIXED_ARM_GAINS)
 
 
 @functools.cache
@@ -202,12 +208,8 @@ def replay(nat: Any, py: Any, meas: Any) -> dict[str, float]:
         u, extras = py.torque.control(m, a.tau_sd, d1, d2, ddq)
         note({"u | native tau_sd": _rel(a.u, u)})
         if "delta_u" in extras:
-            # delta_u lies in [-rho, rho]: errors relative to that. Inside the layer it is
-            # (rho / epsilon) w with w = Y_t^T r_t, a sum with cancellation; with the designed
-            # gains of the arm cases its rounding reaches 1.0e-12 of rho: a 10x looser bound
-            rho = _max(py.torque.rho)
-            err = _rel(a.extras["delta_u"], extras["delta_u"], rho) / 10.0
-            note({"delta_u | native tau_sd": err})
+            rho = _max(py.torque.rho)  # delta_u lies in [-rho, rho]: errors relative to that
+            note({"delta_u | native tau_sd": _rel(a.extras["delta_u"], extras["delta_u"], rho)})
         if len(outs) > 1:  # the native differences are those of its own tau_sd
             note({"tau_sd_dot | native": _rel(d1, (a.tau_sd - outs[-2][0].tau_sd) / T)})
     return worst

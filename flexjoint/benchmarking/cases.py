@@ -149,9 +149,17 @@ def iris_case() -> Case:
 
 
 def plane_case(
-    name: str, load: Callable[[], FlexibleJointRobot], frame: str, q_start: Sequence[float]
+    name: str,
+    load: Callable[[], FlexibleJointRobot],
+    frame: str,
+    q_start: Sequence[float],
+    gains: Mapping[str, Any] | str = "auto",
 ) -> Case:
-    """``frame`` on the horizontal plane through its position at ``q_start``; q^1 moves 0.1 rad."""
+    """``frame`` on the horizontal plane through its position at ``q_start``; q^1 moves 0.1 rad.
+
+    ``gains``: ``"auto"`` (designed for the arm and the period, controllers.design) or a
+    mapping of ``K_lD, Lambda_l, k_I, K_tD, Lambda_t``.
+    """
     q0 = np.asarray(q_start, dtype=float)
     probe = load()
     plane, _ = table_under(probe, frame, q0)
@@ -160,17 +168,17 @@ def plane_case(
         load,
         lambda r: ConstrainedRobot(r, plane, q_ref=q0),
         q0,
-        "auto",  # designed for the arm and the period (controllers.design)
+        gains,
         arm_wrong(probe.n),
         REPLAY_ADAPTATION_GAIN,
         lambda q1: Polynomial(q1, q1 + 0.1, 2.0),
     )
 
 
-def arm_case(name: str) -> Case:
+def arm_case(name: str, gains: Mapping[str, Any] | str = "auto") -> Case:
     """UR5 or Panda (fingers locked, default drives) on a plane through its tool point."""
     frame, q = ARMS[name]
-    return plane_case(name, lambda: load_example_robot(name), frame, q)
+    return plane_case(name, lambda: load_example_robot(name), frame, q, gains)
 
 
 def chain_urdf(n: int, length: float = 0.08, mass: float = 0.3) -> str:
