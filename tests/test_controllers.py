@@ -163,8 +163,8 @@ def test_model_derivatives_match_the_logged_torque_python_only() -> None:
 
 
 def test_adaptive_robust_beats_nonadaptive_with_the_same_wrong_model(backend: str) -> None:
-    _, adaptive = _run("iris-adaptive-robust", 6.0, backend)
-    _, fixed = _run("iris-nonadaptive", 6.0, backend)
+    _, adaptive = _run("iris-adaptive-robust", 5.0, backend)
+    _, fixed = _run("iris-nonadaptive", 5.0, backend)
     assert adaptive.status == fixed.status == "completed"
     late = adaptive.t > 4.0
     e_ad = np.abs(adaptive.q[late] - adaptive.q_des[late]).max()
@@ -263,11 +263,10 @@ def test_closed_loop_halving_the_step_changes_nothing_material(
 def test_adaptive_with_base_parameters_beats_nonadaptive(backend: str) -> None:
     b, adaptive = _run("iris-adaptive-robust", 5.0, backend, base=True)
     assert b.controller.state.P_hat.size < 20
-    _, fixed = _run("iris-nonadaptive", 6.0, backend)  # its first 5 s (the run is cached)
+    _, fixed = _run("iris-nonadaptive", 5.0, backend)  # the run is cached
     late = adaptive.t > 4.0
     e_ad = np.abs(adaptive.q[late] - adaptive.q_des[late]).max()
-    late_fx = (fixed.t > 4.0) & (fixed.t <= 5.0 + 1e-9)
-    e_fx = np.abs(fixed.q[late_fx] - fixed.q_des[late_fx]).max()
+    e_fx = np.abs(fixed.q[late] - fixed.q_des[late]).max()
     assert e_ad < 0.1 * e_fx
 
 
