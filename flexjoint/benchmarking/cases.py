@@ -70,6 +70,10 @@ class Case:
         ``Gamma^-1`` of the adaptive controller.
     trajectory
         ``trajectory(q1_start)``: the reference of the independent joints from their start [rad].
+    timing_only
+        Build the two-stage controllers with ``allow_unstable_gains=True``: for the
+        generated chains of the scaling rows, which time the step's cost only (their
+        light tip links fail the sampled-loop check on the wrong model).
     """
 
     def __init__(
@@ -82,8 +86,10 @@ class Case:
         wrong: Mapping[str, Any],
         adaptation_gain: float,
         trajectory: Callable[[np.ndarray], Trajectory],
+        timing_only: bool = False,
     ) -> None:
         self.name, self._load, self._system = name, load, system
+        self.timing_only = bool(timing_only)
         self.gains, self.wrong, self.adaptation_gain = gains, wrong, adaptation_gain
         truth = system(load())
         self.plant = Plant(truth)
@@ -117,7 +123,13 @@ class Case:
         system = self.model(wrong=kind == "adaptive-robust")
         ctrl: Controller
         if kind == "two-stage":
-            ctrl = two_stage(system, self.reference, self.gains, backend=backend)
+            ctrl = two_stage(
+                system,
+                self.reference,
+                self.gains,
+                backend=backend,
+                allow_unstable_gains=self.timing_only,
+            )
         elif kind == "adaptive-robust":
             ctrl = two_stage(
                 system,
@@ -126,6 +138,7 @@ class Case:
                 adaptive=Adaptation(self.adaptation_gain),
                 robust=Robust("per-parameter"),
                 backend=backend,
+                allow_unstable_gains=self.timing_only,
             )
         elif kind == "rigid":
             ctrl = rigid_baseline(system, self.reference, self.gains, backend=backend)
@@ -154,6 +167,7 @@ def plane_case(
     frame: str,
     q_start: Sequence[float],
     gains: Mapping[str, Any] | str = "auto",
+    timing_only: bool = False,
 ) -> Case:
     """``frame`` on the horizontal plane through its position at ``q_start``; q^1 moves 0.1 rad.
 
@@ -172,6 +186,7 @@ def plane_case(
         arm_wrong(probe.n),
         REPLAY_ADAPTATION_GAIN,
         lambda q1: Polynomial(q1, q1 + 0.1, 2.0),
+        timing_only,
     )
 
 
@@ -205,7 +220,11 @@ def chain_case(n: int) -> Case:
     text = chain_urdf(n)
     drives = Drives.uniform([f"j{i}" for i in range(n)], JointDrive(0.02, 0.2, 2000.0))
     q = 0.3 * np.sin(1.0 + np.arange(n))
-    return plane_case(f"chain-{n}", lambda: load_urdf(text, drives, name=f"chain{n}"), "tip", q)
+
+    def load() -> FlexibleJointRobot:
+        return load_urdf(text, drives, name=f"chain{n}")
+
+    return plane_case(f"chain-{n}", load, "tip", q, timing_only=True)
 
 
 __all__ = [
