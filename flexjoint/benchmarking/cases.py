@@ -25,6 +25,7 @@ from ..plant import Plant
 from ..reduced import ConstrainedRobot
 from ..robot import FlexibleJointRobot
 from ..scenarios.constants import (
+    FIXED_ARM_GAINS,
     IRIS_ADAPTATION_GAIN,
     IRIS_FORCE,
     IRIS_GAINS,
@@ -224,7 +225,9 @@ def chain_case(n: int) -> Case:
     def load() -> FlexibleJointRobot:
         return load_urdf(text, drives, name=f"chain{n}")
 
-    return plane_case(f"chain-{n}", load, "tip", q, timing_only=True)
+    # timing only: the fixed arm gains (design_gains finds none with margin 2 for the
+    # lightest links of the longest chains at 1 kHz)
+    return plane_case(f"chain-{n}", load, "tip", q, FIXED_ARM_GAINS, timing_only=True)
 
 
 __all__ = [
