@@ -309,15 +309,7 @@ def _assemble(
 
 def _scaled(g: Gains, s: float) -> Gains:
     """Every gain times ``s``."""
-    return Gains.make(
-        g.n,
-        g.kappa,
-        K_lD=s * g.motion.K_lD,
-        Lambda_l=s * g.motion.Lambda_l,
-        k_I=s * g.motion.k_I,
-        K_tD=s * g.torque.K_tD,
-        Lambda_t=s * g.torque.Lambda_t,
-    )
+    return _lowered(g, s, s)
 
 
 def _controller(
@@ -382,8 +374,8 @@ def _verified(
     )
 
 
-def _lowered(g: Gains, motion: float, torque: np.ndarray) -> Gains:
-    """The motion gains times ``motion``, each joint's torque gains times ``torque`` (n,)."""
+def _lowered(g: Gains, motion: float, torque: float | np.ndarray) -> Gains:
+    """The motion gains times ``motion``, the torque gains times ``torque`` (scalar or (n,))."""
     return Gains.make(
         g.n,
         g.kappa,
