@@ -66,6 +66,19 @@ def _extensions() -> list[Extension]:
     return [
         Extension("flexjoint._native_plant", ["flexjoint/_native/plant.cpp"], **common),
         Extension("flexjoint._native_control", ["flexjoint/_native/control.cpp"], **common),
+        # the whole-run loop: one translation unit with both classes (it includes both .cpp)
+        Extension(
+            "flexjoint._native_run",
+            ["flexjoint/_native/run.cpp"],
+            **{
+                **common,
+                "depends": [
+                    *common["depends"],  # type: ignore[misc]
+                    "flexjoint/_native/plant.cpp",
+                    "flexjoint/_native/control.cpp",
+                ],
+            },
+        ),
     ]
 
 

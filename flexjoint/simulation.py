@@ -17,6 +17,7 @@ from .exceptions import (
     SimulationInterrupted,
 )
 from .integrators import INTEGRATORS
+from .native_loop import NativeLoop, choose
 from .plant import Plant
 from .progress import Progress
 from .runlog import RunLog
@@ -45,6 +46,7 @@ def simulate(
     raise_on_divergence: bool = True,
     start_tolerance: float = START_TOLERANCE,
     project_start: bool = False,
+    loop: str = "auto",
 ) -> RunLog:
     """Run ``controller`` on ``plant`` from ``x0`` for ``duration`` seconds.
 
@@ -93,6 +95,12 @@ def simulate(
         ``q0`` by :meth:`~flexjoint.reduced.ConstrainedRobot.project` (same
         independent joints), ``q0' = L(q0) q0'^1``; rotor states are kept. The log's
         ``metadata["start_projected"]`` records the residuals before.
+    loop
+        ``"auto"`` (every tick in compiled code where :mod:`flexjoint.native_loop`
+        applies, else in Python), ``"native"`` (that or
+        :class:`~flexjoint.exceptions.NativeUnavailableError` saying why) or
+        ``"python"``. ``metadata["loop"]`` records which ran (and
+        ``metadata["loop_reason"]`` why not the native one).
 
     Returns
     -------
@@ -156,6 +164,7 @@ def simulate(
             raise SimulationError(f"bound of {name!r} must be > 0, got {bound!r}")
         limits[name] = value
 
+    python_reason = choose(plant, controller, loop, on_tick)
     n, k = plant.n, plant.kappa
     x, projected = checked_start(plant, x, start_tolerance, project_start)
     ticks = max(1, int(round(duration / period)))
@@ -191,6 +200,8 @@ def simulate(
         "max_step": max_step,
         "duration": float(duration),
         "bounds": limits,
+        "loop": "python" if python_reason else "native",
+        **({"loop_reason": python_reason} if python_reason else {}),
         "flexjoint_version": __version__,
     }
     if abs(ran - duration) > 1e-9 * period:
@@ -250,8 +261,21 @@ def simulate(
     sig["t"][:] = np.arange(N) * period
     done, t = 0, 0.0  # rows complete; time of the tick being computed [s]
     stopped, failure, where = False, None, ""  # failure: the error that stopped the run
+    fast = (
+        None if python_reason else NativeLoop(plant, controller, integrator, max_step, limit_row, N)
+    )
     try:
-        for i in range(N):
+        if fast is not None:  # the native loop (flexjoint.native_loop) runs the ticks it can
+            status = fast.run(
+                x, u, table, tau_sd, lam_des, q_des, bar.update if bar.enabled else None
+            )
+            done, t = fast.rows(pending, extras), fast.time
+            if status == fast.DIVERGED:
+                return diverge(done, done * period, *_violation(table[done], columns, limits))
+            if status == fast.NONFINITE:
+                return diverge(done, t + period, "state", "the plant state became non-finite")
+            fast.check(meta)  # raises the dopri5 error; records a hand-over to Python
+        for i in range(done, N):
             t = i * period
             meas, psi = measure(t, x, u, rotor)
             out = step(meas)
@@ -291,6 +315,8 @@ def simulate(
         raise
     except KeyboardInterrupt:
         stopped = True
+        if fast is not None and done < fast.done:  # stopped inside the native loop
+            done, t = fast.rows(pending, extras), fast.time
         raise SimulationInterrupted(
             f"simulation interrupted at t = {t:.4f} s; the log keeps the {done} ticks computed",
             time=t,
@@ -298,6 +324,8 @@ def simulate(
         ) from None
     except Exception as exc:
         failure = exc
+        if fast is not None and done < fast.done:
+            done, t = fast.rows(pending, extras), fast.time
     if failure is None:
         bar.close()
         try:

@@ -28,7 +28,11 @@ namespace py = pybind11;
 using namespace fj;
 
 
+class NativeRun;  // run.cpp: the whole-run loop reads the tick's members
+
 class NativeController {
+  friend class NativeRun;
+
  public:
   // The motion stage `kind` ((17), its rigid variant, or (25) with (31)) on the system, with
   // its NativeSpec arrays: K_lD (n,), Lambda_l (n - kappa,), k_I (kappa,); RIGID: I_m, B_m
@@ -358,6 +362,7 @@ class NativeController {
   std::vector<int> o_;  // cached layout()
 };
 
+#ifndef FLEXJOINT_RUN_MODULE  // run.cpp includes this file for NativeController only
 PYBIND11_MODULE(_native_control, m) {
   m.doc() = "flexjoint's compiled controller step (see flexjoint.controllers.native_step)";
   py::enum_<MotionKind>(m, "MotionKind", "Motion stages of the kernel (NativeSpec.kind)")
@@ -395,3 +400,4 @@ PYBIND11_MODULE(_native_control, m) {
            "One tick from the given state: the flat output of layout(), or None if "
            "dPsi/dq^2 is singular.");
 }
+#endif  // FLEXJOINT_RUN_MODULE

@@ -17,7 +17,11 @@ using CRef = Eigen::Ref<const Vec>;
 
 // The flexible-joint robot (1)-(3) under the constraint (4) with force (8) (Plant.derivative /
 // link_dynamics / measure), and the RK4 loop of integrators.rk4_step.
+class NativeRun;  // run.cpp: the whole-run loop reads the drive arrays
+
 class NativePlant {
+  friend class NativeRun;
+
  public:
   NativePlant(System system, Vec stiffness, Vec damping, Vec inertia, double rate)
       : sys_(std::move(system)),
@@ -240,6 +244,7 @@ class NativePlant {
   Mat DiJt_, S_;
 };
 
+#ifndef FLEXJOINT_RUN_MODULE  // run.cpp includes this file for NativePlant only
 PYBIND11_MODULE(_native_plant, m) {
   m.doc() = "flexjoint's compiled plant and constraint kinematics (see flexjoint.native)";
   py::enum_<JointKind>(m, "JointKind", "Joint kinds of the native link model (system.hpp)")
@@ -342,3 +347,4 @@ PYBIND11_MODULE(_native_plant, m) {
           },
           py::arg("q"), "eq. (6): Psi(q) (kappa,).");
 }
+#endif  // FLEXJOINT_RUN_MODULE

@@ -14,6 +14,7 @@ import pinocchio as pin
 
 from ..files import write_text
 from .cases import ROBOTS, arm_case, chain_case, iris_case
+from .loop import bench_native_loop
 from .report import markdown, plot_scaling
 from .timing import bench_case, bench_simulation
 
@@ -47,6 +48,7 @@ def run(
         rows += bench_case(case, cfg["ticks"], cfg["passes"])
     if simulation:
         rows += bench_simulation(cfg["sim_s"])
+        rows += bench_native_loop(cfg["sim_s"])
     if scaling:
         for n in cfg["chain"]:
             rows += bench_case(

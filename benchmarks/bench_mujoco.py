@@ -1,0 +1,142 @@
+"""The free flexible Panda under a fixed torque: flexjoint's native loop against MuJoCo.
+
+Run ``python benchmarks/bench_mujoco.py [--seconds 10] [--repeat 3]`` (needs the ``bench``
+extra: ``pip install -e .[bench]``, which brings ``mujoco``). Both simulators run the same
+model, built here from flexjoint's Pinocchio model of Panda (fingers locked, default
+drives): the links as nested bodies with the same placements and inertias, one rotor hinge
+per joint (a world-fixed body with ``armature = I_m`` and ``damping = B_m``) and a fixed
+tendon spring ``K_s (q_m - q)`` between rotor and link, no contacts, gravity -9.81 z,
+``integrator="RK4"`` at ``timestep = 1e-4`` s, a motor on each rotor holding the fixed
+torque. flexjoint: ``ConstantTorque`` at 1 kHz with RK4 steps of 1e-4 s (the same steps)
+in the whole-run native loop. The start: links at ``q0`` at rest, springs unloaded
+(``q_m = q0``), ``u = G(q0)``: the arm sags onto its springs and vibrates about the static
+equilibrium. Accuracy: each simulator against itself at an 8 times finer step (the largest
+|q - q_fine| [rad] at the 1 s samples), and the two fine runs against each other. Wall
+times are medians of ``--repeat`` runs, measured in the same process, one after the other.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+
+import flexjoint as fj
+
+Q0 = np.array([0.1, -0.6, 0.2, -2.2, 0.1, 1.7, 0.6])
+AXES = {"JointModelRX": "1 0 0", "JointModelRY": "0 1 0", "JointModelRZ": "0 0 1"}
+
+
+def _v(a: np.ndarray) -> str:
+    return " ".join(f"{x:.17g}" for x in np.asarray(a).ravel())
+
+
+def mjcf(robot: fj.FlexibleJointRobot, timestep: float) -> str:
+    """The MJCF of ``robot`` (links, rotor hinges with armature, tendon springs)."""
+    model = robot.model
+    children: dict[int, list[int]] = {}
+    for j in range(1, model.njoints):
+        children.setdefault(int(model.parents[j]), []).append(j)
+
+    def body(j: int) -> str:
+        M = model.jointPlacements[j]
+        Y = model.inertias[j]
+        quat = pin.Quaternion(M.rotation)
+        I = Y.inertia
+        full = [I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]
+        axis = AXES[model.joints[j].shortname()]
+        inner = "".join(body(c) for c in children.get(j, []))
+        return (
+            f'<body name="link{j}" pos="{_v(M.translation)}" '
+            f'quat="{quat.w:.17g} {quat.x:.17g} {quat.y:.17g} {quat.z:.17g}">'
+            f'<inertial pos="{_v(Y.lever)}" mass="{Y.mass:.17g}" fullinertia="{_v(full)}"/>'
+            f'<joint name="q{j}" type="hinge" axis="{axis}" '
+            f'armature="{model.armature[j - 1]:.17g}"/>{inner}</body>'
+        )
+
+    n = robot.n
+    rotors = "".join(
+        f'<body name="rotor{i}"><inertial pos="0 0 0" mass="1e-9" diaginertia="1e-12 1e-12 '
+        f'1e-12"/><joint name="m{i}" type="hinge" axis="0 0 1" '
+        f'armature="{robot.rotor_inertia[i]:.17g}" damping="{robot.rotor_damping[i]:.17g}"/>'
+        "</body>"
+        for i in range(n)
+    )
+    tendons = "".join(
+        f'<fixed stiffness="{robot.stiffness[i]:.17g}" springlength="0">'
+        f'<joint joint="m{i}" coef="1"/><joint joint="q{i + 1}" coef="-1"/></fixed>'
+        for i in range(n)
+    )
+    motors = "".join(f'<motor joint="m{i}" gear="1"/>' for i in range(n))
+    links = "".join(body(c) for c in children.get(0, []))
+    return (
+        f'<mujoco><option timestep="{timestep:.17g}" integrator="RK4" gravity="0 0 -9.81">'
+        '<flag contact="disable"/></option>'
+        f"<worldbody>{links}{rotors}</worldbody><tendon>{tendons}</tendon>"
+        f"<actuator>{motors}</actuator></mujoco>"
+    )
+
+
+def run_mujoco(robot: fj.FlexibleJointRobot, seconds: float, h: float, u: np.ndarray):
+    """(wall [s], q at each whole second (S, n)) of MuJoCo with step h [s]."""
+    m = mujoco.MjModel.from_xml_string(mjcf(robot, h))
+    d = mujoco.MjData(m)
+    n = robot.n
+    d.qpos[:n] = Q0
+    d.qpos[n:] = Q0
+    d.ctrl[:] = u
+    per = int(round(1.0 / h))
+    samples = []
+    start = time.perf_counter()
+    for _ in range(int(round(seconds))):
+        mujoco.mj_step(m, d, nstep=per)
+        samples.append(d.qpos[:n].copy())
+    return time.perf_counter() - start, np.array(samples)
+
+
+def run_flexjoint(robot: fj.FlexibleJointRobot, seconds: float, h: float, u: np.ndarray):
+    """(wall [s], q at each whole second (S, n)) of flexjoint's native loop with RK4 steps h."""
+    plant = fj.Plant(fj.ConstrainedRobot(robot, []), backend="native")
+    x0 = np.concatenate([Q0, np.zeros(robot.n), Q0, np.zeros(robot.n)])
+    ctrl = fj.ConstantTorque(u)
+    start = time.perf_counter()
+    log = fj.simulate(plant, ctrl, x0, seconds, max_step=h, progress=False, loop="native")
+    wall = time.perf_counter() - start
+    every = int(round(1.0 / ctrl.period))
+    return wall, log.q[every::every]
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seconds", type=float, default=10.0, help="simulated time [s]")
+    parser.add_argument("--repeat", type=int, default=3, help="timed runs of each")
+    args = parser.parse_args(argv)
+    robot = fj.load_example_robot("panda")
+    u = robot.gravity(Q0)
+    h, fine = 1e-4, 1e-4 / 8
+    walls: dict[str, list[float]] = {"flexjoint": [], "mujoco": []}
+    for _ in range(args.repeat):  # alternated, so that load changes hit both
+        w, q_fj = run_flexjoint(robot, args.seconds, h, u)
+        walls["flexjoint"].append(w)
+        w, q_mj = run_mujoco(robot, args.seconds, h, u)
+        walls["mujoco"].append(w)
+    _, q_fj_fine = run_flexjoint(robot, args.seconds, fine, u)
+    _, q_mj_fine = run_mujoco(robot, args.seconds, fine, u)
+    t_fj, t_mj = statistics.median(walls["flexjoint"]), statistics.median(walls["mujoco"])
+    print(f"free flexible Panda, fixed torque G(q0), {args.seconds:g} s, RK4 at {h:g} s")
+    print(f"mujoco {mujoco.__version__}, flexjoint {fj.__version__}, median of {args.repeat}")
+    print("| simulator | wall [s] | max abs(q - q_fine) at 1 s samples [rad] |")
+    print("| --- | ---: | ---: |")
+    print(f"| flexjoint (native loop) | {t_fj:.3f} | {np.max(np.abs(q_fj - q_fj_fine)):.2e} |")
+    print(f"| MuJoCo | {t_mj:.3f} | {np.max(np.abs(q_mj - q_mj_fine)):.2e} |")
+    print(f"flexjoint / MuJoCo wall: {t_fj / t_mj:.3f}")
+    print(f"fine runs, flexjoint vs MuJoCo: {np.max(np.abs(q_fj_fine - q_mj_fine)):.2e} rad")
+    print(f"sag: max abs(q - q0) = {np.max(np.abs(q_fj - Q0)):.3e} rad")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,252 @@
+// flexjoint._native_run: the whole closed-loop run of flexjoint/simulation.py `simulate` in
+// C++ (flexjoint/native_loop.py drives it): at each control tick the A1 measurements of the
+// plant (Plant.measure), one controller tick (NativeController::step's arithmetic, with the
+// reference q_d^1(t) the kernel evaluates and a constant lambda_d), the logged row and its
+// divergence bounds, then the plant integrated over the period with u held (zero-order
+// hold; RK4 steps or dopri5, Plant.advance). The plant and controller objects are the ones
+// that flexjoint._native_plant and flexjoint._native_control built (pybind11 shares the
+// types across the modules); this file includes their sources for the classes only.
+// The Python loop stays the reference: tests/test_native_loop.py pins the two together.
+#define FLEXJOINT_RUN_MODULE
+#include "plant.cpp"    // NOLINT(bugprone-suspicious-include): NativePlant
+#include "control.cpp"  // NOLINT(bugprone-suspicious-include): NativeController
+
+#include <cstdint>
+
+// What stopped a run (flexjoint/native_loop.py reads the same numbers).
+enum RunStatus {
+  RUN_COMPLETED = 0,  // all ticks done
+  RUN_SINGULAR = 1,   // dPsi/dq^2 singular at tick `done`: Python runs the rest
+  RUN_DIVERGED = 2,   // the row of tick `done` broke its bounds (row written)
+  RUN_NONFINITE = 3,  // the state after the advance of tick `done - 1` is not finite
+  RUN_DOPRI5 = 4,     // dopri5 hit its step limit in the advance of tick `done - 1`
+};
+
+class NativeRun {
+ public:
+  // period T [s]; method 0: `steps` RK4 steps of h [s], 1: dopri5 with the tableau A, B, E,
+  // rtol, atol, max_steps; rotor: the controller reads q_m, q_m';
+  // limits (width,): the bound of each entry of a logged row; lam_d (kappa,) constant;
+  // check_every: ticks between signal checks (and calls of the progress callback).
+  // u_const (n,): the input of a ConstantTorque controller (run without a controller).
+  NativeRun(double period, int method, double h, int steps, RowMat A, Vec B, Vec E,
+            double rtol, double atol, int max_steps, bool rotor, Vec limits, Vec lam_d,
+            Vec u_const, int check_every)
+      : T_(period), method_(method), h_(h), steps_(steps), A_(std::move(A)), B_(std::move(B)),
+        E_(std::move(E)), rtol_(rtol), atol_(atol), max_steps_(max_steps), rotor_(rotor),
+        limits_(std::move(limits)), lamd_(std::move(lam_d)), u_const_(std::move(u_const)),
+        every_(check_every < 1 ? 1 : check_every) {}
+
+  // Ticks start .. N - 1 from state x (4 n,) and held input u (n,) (both advance in place),
+  // the controller state `state` = (z (kappa,), P_hat (r,), tau_sd_prev (n,),
+  // tau_sd_dot_prev (n,)) in and out, counters = (done, has_prev, status) in and out.
+  // Writes row i of table (N, width) = (x, tau_s, lambda, u, Psi), tau_sd (N, n),
+  // lam_des (N, kappa) and extras (N, e) = (z, tau_sd', tau_sd'', delta_u, P_hat) (the
+  // entries the controller has); controller None: the constant input u_const, whose
+  // q_des (N, n) is the measured q (ConstantTorque.step). callback(t) (or None) every
+  // check_every ticks; a pending Python signal (Ctrl-C) raises there, with the counters and
+  // arrays up to date.
+  void run(NativePlant& plant, NativeController* ctrl, Eigen::Ref<Vec> x, Eigen::Ref<Vec> u,
+           Eigen::Ref<Vec> state, py::array_t<std::int64_t> counters, Eigen::Ref<RowMat> table,
+           Eigen::Ref<RowMat> tau_sd, Eigen::Ref<RowMat> lam_des, Eigen::Ref<RowMat> q_des,
+           Eigen::Ref<RowMat> extras, int start, int N, const py::object& callback) {
+    const int n = plant.n(), k = plant.kappa();
+    if (ctrl == nullptr) {
+      if (u_const_.size() != n || extras.cols() != 0 ||
+          q_des.cols() != n || q_des.rows() < N)
+        throw std::invalid_argument("the constant input does not fit the plant");
+    } else if (ctrl->n_ != n || ctrl->k_ != k) {
+      throw std::invalid_argument("the controller does not fit the plant");
+    } else if (!ctrl->poly_.active && !ctrl->spline_.active) {
+      throw std::invalid_argument("the controller's reference is not evaluated natively");
+    }
+    const int r = ctrl ? ctrl->r_par_ : 0;
+    const bool two = ctrl && ctrl->ts_.law != NO_TORQUE;
+    const int ndu = ctrl ? static_cast<int>(ctrl->tw_.du.size()) : 0;
+    const int width = 5 * n + 2 * k;
+    const int ne = ctrl ? k + (two ? 2 * n + ndu : 0) + (ctrl->kind_ == ADAPTIVE ? r : 0) : 0;
+    if (x.size() != 4 * n || u.size() != n ||
+        state.size() != k + r + 2 * n || counters.size() != 3 || table.cols() != width ||
+        limits_.size() != width || tau_sd.cols() != n || lam_des.cols() != k ||
+        extras.cols() != ne || table.rows() < N || tau_sd.rows() < N || lam_des.rows() < N ||
+        extras.rows() < N || lamd_.size() != k || start < 0)
+      throw std::invalid_argument("the run's arrays do not fit the plant and controller");
+    auto cnt = counters.mutable_unchecked<1>();
+    Vec xv(x), uv(u);
+    Vec z = state.segment(0, k), P = state.segment(k, r);
+    Vec prev_tau = state.segment(k + r, n), prev_d1 = state.segment(k + r + n, n);
+    bool has_prev = cnt(1) != 0;
+    auto save = [&](int done, int status) {
+      x = xv;
+      u = uv;
+      state.segment(0, k) = z;
+      state.segment(k, r) = P;
+      state.segment(k + r, n) = prev_tau;
+      state.segment(k + r + n, n) = prev_d1;
+      cnt(0) = done;
+      cnt(1) = has_prev ? 1 : 0;
+      cnt(2) = status;
+    };
+    int i = start;
+    while (i < N) {
+      const int stop = std::min(N, i + every_);
+      int status = RUN_COMPLETED, done = i;
+      {
+        py::gil_scoped_release release;  // pure C++ until the next check
+        for (; i < stop; ++i) {
+          status = tick(plant, ctrl, i, N, xv, uv, z, P, prev_tau, prev_d1, has_prev, table,
+                        tau_sd, lam_des, q_des, extras, two, ndu, done);
+          if (status != RUN_COMPLETED) break;
+        }
+      }
+      save(status == RUN_COMPLETED ? i : done, status);
+      if (status != RUN_COMPLETED) return;
+      if (!callback.is_none()) callback(static_cast<double>(i - 1) * T_);
+      if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+    }
+  }
+
+ private:
+  // Tick i: measure, control, log, bound check, advance (the body of simulate's loop).
+  int tick(NativePlant& plant, NativeController* ctrl, int i, int N, Vec& x, Vec& u, Vec& z,
+           Vec& P, Vec& prev_tau, Vec& prev_d1, bool& has_prev, Eigen::Ref<RowMat>& table,
+           Eigen::Ref<RowMat>& tau_sd, Eigen::Ref<RowMat>& lam_des, Eigen::Ref<RowMat>& q_des,
+           Eigen::Ref<RowMat>& extras, bool two, int ndu, int& done) {
+    const int n = plant.n_, k = plant.kappa_;
+    const double t = static_cast<double>(i) * T_;
+    // The A1 measurements the controllers read (Plant.measure): tau_s = K (q_m - q) of (3),
+    // tau_s' = K (q_m' - q'), lambda of (8) at x and Psi of (6), from one solve. (lambda',
+    // a central difference of two more solves, is read by no controller of this loop.)
+    const Vec lam = plant.constraint_force(x);
+    const Vec psi = k ? plant.system().psi : Vec(0);
+    const Vec tau_s = plant.K_.cwiseProduct(x.segment(2 * n, n) - x.segment(0, n));
+    const Vec dtau_s = plant.K_.cwiseProduct(x.segment(3 * n, n) - x.segment(n, n));
+    if (ctrl == nullptr) {  // ConstantTorque.step
+      u = u_const_;
+      tau_sd.row(i) = u.transpose();
+      q_des.row(i) = x.segment(0, n).transpose();
+    } else if (control(*ctrl, t, i, x, lam, tau_s, dtau_s, u, z, P, prev_tau, prev_d1, has_prev,
+                       tau_sd, extras, two, ndu) != OK) {
+      done = i;
+      return RUN_SINGULAR;
+    }
+    lam_des.row(i) = lamd_.transpose();
+    // the logged row (x, tau_s, lambda, u, Psi) and its bounds (NaN fails too)
+    auto row = table.row(i);
+    row.segment(0, 4 * n) = x.transpose();
+    row.segment(4 * n, n) = tau_s.transpose();
+    row.segment(5 * n, k) = lam.transpose();
+    row.segment(5 * n + k, n) = u.transpose();
+    row.segment(6 * n + k, k) = psi.transpose();
+    for (int j = 0; j < row.size(); ++j)
+      if (!(std::abs(row[j]) <= limits_[j])) {
+        done = i;
+        return RUN_DIVERGED;
+      }
+    done = i + 1;
+    if (i == N - 1) return RUN_COMPLETED;
+    // zero-order hold: u held over the period (Plant.advance)
+    if (method_ == 0) {
+      if (!plant.rk4(x, u, h_, steps_)) return RUN_NONFINITE;
+    } else {
+      const int s = plant.dopri5(x, u, T_, A_, B_, E_, rtol_, atol_, max_steps_);
+      if (s < 0) return x.allFinite() ? RUN_DOPRI5 : RUN_NONFINITE;
+    }
+    if (!x.allFinite()) return RUN_NONFINITE;
+    return RUN_COMPLETED;
+  }
+
+  // One tick of NativeController::step on these values: u, tau_sd and extras row i, the
+  // next state (z, P, prev_tau, prev_d1, has_prev); SINGULAR where dPsi/dq^2 is.
+  int control(NativeController& c, double t, int i, const Vec& x, const Vec& lam,
+              const Vec& tau_s, const Vec& dtau_s, Vec& u, Vec& z, Vec& P, Vec& prev_tau, Vec& prev_d1,
+              bool& has_prev, Eigen::Ref<RowMat>& tau_sd, Eigen::Ref<RowMat>& extras, bool two,
+              int ndu) {
+    const int n = c.n_, k = c.k_, r = c.r_par_;
+    c.q_ = x.segment(rotor_ ? 2 * n : 0, n);
+    c.dq_ = x.segment(rotor_ ? 3 * n : n, n);
+    c.lam_ = lam;
+    c.lamd_ = lamd_;
+    c.z_ = z;
+    if (c.kind_ == ADAPTIVE) c.P_ = P;
+    if (c.poly_.active)
+      c.poly_.evaluate(t, c.ref0_, c.ref1_, c.ref2_);
+    else
+      c.spline_.evaluate(t, c.ref0_, c.ref1_, c.ref2_);
+    const bool prev = two && has_prev;
+    if (two) {
+      c.tau_s_ = tau_s;
+      c.dtau_s_ = dtau_s;
+      if (prev) {
+        c.prev_tau_ = prev_tau;
+        c.prev_d1_ = prev_d1;
+      }
+    }
+    if (c.desired_torque() != OK) return SINGULAR;
+    auto ex = extras.row(i);
+    int at = 0;
+    ex.segment(at, k) = c.z_.transpose();
+    at += k;
+    tau_sd.row(i) = c.tau_sd_.transpose();
+    if (c.kind_ == ADAPTIVE) c.parameter_rate();
+    if (two) {
+      c.link_acceleration();
+      backward_differences(c.tau_sd_, prev ? &c.prev_tau_ : nullptr,
+                           prev ? &c.prev_d1_ : nullptr, c.T_, c.d1_, c.d2_);
+      torque_input(c.ts_, c.tau_s_, c.dtau_s_, c.dq_, c.ddq_, c.tau_sd_, c.d1_, c.d2_, c.tw_);
+      u = c.tw_.u;
+      ex.segment(at, n) = c.d1_.transpose();
+      ex.segment(at + n, n) = c.d2_.transpose();
+      ex.segment(at + 2 * n, ndu) = c.tw_.du.transpose();
+      at += 2 * n + ndu;
+    } else {
+      u = c.tau_sd_;
+    }
+    if (c.kind_ == ADAPTIVE) ex.segment(at, r) = c.P_.transpose();
+    c.advance();
+    z = c.z_;
+    if (c.kind_ == ADAPTIVE) P = c.P_post_;
+    if (two) {
+      prev_tau = c.tau_sd_;
+      prev_d1 = c.d1_;
+      has_prev = true;
+    }
+    return OK;
+  }
+
+  double T_;
+  int method_;
+  double h_;
+  int steps_;
+  RowMat A_;
+  Vec B_, E_;
+  double rtol_, atol_;
+  int max_steps_;
+  bool rotor_;
+  Vec limits_, lamd_, u_const_;
+  int every_;
+};
+
+PYBIND11_MODULE(_native_run, m) {
+  m.doc() = "flexjoint's compiled whole-run loop (see flexjoint.native_loop)";
+  py::class_<NativeRun>(m, "Run", "The closed loop of simulate over many ticks")
+      .def(py::init<double, int, double, int, RowMat, Vec, Vec, double, double, int, bool, Vec,
+                    Vec, Vec, int>(),
+           py::arg("period"), py::arg("method"), py::arg("h"), py::arg("steps"), py::arg("A"),
+           py::arg("B"), py::arg("E"), py::arg("rtol"), py::arg("atol"), py::arg("max_steps"),
+           py::arg("rotor"), py::arg("limits"), py::arg("lam_d"), py::arg("u_const"),
+           py::arg("check_every"),
+           "The loop's settings: period T [s], integrator (0 RK4 with `steps` of h, 1 "
+           "dopri5), rotor feedback, row bounds, constant lambda_d, ConstantTorque's u.")
+      .def("run", &NativeRun::run, py::arg("plant"), py::arg("controller"),
+           py::arg("x").noconvert(), py::arg("u").noconvert(), py::arg("state").noconvert(),
+           py::arg("counters").noconvert(), py::arg("table").noconvert(),
+           py::arg("tau_sd").noconvert(), py::arg("lam_des").noconvert(),
+           py::arg("q_des").noconvert(), py::arg("extras").noconvert(), py::arg("start"), py::arg("N"), py::arg("callback"),
+           "Ticks start .. N - 1 into the given arrays; counters = (done, has_prev, status).");
+  m.attr("COMPLETED") = static_cast<int>(RUN_COMPLETED);
+  m.attr("SINGULAR") = static_cast<int>(RUN_SINGULAR);
+  m.attr("DIVERGED") = static_cast<int>(RUN_DIVERGED);
+  m.attr("NONFINITE") = static_cast<int>(RUN_NONFINITE);
+  m.attr("DOPRI5") = static_cast<int>(RUN_DOPRI5);
+}

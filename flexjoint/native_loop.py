@@ -1,0 +1,290 @@
+"""The whole-run native loop behind :func:`~flexjoint.simulation.simulate`'s ``loop`` option.
+
+When nothing needs Python per tick, ``flexjoint._native_run`` (``flexjoint/_native/run.cpp``)
+runs every tick of :func:`~flexjoint.simulation.simulate` in C++: the measurements (A1) of
+the compiled plant, the compiled controller tick, the logged row and its divergence bounds,
+and the zero-order hold with the integration between ticks (``"rk4"`` or ``"dopri5"``). It
+writes into the arrays that ``simulate`` logs, so the log, the divergence tick, signal and
+message, and a partial log are the ones of the Python loop (tests/test_native_loop.py pins
+the two together). It applies (:func:`loop_reason` is None) for a compiled plant and a
+compiled :class:`~flexjoint.controllers.two_stage.TwoStageController` or
+:class:`~flexjoint.controllers.rigid.RigidBaselineController` (or a
+:class:`~flexjoint.controllers.base.ConstantTorque`) whose reference the kernel
+evaluates (a :class:`~flexjoint.trajectories.Polynomial` or
+:class:`~flexjoint.trajectories.Spline` under a plain reference, constant ``lambda_d``),
+without ``on_tick``. A progress bar is updated, and Ctrl-C is seen, every
+:data:`CHECK_EVERY` ticks. Where the kernel finds ``dPsi/dq^2`` singular the run goes on
+in the Python loop from that tick.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from . import native
+from .controllers.base import ConstantTorque
+from .controllers.composed import ComposedController
+from .controllers.reference import ConstrainedReference
+from .controllers.state import ControllerState
+from .exceptions import FlexJointError, NativeUnavailableError, SimulationError
+from .integrators import ATOL, RTOL
+from .plant import _RK45, Plant
+from .trajectories import Polynomial, Spline
+
+#: Values of ``simulate(loop=...)``.
+LOOPS: tuple[str, ...] = ("auto", "native", "python")
+#: Ticks between two checks for Ctrl-C (and two progress-bar updates) in the native loop.
+CHECK_EVERY = 200
+#: The dopri5 step limit of :meth:`Plant.advance`.
+MAX_STEPS = 100_000
+
+
+def run_module() -> Any:
+    """``flexjoint._native_run``, or None if it was not built."""
+    return native.loader._module("_native_run")
+
+
+def loop_reason(plant: Plant, controller: Any, on_tick: Any = None) -> str | None:
+    """Why ``simulate`` cannot run this plant and controller in the native loop (None: it can)."""
+    if run_module() is None:
+        return native.loader._errors.get("_native_run", "flexjoint._native_run is not built")
+    if on_tick is not None:
+        return "on_tick is a Python callback at every tick"
+    if type(plant) is not Plant or plant.backend != "native":
+        return f"the plant runs in Python (backend {plant.backend!r}, {type(plant).__name__})"
+    if type(controller) is ConstantTorque:
+        if controller.u.shape != (plant.n,) or controller.kappa != plant.kappa:
+            return "the ConstantTorque does not fit the plant (the Python loop says how)"
+        return None
+    if not isinstance(controller, ComposedController) or not controller.native:
+        return f"{type(controller).__name__} does not run a compiled step"
+    kind = type(controller)
+    if kind.step is not ComposedController.step or kind.tick is not ComposedController.tick:
+        return f"{kind.__name__} overrides step or tick (Python runs them)"
+    system = controller.motion.system
+    if (system.n, system.kappa) != (plant.n, plant.kappa):
+        return "the controller's model and the plant differ in joints or constraint rows"
+    ref = controller.motion.reference
+    plain = type(ref).motion is ConstrainedReference.motion
+    if not (plain and type(ref.trajectory) in (Polynomial, Spline)):
+        return (
+            f"the reference ({type(ref).__name__} of a {type(ref.trajectory).__name__}) is "
+            "evaluated in Python (the kernel has a plain Polynomial or Spline)"
+        )
+    if type(ref).force is not ConstrainedReference.force or ref._lam_fn or ref._lam_traj:
+        return "lambda_d is not constant (a profile or trajectory is evaluated in Python)"
+    return None
+
+
+def choose(plant: Plant, controller: Any, loop: str, on_tick: Any) -> str | None:
+    """The reason the Python loop runs (None: the native loop runs) for ``loop``.
+
+    Raises
+    ------
+    FlexJointError
+        ``loop`` is not one of :data:`LOOPS`.
+    NativeUnavailableError
+        ``loop="native"`` and the native loop does not apply (the message says why).
+    """
+    if loop not in LOOPS:
+        raise FlexJointError(f"unknown loop {loop!r}; use one of {LOOPS}")
+    if loop == "python":
+        return "loop='python'"
+    reason = loop_reason(plant, controller, on_tick)
+    if reason is not None and loop == "native":
+        raise NativeUnavailableError(f"the native loop does not apply: {reason}; use loop='auto'")
+    return reason
+
+
+class NativeLoop:
+    """One run of ``flexjoint._native_run`` over the arrays of ``simulate``.
+
+    Parameters
+    ----------
+    plant, controller
+        As :func:`loop_reason` accepts them (the controller reset for this run).
+    integrator, max_step
+        ``"rk4"`` (steps of at most ``max_step`` [s]) or ``"dopri5"``, between ticks
+        ``controller.period`` [s] apart.
+    limit_row
+        The bound of each entry of a logged row (width,).
+    N
+        Ticks of the run.
+    """
+
+    def __init__(
+        self,
+        plant: Plant,
+        controller: ComposedController | ConstantTorque,
+        integrator: str,
+        max_step: float,
+        limit_row: np.ndarray,
+        N: int,
+    ) -> None:
+        period, n, k = float(controller.period), plant.n, plant.kappa
+        self.controller, self.plant, self.n, self.k = controller, plant._native, n, k
+        self.kernel: Any = None
+        self.constant = isinstance(controller, ConstantTorque)
+        two = adaptive = robust = False
+        r, du, lam_d, u_const = 0, 0, np.zeros(k), np.zeros(0)
+        if isinstance(controller, ConstantTorque):
+            u_const = np.array(controller.u, dtype=float)
+        else:
+            step = controller._native
+            assert step is not None  # loop_reason checked it
+            ref = controller.motion.reference
+            if ref is not step._reference or ref.trajectory is not step._trajectory:
+                step._configure_reference()
+            self.kernel, r, lam_d = step._kernel, int(step._kernel.parameters), ref.force(0.0)
+            two, adaptive, robust = step.two_stage, step.adaptive, step.robust
+            du = step._du.stop - step._du.start
+        self.r = r
+        steps = max(1, math.ceil(period / max_step - 1e-9))
+        A, B, E = _RK45
+        self._run = run_module().Run(
+            period,
+            0 if integrator == "rk4" else 1,
+            period / steps,
+            steps,
+            A,
+            B,
+            E,
+            RTOL,
+            ATOL,
+            MAX_STEPS,
+            bool(controller.uses_rotor_angles),
+            np.ascontiguousarray(limit_row, dtype=float),
+            np.array(lam_d, dtype=float),
+            u_const,
+            CHECK_EVERY,
+        )
+        # the extras of NativeStep.step, in its order: (name, width); columns z, d1, d2, du, P
+        names = [] if self.constant else [("z", k)]
+        if two:
+            names += [("tau_sd_dot", n), ("tau_sd_ddot", n), ("delta_u", du)]
+        if adaptive:
+            names.append(("P_hat", r))
+        self._columns: dict[str, tuple[int, int]] = {}
+        at = 0
+        for name, width in names:
+            self._columns[name] = (at, at + width)
+            at += width
+        order = ["delta_u", "z", "tau_sd_dot", "tau_sd_ddot", "P_hat"] if two else ["z"]
+        self._order = [s for s in order if s in self._columns and (s != "delta_u" or robust)]
+        self.extras = np.zeros((N, at))
+        self.state = np.zeros(k + r + 2 * n)
+        self.counters = np.zeros(3, dtype=np.int64)
+        if not self.constant:
+            state = controller.state  # type: ignore[union-attr]
+            self.state[:k] = state.z
+            if adaptive and state.P_hat is not None:
+                self.state[k : k + r] = state.P_hat
+            if state.tau_sd_prev is not None and state.tau_sd_dot_prev is not None:
+                self.state[k + r : k + r + n] = state.tau_sd_prev
+                self.state[k + r + n :] = state.tau_sd_dot_prev
+            self.counters[1] = int(state.has_differences)
+        self._two, self._adaptive, self.N, self.period = two, adaptive, N, period
+        module = run_module()
+        self.DIVERGED, self.NONFINITE = int(module.DIVERGED), int(module.NONFINITE)
+        self._singular, self._dopri5 = int(module.SINGULAR), int(module.DOPRI5)
+
+    @property
+    def done(self) -> int:
+        """Ticks complete (rows logged)."""
+        return int(self.counters[0])
+
+    @property
+    def time(self) -> float:
+        """Time [s] of the last tick complete (0 before the first)."""
+        return (self.done - 1) * self.period if self.done else 0.0
+
+    def rows(self, pending: list[int], extras: dict[str, np.ndarray]) -> int:
+        """:attr:`done`, with ``simulate``'s ``pending`` ticks (no q_des yet) and extras set.
+
+        Like the Python loop, the extras exist once a tick has passed its bounds.
+        """
+        pending[:] = [] if self.constant else range(self.done)
+        if self.done:
+            extras.update(self.extras_arrays())
+        return self.done
+
+    def check(self, meta: dict[str, Any]) -> None:
+        """Raise the error of a dopri5 run that hit its step limit; note a hand-over to Python.
+
+        Raises
+        ------
+        SimulationError
+            dopri5 took more than :data:`MAX_STEPS` steps in one period (the message of
+            :meth:`~flexjoint.plant.Plant.advance`).
+        """
+        if self.status == self._dopri5:
+            raise SimulationError(
+                f"dopri5 took more than {MAX_STEPS} steps over {self.period:g} s; the plant "
+                "is too stiff for it: use integrator='rk4' with a small max_step"
+            )
+        if self.status == self._singular:
+            meta["loop"] = f"native to tick {self.done}, then python (dPsi/dq^2 singular)"
+
+    @property
+    def status(self) -> int:
+        """What stopped the run: the module's COMPLETED, SINGULAR, DIVERGED, NONFINITE, DOPRI5."""
+        return int(self.counters[2])
+
+    def run(
+        self,
+        x: np.ndarray,
+        u: np.ndarray,
+        table: np.ndarray,
+        tau_sd: np.ndarray,
+        lam_des: np.ndarray,
+        q_des: np.ndarray,
+        callback: Callable[[float], None] | None,
+    ) -> int:
+        """All ticks from ``x`` (4 n,) and ``u`` (n,) (both advanced in place); the status.
+
+        The controller's state follows the run, also when it raises (Ctrl-C).
+        """
+        try:
+            self._run.run(
+                self.plant,
+                self.kernel,
+                x,
+                u,
+                self.state,
+                self.counters,
+                table,
+                tau_sd,
+                lam_des,
+                q_des,
+                self.extras,
+                0,
+                self.N,
+                callback,
+            )
+        finally:
+            self._sync_controller()
+        return self.status
+
+    def extras_arrays(self) -> dict[str, np.ndarray]:
+        """The logged extras (N, m) each, in the order of the compiled controller step."""
+        return {name: self.extras[:, slice(*self._columns[name])].copy() for name in self._order}
+
+    def _sync_controller(self) -> None:
+        if isinstance(self.controller, ConstantTorque):
+            return
+        n, k, r = self.n, self.k, self.r
+        s = self.state.copy()
+        s.setflags(write=False)
+        old = self.controller.state
+        P = s[k : k + r] if self._adaptive else old.P_hat
+        prev, d1 = (None, None)
+        if self._two and self.counters[1]:
+            prev, d1 = s[k + r : k + r + n], s[k + r + n :]
+        self.controller._state = ControllerState._of_kernel(s[:k], P, prev, d1)
+
+
+__all__ = ["CHECK_EVERY", "LOOPS", "NativeLoop", "choose", "loop_reason", "run_module"]

@@ -1,0 +1,193 @@
+"""The whole-run native loop (flexjoint.native_loop) against the Python loop of simulate.
+
+Each case runs the same scenario twice, from fresh objects, with the compiled plant and
+controller: once with ``loop="native"`` (every tick in flexjoint._native_run) and once
+with ``loop="python"`` (simulate's Python loop calling the same kernels tick by tick).
+Both compute the same operations on the same numbers, so the logs agree to rounding
+(:data:`TOL`, relative to each signal's largest value); divergence stops at the same
+tick with the same signal, message and partial log; Ctrl-C (a real SIGINT) keeps the
+ticks done.
+"""
+
+from __future__ import annotations
+
+import signal
+from typing import Any
+
+import numpy as np
+import pytest
+from conftest import require_native
+
+import flexjoint as fj
+from flexjoint.exceptions import DivergenceError, NativeUnavailableError, SimulationInterrupted
+from flexjoint.native_loop import CHECK_EVERY, loop_reason, run_module
+from flexjoint.scenarios import SCENARIOS
+
+TOL = 1e-12
+
+
+@pytest.fixture(autouse=True)
+def _native() -> None:
+    require_native()
+    if run_module() is None:
+        pytest.fail("flexjoint._native_run is not built (pip install -e . with g++)")
+
+
+def _built(name: str, duration: float, **options: Any) -> Any:
+    return SCENARIOS[name].build(duration, backend="native", **options)
+
+
+def _pair(name: str, duration: float, build: dict[str, Any] | None = None, **sim: Any):
+    """(native-loop log, Python-loop log) of scenario ``name``; each from fresh objects."""
+    logs = []
+    for loop in ("native", "python"):
+        b = _built(name, duration, **(build or {}))
+        try:
+            logs.append(b.simulate(loop=loop, progress=False, **sim))
+        except DivergenceError as exc:
+            logs.append(exc)
+    return logs[0], logs[1]
+
+
+def _same(a: fj.RunLog, b: fj.RunLog) -> None:
+    """Same signals and extras (names, order, shapes; values to TOL), same metadata but loop."""
+    assert list(a.signals) == list(b.signals)
+    assert list(a.extras) == list(b.extras)
+    for table_a, table_b in ((a.signals, b.signals), (a.extras, b.extras)):
+        for name, va in table_a.items():
+            vb = table_b[name]
+            assert va.shape == vb.shape, name
+            scale = max(1.0, float(np.max(np.abs(vb), initial=0.0)))
+            err = float(np.max(np.abs(va - vb), initial=0.0)) / scale
+            assert err <= TOL, (name, err)
+    ma = {k: v for k, v in a.metadata.items() if k not in ("loop", "loop_reason")}
+    mb = {k: v for k, v in b.metadata.items() if k not in ("loop", "loop_reason")}
+    assert ma == mb
+    assert a.metadata["loop"] == "native"
+    assert b.metadata["loop"] == "python" and b.metadata["loop_reason"] == "loop='python'"
+
+
+@pytest.mark.parametrize(
+    ("name", "duration", "integrator"),
+    [
+        ("iris-known", 0.6, "rk4"),
+        ("iris-adaptive-robust", 0.6, "rk4"),
+        ("iris-adaptive-robust", 0.4, "dopri5"),
+        ("iris-adaptive-robust-single", 0.3, "rk4"),
+        ("iris-rigid-rotor", 0.3, "rk4"),
+        ("panda-table", 0.15, "rk4"),
+        ("panda-table-adaptive", 0.1, "rk4"),
+    ],
+)
+def test_the_native_loop_reproduces_the_python_loop(
+    name: str, duration: float, integrator: str
+) -> None:
+    native, python = _pair(name, duration, integrator=integrator)
+    assert native.status == python.status == "completed"
+    assert len(native) == round(duration / 1e-3) + 1
+    _same(native, python)
+
+
+def test_the_controller_state_after_the_run_is_the_python_loops() -> None:
+    states = []
+    for loop in ("native", "python"):
+        b = _built("iris-adaptive-robust", 0.2)
+        b.simulate(loop=loop, progress=False)
+        states.append(b.controller.state)
+    for field in ("z", "P_hat", "tau_sd_prev", "tau_sd_dot_prev"):
+        a, b = getattr(states[0], field), getattr(states[1], field)
+        np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-9 * np.max(np.abs(b)))
+
+
+@pytest.mark.parametrize("raise_on_divergence", [True, False])
+def test_divergence_stops_at_the_same_tick_with_the_same_partial_log(
+    raise_on_divergence: bool,
+) -> None:
+    # |u| passes 2 N m on the way: the bound stops the run mid-way (row check of a tick)
+    native, python = _pair(
+        "iris-adaptive-robust",
+        0.5,
+        bounds={"u": 2.0},
+        raise_on_divergence=raise_on_divergence,
+    )
+    if raise_on_divergence:
+        assert isinstance(native, DivergenceError) and isinstance(python, DivergenceError)
+        assert str(native) == str(python)
+        assert (native.time, native.signal) == (python.time, python.signal)
+        native, python = native.log, python.log
+    assert native.status == python.status == "diverged"
+    assert 1 < len(native) < 501
+    assert native.metadata["diverged_signal"] == "u"
+    _same(native, python)
+
+
+def test_divergence_on_the_first_tick_logs_nothing_in_both_loops() -> None:
+    native, python = _pair("iris-known", 0.05, bounds={"tau_s": 1e-9}, raise_on_divergence=False)
+    assert len(native) == len(python) == 0
+    _same(native, python)
+
+
+def test_ctrl_c_keeps_the_ticks_done() -> None:
+    b = _built("iris-adaptive-robust", 20.0)
+
+    def interrupt(signum: int, frame: Any) -> None:
+        raise KeyboardInterrupt
+
+    old = signal.signal(signal.SIGALRM, interrupt)
+    signal.setitimer(signal.ITIMER_REAL, 0.3)
+    try:
+        with pytest.raises(SimulationInterrupted) as info:
+            b.simulate(loop="native", progress=False)
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+    log = info.value.log
+    done = len(log)
+    assert log.status == "interrupted" and 0 < done < 20001
+    assert done % CHECK_EVERY == 0  # signals are checked between blocks of ticks
+    # the ticks kept are the Python loop's
+    python = _built("iris-adaptive-robust", (done - 1) * 1e-3).simulate(
+        loop="python", progress=False
+    )
+    assert len(python) == done
+    keep = {k: v for k, v in log.metadata.items() if k not in ("status", "stopped_at", "message")}
+    _same(fj.RunLog(log.signals, log.extras, keep), _relabel(python, keep))
+
+
+def _relabel(log: fj.RunLog, meta: dict[str, Any]) -> fj.RunLog:
+    """``log`` with the metadata ``meta`` but its own loop entries (durations differ)."""
+    loop = {k: log.metadata[k] for k in ("loop", "loop_reason")}
+    return fj.RunLog(log.signals, log.extras, {**meta, **loop})
+
+
+def test_the_progress_bar_is_updated_from_the_native_loop(capsys: Any) -> None:
+    b = _built("iris-known", 0.5)
+    log = b.simulate(loop="native", progress=True)
+    assert log.metadata["loop"] == "native"
+    assert "0.50/0.50 s sim" in capsys.readouterr().err
+
+
+def test_auto_picks_the_native_loop_and_records_why_not() -> None:
+    b = _built("iris-known", 0.02)
+    assert loop_reason(b.plant, b.controller) is None
+    assert b.simulate(progress=False).metadata["loop"] == "native"
+    seen: list[float] = []
+    log = b.simulate(progress=False, on_tick=lambda t, x, out: seen.append(t))
+    assert log.metadata["loop"] == "python" and "on_tick" in log.metadata["loop_reason"]
+    assert len(seen) == 21
+    py = SCENARIOS["iris-known"].build(0.02, backend="python")
+    log = py.simulate(progress=False)
+    assert (
+        log.metadata["loop"] == "python" and "plant runs in Python" in log.metadata["loop_reason"]
+    )
+
+
+def test_loop_native_refuses_what_it_does_not_cover_and_names_why() -> None:
+    b = _built("iris-known", 0.02)
+    with pytest.raises(NativeUnavailableError, match="on_tick"):
+        b.simulate(loop="native", on_tick=lambda t, x, out: None)
+    py = SCENARIOS["iris-known"].build(0.02, backend="python")
+    with pytest.raises(NativeUnavailableError, match="plant runs in Python"):
+        py.simulate(loop="native")
+    with pytest.raises(fj.FlexJointError, match="unknown loop 'fast'"):
+        b.simulate(loop="fast")
