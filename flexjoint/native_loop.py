@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from . import native
-from .controllers.base import ConstantTorque
+from .controllers.base import ConstantTorque, Controller
 from .controllers.composed import ComposedController
 from .controllers.reference import ConstrainedReference
 from .controllers.state import ControllerState
@@ -119,7 +119,7 @@ class NativeLoop:
     def __init__(
         self,
         plant: Plant,
-        controller: ComposedController | ConstantTorque,
+        controller: Controller,
         integrator: str,
         max_step: float,
         limit_row: np.ndarray,
@@ -134,6 +134,7 @@ class NativeLoop:
         if isinstance(controller, ConstantTorque):
             u_const = np.array(controller.u, dtype=float)
         else:
+            assert isinstance(controller, ComposedController)  # loop_reason checked it
             step = controller._native
             assert step is not None  # loop_reason checked it
             ref = controller.motion.reference
@@ -175,11 +176,11 @@ class NativeLoop:
             at += width
         order = ["delta_u", "z", "tau_sd_dot", "tau_sd_ddot", "P_hat"] if two else ["z"]
         self._order = [s for s in order if s in self._columns and (s != "delta_u" or robust)]
-        self.extras = np.zeros((N, at))
+        self.extras = np.zeros((N, max(at, 1)))  # (a column more than needed for none)
         self.state = np.zeros(k + r + 2 * n)
         self.counters = np.zeros(3, dtype=np.int64)
-        if not self.constant:
-            state = controller.state  # type: ignore[union-attr]
+        if isinstance(controller, ComposedController):
+            state = controller.state
             self.state[:k] = state.z
             if adaptive and state.P_hat is not None:
                 self.state[k : k + r] = state.P_hat
@@ -258,7 +259,7 @@ class NativeLoop:
                 self.counters,
                 table,
                 tau_sd,
-                lam_des,
+                lam_des if self.k else np.zeros((self.N, 1)),
                 q_des,
                 self.extras,
                 0,
@@ -274,17 +275,18 @@ class NativeLoop:
         return {name: self.extras[:, slice(*self._columns[name])].copy() for name in self._order}
 
     def _sync_controller(self) -> None:
-        if isinstance(self.controller, ConstantTorque):
+        ctrl = self.controller
+        if not isinstance(ctrl, ComposedController):  # a ConstantTorque has no state
             return
         n, k, r = self.n, self.k, self.r
         s = self.state.copy()
         s.setflags(write=False)
-        old = self.controller.state
+        old = ctrl.state
         P = s[k : k + r] if self._adaptive else old.P_hat
         prev, d1 = (None, None)
         if self._two and self.counters[1]:
             prev, d1 = s[k + r : k + r + n], s[k + r + n :]
-        self.controller._state = ControllerState._of_kernel(s[:k], P, prev, d1)
+        ctrl._state = ControllerState._of_kernel(s[:k], P, prev, d1)
 
 
 __all__ = ["CHECK_EVERY", "LOOPS", "NativeLoop", "choose", "loop_reason", "run_module"]

@@ -191,3 +191,24 @@ def test_loop_native_refuses_what_it_does_not_cover_and_names_why() -> None:
         py.simulate(loop="native")
     with pytest.raises(fj.FlexJointError, match="unknown loop 'fast'"):
         b.simulate(loop="fast")
+
+
+@pytest.mark.parametrize("robot", ["iris", "panda"])
+def test_a_constant_torque_runs_in_the_native_loop_as_in_python(robot: str) -> None:
+    # IRIS on its circle (kappa = 1), Panda free (kappa = 0, the articulated-body path)
+    logs = []
+    for loop in ("native", "python"):
+        if robot == "iris":
+            b = _built("iris-known", 0.3)
+            plant, x0 = b.plant, b.x0
+        else:
+            panda = fj.load_example_robot("panda")
+            plant = fj.Plant(fj.ConstrainedRobot(panda, []), backend="native")
+            q0 = np.array([0.1, -0.6, 0.2, -2.2, 0.1, 1.7, 0.6])
+            x0 = np.concatenate([q0, np.zeros(7), q0, np.zeros(7)])
+        u = np.linspace(-0.5, 0.5, plant.n)
+        ctrl = fj.ConstantTorque(u, kappa=plant.kappa)
+        logs.append(fj.simulate(plant, ctrl, x0, 0.3, progress=False, loop=loop))
+    assert logs[0].metadata["loop"] == "native"
+    assert np.max(np.abs(logs[0].q - logs[0].q[0])) > 1e-3  # it moves
+    _same(*logs)

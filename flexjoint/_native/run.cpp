@@ -41,8 +41,8 @@ class NativeRun {
   // the controller state `state` = (z (kappa,), P_hat (r,), tau_sd_prev (n,),
   // tau_sd_dot_prev (n,)) in and out, counters = (done, has_prev, status) in and out.
   // Writes row i of table (N, width) = (x, tau_s, lambda, u, Psi), tau_sd (N, n),
-  // lam_des (N, kappa) and extras (N, e) = (z, tau_sd', tau_sd'', delta_u, P_hat) (the
-  // entries the controller has); controller None: the constant input u_const, whose
+  // lam_des (N, >= kappa) and extras (N, >= e) = (z, tau_sd', tau_sd'', delta_u, P_hat)
+  // (the entries the controller has; arrays of no column are given one); controller None: the constant input u_const, whose
   // q_des (N, n) is the measured q (ConstantTorque.step). callback(t) (or None) every
   // check_every ticks; a pending Python signal (Ctrl-C) raises there, with the counters and
   // arrays up to date.
@@ -52,7 +52,7 @@ class NativeRun {
            Eigen::Ref<RowMat> extras, int start, int N, const py::object& callback) {
     const int n = plant.n(), k = plant.kappa();
     if (ctrl == nullptr) {
-      if (u_const_.size() != n || extras.cols() != 0 ||
+      if (u_const_.size() != n ||
           q_des.cols() != n || q_des.rows() < N)
         throw std::invalid_argument("the constant input does not fit the plant");
     } else if (ctrl->n_ != n || ctrl->k_ != k) {
@@ -67,8 +67,8 @@ class NativeRun {
     const int ne = ctrl ? k + (two ? 2 * n + ndu : 0) + (ctrl->kind_ == ADAPTIVE ? r : 0) : 0;
     if (x.size() != 4 * n || u.size() != n ||
         state.size() != k + r + 2 * n || counters.size() != 3 || table.cols() != width ||
-        limits_.size() != width || tau_sd.cols() != n || lam_des.cols() != k ||
-        extras.cols() != ne || table.rows() < N || tau_sd.rows() < N || lam_des.rows() < N ||
+        limits_.size() != width || tau_sd.cols() != n || lam_des.cols() < k ||
+        extras.cols() < ne || table.rows() < N || tau_sd.rows() < N || lam_des.rows() < N ||
         extras.rows() < N || lamd_.size() != k || start < 0)
       throw std::invalid_argument("the run's arrays do not fit the plant and controller");
     auto cnt = counters.mutable_unchecked<1>();
@@ -130,7 +130,7 @@ class NativeRun {
       done = i;
       return RUN_SINGULAR;
     }
-    lam_des.row(i) = lamd_.transpose();
+    lam_des.row(i).head(k) = lamd_.transpose();
     // the logged row (x, tau_s, lambda, u, Psi) and its bounds (NaN fails too)
     auto row = table.row(i);
     row.segment(0, 4 * n) = x.transpose();
@@ -159,8 +159,8 @@ class NativeRun {
   // One tick of NativeController::step on these values: u, tau_sd and extras row i, the
   // next state (z, P, prev_tau, prev_d1, has_prev); SINGULAR where dPsi/dq^2 is.
   int control(NativeController& c, double t, int i, const Vec& x, const Vec& lam,
-              const Vec& tau_s, const Vec& dtau_s, Vec& u, Vec& z, Vec& P, Vec& prev_tau, Vec& prev_d1,
-              bool& has_prev, Eigen::Ref<RowMat>& tau_sd, Eigen::Ref<RowMat>& extras, bool two,
+              const Vec& tau_s, const Vec& dtau_s, Vec& u, Vec& z, Vec& P, Vec& prev_tau,
+              Vec& prev_d1, bool& has_prev, Eigen::Ref<RowMat>& tau_sd, Eigen::Ref<RowMat>& extras, bool two,
               int ndu) {
     const int n = c.n_, k = c.k_, r = c.r_par_;
     c.q_ = x.segment(rotor_ ? 2 * n : 0, n);
@@ -242,7 +242,8 @@ PYBIND11_MODULE(_native_run, m) {
            py::arg("x").noconvert(), py::arg("u").noconvert(), py::arg("state").noconvert(),
            py::arg("counters").noconvert(), py::arg("table").noconvert(),
            py::arg("tau_sd").noconvert(), py::arg("lam_des").noconvert(),
-           py::arg("q_des").noconvert(), py::arg("extras").noconvert(), py::arg("start"), py::arg("N"), py::arg("callback"),
+           py::arg("q_des").noconvert(), py::arg("extras").noconvert(), py::arg("start"),
+           py::arg("N"), py::arg("callback"),
            "Ticks start .. N - 1 into the given arrays; counters = (done, has_prev, status).");
   m.attr("COMPLETED") = static_cast<int>(RUN_COMPLETED);
   m.attr("SINGULAR") = static_cast<int>(RUN_SINGULAR);
