@@ -37,6 +37,8 @@ from .trajectories import Polynomial, Spline
 
 #: Values of ``simulate(loop=...)``.
 LOOPS: tuple[str, ...] = ("auto", "native", "python")
+#: The integrators the native loop runs (those of :meth:`Plant.advance`'s kernel).
+NATIVE_INTEGRATORS: tuple[str, ...] = ("rk4", "dopri5")
 #: Ticks between two checks for Ctrl-C (and two progress-bar updates) in the native loop.
 CHECK_EVERY = 200
 #: The dopri5 step limit of :meth:`Plant.advance`.
@@ -48,12 +50,16 @@ def run_module() -> Any:
     return native.loader._module("_native_run")
 
 
-def loop_reason(plant: Plant, controller: Any, on_tick: Any = None) -> str | None:
+def loop_reason(
+    plant: Plant, controller: Any, on_tick: Any = None, integrator: str = "rk4"
+) -> str | None:
     """Why ``simulate`` cannot run this plant and controller in the native loop (None: it can)."""
     if run_module() is None:
         return native.loader._errors.get("_native_run", "flexjoint._native_run is not built")
     if on_tick is not None:
         return "on_tick is a Python callback at every tick"
+    if integrator not in NATIVE_INTEGRATORS:
+        return f"integrator {integrator!r} runs in Python (the kernel has {NATIVE_INTEGRATORS})"
     if type(plant) is not Plant or plant.backend != "native":
         return f"the plant runs in Python (backend {plant.backend!r}, {type(plant).__name__})"
     if type(controller) is ConstantTorque:
@@ -80,7 +86,9 @@ def loop_reason(plant: Plant, controller: Any, on_tick: Any = None) -> str | Non
     return None
 
 
-def choose(plant: Plant, controller: Any, loop: str, on_tick: Any) -> str | None:
+def choose(
+    plant: Plant, controller: Any, loop: str, on_tick: Any, integrator: str = "rk4"
+) -> str | None:
     """The reason the Python loop runs (None: the native loop runs) for ``loop``.
 
     Raises
@@ -94,7 +102,7 @@ def choose(plant: Plant, controller: Any, loop: str, on_tick: Any) -> str | None
         raise FlexJointError(f"unknown loop {loop!r}; use one of {LOOPS}")
     if loop == "python":
         return "loop='python'"
-    reason = loop_reason(plant, controller, on_tick)
+    reason = loop_reason(plant, controller, on_tick, integrator)
     if reason is not None and loop == "native":
         raise NativeUnavailableError(f"the native loop does not apply: {reason}; use loop='auto'")
     return reason
@@ -289,4 +297,12 @@ class NativeLoop:
         ctrl._state = ControllerState._of_kernel(s[:k], P, prev, d1)
 
 
-__all__ = ["CHECK_EVERY", "LOOPS", "NativeLoop", "choose", "loop_reason", "run_module"]
+__all__ = [
+    "CHECK_EVERY",
+    "LOOPS",
+    "NATIVE_INTEGRATORS",
+    "NativeLoop",
+    "choose",
+    "loop_reason",
+    "run_module",
+]

@@ -164,7 +164,7 @@ def simulate(
             raise SimulationError(f"bound of {name!r} must be > 0, got {bound!r}")
         limits[name] = value
 
-    python_reason = choose(plant, controller, loop, on_tick)
+    python_reason = choose(plant, controller, loop, on_tick, integrator)
     n, k = plant.n, plant.kappa
     x, projected = checked_start(plant, x, start_tolerance, project_start)
     ticks = max(1, int(round(duration / period)))

@@ -175,6 +175,8 @@ def test_auto_picks_the_native_loop_and_records_why_not() -> None:
     log = b.simulate(progress=False, on_tick=lambda t, x, out: seen.append(t))
     assert log.metadata["loop"] == "python" and "on_tick" in log.metadata["loop_reason"]
     assert len(seen) == 21
+    log = b.simulate(progress=False, integrator="adaptive")
+    assert log.metadata["loop"] == "python" and "'adaptive'" in log.metadata["loop_reason"]
     py = SCENARIOS["iris-known"].build(0.02, backend="python")
     log = py.simulate(progress=False)
     assert (

@@ -63,14 +63,17 @@ class NativeRun {
     const int r = ctrl ? ctrl->r_par_ : 0;
     const bool two = ctrl && ctrl->ts_.law != NO_TORQUE;
     const int ndu = ctrl ? static_cast<int>(ctrl->tw_.du.size()) : 0;
-    const int width = 5 * n + 2 * k;
+    const int width = 6 * n + 2 * k;
     const int ne = ctrl ? k + (two ? 2 * n + ndu : 0) + (ctrl->kind_ == ADAPTIVE ? r : 0) : 0;
-    if (x.size() != 4 * n || u.size() != n ||
-        state.size() != k + r + 2 * n || counters.size() != 3 || table.cols() != width ||
-        limits_.size() != width || tau_sd.cols() != n || lam_des.cols() < k ||
-        extras.cols() < ne || table.rows() < N || tau_sd.rows() < N || lam_des.rows() < N ||
-        extras.rows() < N || lamd_.size() != k || start < 0)
-      throw std::invalid_argument("the run's arrays do not fit the plant and controller");
+    const auto fits = [](bool ok, const char* what) {
+      if (!ok) throw std::invalid_argument(std::string("the run's ") + what + " does not fit");
+    };
+    fits(x.size() == 4 * n && u.size() == n, "state x or input u");
+    fits(state.size() == k + r + 2 * n && counters.size() == 3, "controller state or counters");
+    fits(table.cols() == width && limits_.size() == width && table.rows() >= N, "table");
+    fits(tau_sd.cols() == n && tau_sd.rows() >= N, "tau_sd");
+    fits(lam_des.cols() >= k && lam_des.rows() >= N && lamd_.size() == k, "lam_des");
+    fits(extras.cols() >= ne && extras.rows() >= N && start >= 0, "extras or start");
     auto cnt = counters.mutable_unchecked<1>();
     Vec xv(x), uv(u);
     Vec z = state.segment(0, k), P = state.segment(k, r);
