@@ -62,7 +62,7 @@ def _same(a: fj.RunLog, b: fj.RunLog) -> None:
             assert err <= TOL, (name, err)
     ma = {k: v for k, v in a.metadata.items() if k not in ("loop", "loop_reason")}
     mb = {k: v for k, v in b.metadata.items() if k not in ("loop", "loop_reason")}
-    assert ma == mb
+    np.testing.assert_equal(ma, mb)
     assert a.metadata["loop"] == "native"
     assert b.metadata["loop"] == "python" and b.metadata["loop_reason"] == "loop='python'"
 
@@ -73,7 +73,7 @@ def _same(a: fj.RunLog, b: fj.RunLog) -> None:
         ("iris-known", 0.6, "rk4"),
         ("iris-adaptive-robust", 0.6, "rk4"),
         ("iris-adaptive-robust", 0.4, "dopri5"),
-        ("iris-adaptive-robust-single", 0.3, "rk4"),
+        ("iris-nonadaptive", 0.3, "rk4"),
         ("iris-rigid-rotor", 0.3, "rk4"),
         ("panda-table", 0.15, "rk4"),
         ("panda-table-adaptive", 0.1, "rk4"),
@@ -103,11 +103,11 @@ def test_the_controller_state_after_the_run_is_the_python_loops() -> None:
 def test_divergence_stops_at_the_same_tick_with_the_same_partial_log(
     raise_on_divergence: bool,
 ) -> None:
-    # |u| passes 2 N m on the way: the bound stops the run mid-way (row check of a tick)
+    # |q'| rises from 0 to about 0.9 rad/s over the run: the bound stops it mid-way
     native, python = _pair(
         "iris-adaptive-robust",
         0.5,
-        bounds={"u": 2.0},
+        bounds={"dq": 0.5},
         raise_on_divergence=raise_on_divergence,
     )
     if raise_on_divergence:
@@ -117,8 +117,17 @@ def test_divergence_stops_at_the_same_tick_with_the_same_partial_log(
         native, python = native.log, python.log
     assert native.status == python.status == "diverged"
     assert 1 < len(native) < 501
-    assert native.metadata["diverged_signal"] == "u"
+    assert native.metadata["diverged_signal"] == "dq"
     _same(native, python)
+
+
+def test_a_run_that_blows_up_diverges_alike_in_both_loops() -> None:
+    # the single-bound robust law (30) with its amended bound blows up within a few ticks
+    native, python = _pair("iris-adaptive-robust-single", 0.3)
+    assert isinstance(native, DivergenceError) and isinstance(python, DivergenceError)
+    assert str(native) == str(python) and native.signal == python.signal
+    assert 0 < len(native.log) < 20
+    _same(native.log, python.log)
 
 
 def test_divergence_on_the_first_tick_logs_nothing_in_both_loops() -> None:
