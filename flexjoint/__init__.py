@@ -62,14 +62,17 @@ from .exceptions import (
     RobotModelError,
     RunLogError,
     ScenarioError,
+    SensorError,
     SimulationError,
     SimulationInterrupted,
     SingularConstraintError,
+    TorqueLimitError,
     TrajectoryError,
     UnknownNameError,
     UnreachableConstraintError,
     ViewerError,
 )
+from .friction import Friction
 from .loading import load_example_robot, load_iris, load_robot, load_urdf
 from .measurement import Measurement, RotorMeasurement
 from .plant import Plant
@@ -135,6 +138,7 @@ __all__ = [
     "FileWriteError",
     "FlexJointError",
     "FlexibleJointRobot",
+    "Friction",
     "ForceProfile",
     "GainCheck",
     "GainError",
@@ -162,9 +166,11 @@ __all__ = [
     "RunLogError",
     "SampledMargin",
     "ScenarioError",
+    "SensorError",
     "SimulationError",
     "SimulationInterrupted",
     "SingularConstraintError",
+    "TorqueLimitError",
     "Sphere",
     "Spline",
     "TaskSpaceReference",

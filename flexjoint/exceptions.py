@@ -67,6 +67,10 @@ class SimulationError(FlexJointError):
     """A simulation could not be run or continued."""
 
 
+class TorqueLimitError(SimulationError):
+    """A motor's torque limit is below the gravity torque its joint must hold at the start."""
+
+
 class DivergenceError(SimulationError):
     """A simulation diverged; the run log up to that point is kept in ``log``."""
 
@@ -144,6 +148,10 @@ class NativeUnavailableError(FlexJointError):
     """``backend="native"`` was asked for, but the compiled kernels cannot run this case."""
 
 
+class SensorError(FlexJointError):
+    """Sensor settings (noise, resolution, bandwidth, delay) are not physical or do not fit."""
+
+
 __all__ = [
     "AmbiguousNameError",
     "ConstraintError",
@@ -158,9 +166,11 @@ __all__ = [
     "RobotModelError",
     "RunLogError",
     "ScenarioError",
+    "SensorError",
     "SimulationError",
     "SimulationInterrupted",
     "SingularConstraintError",
+    "TorqueLimitError",
     "TrajectoryError",
     "UnknownNameError",
     "UnreachableConstraintError",

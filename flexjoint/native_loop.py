@@ -51,13 +51,19 @@ def run_module() -> Any:
 
 
 def loop_reason(
-    plant: Plant, controller: Any, on_tick: Any = None, integrator: str = "rk4"
+    plant: Plant,
+    controller: Any,
+    on_tick: Any = None,
+    integrator: str = "rk4",
+    sensors: Any = None,
 ) -> str | None:
     """Why ``simulate`` cannot run this plant and controller in the native loop (None: it can)."""
     if run_module() is None:
         return native.loader._errors.get("_native_run", "flexjoint._native_run is not built")
     if on_tick is not None:
         return "on_tick is a Python callback at every tick"
+    if sensors is not None:
+        return "sensors (flexjoint.sensors) are applied in Python at every tick"
     if integrator not in NATIVE_INTEGRATORS:
         return f"integrator {integrator!r} runs in Python (the kernel has {NATIVE_INTEGRATORS})"
     if type(plant) is not Plant or plant.backend != "native":
@@ -87,7 +93,12 @@ def loop_reason(
 
 
 def choose(
-    plant: Plant, controller: Any, loop: str, on_tick: Any, integrator: str = "rk4"
+    plant: Plant,
+    controller: Any,
+    loop: str,
+    on_tick: Any,
+    integrator: str = "rk4",
+    sensors: Any = None,
 ) -> str | None:
     """The reason the Python loop runs (None: the native loop runs) for ``loop``.
 
@@ -102,7 +113,7 @@ def choose(
         raise FlexJointError(f"unknown loop {loop!r}; use one of {LOOPS}")
     if loop == "python":
         return "loop='python'"
-    reason = loop_reason(plant, controller, on_tick, integrator)
+    reason = loop_reason(plant, controller, on_tick, integrator, sensors)
     if reason is not None and loop == "native":
         raise NativeUnavailableError(f"the native loop does not apply: {reason}; use loop='auto'")
     return reason

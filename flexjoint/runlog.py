@@ -3,12 +3,17 @@
 Arrays are time-major: ``t (N,)``, ``q (N, n)`` link angles, ``dq (N, n)``,
 ``qm (N, n)`` link-side rotor angles, ``dqm (N, n)``, ``q_des (N, n)``,
 ``lam (N, kappa)``, ``lam_des (N, kappa)``, ``tau_s (N, n)``, ``tau_sd (N, n)``,
-``u (N, n)``, ``psi (N, kappa)`` constraint residual; controller state (e.g.
+``u (N, n)``, ``psi (N, kappa)`` constraint residual; runs of :func:`flexjoint.simulate`
+also hold ``u_applied (N, n)``, the torque the motors applied (``u`` clipped by the
+torque limits, docs/friction.md); controller state (e.g.
 parameter estimates) under ``extra/NAME``; metadata as JSON under ``__meta__``.
+A run with sensors (docs/sensors.md) adds what the controller received,
+``meas_q``, ``meas_dq``, ``meas_tau_s``, ... (N, .), beside the truth.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import zipfile
 from dataclasses import dataclass, field
@@ -231,7 +236,7 @@ def _check_arrays(path: Path, contents: dict[str, np.ndarray], manifest: Any) ->
     for name, arr in contents.items():
         if arr.dtype.kind not in "biuf":
             raise RunLogError(f"{where}: array {name!r} has dtype {arr.dtype}, not numbers")
-        want = 1 if name == "t" else 2 if name in SIGNALS else None
+        want = 1 if name == "t" else 2 if name in SIGNALS or name.startswith("meas_") else None
         if want is not None and arr.ndim != want:
             raise RunLogError(
                 f"{where}: signal {name!r} has shape {arr.shape}; it must be {want}-D (time-major)"
@@ -272,6 +277,8 @@ def _json_default(obj: Any) -> Any:
         return obj.item()
     if isinstance(obj, Path):
         return str(obj)
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):  # e.g. a drive's Friction
+        return dataclasses.asdict(obj)
     raise TypeError(f"{type(obj).__name__} is not JSON serialisable")
 
 

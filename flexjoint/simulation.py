@@ -21,6 +21,8 @@ from .native_loop import NativeLoop, choose
 from .plant import Plant
 from .progress import Progress
 from .runlog import RunLog
+from .saturation import check_start_limits, losses_metadata, saturation_summary
+from .sensors import Sensors, sensor_stage
 from .simulation_checks import START_TOLERANCE, check_output_shapes, checked_start, number
 from .sources import added_frames
 
@@ -46,6 +48,7 @@ def simulate(
     raise_on_divergence: bool = True,
     start_tolerance: float = START_TOLERANCE,
     project_start: bool = False,
+    sensors: Sensors | None = None,
     loop: str = "auto",
 ) -> RunLog:
     """Run ``controller`` on ``plant`` from ``x0`` for ``duration`` seconds.
@@ -95,6 +98,11 @@ def simulate(
         ``q0`` by :meth:`~flexjoint.reduced.ConstrainedRobot.project` (same
         independent joints), ``q0' = L(q0) q0'^1``; rotor states are kept. The log's
         ``metadata["start_projected"]`` records the residuals before.
+    sensors
+        What the controller's sensors read (:class:`~flexjoint.sensors.Sensors`,
+        docs/sensors.md); None: the exact A1 signals. The log keeps the truth in its
+        usual arrays and the readings in ``meas_q``, ``meas_dq``, ... (N, .); the
+        settings are in ``metadata["sensors"]``.
     loop
         ``"auto"`` (every tick in compiled code where :mod:`flexjoint.native_loop`
         applies, else in Python), ``"native"`` (that or
@@ -164,12 +172,15 @@ def simulate(
             raise SimulationError(f"bound of {name!r} must be > 0, got {bound!r}")
         limits[name] = value
 
-    python_reason = choose(plant, controller, loop, on_tick, integrator)
+    python_reason = choose(plant, controller, loop, on_tick, integrator, sensors)
     n, k = plant.n, plant.kappa
     x, projected = checked_start(plant, x, start_tolerance, project_start)
+    check_start_limits(plant.robot, x[:n])  # a torque limit below the gravity torque at x0
     ticks = max(1, int(round(duration / period)))
     N = ticks + 1
     ran = ticks * period
+    backend = "auto" if getattr(plant, "backend", "python") == "native" else "python"
+    sensing = sensor_stage(sensors, n, k, period, N, backend)
     # The bounded signals of each tick share one row of `table` (one write, one check).
     columns = _columns(n, k)
     width = columns["psi"][1]
@@ -182,6 +193,7 @@ def simulate(
         "t": np.zeros(N),
         **{s: np.zeros((N, n)) for s in ("q_des", "tau_sd")},
         "lam_des": np.zeros((N, k)),
+        "u_applied": np.zeros((N, n)),  # clip(u) by the torque limits (saturation.py)
     }
     extras: dict[str, np.ndarray] = {}
     bar = Progress(duration, enabled=progress)
@@ -203,13 +215,18 @@ def simulate(
         "loop": "python" if python_reason else "native",
         **({"loop_reason": python_reason} if python_reason else {}),
         "flexjoint_version": __version__,
+        **losses_metadata(plant.robot),  # friction and torque limits (docs/friction.md)
     }
     if abs(ran - duration) > 1e-9 * period:
         meta["duration"], meta["duration_requested"] = ran, float(duration)
     if projected:
         meta["start_projected"] = projected
+    if sensing is not None:
+        meta["sensors"] = sensing.metadata()
     meta.update(metadata or {})
     controller.reset()
+    if sensing is not None:
+        sensing.reset()
     u = np.zeros(n)
 
     pending: list[int] = []  # ticks whose output had no q_des
@@ -226,15 +243,19 @@ def simulate(
             sig["q_des"][todo] = np.nan if Q is None else Q
         out = {name: arr[:rows] for name, arr in sig.items()}
         out.update({name: table[:rows, a:b].copy() for name, (a, b) in columns.items()})
+        if sensing is not None:
+            out.update(sensing.logged(rows))
         return out
 
     def diverge(row: int, t: float, signal: str, detail: str) -> RunLog:
         bar.close()
+        sig_rows = signals(row)
         log = RunLog(
-            signals(row),
+            sig_rows,
             {s: a[:row] for s, a in extras.items()},
             {
                 **meta,
+                "saturation": _saturation(sig_rows, period, names),
                 "status": "diverged",
                 "diverged_at": t,
                 "diverged_signal": signal,
@@ -249,15 +270,24 @@ def simulate(
 
     def stopped_log(rows: int, t: float, status: str, reason: str) -> RunLog:
         bar.close()
+        rows_signals = signals(rows)
         return RunLog(
-            signals(rows),
+            rows_signals,
             {s: a[:rows] for s, a in extras.items()},
-            {**meta, "status": status, "stopped_at": t, "message": reason},
+            {
+                **meta,
+                "saturation": _saturation(rows_signals, period, names),
+                "status": status,
+                "stopped_at": t,
+                "message": reason,
+            },
         )
 
     rotor = controller.uses_rotor_angles
     measure, step, advance = plant._measure_and_psi, controller.step, plant.advance
     tau_sd, lam_des, q_des = sig["tau_sd"], sig["lam_des"], sig["q_des"]
+    u_applied, applied = sig["u_applied"], plant.applied_torque
+    names = plant.robot.joint_names
     sig["t"][:] = np.arange(N) * period
     done, t = 0, 0.0  # rows complete; time of the tick being computed [s]
     stopped, failure, where = False, None, ""  # failure: the error that stopped the run
@@ -270,6 +300,7 @@ def simulate(
                 x, u, table, tau_sd, lam_des, q_des, bar.update if bar.enabled else None
             )
             done, t = fast.rows(pending, extras), fast.time
+            u_applied[:done] = applied(table[:done, slice(*columns["u"])])
             if status == fast.DIVERGED:
                 return diverge(done, done * period, *_violation(table[done], columns, limits))
             if status == fast.NONFINITE:
@@ -278,7 +309,7 @@ def simulate(
         for i in range(done, N):
             t = i * period
             meas, psi = measure(t, x, u, rotor)
-            out = step(meas)
+            out = step(meas if sensing is None else sensing.apply(i, x, meas))
             u = np.asarray(out.u, dtype=float)
             if u.shape != (n,):
                 raise SimulationError(
@@ -296,6 +327,7 @@ def simulate(
             else:
                 q_des[i] = out.q_des
             tau_sd[i] = out.tau_sd
+            u_applied[i] = applied(u)
             lam_des[i] = out.lam_des
             for name, extra in out.extras.items():
                 arr = extras.get(name)
@@ -317,6 +349,7 @@ def simulate(
         stopped = True
         if fast is not None and done < fast.done:  # stopped inside the native loop
             done, t = fast.rows(pending, extras), fast.time
+            u_applied[:done] = applied(table[:done, slice(*columns["u"])])
         raise SimulationInterrupted(
             f"simulation interrupted at t = {t:.4f} s; the log keeps the {done} ticks computed",
             time=t,
@@ -326,6 +359,7 @@ def simulate(
         failure = exc
         if fast is not None and done < fast.done:
             done, t = fast.rows(pending, extras), fast.time
+            u_applied[:done] = applied(table[:done, slice(*columns["u"])])
     if failure is None:
         bar.close()
         try:
@@ -340,7 +374,18 @@ def simulate(
         if error is failure:
             raise failure
         raise error from failure
-    return RunLog(final, extras, {**meta, "status": "completed"})
+    return RunLog(
+        final,
+        extras,
+        {**meta, "saturation": _saturation(final, period, names), "status": "completed"},
+    )
+
+
+def _saturation(
+    signals: Mapping[str, np.ndarray], period: float, names: tuple[str, ...]
+) -> dict[str, Any]:
+    """Per joint ticks and seconds of saturation (``u_applied != u``) of the logged rows."""
+    return saturation_summary(signals["u"], signals["u_applied"], period, names)
 
 
 def _with_log(exc: Exception, log: RunLog, t: float, done: int) -> Exception:

@@ -16,6 +16,7 @@ from ..files import write_text
 from .cases import ROBOTS, arm_case, chain_case, iris_case
 from .loop import bench_native_loop
 from .report import markdown, plot_scaling
+from .sensing import bench_sensors
 from .timing import bench_case, bench_simulation
 
 #: Settings per mode: recorded ticks, timing passes, simulated seconds, chain sizes.
@@ -49,6 +50,7 @@ def run(
     if simulation:
         rows += bench_simulation(cfg["sim_s"])
         rows += bench_native_loop(cfg["sim_s"])
+        rows += bench_sensors(cfg["sim_s"], repeats=2 if quick else 5)
     if scaling:
         for n in cfg["chain"]:
             rows += bench_case(
