@@ -8,9 +8,11 @@ per joint (a world-fixed body with ``armature = I_m`` and ``damping = B_m``) and
 tendon spring ``K_s (q_m - q)`` between rotor and link, no contacts, gravity -9.81 z,
 ``integrator="RK4"`` at ``timestep = 1e-4`` s, a motor on each rotor holding the fixed
 torque. flexjoint: ``ConstantTorque`` at 1 kHz with RK4 steps of 1e-4 s (the same steps)
-in the whole-run native loop. The start: links at ``q0`` at rest, springs unloaded
-(``q_m = q0``), ``u = G(q0)``: the arm sags onto its springs and vibrates about the static
-equilibrium. Accuracy: each simulator against itself at an 8 times finer step (the largest
+in the whole-run native loop. The start: the static equilibrium of ``u = G(q0)`` (links at
+``q0``, ``q_m = q0 + K_s^-1 G(q0)``) with every rotor turned 0.01 rad further, at rest: the
+arm vibrates on its springs about that equilibrium (no chaotic swinging, so that the step
+error, not the sensitivity of the motion, is what the accuracy measures). Accuracy: each
+simulator against itself at an 8 times finer step (the largest
 |q - q_fine| [rad] at the 1 s samples), and the two fine runs against each other. Wall
 times are medians of ``--repeat`` runs, measured in the same process, one after the other.
 """
@@ -46,8 +48,8 @@ def mjcf(robot: fj.FlexibleJointRobot, timestep: float) -> str:
         M = model.jointPlacements[j]
         Y = model.inertias[j]
         quat = pin.Quaternion(M.rotation)
-        I = Y.inertia
-        full = [I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]
+        J = Y.inertia
+        full = [J[0, 0], J[1, 1], J[2, 2], J[0, 1], J[0, 2], J[1, 2]]
         axis = AXES[model.joints[j].shortname()]
         inner = "".join(body(c) for c in children.get(j, []))
         return (
@@ -81,13 +83,19 @@ def mjcf(robot: fj.FlexibleJointRobot, timestep: float) -> str:
     )
 
 
+def rest_start(robot: fj.FlexibleJointRobot) -> tuple[np.ndarray, np.ndarray]:
+    """(u, q_m0): the fixed torque G(q0) [N m] and the rotors' start [rad]."""
+    u = robot.gravity(Q0)
+    return u, Q0 + u / robot.stiffness + 0.01
+
+
 def run_mujoco(robot: fj.FlexibleJointRobot, seconds: float, h: float, u: np.ndarray):
     """(wall [s], q at each whole second (S, n)) of MuJoCo with step h [s]."""
     m = mujoco.MjModel.from_xml_string(mjcf(robot, h))
     d = mujoco.MjData(m)
     n = robot.n
     d.qpos[:n] = Q0
-    d.qpos[n:] = Q0
+    d.qpos[n:] = rest_start(robot)[1]
     d.ctrl[:] = u
     per = int(round(1.0 / h))
     samples = []
@@ -101,7 +109,7 @@ def run_mujoco(robot: fj.FlexibleJointRobot, seconds: float, h: float, u: np.nda
 def run_flexjoint(robot: fj.FlexibleJointRobot, seconds: float, h: float, u: np.ndarray):
     """(wall [s], q at each whole second (S, n)) of flexjoint's native loop with RK4 steps h."""
     plant = fj.Plant(fj.ConstrainedRobot(robot, []), backend="native")
-    x0 = np.concatenate([Q0, np.zeros(robot.n), Q0, np.zeros(robot.n)])
+    x0 = np.concatenate([Q0, np.zeros(robot.n), rest_start(robot)[1], np.zeros(robot.n)])
     ctrl = fj.ConstantTorque(u)
     start = time.perf_counter()
     log = fj.simulate(plant, ctrl, x0, seconds, max_step=h, progress=False, loop="native")
@@ -115,8 +123,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--seconds", type=float, default=10.0, help="simulated time [s]")
     parser.add_argument("--repeat", type=int, default=3, help="timed runs of each")
     args = parser.parse_args(argv)
-    robot = fj.load_example_robot("panda")
-    u = robot.gravity(Q0)
+    robot = fj.load_example_robot("panda").with_urdf_friction(False)  # MJCF has none
+    u = rest_start(robot)[0]
     h, fine = 1e-4, 1e-4 / 8
     walls: dict[str, list[float]] = {"flexjoint": [], "mujoco": []}
     for _ in range(args.repeat):  # alternated, so that load changes hit both
@@ -135,7 +143,7 @@ def main(argv: list[str] | None = None) -> None:
     print(f"| MuJoCo | {t_mj:.3f} | {np.max(np.abs(q_mj - q_mj_fine)):.2e} |")
     print(f"flexjoint / MuJoCo wall: {t_fj / t_mj:.3f}")
     print(f"fine runs, flexjoint vs MuJoCo: {np.max(np.abs(q_fj_fine - q_mj_fine)):.2e} rad")
-    print(f"sag: max abs(q - q0) = {np.max(np.abs(q_fj - Q0)):.3e} rad")
+    print(f"motion: max abs(q - q0) at the samples = {np.max(np.abs(q_fj - Q0)):.3e} rad")
 
 
 if __name__ == "__main__":
