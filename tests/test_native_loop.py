@@ -22,6 +22,7 @@ import flexjoint as fj
 from flexjoint.exceptions import DivergenceError, NativeUnavailableError, SimulationInterrupted
 from flexjoint.native_loop import CHECK_EVERY, loop_reason, run_module
 from flexjoint.scenarios import SCENARIOS
+from flexjoint.sensors import Sensors
 
 TOL = 1e-12
 
@@ -252,5 +253,5 @@ def test_friction_and_a_torque_limit_run_in_the_native_loop_as_in_python() -> No
 
 def test_sensors_keep_the_python_loop_and_say_so() -> None:
     b = _built("iris-known", 0.02)
-    log = b.simulate(progress=False, sensors=fj.Sensors())
+    log = b.simulate(progress=False, sensors=Sensors())
     assert log.metadata["loop"] == "python" and "sensors" in log.metadata["loop_reason"]
