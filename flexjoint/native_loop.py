@@ -68,6 +68,10 @@ def loop_reason(
         return f"integrator {integrator!r} runs in Python (the kernel has {NATIVE_INTEGRATORS})"
     if type(plant) is not Plant or plant.backend != "native":
         return f"the plant runs in Python (backend {plant.backend!r}, {type(plant).__name__})"
+    patched = [f"plant.{m}" for m in ("_measure_and_psi", "advance") if m in vars(plant)]
+    patched += [f"controller.{m}" for m in ("step", "tick") if m in vars(controller)]
+    if patched:
+        return f"{', '.join(patched)} replaced on the object (Python runs it)"
     if type(controller) is ConstantTorque:
         if controller.u.shape != (plant.n,) or controller.kappa != plant.kappa:
             return "the ConstantTorque does not fit the plant (the Python loop says how)"
@@ -148,7 +152,7 @@ class NativeLoop:
         self.controller, self.plant, self.n, self.k = controller, plant._native, n, k
         self.kernel: Any = None
         self.constant = isinstance(controller, ConstantTorque)
-        two = adaptive = robust = False
+        two = adaptive = robust = rotor = False  # rotor: the kernel reads q_m, q_m' as "q"
         r, du, lam_d, u_const = 0, 0, np.zeros(k), np.zeros(0)
         if isinstance(controller, ConstantTorque):
             u_const = np.array(controller.u, dtype=float)
@@ -162,6 +166,7 @@ class NativeLoop:
             self.kernel, r, lam_d = step._kernel, int(step._kernel.parameters), ref.force(0.0)
             two, adaptive, robust = step.two_stage, step.adaptive, step.robust
             du = step._du.stop - step._du.start
+            rotor = step.rotor_feedback
         self.r = r
         steps = max(1, math.ceil(period / max_step - 1e-9))
         A, B, E = _RK45
@@ -176,7 +181,7 @@ class NativeLoop:
             RTOL,
             ATOL,
             MAX_STEPS,
-            bool(controller.uses_rotor_angles),
+            rotor,
             np.ascontiguousarray(limit_row, dtype=float),
             np.array(lam_d, dtype=float),
             u_const,

@@ -255,3 +255,18 @@ def test_sensors_keep_the_python_loop_and_say_so() -> None:
     b = _built("iris-known", 0.02)
     log = b.simulate(progress=False, sensors=Sensors())
     assert log.metadata["loop"] == "python" and "sensors" in log.metadata["loop_reason"]
+
+
+def test_a_controller_whose_step_is_replaced_on_the_object_keeps_the_python_loop() -> None:
+    b = _built("iris-known", 0.02)
+    seen: list[float] = []
+    inner = b.controller.step
+
+    def step(m: Any) -> Any:
+        seen.append(m.t)
+        return inner(m)
+
+    b.controller.step = step
+    log = b.simulate(progress=False)
+    assert log.metadata["loop"] == "python" and "controller.step" in log.metadata["loop_reason"]
+    assert len(seen) == 21

@@ -12,6 +12,8 @@ import itertools
 import time
 from collections.abc import Sequence
 
+import numpy as np
+
 from ..native_loop import loop_reason
 from ..scenarios import IRIS_SCENARIOS, build
 
@@ -29,8 +31,8 @@ def bench_native_loop(
 
     Each row is the median over ``repeats`` runs of ``sim_s`` [s] simulated (fresh
     objects each; building them is not timed); ``median_us`` is that wall time per
-    control tick (``p90_us`` the slowest run's). Scenarios the native loop does not
-    cover are left out.
+    control tick (``p90_us`` the slowest run's, ``iqr_us`` the runs' interquartile
+    range). Scenarios the native loop does not cover are left out.
     """
     rows = []
     for name, integrator in itertools.product(names or LOOP_SCENARIOS, integrators):
@@ -59,6 +61,9 @@ def bench_native_loop(
                 "n_joints": 2,
                 "median_us": wall / max(ticks, 1) * 1e6,  # per tick, of the median run
                 "p90_us": max(walls) / max(ticks, 1) * 1e6,  # per tick, of the slowest run
+                "iqr_us": float(np.subtract(*np.percentile(walls, [75, 25])))
+                / max(ticks, 1)
+                * 1e6,  # per tick, between the runs
                 "n": len(walls),
                 "sim_s": (ticks - 1) * built.controller.period,
                 "wall_s": wall,
