@@ -45,6 +45,12 @@ CHECK_EVERY = 200
 MAX_STEPS = 100_000
 
 
+#: The methods the native loop stands in for, as defined (a replaced one keeps the Python loop).
+_PLANT_METHODS = {m: getattr(Plant, m) for m in ("_measure_and_psi", "advance", "applied_torque")}
+_STEP_METHODS = {m: getattr(ComposedController, m) for m in ("step", "tick")}
+_CONSTANT_STEP = ConstantTorque.step
+
+
 def run_module() -> Any:
     """``flexjoint._native_run``, or None if it was not built."""
     return native.loader._module("_native_run")
@@ -68,19 +74,20 @@ def loop_reason(
         return f"integrator {integrator!r} runs in Python (the kernel has {NATIVE_INTEGRATORS})"
     if type(plant) is not Plant or plant.backend != "native":
         return f"the plant runs in Python (backend {plant.backend!r}, {type(plant).__name__})"
-    patched = [f"plant.{m}" for m in ("_measure_and_psi", "advance") if m in vars(plant)]
-    patched += [f"controller.{m}" for m in ("step", "tick") if m in vars(controller)]
+    constant = type(controller) is ConstantTorque
+    if not constant and (not isinstance(controller, ComposedController) or not controller.native):
+        return f"{type(controller).__name__} does not run a compiled step"
+    patched = [f"Plant.{m}" for m, f in _PLANT_METHODS.items() if _replaced(plant, m, f)]
+    steps = {"step": _CONSTANT_STEP} if constant else _STEP_METHODS
+    patched += [
+        f"{type(controller).__name__}.{m}" for m, f in steps.items() if _replaced(controller, m, f)
+    ]
     if patched:
-        return f"{', '.join(patched)} replaced on the object (Python runs it)"
-    if type(controller) is ConstantTorque:
+        return f"{', '.join(patched)} is replaced (Python runs it)"
+    if constant:
         if controller.u.shape != (plant.n,) or controller.kappa != plant.kappa:
             return "the ConstantTorque does not fit the plant (the Python loop says how)"
         return None
-    if not isinstance(controller, ComposedController) or not controller.native:
-        return f"{type(controller).__name__} does not run a compiled step"
-    kind = type(controller)
-    if kind.step is not ComposedController.step or kind.tick is not ComposedController.tick:
-        return f"{kind.__name__} overrides step or tick (Python runs them)"
     system = controller.motion.system
     if (system.n, system.kappa) != (plant.n, plant.kappa):
         return "the controller's model and the plant differ in joints or constraint rows"
@@ -94,6 +101,11 @@ def loop_reason(
     if type(ref).force is not ConstrainedReference.force or ref._lam_fn or ref._lam_traj:
         return "lambda_d is not constant (a profile or trajectory is evaluated in Python)"
     return None
+
+
+def _replaced(obj: Any, name: str, original: Any) -> bool:
+    """True when ``obj.name`` is not ``original`` (set on the object, a subclass or the class)."""
+    return name in vars(obj) or getattr(type(obj), name, None) is not original
 
 
 def choose(

@@ -268,5 +268,6 @@ def test_a_controller_whose_step_is_replaced_on_the_object_keeps_the_python_loop
 
     b.controller.step = step
     log = b.simulate(progress=False)
-    assert log.metadata["loop"] == "python" and "controller.step" in log.metadata["loop_reason"]
+    assert log.metadata["loop"] == "python"
+    assert "TwoStageController.step is replaced" in log.metadata["loop_reason"]
     assert len(seen) == 21
