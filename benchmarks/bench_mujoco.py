@@ -9,9 +9,10 @@ tendon spring ``K_s (q_m - q)`` between rotor and link, no contacts, gravity -9.
 ``integrator="RK4"`` at ``timestep = 1e-4`` s, a motor on each rotor holding the fixed
 torque. flexjoint: ``ConstantTorque`` at 1 kHz with RK4 steps of 1e-4 s (the same steps)
 in the whole-run native loop. The start: the static equilibrium of ``u = G(q0)`` (links at
-``q0``, ``q_m = q0 + K_s^-1 G(q0)``) with every rotor turned 0.01 rad further, at rest: the
-arm vibrates on its springs about that equilibrium (no chaotic swinging, so that the step
-error, not the sensitivity of the motion, is what the accuracy measures). Accuracy: each
+``q0``, the arm hanging down, ``q_m = q0 + K_s^-1 G(q0)``) with every rotor turned 0.01 rad
+further, at rest: the arm vibrates on its springs and the joints with vertical axes drift
+(no chaotic swinging, so that the step error, not the sensitivity of the motion, is what
+the accuracy measures). Accuracy: each
 simulator against itself at an 8 times finer step (the largest
 |q - q_fine| [rad] at the 1 s samples), and the two fine runs against each other. Wall
 times are medians of ``--repeat`` runs, measured in the same process, one after the other.
@@ -29,7 +30,9 @@ import pinocchio as pin
 
 import flexjoint as fj
 
-Q0 = np.array([0.1, -0.6, 0.2, -2.2, 0.1, 1.7, 0.6])
+#: The arm hanging down (shoulder turned by pi, slightly bent): with a fixed torque only a
+#: gravity minimum is a stable rest (the rotors add no position feedback).
+Q0 = np.array([0.0, np.pi, 0.0, -0.3, 0.0, 0.3, 0.0])
 AXES = {"JointModelRX": "1 0 0", "JointModelRY": "0 1 0", "JointModelRZ": "0 0 1"}
 
 
