@@ -1,4 +1,4 @@
-"""The ``flexjoint`` command: scenarios, simulate, reproduce, replay, plot, bench.
+"""The ``flexjoint`` command: scenarios, simulate, reproduce, replay, plot, bench, sweep.
 
 Every output path is checked before anything runs; errors print one line
 (``flexjoint: error: ...``) and exit with 2 for bad input (usage, names, paths,
@@ -42,11 +42,13 @@ def _run(
     integrator: str = "rk4",
     max_step: float = 1e-4,
     builder_options=None,
+    built=None,
 ):
     from .scenarios import build
     from .simulation import simulate
 
-    built = build(name, duration, **(builder_options or {}))
+    if built is None:
+        built = build(name, duration, **(builder_options or {}))
     tick = on_tick(built.plant) if callable(on_tick) else None
     start = time.perf_counter()
     log = simulate(
@@ -68,9 +70,15 @@ def _run(
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from .metrics import markdown_table, run_metrics
-    from .status import check_settle
+    from .status import DEFAULT_SETTLE, check_settle
 
-    check_settle(args.settle)  # before the run
+    if args.settle is not None:
+        check_settle(args.settle)  # before the run
+    built = None
+    if args.robot is not None:
+        from .scenarios.arm_options import arm_from_args
+
+        built = arm_from_args(args)  # bad input: a FlexJointError before the run (exit 2)
 
     live = None
     views: list = []
@@ -99,11 +107,16 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             integrator=args.integrator,
             max_step=args.max_step,
             builder_options=options,
+            built=built,
         )
     except (FlexJointError, SimulationInterrupted) as exc:
         _save_partial(exc, Path(args.out) if args.out else None)
         raise
-    metrics = run_metrics(log, args.settle)
+    if args.settle is not None:
+        settle = args.settle
+    else:  # the scenarios' 3 s, or the any-arm run's own window
+        settle = built.metadata["settle"] if built is not None else DEFAULT_SETTLE
+    metrics = run_metrics(log, settle)
     log.metadata.update(run_status=metrics.status, settle=metrics.settle)
     if args.out:
         print(f"run log: {log.save(args.out)}")
@@ -111,8 +124,9 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         from .plots import plot_parameters, plot_response
 
         folder = Path(args.plot)
-        print(f"figure: {plot_response(log, folder / f'{args.scenario}.png')}")
-        p = plot_parameters(log, folder / f"{args.scenario}_parameters.png")
+        stem = args.scenario or str(log.metadata["scenario"]).replace(":", "-")
+        print(f"figure: {plot_response(log, folder / f'{stem}.png')}")
+        p = plot_parameters(log, folder / f"{stem}_parameters.png")
         if p:
             print(f"figure: {p}")
     print(markdown_table([metrics]), end="")
@@ -217,6 +231,7 @@ OUTPUTS: dict[str, tuple[tuple[str, bool], ...]] = {
     "replay": (("html", False),),
     "plot": (("out", True),),
     "bench": (("json", False), ("plot", False)),
+    "arms": (("out", False),),
 }
 
 
@@ -245,8 +260,12 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("scenarios", help="list the named scenarios")
     p.set_defaults(func=_cmd_scenarios)
 
-    p = sub.add_parser("simulate", help="run one scenario")
-    p.add_argument("--scenario", required=True, help="a name from `flexjoint scenarios`")
+    p = sub.add_parser("simulate", help="run one scenario, or any arm's tool on a surface")
+    which = p.add_mutually_exclusive_group(required=True)
+    which.add_argument("--scenario", help="a name from `flexjoint scenarios`")
+    which.add_argument(
+        "--robot", help="an example-robot-data name or a URDF path: any arm on a surface"
+    )
     p.add_argument("--duration", type=float, default=None, help="simulated time [s]")
     p.add_argument("--out", default=None, help="save the run log (.npz)")
     p.add_argument("--plot", default=None, help="write figures into this folder")
@@ -254,8 +273,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--settle",
         type=float,
-        default=3.0,
-        help="start of the settle window [s]: errors and status are judged after it (default 3)",
+        default=None,
+        help="start of the settle window [s]: errors and status are judged after it (default 3; "
+        "with --robot 5/6 of the run)",
     )
     p.add_argument("--max-step", type=float, default=1e-4, help="largest RK4 step [s]")
     p.add_argument(
@@ -284,6 +304,9 @@ def build_parser() -> argparse.ArgumentParser:
         add_viz_arguments(p)
     except ImportError:  # the viewer is optional at import time
         pass
+    from .scenarios.arm_options import add_arm_arguments
+
+    add_arm_arguments(p)
     p.set_defaults(func=_cmd_simulate)
 
     p = sub.add_parser("reproduce", help="the paper's Section 4 on IRIS: figures and metrics")
@@ -319,6 +342,15 @@ def build_parser() -> argparse.ArgumentParser:
         add_bench_parser(sub)
     except ImportError:
         pass
+    from .benchmarking.arms import add_arms_parser
+
+    add_arms_parser(sub)
+
+    from .sweeps.command import OUTPUTS as SWEEP_OUTPUTS
+    from .sweeps.command import add_sweep_parsers
+
+    add_sweep_parsers(sub)
+    OUTPUTS.update(SWEEP_OUTPUTS)
     return parser
 
 

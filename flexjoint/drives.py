@@ -5,6 +5,10 @@ eqs. (2)-(3): ``I_m q_m'' + B_m q_m' + tau_s = u`` and ``tau_s = K_s (q_m - q_l)
 All values are **link side**: ``q_m`` is the rotor angle divided by the gear
 ratio. URDF has no field for them, so they live in a TOML *sidecar* file beside
 the URDF (``robot.drives.toml``) or are given in code.
+
+A drive without a spring (``stiffness=None``, :meth:`JointDrive.rigid_drive`)
+makes a **rigid joint**: its rotor moves with the link, so its inertia and
+damping act on the joint directly (docs/rigid_joints.md).
 """
 
 from __future__ import annotations
@@ -19,7 +23,8 @@ from typing import Literal
 
 import numpy as np
 
-from .drive_options import EXTRA_KEYS, check_extras, extra_lines, with_extras
+from .drive_options import check_extras, extra_lines
+from .drive_sidecar import entry_drive
 from .exceptions import DriveError
 from .files import write_text
 from .friction import Friction
@@ -66,7 +71,8 @@ class JointDrive:
     damping
         Rotor viscous damping B_m seen from the link side [N m s/rad], >= 0.
     stiffness
-        Joint spring stiffness K_s [N m/rad], > 0.
+        Joint spring stiffness K_s [N m/rad], > 0; ``None`` for a rigid joint (no
+        spring: the rotor moves with the link, see docs/rigid_joints.md).
     friction
         Motor-side Coulomb + Stribeck friction (:class:`~flexjoint.friction.Friction`,
         link-side values; default none). Not known to the controllers.
@@ -76,20 +82,22 @@ class JointDrive:
 
     inertia: float
     damping: float
-    stiffness: float
+    stiffness: float | None
     friction: Friction = field(default_factory=Friction)
     torque_limit: float | None = None
 
     def __post_init__(self) -> None:
-        for name, value, strict in (
+        checks: list[tuple[str, object, bool]] = [
             ("inertia", self.inertia, True),
             ("damping", self.damping, False),
-            ("stiffness", self.stiffness, True),
-        ):
+        ]
+        if self.stiffness is not None:
+            checks.append(("stiffness", self.stiffness, True))
+        for name, value, strict in checks:
             try:
                 if isinstance(value, (bool, str)):
                     raise TypeError(name)
-                v = float(value)
+                v = float(value)  # type: ignore[arg-type]
             except (TypeError, ValueError):
                 raise DriveError(
                     f"drive {name} must be a number, got {value!r}; e.g. {name}=1.5"
@@ -99,17 +107,32 @@ class JointDrive:
                 bound = "> 0" if strict else ">= 0"
                 raise DriveError(
                     f"drive {name} must be finite and {bound}, got {value!r}; "
-                    f"give a physical {name} (a rigid joint is not supported: use a stiff spring)"
+                    f"give a physical {name}"
+                    + (" (stiffness=None makes a rigid joint)" if name == "stiffness" else "")
                 )
             object.__setattr__(self, name, v)
         check_extras(self)
+
+    @property
+    def rigid(self) -> bool:
+        """Whether the drive has no spring (a rigid joint)."""
+        return self.stiffness is None
+
+    @classmethod
+    def rigid_drive(cls, inertia: float, damping: float = 0.0) -> JointDrive:
+        """A drive without a spring: rotor inertia [kg m^2] and damping [N m s/rad] on the joint."""
+        return cls(inertia, damping, None)
+
+    def as_rigid(self) -> JointDrive:
+        """The same rotor without its spring (same inertia and damping)."""
+        return replace(self, stiffness=None)
 
     @classmethod
     def from_motor(
         cls,
         motor_inertia: float,
         gear_ratio: float,
-        stiffness: float,
+        stiffness: float | None,
         motor_damping: float = 0.0,
         formula: str = "gamma^2",
     ) -> JointDrive:
@@ -122,7 +145,7 @@ class JointDrive:
         gear_ratio
             gamma [-].
         stiffness
-            Joint stiffness K_s [N m/rad].
+            Joint stiffness K_s [N m/rad]; ``None`` for a rigid joint.
         motor_damping
             Rotor damping b_m [N m s/rad] on the motor side.
         formula
@@ -137,15 +160,16 @@ class JointDrive:
     def scaled(
         self, inertia: float = 1.0, damping: float = 1.0, stiffness: float = 1.0
     ) -> JointDrive:
-        """Return a copy with each parameter multiplied by a factor (e.g. a wrong model)."""
+        """Return a copy with each parameter multiplied by a factor (e.g. a wrong model).
+
+        A rigid drive stays rigid (the stiffness factor does not apply to it).
+        """
         for name, factor in (("inertia", inertia), ("damping", damping), ("stiffness", stiffness)):
             if isinstance(factor, bool) or not isinstance(factor, (int, float)):
                 raise DriveError(f"the {name} factor must be a number, got {factor!r}")
+        k = None if self.stiffness is None else self.stiffness * stiffness
         return replace(
-            self,
-            inertia=self.inertia * inertia,
-            damping=self.damping * damping,
-            stiffness=self.stiffness * stiffness,
+            self, inertia=self.inertia * inertia, damping=self.damping * damping, stiffness=k
         )
 
 
@@ -203,12 +227,23 @@ class Drives:
         return any(n == name for n, _ in self.joints)
 
     def arrays(self, joint_names: Iterable[str]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Link-side ``(I_m, B_m, K_s)`` as (n,) arrays in the order of ``joint_names``."""
-        ds = [self[n] for n in joint_names]
+        """Link-side ``(I_m, B_m, K_s)`` as (n,) arrays in the order of ``joint_names``.
+
+        Every named joint must be flexible (a rigid joint has no K_s): use
+        :meth:`flexible` and :meth:`stiffness` for a mix.
+        """
+        names = list(joint_names)
+        rigid = [n for n in names if self[n].rigid]
+        if rigid:
+            raise DriveError(
+                f"joints {rigid} are rigid (no spring stiffness); use Drives.flexible(...) and "
+                "Drives.stiffness(...) for a robot with rigid joints"
+            )
+        ds = [self[n] for n in names]
         return (
             np.array([d.inertia for d in ds]),
             np.array([d.damping for d in ds]),
-            np.array([d.stiffness for d in ds]),
+            np.array([float(d.stiffness) for d in ds]),  # type: ignore[arg-type]
         )
 
     def torque_limits(self, joint_names: Iterable[str]) -> np.ndarray:
@@ -219,6 +254,44 @@ class Drives:
     def frictions(self, joint_names: Iterable[str]) -> tuple[Friction, ...]:
         """Motor-side frictions in the order of ``joint_names``."""
         return tuple(self[n].friction for n in joint_names)
+
+    def flexible(self, joint_names: Iterable[str]) -> np.ndarray:
+        """(n,) bool: whether each named joint has a spring (True) or is rigid (False)."""
+        return np.array([not self[n].rigid for n in joint_names], dtype=bool)
+
+    def stiffness(self, joint_names: Iterable[str]) -> np.ndarray:
+        """K_s (n_f,) [N m/rad] of the flexible joints among ``joint_names``, in that order."""
+        ds = [self[n] for n in joint_names]
+        return np.array([float(d.stiffness) for d in ds if d.stiffness is not None])
+
+    @property
+    def rigid_names(self) -> tuple[str, ...]:
+        """Names of the rigid joints (drives without a spring)."""
+        return tuple(n for n, d in self.joints if d.rigid)
+
+    def with_rigid(self, names: Iterable[str]) -> Drives:
+        """A copy in which the named joints are rigid (their inertia and damping kept).
+
+        Raises
+        ------
+        DriveError
+            A name has no drive (the message lists the joints), or ``names`` is a
+            single string (give a list of names).
+        """
+        if isinstance(names, str):
+            raise DriveError(
+                f"with_rigid needs a list of joint names, got the string {names!r}; "
+                f"write with_rigid([{names!r}])"
+            )
+        wanted = list(names)
+        unknown = [n for n in wanted if n not in self]
+        if unknown:
+            raise DriveError(
+                f"cannot make joints {unknown} rigid: they have no drive; the joints are "
+                f"{list(self.names)}"
+            )
+        chosen = set(wanted)
+        return Drives(tuple((n, d.as_rigid() if n in chosen else d) for n, d in self.joints))
 
     def scaled(self, inertia: float = 1.0, damping: float = 1.0, stiffness: float = 1.0) -> Drives:
         """Every drive scaled, see :meth:`JointDrive.scaled`."""
@@ -238,7 +311,8 @@ class Drives:
         The file has an optional top-level ``formula`` (``"gamma^2"`` or ``"paper"``)
         and one table ``[joints.NAME]`` per joint with either ``inertia``,
         ``damping`` (link side) or ``motor_inertia``, ``motor_damping``,
-        ``gear_ratio`` (motor side), and ``stiffness``.
+        ``gear_ratio`` (motor side), and ``stiffness`` -- or, for a rigid joint,
+        ``rigid = true`` and no ``stiffness``.
         """
         if not isinstance(path, (str, Path)) or str(path) == "":
             raise DriveError(f"Drives.load needs the sidecar file's path, got {path!r}")
@@ -275,60 +349,8 @@ class Drives:
         if not isinstance(joints, Mapping) or not joints:
             raise DriveError(f"{where}: needs a [joints.NAME] table for each joint")
         out = []
-        known = {"inertia", "damping", "stiffness", "motor_inertia", "motor_damping", "gear_ratio"}
-        known |= set(EXTRA_KEYS)
         for name, entry in joints.items():
-            if not isinstance(entry, Mapping):
-                raise DriveError(f"{where}: joints.{name} must be a table")
-            extra = set(entry) - known
-            if extra:
-                raise DriveError(
-                    f"{where}: joints.{name} has unknown keys {sorted(extra)}; "
-                    f"allowed are {sorted(known)}"
-                )
-            if "stiffness" not in entry:
-                raise DriveError(f"{where}: joints.{name} needs a stiffness [N m/rad]")
-            if "gear_ratio" in entry and "motor_inertia" not in entry:
-                raise DriveError(f"{where}: joints.{name} has gear_ratio but no motor_inertia")
-            try:
-                if "motor_inertia" in entry:
-                    ratio = entry.get("gear_ratio", gear_ratios.get(str(name)))
-                    if ratio is None:
-                        raise DriveError(
-                            f"{where}: joints.{name} has motor_inertia but no gear_ratio, and the "
-                            "URDF has no <transmission> reduction for it; add gear_ratio"
-                        )
-                    origin = "" if "gear_ratio" in entry else " (the URDF's <transmission>)"
-                    ratio = _number({"gear_ratio": ratio}, "gear_ratio", where + origin, name)
-                    if not ratio > 0:
-                        raise DriveError(
-                            f"{where}: joints.{name}.gear_ratio{origin} is {ratio!r}; a gear "
-                            "ratio must be > 0 (a reversed direction belongs in the joint axis)"
-                        )
-                    drive = JointDrive.from_motor(
-                        motor_inertia=_number(entry, "motor_inertia", where, name),
-                        gear_ratio=ratio,
-                        stiffness=_number(entry, "stiffness", where, name),
-                        motor_damping=_number(entry, "motor_damping", where, name, 0.0),
-                        formula=formula,
-                    )
-                else:
-                    if "inertia" not in entry:
-                        raise DriveError(
-                            f"{where}: joints.{name} needs inertia (link side) or "
-                            "motor_inertia with gear_ratio"
-                        )
-                    drive = JointDrive(
-                        _number(entry, "inertia", where, name),
-                        _number(entry, "damping", where, name, 0.0),
-                        _number(entry, "stiffness", where, name),
-                    )
-                ratio = entry.get("gear_ratio", gear_ratios.get(str(name)))
-                drive = with_extras(drive, entry, f"{where}: joints.{name}", ratio)
-            except DriveError as exc:
-                if str(exc).startswith(where):
-                    raise
-                raise DriveError(f"{where}: joints.{name}: {exc}") from None
+            drive = entry_drive(name, entry, where, formula, gear_ratios, JointDrive)
             out.append((str(name), drive))
         return cls(tuple(out))
 
@@ -340,31 +362,11 @@ class Drives:
                 f"[joints.{json.dumps(name)}]",  # a TOML basic string
                 f"inertia = {d.inertia!r}",
                 f"damping = {d.damping!r}",
-                f"stiffness = {d.stiffness!r}",
+                "rigid = true" if d.stiffness is None else f"stiffness = {d.stiffness!r}",
                 *extra_lines(name, d),
                 "",
             ]
         write_text(path, "\n".join(lines))
-
-
-def _number(
-    entry: Mapping[str, object], key: str, where: str, joint: object, default: float | None = None
-) -> float:
-    """``entry[key]`` as a float, or a :class:`DriveError` naming the value."""
-    value = entry.get(key, default)
-    try:
-        if isinstance(value, (bool, str)):
-            raise TypeError(key)
-        number = float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
-        raise DriveError(
-            f"{where}: joints.{joint}.{key} must be a number, got {value!r}; write e.g. {key} = 1.5"
-        ) from None
-    if not math.isfinite(number):
-        raise DriveError(
-            f"{where}: joints.{joint}.{key} must be finite, got {value!r}; give a physical value"
-        )
-    return number
 
 
 __all__ = ["Drives", "JointDrive", "reflect"]

@@ -152,6 +152,22 @@ class SensorError(FlexJointError):
     """Sensor settings (noise, resolution, bandwidth, delay) are not physical or do not fit."""
 
 
+class SweepError(FlexJointError):
+    """A parameter sweep (``flexjoint sweep``) cannot run: its spec, database or cluster."""
+
+
+class SweepSpecError(SweepError):
+    """A sweep spec is invalid: an unknown axis or option, bad bounds, an empty grid."""
+
+
+class SweepStoreError(SweepError):
+    """A sweep database cannot be used: unwritable, foreign, or of another spec."""
+
+
+class SchedulerError(SweepError):
+    """The Dask scheduler of a sweep cannot be reached (nothing was written)."""
+
+
 __all__ = [
     "AmbiguousNameError",
     "ConstraintError",
@@ -166,10 +182,14 @@ __all__ = [
     "RobotModelError",
     "RunLogError",
     "ScenarioError",
+    "SchedulerError",
     "SensorError",
     "SimulationError",
     "SimulationInterrupted",
     "SingularConstraintError",
+    "SweepError",
+    "SweepSpecError",
+    "SweepStoreError",
     "TorqueLimitError",
     "TrajectoryError",
     "UnknownNameError",

@@ -74,6 +74,8 @@ def loop_reason(
         return f"integrator {integrator!r} runs in Python (the kernel has {NATIVE_INTEGRATORS})"
     if type(plant) is not Plant or plant.backend != "native":
         return f"the plant runs in Python (backend {plant.backend!r}, {type(plant).__name__})"
+    if plant.layout.mixed:
+        return "the plant has rigid joints (the native loop covers all-flexible plants)"
     constant = type(controller) is ConstantTorque
     if not constant and (not isinstance(controller, ComposedController) or not controller.native):
         return f"{type(controller).__name__} does not run a compiled step"

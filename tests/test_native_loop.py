@@ -271,3 +271,20 @@ def test_a_controller_whose_step_is_replaced_on_the_object_keeps_the_python_loop
     assert log.metadata["loop"] == "python"
     assert "TwoStageController.step is replaced" in log.metadata["loop_reason"]
     assert len(seen) == 21
+
+
+def test_rigid_joints_keep_the_python_loop_and_say_so() -> None:
+    from flexjoint.scenarios.any_arm import arm_scenario
+
+    wrist = "wrist_1_joint,wrist_2_joint,wrist_3_joint"
+    built = arm_scenario("ur5", rigid=wrist, duration=0.02, backend="native")
+    log = built.simulate(progress=False)
+    assert log.metadata["loop"] == "python" and "rigid joints" in log.metadata["loop_reason"]
+
+
+def test_a_force_profile_keeps_the_python_loop_and_says_so() -> None:
+    from flexjoint.scenarios.any_arm import arm_scenario
+
+    # the arm scenarios ramp lambda_d up (a ForceProfile, evaluated in Python each tick)
+    log = arm_scenario("ur5", duration=0.02, backend="native").simulate(progress=False)
+    assert log.metadata["loop"] == "python" and "lambda_d" in log.metadata["loop_reason"]

@@ -51,6 +51,8 @@ class NativeRun {
            Eigen::Ref<RowMat> tau_sd, Eigen::Ref<RowMat> lam_des, Eigen::Ref<RowMat> q_des,
            Eigen::Ref<RowMat> extras, int start, int N, const py::object& callback) {
     const int n = plant.n(), k = plant.kappa();
+    if (plant.nf_ != n)
+      throw std::invalid_argument("the native loop covers plants whose joints are all flexible");
     if (ctrl == nullptr) {
       if (u_const_.size() != n ||
           q_des.cols() != n || q_des.rows() < N)
@@ -120,7 +122,7 @@ class NativeRun {
     // The A1 measurements the controllers read (Plant.measure): tau_s = K (q_m - q) of (3),
     // tau_s' = K (q_m' - q'), lambda of (8) at x and Psi of (6), from one solve. (lambda',
     // a central difference of two more solves, is read by no controller of this loop.)
-    const Vec lam = plant.constraint_force(x);
+    const Vec lam = plant.constraint_force(x, u);
     const Vec psi = k ? plant.system().psi : Vec(0);
     const Vec tau_s = plant.K_.cwiseProduct(x.segment(2 * n, n) - x.segment(0, n));
     const Vec dtau_s = plant.K_.cwiseProduct(x.segment(3 * n, n) - x.segment(n, n));

@@ -9,6 +9,7 @@ uncertainty, says where the scenario says so) through
 * :mod:`.constants` -- every number of the scenarios and benchmark cases;
 * :mod:`.base` -- :class:`Scenario`, :class:`Built`;
 * :mod:`.iris` -- IRIS on its circle; :mod:`.panda` -- Panda on its table;
+  :mod:`.ur5` -- UR5 with a rigid wrist on its table;
 * :mod:`.table` -- a plane under a frame.
 """
 
@@ -38,6 +39,7 @@ from .iris import build_iris, iris_reference, iris_system, iris_trajectory
 from .panda import build_panda, panda_circle_reference, panda_robot, panda_table
 from .sensing import iris_sensors, panda_sensors
 from .table import frame_position, table_under
+from .ur5 import build_ur5_rigid_wrist
 
 SCENARIOS: dict[str, Scenario] = {
     s.name: s
@@ -138,6 +140,13 @@ SCENARIOS: dict[str, Scenario] = {
             lambda **o: build_panda(False, **o),
             panda_sensors,
         ),
+        Scenario(
+            "ur5-rigid-wrist",
+            "UR5, flexible shoulder and elbow, rigid wrist, 10 N on a table, 5 cm circle",
+            5.0,
+            "",
+            lambda **o: build_ur5_rigid_wrist(**o),
+        ),
     ]
 }
 #: The paper's Section 4 (exact A1 signals): what ``flexjoint reproduce`` runs.
@@ -187,6 +196,7 @@ __all__ = [
     "build",
     "build_iris",
     "build_panda",
+    "build_ur5_rigid_wrist",
     "frame_position",
     "get_scenario",
     "iris_reference",
