@@ -74,24 +74,17 @@ def _extensions() -> list[Extension]:
             "flexjoint/_native/description.hpp",
             "flexjoint/_native/py_arrays.hpp",
             "flexjoint/_native/friction.hpp",
+            "flexjoint/_native/plant.hpp",
+            "flexjoint/_native/control.hpp",
+            "flexjoint/_native/run.hpp",
         ],
     )
+    # One module, one translation unit: the plant, the controller step and the whole-run loop
+    # share the Pinocchio template instances of system.hpp, so this compiles in about the time
+    # of one of them (three modules took 80-90 s each on one core).
+    kernels = Extension("flexjoint._native_kernels", ["flexjoint/_native/kernels.cpp"], **common)
     return [
-        Extension("flexjoint._native_plant", ["flexjoint/_native/plant.cpp"], **common),
-        Extension("flexjoint._native_control", ["flexjoint/_native/control.cpp"], **common),
-        # the whole-run loop: one translation unit with both classes (it includes both .cpp)
-        Extension(
-            "flexjoint._native_run",
-            ["flexjoint/_native/run.cpp"],
-            **{
-                **common,
-                "depends": [
-                    *common["depends"],  # type: ignore[misc]
-                    "flexjoint/_native/plant.cpp",
-                    "flexjoint/_native/control.cpp",
-                ],
-            },
-        ),
+        kernels,
         sensors,
     ]
 

@@ -1,6 +1,6 @@
 """The whole-run native loop behind :func:`~flexjoint.simulation.simulate`'s ``loop`` option.
 
-When nothing needs Python per tick, ``flexjoint._native_run`` (``flexjoint/_native/run.cpp``)
+When nothing needs Python per tick, ``flexjoint._native_kernels`` (``flexjoint/_native/run.hpp``)
 runs every tick of :func:`~flexjoint.simulation.simulate` in C++: the measurements (A1) of
 the compiled plant, the compiled controller tick, the logged row and its divergence bounds,
 and the zero-order hold with the integration between ticks (``"rk4"`` or ``"dopri5"``). It
@@ -52,8 +52,8 @@ _CONSTANT_STEP = ConstantTorque.step
 
 
 def run_module() -> Any:
-    """``flexjoint._native_run``, or None if it was not built."""
-    return native.loader._module("_native_run")
+    """``flexjoint._native_kernels``, or None if it was not built."""
+    return native.loader.kernels_module()
 
 
 def loop_reason(
@@ -65,7 +65,7 @@ def loop_reason(
 ) -> str | None:
     """Why ``simulate`` cannot run this plant and controller in the native loop (None: it can)."""
     if run_module() is None:
-        return native.loader._errors.get("_native_run", "flexjoint._native_run is not built")
+        return str(native.loader.unavailable_reason())
     if on_tick is not None:
         return "on_tick is a Python callback at every tick"
     if sensors is not None:
@@ -138,7 +138,7 @@ def choose(
 
 
 class NativeLoop:
-    """One run of ``flexjoint._native_run`` over the arrays of ``simulate``.
+    """One run of ``flexjoint._native_kernels`` over the arrays of ``simulate``.
 
     Parameters
     ----------

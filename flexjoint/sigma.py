@@ -64,7 +64,7 @@ def sigma(
     system
         The constrained robot.
     kernel
-        Its compiled kinematics (``_native_plant.System``), or None for the Python steps.
+        Its compiled kinematics (``_native_kernels.System``), or None for the Python steps.
     q1
         Independent coordinates (n - kappa,).
     guess

@@ -1,7 +1,7 @@
 """The whole-run native loop (flexjoint.native_loop) against the Python loop of simulate.
 
 Each case runs the same scenario twice, from fresh objects, with the compiled plant and
-controller: once with ``loop="native"`` (every tick in flexjoint._native_run) and once
+controller: once with ``loop="native"`` (every tick in flexjoint._native_kernels) and once
 with ``loop="python"`` (simulate's Python loop calling the same kernels tick by tick).
 Both compute the same operations on the same numbers, so the logs agree to rounding
 (:data:`TOL`, relative to each signal's largest value); divergence stops at the same
@@ -31,7 +31,7 @@ TOL = 1e-12
 def _native() -> None:
     require_native()
     if run_module() is None:
-        pytest.fail("flexjoint._native_run is not built (pip install -e . with g++)")
+        pytest.fail("flexjoint._native_kernels is not built (pip install -e . with g++)")
 
 
 def _built(name: str, duration: float, **options: Any) -> Any:

@@ -155,8 +155,8 @@ def test_without_the_kernels_python_imports_and_falls_back(monkeypatch) -> None:
     from flexjoint.native import loader
 
     codes.member.cache_clear()  # names looked up before, with the kernels there
-    monkeypatch.setattr(loader, "_modules", {"_native_plant": None, "_native_control": None})
-    monkeypatch.setattr(loader, "_errors", {"_native_plant": "flexjoint._native_plant is gone"})
+    monkeypatch.setattr(loader, "_modules", {"_native_kernels": None})
+    monkeypatch.setattr(loader, "_errors", {"_native_kernels": "flexjoint._native_kernels is gone"})
     assert not native.available() and "is gone" in str(native.unavailable_reason())
     b = build("iris-known", 0.02)
     assert b.plant.backend == "python" and not b.controller.native

@@ -1,6 +1,5 @@
-// flexjoint native kernels: the Python binding of SystemDescription (system.hpp), shared by
-// both extension modules. Each module holds its own copy of the class (py::module_local),
-// so flexjoint/native/description.py builds the struct of the module it calls.
+// flexjoint native kernels: the Python binding of SystemDescription (system.hpp), bound by
+// bind_plant in flexjoint._native_kernels (module-local, so it meets no other module's copy).
 #pragma once
 
 #include <pybind11/eigen.h>

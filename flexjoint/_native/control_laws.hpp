@@ -1,6 +1,6 @@
 // flexjoint native kernels: the pieces of one control tick that need no model: the
 // polynomial and spline references q_d^1(t), the backward differences of tau_sd, the torque laws
-// (20), (28), (30), (40), and the expansion of a base-parameter estimate. control.cpp
+// (20), (28), (30), (40), and the expansion of a base-parameter estimate. control.hpp
 // composes them with the motion laws (17), (25), (31) and the q'' estimate (15).
 #pragma once
 

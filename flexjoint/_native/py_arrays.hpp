@@ -1,5 +1,5 @@
 // flexjoint native kernels: reading Python arguments into preallocated Eigen vectors
-// without copies where possible (control.cpp's per-tick inputs).
+// without copies where possible (control.hpp's per-tick inputs).
 #pragma once
 
 #include <pybind11/numpy.h>

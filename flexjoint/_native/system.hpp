@@ -1,5 +1,5 @@
 // flexjoint native kernels: the link model and the constraint kinematics shared by
-// the plant (plant.cpp) and the controllers (control.cpp).
+// the plant (plant.hpp) and the controllers (control.hpp).
 //
 // The Pinocchio model is rebuilt from a SystemDescription (the named arrays of
 // flexjoint/native/description.py, `system_description`), so these kernels use

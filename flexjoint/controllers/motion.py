@@ -139,7 +139,7 @@ class ConstrainedMotionStage(MotionStage):
         }
 
     def native_spec(self) -> NativeSpec | None:
-        """Kernel ``KNOWN`` (control.cpp, eq. (17)) for this exact class, else None."""
+        """Kernel ``KNOWN`` (control.hpp, eq. (17)) for this exact class, else None."""
         if type(self) is not ConstrainedMotionStage:
             return None
         return NativeSpec("KNOWN", self._gain_arrays())
@@ -166,7 +166,7 @@ class RigidMotionStage(ConstrainedMotionStage):
         return r.rotor_inertia if not r.has_rigid else np.where(r.flexible, r.rotor_inertia, 0.0)
 
     def native_spec(self) -> NativeSpec | None:
-        """Kernel ``RIGID`` (control.cpp, eq. (17) on ``D + I_m``, ``C + B_m``), else None."""
+        """Kernel ``RIGID`` (control.hpp, eq. (17) on ``D + I_m``, ``C + B_m``), else None."""
         if type(self) is not RigidMotionStage:
             return None
         arrays = self._gain_arrays()
@@ -292,7 +292,7 @@ class AdaptiveMotionStage(ConstrainedMotionStage):
         return -self.gamma_inv * (terms.Y.T @ (terms.L @ terms.r))
 
     def native_spec(self) -> NativeSpec | None:
-        """Kernel ``ADAPTIVE`` (control.cpp, eqs. (25), (31)) for this exact class, else None."""
+        """Kernel ``ADAPTIVE`` (control.hpp, eqs. (25), (31)) for this exact class, else None."""
         if type(self) is not AdaptiveMotionStage:
             return None
         b = self.basis

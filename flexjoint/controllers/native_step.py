@@ -2,7 +2,7 @@
 
 :class:`NativeStep` keeps a copy of a motion stage (its model, partition and the
 arrays of its :meth:`~flexjoint.controllers.stages.MotionStage.native_spec`) and
-of the torque stage in ``flexjoint._native_control`` and runs one tick of
+of the torque stage in ``flexjoint._native_kernels`` and runs one tick of
 :class:`~flexjoint.controllers.two_stage.TwoStageController` (``"difference"``
 derivatives) or :class:`~flexjoint.controllers.rigid.RigidBaselineController`
 per call. Like the Python step it is a function of the controller state:

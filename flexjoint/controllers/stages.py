@@ -10,7 +10,7 @@ The stages hold no state that changes from tick to tick: the composed controller
 owns a :class:`~flexjoint.controllers.state.ControllerState` and passes it in.
 Subclass either interface to write a stage of your own; it runs on the Python
 backend. A stage runs on the compiled backend when :meth:`MotionStage.native_spec`
-(or :meth:`TorqueStage.native_spec`) names a kernel of ``flexjoint._native_control``
+(or :meth:`TorqueStage.native_spec`) names a kernel of ``flexjoint._native_kernels``
 (docs/native_stages.md says how to add one).
 """
 
@@ -37,7 +37,7 @@ if TYPE_CHECKING:
 
 @dataclass(frozen=True)
 class NativeSpec:
-    """How a stage runs in ``flexjoint._native_control``.
+    """How a stage runs in ``flexjoint._native_kernels``.
 
     Attributes
     ----------
@@ -60,7 +60,7 @@ class NativeSpec:
     def __post_init__(self) -> None:
         if not (isinstance(self.kind, str) and self.kind and self.kind == self.kind.upper()):
             raise ControllerError(
-                f"NativeSpec.kind must name an enum member of flexjoint._native_control "
+                f"NativeSpec.kind must name an enum member of flexjoint._native_kernels "
                 f"(upper case, e.g. 'KNOWN'), got {self.kind!r}"
             )
         object.__setattr__(self, "arrays", MappingProxyType(dict(self.arrays)))

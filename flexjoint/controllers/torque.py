@@ -139,7 +139,7 @@ class JointTorqueStage(TorqueStage):
         return {"P_t": self.P_t, "K_tD": g.K_tD, "Lambda_t": g.Lambda_t}
 
     def native_spec(self) -> NativeSpec | None:
-        """Torque law ``PLAIN`` (control.cpp, eq. (20)) for this exact class, else None."""
+        """Torque law ``PLAIN`` (control.hpp, eq. (20)) for this exact class, else None."""
         if type(self) is not JointTorqueStage:
             return None
         return NativeSpec("PLAIN", self._arrays())
@@ -211,7 +211,7 @@ class RobustTorqueStage(JointTorqueStage):
         return u, {"delta_u": du}
 
     def native_spec(self) -> NativeSpec | None:
-        """Torque law ``PER_PARAMETER`` (40) or ``SINGLE`` (30) of (28) (control.cpp), else None."""
+        """Torque law ``PER_PARAMETER`` (40) or ``SINGLE`` (30) of (28) (control.hpp), else None."""
         if type(self) is not RobustTorqueStage:
             return None
         arrays = self._arrays()

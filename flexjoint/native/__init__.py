@@ -1,8 +1,8 @@
 """The optional compiled kernels: the plant, its integrator and the controller steps in C++.
 
-``pip install`` builds two extension modules against Pinocchio's C++ headers
-(``flexjoint._native_plant`` and ``flexjoint._native_control``, sources in
-``flexjoint/_native/``). They rebuild the link model from a
+``pip install`` builds the extension module ``flexjoint._native_kernels`` against
+Pinocchio's C++ headers (one translation unit, ``flexjoint/_native/kernels.cpp``, with the
+plant, the controller step and the whole-run loop; sources in ``flexjoint/_native/``). They rebuild the link model from a
 :class:`SystemDescription` (:func:`system_description`), so they use no
 Pinocchio library at run time. Each kernel mirrors a Python implementation,
 which stays the reference: the tests pin the two together on the same inputs
@@ -37,7 +37,7 @@ if TYPE_CHECKING:
 
 
 def native_system(system: ConstrainedRobot) -> Any:
-    """A ``_native_plant.System`` (kinematics (5)-(11), sigma (10)) for ``system``.
+    """A ``_native_kernels.System`` (kinematics (5)-(11), sigma (10)) for ``system``.
 
     Raises
     ------

@@ -29,14 +29,23 @@ def _module(name: str) -> ModuleType | None:
     return _modules[name]
 
 
+def kernels_module() -> ModuleType | None:
+    """``flexjoint._native_kernels`` (plant, kinematics, sigma, controller step, whole-run loop).
+
+    None if it was not built. One module, one translation unit (``kernels.cpp``): the three
+    kernels share the Pinocchio template instances of ``system.hpp``.
+    """
+    return _module("_native_kernels")
+
+
 def plant_module() -> ModuleType | None:
-    """``flexjoint._native_plant`` (plant, kinematics, sigma), or None if it was not built."""
-    return _module("_native_plant")
+    """The module of the plant, kinematics and sigma kernels (:func:`kernels_module`)."""
+    return kernels_module()
 
 
 def control_module() -> ModuleType | None:
-    """``flexjoint._native_control`` (the controller step), or None if it was not built."""
-    return _module("_native_control")
+    """The module of the controller-step kernel (:func:`kernels_module`)."""
+    return kernels_module()
 
 
 def sensors_module() -> ModuleType | None:
@@ -45,8 +54,8 @@ def sensors_module() -> ModuleType | None:
 
 
 def available() -> bool:
-    """True when both compiled modules import."""
-    return plant_module() is not None and control_module() is not None
+    """True when the compiled kernels import."""
+    return kernels_module() is not None
 
 
 def unavailable_reason() -> str | None:
@@ -99,6 +108,7 @@ __all__ = [
     "BACKENDS",
     "available",
     "control_module",
+    "kernels_module",
     "plant_module",
     "require_control_module",
     "require_plant_module",

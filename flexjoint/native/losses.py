@@ -1,4 +1,4 @@
-"""Friction and torque limits handed to the plant kernel (plant.cpp, friction.hpp).
+"""Friction and torque limits handed to the plant kernel (plant.hpp, friction.hpp).
 
 Only what the robot has is set, so a robot without friction or limits runs the
 kernel's frictionless equations unchanged (docs/friction.md).
@@ -12,7 +12,7 @@ import numpy as np
 
 
 def native_losses(kernel: Any, robot: Any) -> None:
-    """Give a ``_native_plant.Plant`` the robot's link friction, motor friction and limits."""
+    """Give a ``_native_kernels.Plant`` the robot's link friction, motor friction and limits."""
     if robot.has_link_friction:
         kernel.set_link_friction(robot.link_damping, robot.link_coulomb, robot.link_friction_width)
     if robot.has_motor_friction:

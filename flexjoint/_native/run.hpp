@@ -1,15 +1,14 @@
-// flexjoint._native_run: the whole closed-loop run of flexjoint/simulation.py `simulate` in
-// C++ (flexjoint/native_loop.py drives it): at each control tick the A1 measurements of the
+// The whole closed-loop run of flexjoint/simulation.py `simulate` in C++
+// (flexjoint/native_loop.py drives it): at each control tick the A1 measurements of the
 // plant (Plant.measure), one controller tick (NativeController::step's arithmetic, with the
 // reference q_d^1(t) the kernel evaluates and a constant lambda_d), the logged row and its
 // divergence bounds, then the plant integrated over the period with u held (zero-order
-// hold; RK4 steps or dopri5, Plant.advance). The plant and controller objects are the ones
-// that flexjoint._native_plant and flexjoint._native_control built (pybind11 shares the
-// types across the modules); this file includes their sources for the classes only.
+// hold; RK4 steps or dopri5, Plant.advance). The plant and controller are the objects of
+// plant.hpp and control.hpp, bound in the same module (kernels.cpp).
 // The Python loop stays the reference: tests/test_native_loop.py pins the two together.
-#define FLEXJOINT_RUN_MODULE
-#include "plant.cpp"    // NOLINT(bugprone-suspicious-include): NativePlant
-#include "control.cpp"  // NOLINT(bugprone-suspicious-include): NativeController
+#pragma once
+#include "control.hpp"
+#include "plant.hpp"
 
 #include <cstdint>
 
@@ -232,8 +231,8 @@ class NativeRun {
   int every_;
 };
 
-PYBIND11_MODULE(_native_run, m) {
-  m.doc() = "flexjoint's compiled whole-run loop (see flexjoint.native_loop)";
+// The Python bindings (module flexjoint._native_kernels, kernels.cpp).
+inline void bind_run(py::module_& m) {
   py::class_<NativeRun>(m, "Run", "The closed loop of simulate over many ticks")
       .def(py::init<double, int, double, int, RowMat, Vec, Vec, double, double, int, bool, Vec,
                     Vec, Vec, int>(),

@@ -1,7 +1,8 @@
-// flexjoint._native_plant: the plant's derivative, RK4 between ticks and the A1
-// measurements (flexjoint/plant.py), and the constraint kinematics and sigma of
-// flexjoint/reduced.py and flexjoint/sigma.py, all on the native model of system.hpp.
-// Each function names the paper's equation it computes.
+// The kernels' plant (module flexjoint._native_kernels, kernels.cpp): the plant's
+// derivative, RK4 between ticks and the A1 measurements (flexjoint/plant.py), and the
+// constraint kinematics and sigma of flexjoint/reduced.py and flexjoint/sigma.py, all on
+// the native model of system.hpp. Each function names the paper's equation it computes.
+#pragma once
 #include <pybind11/eigen.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -21,7 +22,7 @@ using CRef = Eigen::Ref<const Vec>;
 // Rigid joints (docs/rigid_joints.md): `flexible` lists the n_f joints with a spring; the state
 // is (q, q' (n,), q_m, q_m' (n_f,)), K (n_f,), and a rigid joint's link gets u - B_m q' (its
 // rotor inertia is the model's armature, so crba/aba include it).
-class NativeRun;  // run.cpp: the whole-run loop reads the drive arrays
+class NativeRun;  // run.hpp: the whole-run loop reads the drive arrays
 
 class NativePlant {
   friend class NativeRun;
@@ -306,9 +307,8 @@ class NativePlant {
   Vec ftau_, um_, w_;
 };
 
-#ifndef FLEXJOINT_RUN_MODULE  // run.cpp includes this file for NativePlant only
-PYBIND11_MODULE(_native_plant, m) {
-  m.doc() = "flexjoint's compiled plant and constraint kinematics (see flexjoint.native)";
+// The Python bindings (module flexjoint._native_kernels, kernels.cpp).
+inline void bind_plant(py::module_& m) {
   py::enum_<JointKind>(m, "JointKind", "Joint kinds of the native link model (system.hpp)")
       .value("RX", RX)
       .value("RY", RY)
@@ -419,4 +419,3 @@ PYBIND11_MODULE(_native_plant, m) {
           },
           py::arg("q"), "eq. (6): Psi(q) (kappa,).");
 }
-#endif  // FLEXJOINT_RUN_MODULE

@@ -1,7 +1,8 @@
-// flexjoint._native_control: one control tick of the two-stage controller (two_stage.py,
-// "difference" derivatives) and of the rigid baseline (rigid.py), with the motion stages of
-// motion.py (known (17), rigid, adaptive (25) with (31)) and the torque stages of torque.py
-// ((20), robust (28) with law (40) or (30), in control_laws.hpp).
+// The kernels' controller (module flexjoint._native_kernels, kernels.cpp): one control
+// tick of the two-stage controller (two_stage.py, "difference" derivatives) and of the
+// rigid baseline (rigid.py), with the motion stages of motion.py (known (17), rigid,
+// adaptive (25) with (31)) and the torque stages of torque.py ((20), robust (28) with law
+// (40) or (30), in control_laws.hpp).
 //
 // The kernel holds no run state: each step takes the controller state (z, P_hat, the
 // previous tau_sd and tau_sd') in and returns the next one in its output. The adaptive
@@ -10,6 +11,7 @@
 // mirrors; the Python step stays the reference (tests/test_native_control.py pins the
 // two together). Every Pinocchio call takes plain Vec / Mat arguments: one template
 // instance each.
+#pragma once
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -29,7 +31,7 @@ namespace py = pybind11;
 using namespace fj;
 
 
-class NativeRun;  // run.cpp: the whole-run loop reads the tick's members
+class NativeRun;  // run.hpp: the whole-run loop reads the tick's members
 
 class NativeController {
   friend class NativeRun;
@@ -424,9 +426,8 @@ class NativeController {
   std::vector<int> o_;  // cached layout()
 };
 
-#ifndef FLEXJOINT_RUN_MODULE  // run.cpp includes this file for NativeController only
-PYBIND11_MODULE(_native_control, m) {
-  m.doc() = "flexjoint's compiled controller step (see flexjoint.controllers.native_step)";
+// The Python bindings (module flexjoint._native_kernels, kernels.cpp).
+inline void bind_control(py::module_& m) {
   py::enum_<MotionKind>(m, "MotionKind", "Motion stages of the kernel (NativeSpec.kind)")
       .value("KNOWN", KNOWN)
       .value("RIGID", RIGID)
@@ -436,7 +437,7 @@ PYBIND11_MODULE(_native_control, m) {
       .value("PLAIN", PLAIN)
       .value("PER_PARAMETER", PER_PARAMETER)
       .value("SINGLE", SINGLE);
-  bind_system_description(m);
+  // SystemDescription: bound once, by bind_plant
   py::class_<NativeController>(m, "Controller", "One control tick of a composed controller")
       .def(py::init<const SystemDescription&, MotionKind, bool, double, const py::dict&>(),
            py::arg("system"), py::arg("kind"), py::arg("rotor_feedback"), py::arg("period"),
@@ -462,4 +463,3 @@ PYBIND11_MODULE(_native_control, m) {
            "One tick from the given state: the flat output of layout(), or None if "
            "dPsi/dq^2 is singular.");
 }
-#endif  // FLEXJOINT_RUN_MODULE
