@@ -7,15 +7,16 @@ drives): the links as nested bodies with the same placements and inertias, one r
 per joint (a world-fixed body with ``armature = I_m`` and ``damping = B_m``) and a fixed
 tendon spring ``K_s (q_m - q)`` between rotor and link, no contacts, gravity -9.81 z,
 ``integrator="RK4"`` at ``timestep = 1e-4`` s, a motor on each rotor holding the fixed
-torque. flexjoint: ``ConstantTorque`` at 1 kHz with RK4 steps of 1e-4 s (the same steps)
-in the whole-run native loop. The start: the static equilibrium of ``u = G(q0)`` (links at
-``q0``, the arm hanging down, ``q_m = q0 + K_s^-1 G(q0)``) with every rotor turned 0.01 rad
-further, at rest: the arm vibrates on its springs and the joints with vertical axes drift
-(no chaotic swinging, so that the step error, not the sensitivity of the motion, is what
-the accuracy measures). Accuracy: each
-simulator against itself at an 8 times finer step (the largest
-|q - q_fine| [rad] at the 1 s samples), and the two fine runs against each other. Wall
-times are medians of ``--repeat`` runs, measured in the same process, one after the other.
+torque. flexjoint: ``ConstantTorque`` at 1 kHz in the whole-run native loop, once with RK4
+steps of 1e-4 s (the same steps) and once with ``integrator="rk8"`` (the order-8 formula of
+DOP853) in one step of 1e-3 s a tick: 12 derivatives a tick instead of 40. The start: the
+static equilibrium of ``u = G(q0)`` (links at ``q0``, the arm hanging down, ``q_m = q0 +
+K_s^-1 G(q0)``) with every rotor turned 0.01 rad further, at rest: the arm vibrates on its
+springs and the joints with vertical axes drift (no chaotic swinging, so that the step
+error, not the sensitivity of the motion, is what the accuracy measures). Accuracy: each
+simulator against itself with RK4 at an 8 times finer step (the largest |q - q_fine| [rad]
+at the 1 s samples), and the two fine runs against each other. Wall times are medians of
+``--repeat`` runs, measured in the same process, one after the other.
 """
 
 from __future__ import annotations
@@ -109,13 +110,17 @@ def run_mujoco(robot: fj.FlexibleJointRobot, seconds: float, h: float, u: np.nda
     return time.perf_counter() - start, np.array(samples)
 
 
-def run_flexjoint(robot: fj.FlexibleJointRobot, seconds: float, h: float, u: np.ndarray):
-    """(wall [s], q at each whole second (S, n)) of flexjoint's native loop with RK4 steps h."""
+def run_flexjoint(
+    robot: fj.FlexibleJointRobot, seconds: float, h: float, u: np.ndarray, integrator: str = "rk4"
+):
+    """(wall [s], q at each whole second (S, n)) of flexjoint's native loop with steps h."""
     plant = fj.Plant(fj.ConstrainedRobot(robot, []), backend="native")
     x0 = np.concatenate([Q0, np.zeros(robot.n), rest_start(robot)[1], np.zeros(robot.n)])
     ctrl = fj.ConstantTorque(u)
     start = time.perf_counter()
-    log = fj.simulate(plant, ctrl, x0, seconds, max_step=h, progress=False, loop="native")
+    log = fj.simulate(
+        plant, ctrl, x0, seconds, max_step=h, integrator=integrator, progress=False, loop="native"
+    )
     wall = time.perf_counter() - start
     every = int(round(1.0 / ctrl.period))
     return wall, log.q[every::every]
@@ -129,22 +134,27 @@ def main(argv: list[str] | None = None) -> None:
     robot = fj.load_example_robot("panda").with_urdf_friction(False)  # MJCF has none
     u = rest_start(robot)[0]
     h, fine = 1e-4, 1e-4 / 8
-    walls: dict[str, list[float]] = {"flexjoint": [], "mujoco": []}
-    for _ in range(args.repeat):  # alternated, so that load changes hit both
+    walls: dict[str, list[float]] = {"flexjoint": [], "rk8": [], "mujoco": []}
+    for _ in range(args.repeat):  # alternated, so that load changes hit all
         w, q_fj = run_flexjoint(robot, args.seconds, h, u)
         walls["flexjoint"].append(w)
+        w, q_rk8 = run_flexjoint(robot, args.seconds, 1e-3, u, "rk8")
+        walls["rk8"].append(w)
         w, q_mj = run_mujoco(robot, args.seconds, h, u)
         walls["mujoco"].append(w)
     _, q_fj_fine = run_flexjoint(robot, args.seconds, fine, u)
     _, q_mj_fine = run_mujoco(robot, args.seconds, fine, u)
     t_fj, t_mj = statistics.median(walls["flexjoint"]), statistics.median(walls["mujoco"])
+    t_rk8 = statistics.median(walls["rk8"])
     print(f"free flexible Panda, fixed torque G(q0), {args.seconds:g} s, RK4 at {h:g} s")
     print(f"mujoco {mujoco.__version__}, flexjoint {fj.__version__}, median of {args.repeat}")
     print("| simulator | wall [s] | max abs(q - q_fine) at 1 s samples [rad] |")
     print("| --- | ---: | ---: |")
     print(f"| flexjoint (native loop) | {t_fj:.3f} | {np.max(np.abs(q_fj - q_fj_fine)):.2e} |")
+    err_rk8 = np.max(np.abs(q_rk8 - q_fj_fine))
+    print(f"| flexjoint (native loop, rk8 at 1e-3 s) | {t_rk8:.3f} | {err_rk8:.2e} |")
     print(f"| MuJoCo | {t_mj:.3f} | {np.max(np.abs(q_mj - q_mj_fine)):.2e} |")
-    print(f"flexjoint / MuJoCo wall: {t_fj / t_mj:.3f}")
+    print(f"flexjoint / MuJoCo wall: RK4 {t_fj / t_mj:.3f}, rk8 {t_rk8 / t_mj:.3f}")
     print(f"fine runs, flexjoint vs MuJoCo: {np.max(np.abs(q_fj_fine - q_mj_fine)):.2e} rad")
     print(f"motion: max abs(q - q0) at the samples = {np.max(np.abs(q_fj - Q0)):.3e} rad")
 

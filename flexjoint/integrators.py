@@ -1,7 +1,11 @@
 """Integrate the plant between control ticks with the input held (zero-order hold).
 
 ``"rk4"``: fixed-step classical Runge-Kutta, at most ``max_step`` [s] per step
-(the interval is split into equal steps). ``"adaptive"``: SciPy's DOP853 with
+(the interval is split into equal steps). ``"rk8"``: the same with the fixed-step
+order-8 formula of Dormand-Prince DOP853 (12 stages a step; SciPy's tableau), for
+steps of a whole control period or so: at equal accuracy it takes a few times fewer
+derivative evaluations than RK4 on a stiffly sprung arm (benchmarks/README.md, native loop).
+``"adaptive"``: SciPy's DOP853 with
 ``rtol``/``atol``, restarted at every tick because the input jumps there.
 ``"dopri5"``: the Dormand-Prince 5(4) pair of SciPy's RK45 with ``rtol``/``atol``,
 first trying one step over the whole interval; :meth:`flexjoint.plant.Plant.advance`
@@ -17,11 +21,12 @@ from collections.abc import Callable
 
 import numpy as np
 from scipy.integrate import solve_ivp
+from scipy.integrate._ivp import dop853_coefficients
 
 from .exceptions import SimulationError
 
 Derivative = Callable[[np.ndarray], np.ndarray]
-INTEGRATORS: tuple[str, ...] = ("rk4", "adaptive", "dopri5")
+INTEGRATORS: tuple[str, ...] = ("rk4", "rk8", "adaptive", "dopri5")
 #: Tolerances of the adaptive methods.
 RTOL, ATOL = 1e-9, 1e-11
 
@@ -33,6 +38,24 @@ def rk4_step(f: Derivative, x: np.ndarray, h: float) -> np.ndarray:
     k3 = f(x + (0.5 * h) * k2)
     k4 = f(x + h * k3)
     return x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+
+#: The order-8 Runge-Kutta formula of DOP853 (Hairer, Norsett and Wanner, Solving Ordinary
+#: Differential Equations I, 2nd ed., section II.10): stage matrix A (12, 12), strictly lower
+#: triangular, and weights B (12,), as SciPy's DOP853 uses them (its 8th-order solution).
+RK8_A: np.ndarray = np.ascontiguousarray(
+    dop853_coefficients.A[: dop853_coefficients.N_STAGES, : dop853_coefficients.N_STAGES],
+    dtype=float,
+)
+RK8_B: np.ndarray = np.ascontiguousarray(dop853_coefficients.B, dtype=float)
+
+
+def rk8_step(f: Derivative, x: np.ndarray, h: float) -> np.ndarray:
+    """One step of the order-8 formula of DOP853 (:data:`RK8_A`, :data:`RK8_B`), step ``h`` [s]."""
+    K = np.empty((RK8_B.size, np.size(x)))
+    for i in range(RK8_B.size):
+        K[i] = f(x + h * (RK8_A[i, :i] @ K[:i]))
+    return x + h * (RK8_B @ K)
 
 
 def integrate_interval(
@@ -50,9 +73,9 @@ def integrate_interval(
     Parameters
     ----------
     method
-        ``"rk4"``, ``"adaptive"`` or ``"dopri5"``.
+        ``"rk4"``, ``"rk8"``, ``"adaptive"`` or ``"dopri5"``.
     max_step
-        Largest RK4 step [s].
+        Largest RK4 or RK8 step [s].
     rtol, atol
         Tolerances of the adaptive integrator.
 
@@ -72,11 +95,12 @@ def integrate_interval(
             f"need a finite duration >= 0 and a finite max_step > 0 [s], got {duration!r} and "
             f"{max_step!r}"
         )
-    if method == "rk4":
+    if method in ("rk4", "rk8"):
         steps = max(1, math.ceil(duration / max_step - 1e-9))
         h = duration / steps
+        step = rk4_step if method == "rk4" else rk8_step
         for _ in range(steps):
-            x = rk4_step(f, x, h)
+            x = step(f, x, h)
         return x
     if method in ("adaptive", "dopri5"):
         sol = solve_ivp(
@@ -95,4 +119,4 @@ def integrate_interval(
     raise SimulationError(f"unknown integrator {method!r}; use one of {INTEGRATORS}")
 
 
-__all__ = ["INTEGRATORS", "integrate_interval", "rk4_step"]
+__all__ = ["INTEGRATORS", "RK8_A", "RK8_B", "integrate_interval", "rk4_step", "rk8_step"]

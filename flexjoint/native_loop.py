@@ -3,7 +3,8 @@
 When nothing needs Python per tick, ``flexjoint._native_kernels`` (``flexjoint/_native/run.hpp``)
 runs every tick of :func:`~flexjoint.simulation.simulate` in C++: the measurements (A1) of
 the compiled plant, the compiled controller tick, the logged row and its divergence bounds,
-and the zero-order hold with the integration between ticks (``"rk4"`` or ``"dopri5"``). It
+and the zero-order hold with the integration between ticks (``"rk4"``, ``"rk8"`` or
+``"dopri5"``). It
 writes into the arrays that ``simulate`` logs, so the log, the divergence tick, signal and
 message, and a partial log are the ones of the Python loop (tests/test_native_loop.py pins
 the two together). It applies (:func:`loop_reason` is None) for a compiled plant and a
@@ -31,14 +32,16 @@ from .controllers.composed import ComposedController
 from .controllers.reference import ConstrainedReference
 from .controllers.state import ControllerState
 from .exceptions import FlexJointError, NativeUnavailableError, SimulationError
-from .integrators import ATOL, RTOL
+from .integrators import ATOL, RK8_A, RK8_B, RTOL
 from .plant import _RK45, Plant
 from .trajectories import Polynomial, Spline
 
 #: Values of ``simulate(loop=...)``.
 LOOPS: tuple[str, ...] = ("auto", "native", "python")
 #: The integrators the native loop runs (those of :meth:`Plant.advance`'s kernel).
-NATIVE_INTEGRATORS: tuple[str, ...] = ("rk4", "dopri5")
+NATIVE_INTEGRATORS: tuple[str, ...] = ("rk4", "rk8", "dopri5")
+#: The kernel's integrator codes (run.hpp, NativeRun) and the tableau (A, B) each one reads.
+_METHOD = {"rk4": 0, "dopri5": 1, "rk8": 2}
 #: Ticks between two checks for Ctrl-C (and two progress-bar updates) in the native loop.
 CHECK_EVERY = 200
 #: The dopri5 step limit of :meth:`Plant.advance`.
@@ -145,7 +148,7 @@ class NativeLoop:
     plant, controller
         As :func:`loop_reason` accepts them (the controller reset for this run).
     integrator, max_step
-        ``"rk4"`` (steps of at most ``max_step`` [s]) or ``"dopri5"``, between ticks
+        ``"rk4"`` or ``"rk8"`` (steps of at most ``max_step`` [s]) or ``"dopri5"``, between ticks
         ``controller.period`` [s] apart.
     limit_row
         The bound of each entry of a logged row (width,).
@@ -184,9 +187,11 @@ class NativeLoop:
         self.r = r
         steps = max(1, math.ceil(period / max_step - 1e-9))
         A, B, E = _RK45
+        if integrator == "rk8":
+            A, B = RK8_A, RK8_B
         self._run = run_module().Run(
             period,
-            0 if integrator == "rk4" else 1,
+            _METHOD[integrator],
             period / steps,
             steps,
             A,

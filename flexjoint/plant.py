@@ -37,7 +37,7 @@ from scipy.integrate import RK45
 
 from . import native
 from .exceptions import RobotModelError, SimulationError
-from .integrators import ATOL, RTOL, integrate_interval
+from .integrators import ATOL, RK8_A, RK8_B, RTOL, integrate_interval
 from .measurement import Measurement, RotorMeasurement
 from .native.losses import native_losses
 from .reduced import ConstrainedRobot
@@ -235,7 +235,7 @@ class Plant:
 
         ``method`` and ``max_step`` [s] as in
         :func:`~flexjoint.integrators.integrate_interval`; the compiled kernel runs
-        ``"rk4"`` (the same steps, in the same order) and ``"dopri5"`` itself.
+        ``"rk4"`` and ``"rk8"`` (the same steps, in the same order) and ``"dopri5"`` itself.
 
         Raises
         ------
@@ -261,11 +261,14 @@ class Plant:
             if np.shape(x) != (self.size,) or np.shape(u) != (self.n,):
                 raise self._input_error(ValueError("bad shapes"), x, u)
             return np.array(x, dtype=float)
-        if self._native is not None and method == "rk4":
+        if self._native is not None and method in ("rk4", "rk8"):
             steps = max(1, math.ceil(duration / max_step - 1e-9))
             y = np.asarray(x).astype(float)  # a copy, advanced in place
             try:
-                self._native.rk4(y, u, duration / steps, steps)
+                if method == "rk4":
+                    self._native.rk4(y, u, duration / steps, steps)
+                else:
+                    self._native.erk(y, u, duration / steps, steps, RK8_A, RK8_B)
             except (ValueError, TypeError) as exc:
                 raise self._input_error(exc, x, u) from None
             return y

@@ -54,8 +54,8 @@ def simulate(
     """Run ``controller`` on ``plant`` from ``x0`` for ``duration`` seconds.
 
     The controller runs every ``controller.period`` [s]; its torque is held
-    while the plant is integrated (``integrator`` ``"rk4"`` with steps of at
-    most ``max_step`` [s], or ``"adaptive"``). Every signal is logged at the
+    while the plant is integrated (``integrator`` ``"rk4"`` or ``"rk8"`` with steps
+    of at most ``max_step`` [s], ``"adaptive"`` or ``"dopri5"``). Every signal is logged at the
     control ticks.
 
     The run covers a whole number of control periods: ``duration`` is rounded to

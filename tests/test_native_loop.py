@@ -74,6 +74,7 @@ def _same(a: fj.RunLog, b: fj.RunLog) -> None:
         ("iris-known", 0.6, "rk4"),
         ("iris-adaptive-robust", 0.6, "rk4"),
         ("iris-adaptive-robust", 0.4, "dopri5"),
+        ("iris-adaptive-robust", 0.3, "rk8"),
         ("iris-nonadaptive", 0.3, "rk4"),
         ("iris-rigid-rotor", 0.3, "rk4"),
         ("panda-table", 0.15, "rk4"),

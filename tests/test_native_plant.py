@@ -179,6 +179,18 @@ def test_backend_choice_and_errors(iris):
     assert fj.Plant(circle).backend == "native"
 
 
+@pytest.mark.parametrize("name", ["iris-circle", "panda-sphere+plane", "panda-free"])
+def test_native_rk8_matches_python_and_a_fine_rk4(cases, name):
+    system, q, fast, slow, x, u = plants(cases, name)
+    ref = integrate_interval(lambda y: slow.derivative(y, u), x, 1e-3, method="rk8", max_step=5e-4)
+    out = fast.advance(x, u, 1e-3, method="rk8", max_step=5e-4)
+    assert rel(out, ref) < 1e-12
+    assert rel(slow.advance(x, u, 1e-3, method="rk8", max_step=5e-4), ref) == 0.0
+    fine = fast.advance(x, u, 1e-3, max_step=1e-5)
+    assert rel(out, fine) < 1e-7
+    assert rel(out, x) > 1e-6  # it moved
+
+
 @pytest.mark.parametrize("name", ["iris-circle", "panda-sphere+plane"])
 def test_dopri5_native_and_scipy_agree_with_a_fine_rk4(cases, name):
     system, q, fast, slow, x, u = plants(cases, name)

@@ -11,6 +11,7 @@
 
 #include "bind_system.hpp"
 #include "friction.hpp"
+#include "small_cholesky.hpp"
 #include "system.hpp"
 
 namespace py = pybind11;
@@ -50,8 +51,8 @@ class NativePlant {
         v_(sys_.n()),
         tau_(sys_.n()),
         ts_(flex_.size()),
-        llt_(sys_.n()),
-        llt_S_(sys_.kappa()),
+        chol_(sys_.n()),
+        chol_S_(sys_.kappa()),
         DiJt_(sys_.n(), sys_.kappa()),
         S_(sys_.kappa(), sys_.kappa()) {
     if (K_.size() != nf_ || damping.size() != n_ || inertia.size() != n_)
@@ -84,7 +85,7 @@ class NativePlant {
     if (lf_.active) lf_.subtract_from(v, tau_in, ftau_);  // link friction (friction.hpp)
     const Vec& tau_s = lf_.active ? ftau_ : tau_in;
     if (kappa_ == 0) {
-      a_ = pin::aba(model, data, q, v, tau_s);
+      a_ = pin::aba(model, data, q, v, tau_s, pin::Convention::WORLD);  // faster than LOCAL
       return;
     }
     pin::crba(model, data, q, pin::Convention::WORLD);
@@ -95,16 +96,18 @@ class NativePlant {
     }
     sys_.stabilized_terms(data, v, rate_, gamma_);
     // in place, on preallocated workspaces (no heap allocation per call)
-    llt_.compute(data.M);  // crba fills the upper triangle
+    chol_.compute(data.M);  // crba fills the upper triangle
     a_ = tau_s - data.nle;
-    llt_.solveInPlace(a_);
-    DiJt_ = sys_.J.transpose();
-    llt_.solveInPlace(DiJt_);
+    chol_.solve_in_place(a_);
+    for (int c = 0; c < kappa_; ++c) {  // D^-1 J^T, a column at a time
+      DiJt_.col(c) = sys_.J.row(c).transpose();
+      chol_.solve_in_place(DiJt_.col(c));
+    }
     S_.noalias() = sys_.J * DiJt_;
-    llt_S_.compute(S_);
+    chol_S_.compute(S_);
     lam_ = -gamma_;
     lam_.noalias() -= sys_.J * a_;
-    llt_S_.solveInPlace(lam_);
+    chol_S_.solve_in_place(lam_);
     a_.noalias() += DiJt_ * lam_;
   }
 
@@ -178,6 +181,37 @@ class NativePlant {
       tmp_ = y + h * k3_;
       derivative_into(tmp_, u, k4_);
       y = y + (h / 6.0) * (k1_ + 2.0 * k2_ + 2.0 * k3_ + k4_);
+      if (!y.allFinite()) {
+        x = y;
+        return false;
+      }
+    }
+    x = y;
+    return true;
+  }
+
+  // (1)-(3) integrated over `steps` steps of h with u held by the explicit Runge-Kutta
+  // method of tableau A (s, s) (strictly lower triangular) and weights B (s,)
+  // (integrators.integrate_interval(method="rk8"): the order-8 formula of DOP853, s = 12).
+  // x is advanced in place; returns false as soon as the state is not finite.
+  bool erk(Eigen::Ref<Vec> x, const CRef& u_in, double h, int steps, const RowMat& A,
+           const Vec& B) {
+    check(x, u_in);
+    const int s = static_cast<int>(B.size());
+    if (A.rows() != s || A.cols() != s || s < 1)
+      throw std::invalid_argument("erk needs a tableau A (s, s) and weights B (s,)");
+    const Vec u = tl_.applied(u_in);
+    if (static_cast<int>(stages_.size()) != s) stages_.assign(s, Vec(N_));
+    Vec y(x);
+    for (int step = 0; step < steps; ++step) {
+      for (int i = 0; i < s; ++i) {
+        tmp_ = y;
+        for (int j = 0; j < i; ++j)
+          if (A(i, j) != 0.0) tmp_ += (h * A(i, j)) * stages_[j];
+        derivative_into(tmp_, u, stages_[i]);
+      }
+      for (int i = 0; i < s; ++i)
+        if (B[i] != 0.0) y += (h * B[i]) * stages_[i];
       if (!y.allFinite()) {
         x = y;
         return false;
@@ -298,13 +332,13 @@ class NativePlant {
   Vec K_, Bm_, Bmf_, Im_inv_;
   double rate_;
   Vec gamma_, lam_, a_, k1_, k2_, k3_, k4_, tmp_, q_, v_, tau_, ts_;
-  Eigen::LLT<Mat, Eigen::Upper> llt_;
-  Eigen::LLT<Mat> llt_S_;
+  SmallCholesky chol_, chol_S_;
   Mat DiJt_, S_;
   LinkFriction lf_;
   MotorFriction mf_;
   TorqueLimit tl_;
   Vec ftau_, um_, w_;
+  std::vector<Vec> stages_;  // erk's stages
 };
 
 // The Python bindings (module flexjoint._native_kernels, kernels.cpp).
@@ -404,6 +438,9 @@ inline void bind_plant(py::module_& m) {
            "eqs. (1)-(3): x' (2 n + 2 n_f,) at state x and input u (n,).")
       .def("rk4", &NativePlant::rk4, py::arg("x").noconvert(), py::arg("u"), py::arg("h"),
            py::arg("steps"), "RK4 steps of (1)-(3) with u held; x advances in place.")
+      .def("erk", &NativePlant::erk, py::arg("x").noconvert(), py::arg("u"), py::arg("h"),
+           py::arg("steps"), py::arg("A"), py::arg("B"),
+           "Explicit Runge-Kutta steps (tableau A, weights B) with u held; x advances in place.")
       .def("dopri5", &NativePlant::dopri5, py::arg("x").noconvert(), py::arg("u"), py::arg("T"),
            py::arg("A"), py::arg("B"), py::arg("E"), py::arg("rtol"), py::arg("atol"),
            py::arg("max_steps"), "Dormand-Prince 5(4) over T with u held; x advances in place.")

@@ -24,7 +24,8 @@ enum RunStatus {
 class NativeRun {
  public:
   // period T [s]; method 0: `steps` RK4 steps of h [s], 1: dopri5 with the tableau A, B, E,
-  // rtol, atol, max_steps; rotor: the controller reads q_m, q_m';
+  // rtol, atol, max_steps, 2: `steps` explicit Runge-Kutta steps of h with the tableau A, B
+  // (rk8); rotor: the controller reads q_m, q_m';
   // limits (width,): the bound of each entry of a logged row; lam_d (kappa,) constant;
   // check_every: ticks between signal checks (and calls of the progress callback).
   // u_const (n,): the input of a ConstantTorque controller (run without a controller).
@@ -152,6 +153,8 @@ class NativeRun {
     // zero-order hold: u held over the period (Plant.advance)
     if (method_ == 0) {
       if (!plant.rk4(x, u, h_, steps_)) return RUN_NONFINITE;
+    } else if (method_ == 2) {
+      if (!plant.erk(x, u, h_, steps_, A_, B_)) return RUN_NONFINITE;
     } else {
       const int s = plant.dopri5(x, u, T_, A_, B_, E_, rtol_, atol_, max_steps_);
       if (s < 0) return x.allFinite() ? RUN_DOPRI5 : RUN_NONFINITE;
@@ -241,7 +244,7 @@ inline void bind_run(py::module_& m) {
            py::arg("rotor"), py::arg("limits"), py::arg("lam_d"), py::arg("u_const"),
            py::arg("check_every"),
            "The loop's settings: period T [s], integrator (0 RK4 with `steps` of h, 1 "
-           "dopri5), rotor feedback, row bounds, constant lambda_d, ConstantTorque's u.")
+           "dopri5, 2 explicit Runge-Kutta of tableau A, B with `steps` of h), rotor feedback, row bounds, constant lambda_d, ConstantTorque's u.")
       .def("run", &NativeRun::run, py::arg("plant"), py::arg("controller"),
            py::arg("x").noconvert(), py::arg("u").noconvert(), py::arg("state").noconvert(),
            py::arg("counters").noconvert(), py::arg("table").noconvert(),

@@ -2,11 +2,11 @@
 
 ``pip install`` builds the extension module ``flexjoint._native_kernels`` against
 Pinocchio's C++ headers (one translation unit, ``flexjoint/_native/kernels.cpp``, with the
-plant, the controller step and the whole-run loop; sources in ``flexjoint/_native/``). They rebuild the link model from a
-:class:`SystemDescription` (:func:`system_description`), so they use no
-Pinocchio library at run time. Each kernel mirrors a Python implementation,
-which stays the reference: the tests pin the two together on the same inputs
-(about 1e-12).
+plant, the controller step and the whole-run loop; sources in ``flexjoint/_native/``). They
+rebuild the link model from a :class:`SystemDescription` (:func:`system_description`), so
+they use no Pinocchio library at run time. Each kernel mirrors a Python implementation,
+which stays the reference: the tests pin the two together on the same inputs (about 1e-12).
+
 
 The package has three layers, none of which imports :mod:`flexjoint.reduced` or
 :mod:`flexjoint.sigma` at run time: :mod:`.loader` (which modules import, the
