@@ -98,7 +98,7 @@ class Plant:
         self._native: Any = None
         if native.resolve_backend(backend, native.unsupported_reason(system), "this plant"):
             self._native = native.plant_module().Plant(  # type: ignore[union-attr]
-                native.native_system(system),
+                native.native_system(system, align=True),  # faster joints, same outputs
                 r.stiffness,
                 r.rotor_damping,
                 r.rotor_inertia,

@@ -7,7 +7,6 @@ rebuild the link model from a :class:`SystemDescription` (:func:`system_descript
 they use no Pinocchio library at run time. Each kernel mirrors a Python implementation,
 which stays the reference: the tests pin the two together on the same inputs (about 1e-12).
 
-
 The package has three layers, none of which imports :mod:`flexjoint.reduced` or
 :mod:`flexjoint.sigma` at run time: :mod:`.loader` (which modules import, the
 backend choice), :mod:`.codes` (the kernels' enums, read by name) and
@@ -20,6 +19,7 @@ import warnings
 from typing import TYPE_CHECKING, Any
 
 from ..exceptions import NativeUnavailableError
+from .aligned import aligned
 from .codes import JOINT_KINDS
 from .description import SystemDescription, system_description, unsupported_reason
 from .loader import (
@@ -36,8 +36,12 @@ if TYPE_CHECKING:
     from ..reduced import ConstrainedRobot
 
 
-def native_system(system: ConstrainedRobot) -> Any:
+def native_system(system: ConstrainedRobot, *, align: bool = False) -> Any:
     """A ``_native_kernels.System`` (kinematics (5)-(11), sigma (10)) for ``system``.
+
+    ``align``: build it from :func:`~flexjoint.native.aligned.aligned` (unaligned joints
+    about ``z`` of turned frames; the same coordinates, ``D``, ``Psi``, ``J_c`` to
+    rounding, the joint frames and inertial parameters differ), as the plant does.
 
     Raises
     ------
@@ -45,7 +49,10 @@ def native_system(system: ConstrainedRobot) -> Any:
         The kernels are not built or do not cover ``system``.
     """
     module = require_plant_module()
-    return module.System(system_description(system).to_native(module))
+    description = system_description(system)
+    if align:
+        description = aligned(description)
+    return module.System(description.to_native(module))
 
 
 def plant_rigid_args(robot: Any) -> tuple[list[int]]:
