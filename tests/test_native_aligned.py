@@ -20,11 +20,14 @@ SKEW_URDF = """<?xml version="1.0"?>
 <robot name="skew">
   <link name="base"/>
   <link name="l1"><inertial><origin xyz="0.1 0.02 0" rpy="0.1 0.2 0.3"/><mass value="2"/>
-    <inertia ixx="0.02" ixy="0.001" ixz="0.002" iyy="0.03" iyz="0.0005" izz="0.025"/></inertial></link>
+    <inertia ixx="0.02" ixy="0.001" ixz="0.002" iyy="0.03" iyz="0.0005" izz="0.025"/>
+    </inertial></link>
   <link name="l2"><inertial><origin xyz="0.2 0 0.05" rpy="0 0.4 0"/><mass value="1.5"/>
-    <inertia ixx="0.01" ixy="0.0" ixz="0.001" iyy="0.02" iyz="0.0" izz="0.015"/></inertial></link>
+    <inertia ixx="0.01" ixy="0.0" ixz="0.001" iyy="0.02" iyz="0.0" izz="0.015"/>
+    </inertial></link>
   <link name="l3"><inertial><origin xyz="0.05 0.1 0" rpy="0.3 0 0.1"/><mass value="1"/>
-    <inertia ixx="0.005" ixy="0.0002" ixz="0.0" iyy="0.006" iyz="0.0001" izz="0.004"/></inertial></link>
+    <inertia ixx="0.005" ixy="0.0002" ixz="0.0" iyy="0.006" iyz="0.0001" izz="0.004"/>
+    </inertial></link>
   <link name="l4"><inertial><origin xyz="0 0 0.05"/><mass value="0.5"/>
     <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial></link>
   <link name="tool"/>
