@@ -33,6 +33,7 @@ from .loops import (
     LoopJoint,
     effective_inertia,
     joint_loop_matrix,
+    loop_joints,
     radius,
     rigid_rate,
     torque_loop_radius,
@@ -163,12 +164,12 @@ def design_gains(
     Q = _configurations(system, reference, q, int(samples))
     robot = system.robot
     names = list(robot.joint_names)
-    I_m, B_m, K_s = robot.rotor_inertia, robot.rotor_damping, robot.joint_stiffness
     a = effective_inertia(system, Q)
+    loops = loop_joints(robot, a)  # joint j's loop at each damping of its link friction
     n = system.n
     K_tD, Lam_t, omega_l = np.ones(n), np.ones(n), np.zeros(n)  # rigid joints: K_tD = 1, unused
     for j in map(int, np.flatnonzero(robot.flexible)):  # rigid joints: after the loop
-        d = LoopJoint(float(a[j]), float(I_m[j]), float(B_m[j]), float(K_s[j]))
+        d = loops[j][0]
         I_ts, B_ts = d.I_m / d.K_s, d.B_m / d.K_s
 
         def torque_ok(w: float, d: LoopJoint = d, I_ts: float = I_ts, B_ts: float = B_ts) -> bool:
@@ -190,9 +191,9 @@ def design_gains(
             k_min = _LEMMA_SPARE / (4.0 * lt * lt * kt)  # Lemma 1: K_lD > 1/(4 Lambda_t^2 K_tD)
 
             def joint_ok(
-                w: float, d: LoopJoint = d, kt: float = kt, lt: float = lt, k0: float = k_min
+                w: float, ds: Any = loops[j], kt: float = kt, lt: float = lt, k0: float = k_min
             ) -> bool:
-                return _joint_ok(d, (max(w * d.a, k0), w, kt, lt), T, derivatives, m)
+                return _joint_ok(ds, (max(w * ds[0].a, k0), w, kt, lt), T, derivatives, m)
 
             tried.append((min(_largest(joint_ok, T), cap), f * w_t))
         # the fastest torque loop whose motion loop is within _NEAR of the fastest one
@@ -216,8 +217,7 @@ def design_gains(
     # Lemma 1: Lambda_t^2 K_tD > 1 / (4 K_lD); raise K_lD where needed (with some to spare)
     K_lD = np.maximum(K_lD, np.where(robot.flexible, _LEMMA_SPARE / (4 * Lam_t**2 * K_tD), 0))
     for j in map(int, np.flatnonzero(moving & robot.flexible)):
-        d = LoopJoint(float(a[j]), float(I_m[j]), float(B_m[j]), float(K_s[j]))
-        if not _joint_ok(d, (K_lD[j], omega_l[j], K_tD[j], Lam_t[j]), T, derivatives, m):
+        if not _joint_ok(loops[j], (K_lD[j], omega_l[j], K_tD[j], Lam_t[j]), T, derivatives, m):
             raise GainError(
                 f"joint {names[j]!r}: Lemma 1 needs K_lD >= {K_lD[j]:.3g} N m s/rad, which "
                 f"the sampled loop at T = {T:g} s does not allow with margin {m:g}; shorten "
@@ -256,12 +256,13 @@ def _factors(m: float) -> tuple[float, ...]:
 
 
 def _joint_ok(
-    d: LoopJoint, g: tuple[float, float, float, float], T: float, derivatives: str, m: float
+    ds: tuple[LoopJoint, ...], g: tuple[float, ...], T: float, derivatives: str, m: float
 ) -> bool:
-    """True when the joint loop with the gains ``g`` times each of :func:`_factors` is stable."""
+    """True when each loop of ``ds`` (one per link damping) is stable at ``g`` times each factor."""
     return all(
         radius(joint_loop_matrix(d, (f * g[0], f * g[1], f * g[2], f * g[3]), T, derivatives)) < 1.0
         for f in _factors(m)
+        for d in ds
     )
 
 
@@ -310,11 +311,6 @@ def _assemble(
     )
 
 
-def _scaled(g: Gains, s: float) -> Gains:
-    """Every gain times ``s``."""
-    return _lowered(g, s, s)
-
-
 def _controller(
     system: ConstrainedRobot, reference: ConstrainedReference, g: Gains, T: float, derivatives: str
 ) -> TwoStageController:
@@ -338,7 +334,7 @@ def _worst(
     """Largest whole-loop radius over the points and the factors, and the joints unstable."""
     worst, joints = 0.0, set()
     for f in _factors(m):
-        c = _controller(system, reference, _scaled(g, f), T, derivatives)
+        c = _controller(system, reference, _lowered(g, f, f), T, derivatives)
         sm = sampled_margin(c, times=_times(reference))
         worst = max(worst, sm.radius)
         joints |= set(sm.joints[sm.radii >= 1.0].tolist())

@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from ..exceptions import GainError
-from .loops import effective_inertia, joint_loops, limiting_gain
+from .loops import effective_inertia, joint_loops, limiting_gain, link_friction_slopes
 
 
 def diagonal(value: Any, size: int, name: str, *, allow_zero: bool = False) -> np.ndarray:
@@ -332,10 +332,9 @@ def check_gains(
 
     Lemma 1: ``Q = [[K_lD, -I/2], [-I/2, Lambda_t K_tD Lambda_t]] > 0`` (eq. (24)).
     Sampled: each joint's loop (link of effective inertia along the constraint at
-    ``configurations``, spring, rotor, the laws (17) and (20) and the differencing of
-    ``tau_sd``) under the zero-order hold of ``period`` [s]
-    (:func:`~flexjoint.controllers.loops.joint_loops`, docs/gain_design.md); about a
-    millisecond per configuration and joint.
+    ``configurations`` with its URDF friction, spring, rotor, the laws (17) and (20), the
+    differencing of ``tau_sd``) under the zero-order hold of ``period`` [s]
+    (:func:`~flexjoint.controllers.loops.joint_loops`, docs/gain_design.md).
 
     Parameters
     ----------
@@ -378,11 +377,12 @@ def check_gains(
     lam_l = np.full(n, float(np.max(motion.Lambda_l)))
     lam_l[system.independent] = motion.Lambda_l
     gains = [motion.K_lD, lam_l, torque.K_tD, torque.Lambda_t]
-    loops = joint_loops(drives, a, (gains[0], gains[1], gains[2], gains[3]), period, derivatives)
+    fl = link_friction_slopes(r)  # the URDF link friction, in the plant and the model
+    loops = joint_loops(drives, a, tuple(gains), period, derivatives, fl)  # type: ignore[arg-type]
     radii = loops.joint  # the whole joint loop (the stages alone only name the culprit)
     limits = []
     for j in np.flatnonzero(radii >= 1.0):
-        limits.append(limiting_gain(drives, a, gains, int(j), period, derivatives))
+        limits.append(limiting_gain(drives, a, gains, int(j), period, derivatives, fl))
     named = tuple((r.joint_names[j], g, v, b) for j, g, v, b in limits)
     return GainCheck(margins, q_min, radii, float(period), named)
 

@@ -45,11 +45,13 @@ def radius(M: np.ndarray) -> float:
 
 
 @functools.lru_cache(maxsize=4096)
-def _joint_plant(a: float, I_m: float, B_m: float, K_s: float, T: float) -> tuple[Any, Any]:
+def _joint_plant(
+    a: float, I_m: float, B_m: float, K_s: float, T: float, c: float = 0.0
+) -> tuple[Any, Any]:
     """``Phi``, ``Gamma`` of one joint's link, spring and rotor over ``T`` (cached)."""
-    ka = 0.0 if np.isinf(a) else K_s / a
+    ka, ca = (0.0, 0.0) if np.isinf(a) else (K_s / a, c / a)
     A = np.array(
-        [[0, 1, 0, 0], [-ka, 0, ka, 0], [0, 0, 0, 1], [K_s / I_m, 0, -K_s / I_m, -B_m / I_m]]
+        [[0, 1, 0, 0], [-ka, -ca, ka, 0], [0, 0, 0, 1], [K_s / I_m, 0, -K_s / I_m, -B_m / I_m]]
     )
     return zoh(A, np.array([[0.0], [0.0], [0.0], [1.0 / I_m]]), T)
 
@@ -64,12 +66,17 @@ class LoopJoint:
         Effective link inertia [kg m^2] (``inf``: the link does not move).
     I_m, B_m, K_s
         Rotor inertia [kg m^2], rotor damping [N m s/rad], spring stiffness [N m/rad].
+    c
+        Link damping [N m s/rad]: the slope ``d tau_fl / d q'`` of the link friction
+        (:func:`link_friction_slopes`), in the plant and in the controller's model
+        (which compensates it at the measured ``q'``). 0: a frictionless link.
     """
 
     a: float
     I_m: float
     B_m: float
     K_s: float
+    c: float = 0.0
 
 
 def joint_loop_matrix(
@@ -80,24 +87,27 @@ def joint_loop_matrix(
     State ``(p, p', q_m, q_m', tau_sd_prev, tau_sd'_prev)`` (deviations); ``gains`` =
     ``(K_lD, Lambda_l, K_tD, Lambda_t)``. The tick: ``tau_sd`` of (17), its
     derivatives by backward differences (``"difference"``) or the chain rule through
-    the model (``"model"``), ``u`` of (20); then the link ``a p'' = tau_s`` and the
-    rotor ``I_m q_m'' + B_m q_m' + tau_s = u`` over ``T`` with ``u`` held.
+    the model (``"model"``), ``u`` of (20); then the link ``a p'' + c p' = tau_s`` and
+    the rotor ``I_m q_m'' + B_m q_m' + tau_s = u`` over ``T`` with ``u`` held. The
+    link damping ``c`` is known to the controller: (17) adds ``c p'`` to ``tau_sd`` and
+    the estimate of (15) is ``p''_hat = (tau_s - c p') / a`` (docs/friction.md).
     """
     a, I_m, B_m, K_s = drive.a, drive.I_m, drive.B_m, drive.K_s
     K_l, lam_l, K_t, lam_t = gains
-    Phi, Gam = _joint_plant(a, I_m, B_m, K_s, T)
+    c = 0.0 if np.isinf(a) else drive.c
+    Phi, Gam = _joint_plant(a, I_m, B_m, K_s, T, c)
     I_ts, B_ts = I_m / K_s, B_m / K_s
     inv_a = 0.0 if np.isinf(a) else 1.0 / a
-    c_v = 0.0 if np.isinf(a) else a * lam_l + K_l  # tau_sd = -c_v p' - c_p p
+    c_v = 0.0 if np.isinf(a) else a * lam_l + K_l - c  # tau_sd = -c_v p' - c_p p
     c_p = 0.0 if np.isinf(a) else K_l * lam_l
     X = np.eye(6)  # row i: state component i as a function of the state (the columns)
     p, v, qm, vm, tau_prev, d1_prev = X
     s, ds = K_s * (qm - p), K_s * (vm - v)
-    ddq = s * inv_a
+    ddq = (s - c * v) * inv_a
     tau_sd = -c_v * v - c_p * p
     if derivatives == "model":
         d1 = -c_v * ddq - c_p * v
-        d2 = -c_v * ds * inv_a - c_p * ddq
+        d2 = -c_v * (ds - c * ddq) * inv_a - c_p * ddq
     else:
         d1 = (tau_sd - tau_prev) / T
         d2 = (d1 - d1_prev) / T
@@ -198,14 +208,19 @@ def joint_loops(
     gains: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
     T: float,
     derivatives: str = "difference",
+    damping: tuple[np.ndarray, ...] = (),
 ) -> JointLoops:
     """Per-joint sampled loop radii from the drives ``(I_m, B_m, K_s)`` and the inertias ``a_j``.
 
     ``gains = (K_lD, Lambda_l_j, K_tD, Lambda_t)``, each (n,) per joint (``Lambda_l``
     of the joint's independent coordinate, or the largest one for a dependent joint).
+    ``damping``: link dampings (n,) [N m s/rad] to check the loops at
+    (:func:`link_friction_slopes`); each joint's radius is the largest over them
+    (empty: a frictionless link).
     """
     I_m, B_m, K_s = (np.asarray(d, dtype=float) for d in drives)
     n = I_m.size
+    slopes = [np.asarray(c, dtype=float) for c in damping] or [np.zeros(n)]
     out = np.zeros((3, n))
     for j in range(n):
         d = LoopJoint(float(inertia[j]), float(I_m[j]), float(B_m[j]), float(K_s[j]))
@@ -217,9 +232,46 @@ def joint_loops(
         if np.isinf(d.a):  # the link does not move: only the torque loop is left
             out[0, j] = out[1, j]
         else:
-            out[0, j] = radius(joint_loop_matrix(d, g, T, derivatives))  # type: ignore[arg-type]
+            out[0, j] = max(
+                radius(joint_loop_matrix(_damped(d, c[j]), g, T, derivatives))  # type: ignore[arg-type]
+                for c in slopes
+            )
         out[2, j] = motion_loop_radius(d.a, g[0], g[1], T)
     return JointLoops(out[0], out[1], out[2], np.asarray(inertia, dtype=float).copy())
+
+
+def _damped(d: LoopJoint, c: float) -> LoopJoint:
+    return LoopJoint(d.a, d.I_m, d.B_m, d.K_s, float(c))
+
+
+def loop_joints(robot: Any, inertia: np.ndarray) -> list[tuple[LoopJoint, ...]]:
+    """Each joint's :class:`LoopJoint` at each link damping of :func:`link_friction_slopes`.
+
+    ``robot`` a :class:`~flexjoint.robot.FlexibleJointRobot`, ``inertia`` its effective
+    link inertias (n,) [kg m^2] (:func:`effective_inertia`); entry j is one ``LoopJoint``
+    per damping (one with ``c = 0`` for a robot without link friction).
+    """
+    c = link_friction_slopes(robot) or (np.zeros(robot.n),)
+    I_m, B_m, K_s = robot.rotor_inertia, robot.rotor_damping, robot.joint_stiffness
+    return [
+        tuple(LoopJoint(*map(float, (inertia[j], I_m[j], B_m[j], K_s[j], x[j]))) for x in c)
+        for j in range(robot.n)
+    ]
+
+
+def link_friction_slopes(robot: Any) -> tuple[np.ndarray, ...]:
+    """The range of the link damping ``d tau_fl / d q'`` (n,) [N m s/rad]: ``(d, d + f_c / w_l)``.
+
+    ``tau_fl = d q' + f_c tanh(q' / w_l)`` (docs/friction.md) has the slope
+    ``d + (f_c / w_l) sech^2(q' / w_l)``: ``d + f_c / w_l`` at rest, tending to ``d`` at
+    speed. The sampled loops are checked at both ends. ``()`` for a robot without link
+    friction (the frictionless loop).
+    """
+    if not getattr(robot, "has_link_friction", False):
+        return ()
+    d = np.asarray(robot.link_damping, dtype=float)
+    high = d + np.asarray(robot.link_coulomb, dtype=float) / float(robot.link_friction_width)
+    return (d, high) if np.any(high != d) else (d,)
 
 
 #: The gains of one joint's loop, in the order of :func:`joint_loops`.
@@ -233,15 +285,17 @@ def limiting_gain(
     j: int,
     T: float,
     derivatives: str = "difference",
+    damping: tuple[np.ndarray, ...] = (),
 ) -> tuple[int, str, float, float]:
     """The gain that limits joint ``j``'s unstable sampled loop: ``(j, name, value, bound)``.
 
     For each of :data:`LOOP_GAINS` alone, the largest value below the current one
     that makes the joint's loop stable (bisection on a factor in (0, 1)); the gain
     that needs the smallest reduction limits the loop (``bound`` 0: lowering it alone
-    does not help).
+    does not help). ``damping`` as in :func:`joint_loops`.
     """
     d = LoopJoint(float(inertia[j]), *(float(x[j]) for x in drives))
+    cs = [float(c[j]) for c in damping] or [0.0]
     g0 = [float(x[j]) for x in gains]
 
     def stable(k: int, f: float) -> bool:
@@ -252,7 +306,10 @@ def limiting_gain(
         whole = (
             0.0
             if np.isinf(d.a)
-            else radius(joint_loop_matrix(d, (g[0], g[1], g[2], g[3]), T, derivatives))
+            else max(
+                radius(joint_loop_matrix(_damped(d, c), (g[0], g[1], g[2], g[3]), T, derivatives))
+                for c in cs
+            )
         )
         return whole < 1.0 and (not np.isinf(d.a) or torque_loop_radius(d, g[2], g[3], T) < 1.0)
 
@@ -280,6 +337,8 @@ __all__ = [
     "joint_loops",
     "rigid_rate",
     "limiting_gain",
+    "link_friction_slopes",
+    "loop_joints",
     "motion_loop_radius",
     "radius",
     "torque_loop_radius",
