@@ -7,6 +7,7 @@ import pytest
 
 import flexjoint as fj
 from flexjoint.benchmarking.arms import urdf_file
+from flexjoint.metrics import run_metrics
 from flexjoint.scenarios.any_arm import FORCE_RAMP, arm_scenario, load_arm, rigid_joints
 from flexjoint.scenarios.arm_start import SPHERE_RADIUS
 from flexjoint.status import run_status
@@ -120,3 +121,15 @@ def test_a_given_robot_is_not_changed_by_the_added_tool_frame() -> None:
     assert built.metadata["tool"] == "arm_tool"
     assert robot.model.nframes == frames and not robot.model.existFrame("arm_tool")
     assert built.plant.robot.model.existFrame("arm_tool")
+
+
+def test_xarm7_with_its_urdf_friction_settles() -> None:
+    # docs/arms.md: with the link damping in the design's joint loops (docs/gain_design.md)
+    # xarm7's slowest designed rate is 157 1/s, not 2.4 1/s, and the arm settles
+    built = arm_scenario("xarm7")
+    assert min(built.metadata["gains"]["Lambda_l"]) > 100.0
+    log = built.simulate(progress=False)
+    after = log.t >= built.metadata["settle"]
+    assert np.max(np.abs(log.q[after] - log.q_des[after])) < 1e-3
+    assert np.max(np.abs(log.lam[after] - log.lam_des[after])) < 0.01 * 10.0
+    assert run_metrics(log, built.metadata["settle"]).status == "stable"

@@ -111,6 +111,28 @@ def test_a_shorter_period_allows_faster_gains(ur10) -> None:
     assert np.all(fast.motion.Lambda_l > slow.motion.Lambda_l)
 
 
+def xarm7_on_a_table(friction: bool) -> tuple[fj.ConstrainedRobot, np.ndarray]:
+    """xarm7 (URDF damping 2-10 N m s/rad, friction 1 N m), link_eef on a table."""
+    robot = fj.load_example_robot("xarm7").with_urdf_friction(friction)
+    q0 = np.array([0.0, 0.0, 0.0, 0.22, 0.0, 0.0, 0.0])  # neutral, clipped into the limits
+    plane, _ = table_under(robot, "link_eef", q0)
+    system = fj.ConstrainedRobot(robot, plane, q_ref=q0)
+    return system, system.project(q0)
+
+
+def test_the_design_sees_the_link_damping_of_a_light_link() -> None:
+    # joint7's link along the constraint: a = 1.4e-4 kg m^2 on K_s = 5000 N m/rad. Undamped its
+    # spring mode sqrt(K_s / a) = 6.0e3 rad/s lies beyond the Nyquist rate pi / T = 3.1e3 rad/s
+    # and the design finds only a slow loop (2.4 1/s); with its URDF damping 2 N m s/rad
+    # (+ f_c / w_l = 1 at rest) the link is overdamped (c^2 > 4 a K_s) and the loop fast
+    rates = {}
+    for friction in (False, True):
+        system, q0 = xarm7_on_a_table(friction)
+        g = design_gains(system, 1e-3, q=q0, verify=False)
+        rates[friction] = float(np.min(g.motion.Lambda_l))
+    assert rates[False] < 5.0 and rates[True] > 100.0
+
+
 def test_torque_loop_limit_is_K_tD_T_over_I_ts_2() -> None:
     """A slow spring (1/sqrt(I_ts) << 1/T), no damping, Lambda_t -> 0: the r_t loop of
     (21) sampled is ``r_{k+1} = (1 - K_tD T / I_ts) r_k``, on the unit circle at 2."""
