@@ -64,7 +64,9 @@ def spinner(friction: bool) -> tuple[fj.ConstrainedRobot, ConstrainedReference]:
     return system, ConstrainedReference(system, motion, 1.0, q_guess=np.zeros(2))
 
 
-def compare_with_the_real_loop(friction: bool, derivatives: str, backend: str) -> None:
+def compare_with_the_real_loop(
+    friction: bool, derivatives: str, backend: str, step: float = 1e-6
+) -> None:
     system, ref = spinner(friction)
     gains = Gains.make(
         2, 1, K_lD=[1.0, SPIN_GAINS[0]], Lambda_l=SPIN_GAINS[1], k_I=50.0,
@@ -74,7 +76,7 @@ def compare_with_the_real_loop(friction: bool, derivatives: str, backend: str) -
         system, ref, gains, derivatives=derivatives, period=T, backend=backend, jet_step=2e-5,
         allow_unstable_gains=True,
     )  # fmt: skip
-    J = tick_jacobian(ctrl, Plant(system, backend=backend), 0.0)  # at rest: q_d' = 0
+    J = tick_jacobian(ctrl, Plant(system, backend=backend), 0.0, step)  # at rest: q_d' = 0
     # xi = (q1, q1', q_m (2), q_m' (2), z, tau_prev (2), tau'_prev (2), u_prev (2)): the spin
     # joint's p, p', q_m, q_m', tau_sd_prev, tau_sd'_prev
     spin = [0, 1, 3, 5, 8, 10]
@@ -90,10 +92,12 @@ def test_the_joint_loop_is_the_real_loops_tick_map(friction: bool, backend: str)
     compare_with_the_real_loop(friction, "difference", backend)
 
 
-def test_the_joint_loop_with_model_derivatives_is_the_real_loops_tick_map() -> None:
-    # derivatives="model" runs in Python only; frictionless here (with the link friction the
-    # two differ by 0.24 % in the tick's p' row, not explained yet: docs/gain_design.md)
-    compare_with_the_real_loop(False, "model", "python")
+@pytest.mark.parametrize("friction", [False, True])
+def test_the_joint_loop_with_model_derivatives_is_the_real_loops_tick_map(friction: bool) -> None:
+    # derivatives="model" runs in Python only. Its loop here has u / p = 1.8e7 N m/rad: the
+    # tick Jacobian's default step (1e-6 rad) would push the link's speed to several w_l
+    # within the tick, out of the tanh's linear range, so the step is 1e-8
+    compare_with_the_real_loop(friction, "model", "python", step=1e-8)
 
 
 def test_link_damping_changes_the_loop() -> None:
