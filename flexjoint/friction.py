@@ -33,8 +33,8 @@ MOTOR_WIDTH = 0.01
 #: Default Stribeck velocity v_s [rad/s].
 STRIBECK_VELOCITY = 0.1
 #: Default width w_l of the link-side (URDF) Coulomb tanh [rad/s]: wide enough that RK4 at
-#: 1e-4 s stays stable on light wrist links (f_c / (w_l D) well below 2.8e4 1/s) and that
-#: designed gains exist on xarm7 (f_c = 1 N m on every joint: none for w_l <= 0.5).
+#: 1e-4 s stays stable on light wrist links ((d + f_c / w_l) / D below 2.8e4 1/s; xarm7's
+#: joint7 reaches that limit at w_l = 0.5, docs/friction.md).
 LINK_WIDTH = 1.0
 
 
