@@ -258,26 +258,32 @@ def test_the_motion_stage_compensates_the_models_link_friction(backend: str) -> 
     assert np.any(np.abs(expected) > 0.05)
 
 
-def test_a_closed_loop_with_friction_and_limits_is_the_same_on_both_backends() -> None:
-    from conftest import require_native
+def friction_closed_loop(backend: str, loop: str = "auto") -> fj.RunLog:
+    """0.4 s of IRIS-like links with link and motor friction, joint 1 limited to 2 N m.
 
+    The plant and the controller's model (its own copy) both carry the friction; the
+    two-stage controller has the paper's IRIS gains. Also used by tests/test_native_loop.py.
+    """
     from flexjoint.scenarios.constants import IRIS_GAINS
     from flexjoint.trajectories import Polynomial
 
-    require_native()
     robot = friction_arm(coulomb=0.1, damping=0.05).with_torque_limits({"joint1": 2.0})
     sphere = fj.Sphere("tool", (0, 0, 0), 0.3313305483867716)
     q0 = np.array([-np.pi / 2, np.pi / 3])
-    logs = []
-    for backend in ("python", "native"):
-        truth = fj.ConstrainedRobot(robot, sphere, q_ref=q0)
-        model = fj.ConstrainedRobot(robot.with_drives(robot.drives), sphere, q_ref=q0)
-        reference = fj.ConstrainedReference(model, Polynomial(q0[:1], q0[:1] + 0.5, 0.5), 2.0)
-        ctrl = fj.two_stage(model, reference, IRIS_GAINS, backend=backend)
-        plant = fj.Plant(truth, backend=backend)
-        assert plant.backend == backend and ctrl.native == (backend == "native")
-        logs.append(fj.simulate(plant, ctrl, plant.state(q0), 0.4, progress=False))
-    py, nat = logs
+    truth = fj.ConstrainedRobot(robot, sphere, q_ref=q0)
+    model = fj.ConstrainedRobot(robot.with_drives(robot.drives), sphere, q_ref=q0)
+    reference = fj.ConstrainedReference(model, Polynomial(q0[:1], q0[:1] + 0.5, 0.5), 2.0)
+    ctrl = fj.two_stage(model, reference, IRIS_GAINS, backend=backend)
+    plant = fj.Plant(truth, backend=backend)
+    assert plant.backend == backend and ctrl.native == (backend == "native")
+    return fj.simulate(plant, ctrl, plant.state(q0), 0.4, progress=False, loop=loop)
+
+
+def test_a_closed_loop_with_friction_and_limits_is_the_same_on_both_backends() -> None:
+    from conftest import require_native
+
+    require_native()
+    py, nat = (friction_closed_loop(backend) for backend in ("python", "native"))
     assert py.metadata["saturation"]["ticks"][0] > 10  # the limit binds
     assert nat.metadata["saturation"] == py.metadata["saturation"]
     for name in ("q", "dq", "qm", "dqm", "lam", "u", "u_applied"):

@@ -230,23 +230,9 @@ def test_a_constant_torque_runs_in_the_native_loop_as_in_python(robot: str) -> N
 def test_friction_and_a_torque_limit_run_in_the_native_loop_as_in_python() -> None:
     # link and motor friction in the plant and the controller's model, joint 1 saturating:
     # the native loop calls the plant's own (friction-aware, clipping) methods
-    from test_friction import friction_arm
+    from test_friction import friction_closed_loop
 
-    from flexjoint.scenarios.constants import IRIS_GAINS
-    from flexjoint.trajectories import Polynomial
-
-    robot = friction_arm(coulomb=0.1, damping=0.05).with_torque_limits({"joint1": 2.0})
-    sphere = fj.Sphere("tool", (0, 0, 0), 0.3313305483867716)
-    q0 = np.array([-np.pi / 2, np.pi / 3])
-    logs = []
-    for loop in ("native", "python"):
-        truth = fj.ConstrainedRobot(robot, sphere, q_ref=q0)
-        model = fj.ConstrainedRobot(robot.with_drives(robot.drives), sphere, q_ref=q0)
-        reference = fj.ConstrainedReference(model, Polynomial(q0[:1], q0[:1] + 0.5, 0.5), 2.0)
-        ctrl = fj.two_stage(model, reference, IRIS_GAINS, backend="native")
-        plant = fj.Plant(truth, backend="native")
-        logs.append(fj.simulate(plant, ctrl, plant.state(q0), 0.4, progress=False, loop=loop))
-    native, python = logs
+    native, python = (friction_closed_loop("native", loop) for loop in ("native", "python"))
     assert python.metadata["saturation"]["ticks"][0] > 10  # the limit binds
     assert np.any(native.u_applied != native.u)
     _same(native, python)
