@@ -17,6 +17,7 @@ from .exceptions import (
     SimulationInterrupted,
 )
 from .integrators import INTEGRATORS
+from .native_loop import NativeLoop, choose
 from .plant import Plant
 from .progress import Progress
 from .runlog import RunLog
@@ -48,12 +49,13 @@ def simulate(
     start_tolerance: float = START_TOLERANCE,
     project_start: bool = False,
     sensors: Sensors | None = None,
+    loop: str = "auto",
 ) -> RunLog:
     """Run ``controller`` on ``plant`` from ``x0`` for ``duration`` seconds.
 
     The controller runs every ``controller.period`` [s]; its torque is held
-    while the plant is integrated (``integrator`` ``"rk4"`` with steps of at
-    most ``max_step`` [s], or ``"adaptive"``). Every signal is logged at the
+    while the plant is integrated (``integrator`` ``"rk4"`` or ``"rk8"`` with steps
+    of at most ``max_step`` [s], ``"adaptive"`` or ``"dopri5"``). Every signal is logged at the
     control ticks.
 
     The run covers a whole number of control periods: ``duration`` is rounded to
@@ -101,6 +103,12 @@ def simulate(
         docs/sensors.md); None: the exact A1 signals. The log keeps the truth in its
         usual arrays and the readings in ``meas_q``, ``meas_dq``, ... (N, .); the
         settings are in ``metadata["sensors"]``.
+    loop
+        ``"auto"`` (every tick in compiled code where :mod:`flexjoint.native_loop`
+        applies, else in Python), ``"native"`` (that or
+        :class:`~flexjoint.exceptions.NativeUnavailableError` saying why) or
+        ``"python"``. ``metadata["loop"]`` records which ran (and
+        ``metadata["loop_reason"]`` why not the native one).
 
     Returns
     -------
@@ -164,6 +172,7 @@ def simulate(
             raise SimulationError(f"bound of {name!r} must be > 0, got {bound!r}")
         limits[name] = value
 
+    python_reason = choose(plant, controller, loop, on_tick, integrator, sensors)
     n, k = plant.n, plant.kappa
     x, projected = checked_start(plant, x, start_tolerance, project_start)
     check_start_limits(plant.robot, x[:n])  # a torque limit below the gravity torque at x0
@@ -203,6 +212,8 @@ def simulate(
         "max_step": max_step,
         "duration": float(duration),
         "bounds": limits,
+        "loop": "python" if python_reason else "native",
+        **({"loop_reason": python_reason} if python_reason else {}),
         "flexjoint_version": __version__,
         **losses_metadata(plant.robot),  # friction and torque limits (docs/friction.md)
     }
@@ -281,8 +292,22 @@ def simulate(
     sig["t"][:] = np.arange(N) * period
     done, t = 0, 0.0  # rows complete; time of the tick being computed [s]
     stopped, failure, where = False, None, ""  # failure: the error that stopped the run
+    fast = (
+        None if python_reason else NativeLoop(plant, controller, integrator, max_step, limit_row, N)
+    )
     try:
-        for i in range(N):
+        if fast is not None:  # the native loop (flexjoint.native_loop) runs the ticks it can
+            status = fast.run(
+                x, u, table, tau_sd, lam_des, q_des, bar.update if bar.enabled else None
+            )
+            done, t = fast.rows(pending, extras), fast.time
+            u_applied[:done] = applied(table[:done, slice(*columns["u"])])
+            if status == fast.DIVERGED:
+                return diverge(done, done * period, *_violation(table[done], columns, limits))
+            if status == fast.NONFINITE:
+                return diverge(done, t + period, "state", "the plant state became non-finite")
+            fast.check(meta)  # raises the dopri5 error; records a hand-over to Python
+        for i in range(done, N):
             t = i * period
             meas, psi = measure(t, x, u, rotor)
             out = step(meas if sensing is None else sensing.apply(i, x, meas))
@@ -327,6 +352,9 @@ def simulate(
         raise
     except KeyboardInterrupt:
         stopped = True
+        if fast is not None and done < fast.done:  # stopped inside the native loop
+            done, t = fast.rows(pending, extras), fast.time
+            u_applied[:done] = applied(table[:done, slice(*columns["u"])])
         raise SimulationInterrupted(
             f"simulation interrupted at t = {t:.4f} s; the log keeps the {done} ticks computed",
             time=t,
@@ -334,6 +362,9 @@ def simulate(
         ) from None
     except Exception as exc:
         failure = exc
+        if fast is not None and done < fast.done:
+            done, t = fast.rows(pending, extras), fast.time
+            u_applied[:done] = applied(table[:done, slice(*columns["u"])])
     if failure is None:
         bar.close()
         try:

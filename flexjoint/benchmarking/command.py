@@ -15,6 +15,7 @@ import pinocchio as pin
 from ..files import write_text
 from ..scenarios.any_arm import load_arm
 from .cases import ARMS, ROBOTS, any_arm_case, arm_case, chain_case, iris_case
+from .loop import bench_native_loop
 from .report import markdown, plot_scaling
 from .sensing import bench_sensors
 from .timing import bench_case, bench_simulation
@@ -55,6 +56,7 @@ def run(
         rows += bench_case(case, cfg["ticks"], cfg["passes"])
     if simulation:
         rows += bench_simulation(cfg["sim_s"])
+        rows += bench_native_loop(cfg["sim_s"])
         rows += bench_sensors(cfg["sim_s"], repeats=2 if quick else 5)
     if scaling:
         for n in cfg["chain"]:
