@@ -1,21 +1,21 @@
 """The whole-run native loop behind :func:`~flexjoint.simulation.simulate`'s ``loop`` option.
 
-When nothing needs Python per tick, ``flexjoint._native_kernels`` (``flexjoint/_native/run.hpp``)
-runs every tick of :func:`~flexjoint.simulation.simulate` in C++: the measurements (A1) of
-the compiled plant, the compiled controller tick, the logged row and its divergence bounds,
-and the zero-order hold with the integration between ticks (``"rk4"``, ``"rk8"`` or
-``"dopri5"``). It
-writes into the arrays that ``simulate`` logs, so the log, the divergence tick, signal and
-message, and a partial log are the ones of the Python loop (tests/test_native_loop.py pins
-the two together). It applies (:func:`loop_reason` is None) for a compiled plant and a
-compiled :class:`~flexjoint.controllers.two_stage.TwoStageController` or
+When nothing needs Python per tick, ``flexjoint._native_kernels``
+(``flexjoint/_native/run.hpp``) runs every tick of :func:`~flexjoint.simulation.simulate` in
+C++: the measurements (A1) of the compiled plant, the compiled controller tick, the logged
+row and its divergence bounds, and the zero-order hold with the integration between ticks
+(``"rk4"``, ``"rk8"`` or ``"dopri5"``). It writes into the arrays that ``simulate`` logs, so
+the log, the divergence tick, signal and message, and a partial log are the ones of the
+Python loop (tests/test_native_loop.py pins the two together). It applies
+(:func:`loop_reason` is None) for a compiled plant and a compiled
+:class:`~flexjoint.controllers.two_stage.TwoStageController` or
 :class:`~flexjoint.controllers.rigid.RigidBaselineController` (or a
-:class:`~flexjoint.controllers.base.ConstantTorque`) whose reference the kernel
-evaluates (a :class:`~flexjoint.trajectories.Polynomial` or
-:class:`~flexjoint.trajectories.Spline` under a plain reference, constant ``lambda_d``),
-without ``on_tick``. A progress bar is updated, and Ctrl-C is seen, every
-:data:`CHECK_EVERY` ticks. Where the kernel finds ``dPsi/dq^2`` singular the run goes on
-in the Python loop from that tick.
+:class:`~flexjoint.controllers.base.ConstantTorque`) whose reference the kernel evaluates (a
+:class:`~flexjoint.trajectories.Polynomial` or :class:`~flexjoint.trajectories.Spline` under
+a plain reference; ``lambda_d`` constant or a force trajectory, whose values at the ticks
+Python evaluates before the run), without ``on_tick``. A progress bar is updated, and Ctrl-C
+is seen, every :data:`CHECK_EVERY` ticks. Where the kernel finds ``dPsi/dq^2`` singular the
+run goes on in the Python loop from that tick.
 """
 
 from __future__ import annotations
@@ -103,8 +103,8 @@ def loop_reason(
             f"the reference ({type(ref).__name__} of a {type(ref.trajectory).__name__}) is "
             "evaluated in Python (the kernel has a plain Polynomial or Spline)"
         )
-    if type(ref).force is not ConstrainedReference.force or ref._lam_fn or ref._lam_traj:
-        return "lambda_d is not constant (a profile or trajectory is evaluated in Python)"
+    if type(ref).force is not ConstrainedReference.force or ref._lam_fn is not None:
+        return "lambda_d is a Python function of t (a force trajectory or constant runs natively)"
     return None
 
 
@@ -171,6 +171,8 @@ class NativeLoop:
         self.constant = isinstance(controller, ConstantTorque)
         two = adaptive = robust = rotor = False  # rotor: the kernel reads q_m, q_m' as "q"
         r, du, lam_d, u_const = 0, 0, np.zeros(k), np.zeros(0)
+        #: lambda_d at each tick (N, kappa) of a force trajectory, None for a constant one
+        self._lam_profile: np.ndarray | None = None
         if isinstance(controller, ConstantTorque):
             u_const = np.array(controller.u, dtype=float)
         else:
@@ -181,6 +183,9 @@ class NativeLoop:
             if ref is not step._reference or ref.trajectory is not step._trajectory:
                 step._configure_reference()
             self.kernel, r, lam_d = step._kernel, int(step._kernel.parameters), ref.force(0.0)
+            if ref._lam_traj is not None:  # the values ref.force(t) gives at the ticks
+                times = np.arange(N) * period
+                self._lam_profile = np.ascontiguousarray(ref._lam_traj.positions(times))
             two, adaptive, robust = step.two_stage, step.adaptive, step.robust
             du = step._du.stop - step._du.start
             rotor = step.rotor_feedback
@@ -203,6 +208,7 @@ class NativeLoop:
             rotor,
             np.ascontiguousarray(limit_row, dtype=float),
             np.array(lam_d, dtype=float),
+            self._lam_profile is not None,
             u_const,
             CHECK_EVERY,
         )
@@ -292,6 +298,8 @@ class NativeLoop:
 
         The controller's state follows the run, also when it raises (Ctrl-C).
         """
+        if self._lam_profile is not None:  # the kernel reads lambda_d(t_i) from row i
+            lam_des[: self.N, : self.k] = self._lam_profile
         try:
             self._run.run(
                 self.plant,

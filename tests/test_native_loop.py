@@ -269,9 +269,34 @@ def test_rigid_joints_keep_the_python_loop_and_say_so() -> None:
     assert log.metadata["loop"] == "python" and "rigid joints" in log.metadata["loop_reason"]
 
 
-def test_a_force_profile_keeps_the_python_loop_and_says_so() -> None:
-    from flexjoint.scenarios.any_arm import arm_scenario
+def test_a_force_trajectory_runs_in_the_native_loop_as_in_python() -> None:
+    from flexjoint.scenarios.any_arm import FORCE_RAMP, arm_scenario
 
-    # the arm scenarios ramp lambda_d up (a ForceProfile, evaluated in Python each tick)
-    log = arm_scenario("ur5", duration=0.02, backend="native").simulate(progress=False)
+    # the arm scenarios ramp lambda_d up along a Polynomial: Python evaluates it at the
+    # ticks before the run, the kernel reads each tick's value
+    logs = []
+    for loop in ("native", "python"):
+        built = arm_scenario("ur5", duration=0.25, backend="native")
+        logs.append(built.simulate(progress=False, loop=loop))
+    native, python = logs
+    assert 0.25 < FORCE_RAMP  # the run is inside the ramp: lambda_d moves at every tick
+    assert np.all(np.diff(native.lam_des[:, 0]) > 0)
+    _same(native, python)
+
+
+def test_a_force_function_keeps_the_python_loop_and_says_so() -> None:
+    from flexjoint.scenarios.constants import IRIS_GAINS
+    from flexjoint.trajectories import Polynomial
+
+    iris = fj.load_iris()
+    q0 = np.array([-np.pi / 2, np.pi / 3])
+    sphere = fj.Sphere("tool", (0, 0, 0), 0.3313305483867716)
+    system = fj.ConstrainedRobot(iris, sphere, q_ref=q0)
+    move = Polynomial(q0[:1], q0[:1] + 0.2, 0.5)
+    reference = fj.ConstrainedReference(system, move, lambda t: 2.0 + t)
+    ctrl = fj.two_stage(system, reference, IRIS_GAINS, backend="native")
+    plant = fj.Plant(fj.ConstrainedRobot(iris, sphere, q_ref=q0), backend="native")
+    assert "lambda_d is a Python function" in str(loop_reason(plant, ctrl))
+    log = fj.simulate(plant, ctrl, plant.state(q0), 0.02, progress=False)
     assert log.metadata["loop"] == "python" and "lambda_d" in log.metadata["loop_reason"]
+    assert log.lam_des[-1, 0] == pytest.approx(2.0 + 0.02)

@@ -26,15 +26,17 @@ class NativeRun {
   // period T [s]; method 0: `steps` RK4 steps of h [s], 1: dopri5 with the tableau A, B, E,
   // rtol, atol, max_steps, 2: `steps` explicit Runge-Kutta steps of h with the tableau A, B
   // (rk8); rotor: the controller reads q_m, q_m';
-  // limits (width,): the bound of each entry of a logged row; lam_d (kappa,) constant;
+  // limits (width,): the bound of each entry of a logged row; lam_d (kappa,) constant, or,
+  // with lam_profile, lambda_d(t_i) read from row i of the lam_des table run() is given;
   // check_every: ticks between signal checks (and calls of the progress callback).
   // u_const (n,): the input of a ConstantTorque controller (run without a controller).
   NativeRun(double period, int method, double h, int steps, RowMat A, Vec B, Vec E,
             double rtol, double atol, int max_steps, bool rotor, Vec limits, Vec lam_d,
-            Vec u_const, int check_every)
+            bool lam_profile, Vec u_const, int check_every)
       : T_(period), method_(method), h_(h), steps_(steps), A_(std::move(A)), B_(std::move(B)),
         E_(std::move(E)), rtol_(rtol), atol_(atol), max_steps_(max_steps), rotor_(rotor),
-        limits_(std::move(limits)), lamd_(std::move(lam_d)), u_const_(std::move(u_const)),
+        limits_(std::move(limits)), lamd_(std::move(lam_d)), lam_given_(lam_profile),
+        u_const_(std::move(u_const)),
         every_(check_every < 1 ? 1 : check_every) {}
 
   // Ticks start .. N - 1 from state x (4 n,) and held input u (n,) (both advance in place),
@@ -126,6 +128,10 @@ class NativeRun {
     const Vec psi = k ? plant.system().psi : Vec(0);
     const Vec tau_s = plant.K_.cwiseProduct(x.segment(2 * n, n) - x.segment(0, n));
     const Vec dtau_s = plant.K_.cwiseProduct(x.segment(3 * n, n) - x.segment(n, n));
+    if (lam_given_)  // lambda_d(t_i) of a force trajectory, evaluated by Python beforehand
+      lamd_ = lam_des.row(i).head(k).transpose();
+    else
+      lam_des.row(i).head(k) = lamd_.transpose();
     if (ctrl == nullptr) {  // ConstantTorque.step
       u = u_const_;
       tau_sd.row(i) = u.transpose();
@@ -135,7 +141,6 @@ class NativeRun {
       done = i;
       return RUN_SINGULAR;
     }
-    lam_des.row(i).head(k) = lamd_.transpose();
     // the logged row (x, tau_s, lambda, u, Psi) and its bounds (NaN fails too)
     auto row = table.row(i);
     row.segment(0, 4 * n) = x.transpose();
@@ -230,31 +235,8 @@ class NativeRun {
   double rtol_, atol_;
   int max_steps_;
   bool rotor_;
-  Vec limits_, lamd_, u_const_;
+  Vec limits_, lamd_;
+  bool lam_given_;
+  Vec u_const_;
   int every_;
 };
-
-// The Python bindings (module flexjoint._native_kernels, kernels.cpp).
-inline void bind_run(py::module_& m) {
-  py::class_<NativeRun>(m, "Run", "The closed loop of simulate over many ticks")
-      .def(py::init<double, int, double, int, RowMat, Vec, Vec, double, double, int, bool, Vec,
-                    Vec, Vec, int>(),
-           py::arg("period"), py::arg("method"), py::arg("h"), py::arg("steps"), py::arg("A"),
-           py::arg("B"), py::arg("E"), py::arg("rtol"), py::arg("atol"), py::arg("max_steps"),
-           py::arg("rotor"), py::arg("limits"), py::arg("lam_d"), py::arg("u_const"),
-           py::arg("check_every"),
-           "The loop's settings: period T [s], integrator (0 RK4 with `steps` of h, 1 "
-           "dopri5, 2 explicit Runge-Kutta of tableau A, B with `steps` of h), rotor feedback, row bounds, constant lambda_d, ConstantTorque's u.")
-      .def("run", &NativeRun::run, py::arg("plant"), py::arg("controller"),
-           py::arg("x").noconvert(), py::arg("u").noconvert(), py::arg("state").noconvert(),
-           py::arg("counters").noconvert(), py::arg("table").noconvert(),
-           py::arg("tau_sd").noconvert(), py::arg("lam_des").noconvert(),
-           py::arg("q_des").noconvert(), py::arg("extras").noconvert(), py::arg("start"),
-           py::arg("N"), py::arg("callback"),
-           "Ticks start .. N - 1 into the given arrays; counters = (done, has_prev, status).");
-  m.attr("COMPLETED") = static_cast<int>(RUN_COMPLETED);
-  m.attr("SINGULAR") = static_cast<int>(RUN_SINGULAR);
-  m.attr("DIVERGED") = static_cast<int>(RUN_DIVERGED);
-  m.attr("NONFINITE") = static_cast<int>(RUN_NONFINITE);
-  m.attr("DOPRI5") = static_cast<int>(RUN_DOPRI5);
-}
