@@ -77,8 +77,6 @@ def loop_reason(
         return f"integrator {integrator!r} runs in Python (the kernel has {NATIVE_INTEGRATORS})"
     if type(plant) is not Plant or plant.backend != "native":
         return f"the plant runs in Python (backend {plant.backend!r}, {type(plant).__name__})"
-    if plant.layout.mixed:
-        return "the plant has rigid joints (the native loop covers all-flexible plants)"
     constant = type(controller) is ConstantTorque
     if not constant and (not isinstance(controller, ComposedController) or not controller.native):
         return f"{type(controller).__name__} does not run a compiled step"
@@ -294,7 +292,7 @@ class NativeLoop:
         q_des: np.ndarray,
         callback: Callable[[float], None] | None,
     ) -> int:
-        """All ticks from ``x`` (4 n,) and ``u`` (n,) (both advanced in place); the status.
+        """All ticks from ``x`` (2 n + 2 n_f,) and ``u`` (n,) (both advanced in place); the status.
 
         The controller's state follows the run, also when it raises (Ctrl-C).
         """

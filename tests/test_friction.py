@@ -258,16 +258,21 @@ def test_the_motion_stage_compensates_the_models_link_friction(backend: str) -> 
     assert np.any(np.abs(expected) > 0.05)
 
 
-def friction_closed_loop(backend: str, loop: str = "auto") -> fj.RunLog:
+def friction_closed_loop(
+    backend: str, loop: str = "auto", rigid: tuple[str, ...] = ()
+) -> fj.RunLog:
     """0.4 s of IRIS-like links with link and motor friction, joint 1 limited to 2 N m.
 
     The plant and the controller's model (its own copy) both carry the friction; the
-    two-stage controller has the paper's IRIS gains. Also used by tests/test_native_loop.py.
+    two-stage controller has the paper's IRIS gains; the joints in ``rigid`` have no spring.
+    Also used by tests/test_native_loop.py.
     """
     from flexjoint.scenarios.constants import IRIS_GAINS
     from flexjoint.trajectories import Polynomial
 
     robot = friction_arm(coulomb=0.1, damping=0.05).with_torque_limits({"joint1": 2.0})
+    if rigid:
+        robot = robot.with_drives(robot.drives.with_rigid(rigid))
     sphere = fj.Sphere("tool", (0, 0, 0), 0.3313305483867716)
     q0 = np.array([-np.pi / 2, np.pi / 3])
     truth = fj.ConstrainedRobot(robot, sphere, q_ref=q0)

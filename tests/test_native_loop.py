@@ -77,6 +77,7 @@ def _same(a: fj.RunLog, b: fj.RunLog) -> None:
         ("iris-adaptive-robust", 0.3, "rk8"),
         ("iris-nonadaptive", 0.3, "rk4"),
         ("iris-rigid-rotor", 0.3, "rk4"),
+        ("ur5-rigid-wrist", 0.2, "rk4"),
         ("panda-table", 0.15, "rk4"),
         ("panda-table-adaptive", 0.1, "rk4"),
     ],
@@ -260,13 +261,30 @@ def test_a_controller_whose_step_is_replaced_on_the_object_keeps_the_python_loop
     assert len(seen) == 21
 
 
-def test_rigid_joints_keep_the_python_loop_and_say_so() -> None:
+def test_an_arm_with_rigid_joints_runs_in_the_native_loop_as_in_python() -> None:
     from flexjoint.scenarios.any_arm import arm_scenario
 
+    # UR5 with a rigid wrist on its table, the force ramping up: the state has no rotor
+    # for the wrist (2 n + 2 n_f), the log keeps the (4 n,) layout and the link torques
     wrist = "wrist_1_joint,wrist_2_joint,wrist_3_joint"
-    built = arm_scenario("ur5", rigid=wrist, duration=0.02, backend="native")
-    log = built.simulate(progress=False)
-    assert log.metadata["loop"] == "python" and "rigid joints" in log.metadata["loop_reason"]
+    logs = []
+    for loop in ("native", "python"):
+        built = arm_scenario("ur5", rigid=wrist, duration=0.2, backend="native")
+        assert built.plant.layout.mixed
+        logs.append(built.simulate(progress=False, loop=loop))
+    _same(*logs)
+
+
+def test_rigid_joints_with_friction_and_a_limit_run_in_the_native_loop_as_in_python() -> None:
+    # joint 2 rigid: its link gets u - B_m q' less the motor friction at q', clipped
+    from test_friction import friction_closed_loop
+
+    native, python = (
+        friction_closed_loop("native", loop, rigid=("joint2",)) for loop in ("native", "python")
+    )
+    assert native.metadata["loop"] == "native"
+    assert python.metadata["saturation"]["ticks"][0] > 10  # the limit binds
+    _same(native, python)
 
 
 def test_a_force_trajectory_runs_in_the_native_loop_as_in_python() -> None:

@@ -212,24 +212,7 @@ class NativeController {
       link_acceleration();
       backward_differences(tau_sd_, has_prev ? &prev_tau_ : nullptr,
                            has_prev ? &prev_d1_ : nullptr, T_, d1_, d2_);
-      if (nf_ == n_) {
-        torque_input(ts_, tau_s_, dtau_s_, dq_, ddq_, tau_sd_, d1_, d2_, tw_);
-        put(o[0], tw_.u);
-      } else {  // the torque stage on the flexible joints; u = tau_sd + B_m q' on rigid ones
-        for (int k = 0; k < nf_; ++k) {
-          const int i = flex_[k];
-          tsd_f_[k] = tau_sd_[i];
-          d1_f_[k] = d1_[i];
-          d2_f_[k] = d2_[i];
-          dq_f_[k] = dq_[i];
-          ddq_f_[k] = ddq_[i];
-        }
-        torque_input(ts_, tau_s_, dtau_s_, dq_f_, ddq_f_, tsd_f_, d1_f_, d2_f_, tw_);
-        for (int i = 0; i < n_; ++i)
-          if (rigid_[i]) u_[i] = tau_sd_[i] + Bmr_[i] * dq_[i];
-        for (int k = 0; k < nf_; ++k) u_[flex_[k]] = tw_.u[k];
-        put(o[0], u_);
-      }
+      put(o[0], torque_stage_input());
       put(o[2], d1_);
       put(o[3], d2_);
       put(o[5], tw_.du);
@@ -240,6 +223,30 @@ class NativeController {
     put(o[7], z_);
     if (kind_ == ADAPTIVE) put(o[8], P_post_);
     return std::move(out);
+  }
+
+  // The input u (n,) of the torque stage (20) / (28), after link_acceleration and the
+  // differences d1_, d2_ of tau_sd: on every joint, or on the flexible ones with
+  // u = tau_sd + B_m q' on the rigid ones (docs/rigid_joints.md). step and the whole-run
+  // loop (run.hpp) both take it from here.
+  const Vec& torque_stage_input() {
+    if (nf_ == n_) {
+      torque_input(ts_, tau_s_, dtau_s_, dq_, ddq_, tau_sd_, d1_, d2_, tw_);
+      return tw_.u;
+    }
+    for (int k = 0; k < nf_; ++k) {
+      const int i = flex_[k];
+      tsd_f_[k] = tau_sd_[i];
+      d1_f_[k] = d1_[i];
+      d2_f_[k] = d2_[i];
+      dq_f_[k] = dq_[i];
+      ddq_f_[k] = ddq_[i];
+    }
+    torque_input(ts_, tau_s_, dtau_s_, dq_f_, ddq_f_, tsd_f_, d1_f_, d2_f_, tw_);
+    for (int i = 0; i < n_; ++i)
+      if (rigid_[i]) u_[i] = tau_sd_[i] + Bmr_[i] * dq_[i];
+    for (int k = 0; k < nf_; ++k) u_[flex_[k]] = tw_.u[k];
+    return u_;
   }
 
  private:

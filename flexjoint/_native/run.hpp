@@ -39,7 +39,7 @@ class NativeRun {
         u_const_(std::move(u_const)),
         every_(check_every < 1 ? 1 : check_every) {}
 
-  // Ticks start .. N - 1 from state x (4 n,) and held input u (n,) (both advance in place),
+  // Ticks start .. N - 1 from state x (2 n + 2 n_f,) and held input u (n,) (both advance in place),
   // the controller state `state` = (z (kappa,), P_hat (r,), tau_sd_prev (n,),
   // tau_sd_dot_prev (n,)) in and out, counters = (done, has_prev, status) in and out.
   // Writes row i of table (N, width) = (x, tau_s, lambda, u, Psi), tau_sd (N, n),
@@ -53,8 +53,6 @@ class NativeRun {
            Eigen::Ref<RowMat> tau_sd, Eigen::Ref<RowMat> lam_des, Eigen::Ref<RowMat> q_des,
            Eigen::Ref<RowMat> extras, int start, int N, const py::object& callback) {
     const int n = plant.n(), k = plant.kappa();
-    if (plant.nf_ != n)
-      throw std::invalid_argument("the native loop covers plants whose joints are all flexible");
     if (ctrl == nullptr) {
       if (u_const_.size() != n ||
           q_des.cols() != n || q_des.rows() < N)
@@ -64,6 +62,8 @@ class NativeRun {
     } else if (!ctrl->poly_.active && !ctrl->spline_.active) {
       throw std::invalid_argument("the controller's reference is not evaluated natively");
     }
+    if (rotor_ && plant.nf_ != n)
+      throw std::invalid_argument("rotor feedback needs every joint flexible");
     const int r = ctrl ? ctrl->r_par_ : 0;
     const bool two = ctrl && ctrl->ts_.law != NO_TORQUE;
     const int ndu = ctrl ? static_cast<int>(ctrl->tw_.du.size()) : 0;
@@ -72,7 +72,7 @@ class NativeRun {
     const auto fits = [](bool ok, const char* what) {
       if (!ok) throw std::invalid_argument(std::string("the run's ") + what + " does not fit");
     };
-    fits(x.size() == 4 * n && u.size() == n, "state x or input u");
+    fits(x.size() == plant.N_ && u.size() == n, "state x or input u");
     fits(state.size() == k + r + 2 * n && counters.size() == 3, "controller state or counters");
     fits(table.cols() == width && limits_.size() == width && table.rows() >= N, "table");
     fits(tau_sd.cols() == n && tau_sd.rows() >= N, "tau_sd");
@@ -119,15 +119,20 @@ class NativeRun {
            Vec& P, Vec& prev_tau, Vec& prev_d1, bool& has_prev, Eigen::Ref<RowMat>& table,
            Eigen::Ref<RowMat>& tau_sd, Eigen::Ref<RowMat>& lam_des, Eigen::Ref<RowMat>& q_des,
            Eigen::Ref<RowMat>& extras, bool two, int ndu, int& done) {
-    const int n = plant.n_, k = plant.kappa_;
+    const int n = plant.n_, nf = plant.nf_, k = plant.kappa_;
     const double t = static_cast<double>(i) * T_;
     // The A1 measurements the controllers read (Plant.measure): tau_s = K (q_m - q) of (3),
     // tau_s' = K (q_m' - q'), lambda of (8) at x and Psi of (6), from one solve. (lambda',
     // a central difference of two more solves, is read by no controller of this loop.)
     const Vec lam = plant.constraint_force(x, u);
     const Vec psi = k ? plant.system().psi : Vec(0);
-    const Vec tau_s = plant.K_.cwiseProduct(x.segment(2 * n, n) - x.segment(0, n));
-    const Vec dtau_s = plant.K_.cwiseProduct(x.segment(3 * n, n) - x.segment(n, n));
+    // on the n_f flexible joints (all joints but rigid ones: docs/rigid_joints.md)
+    Vec tau_s(nf), dtau_s(nf);
+    for (int f = 0; f < nf; ++f) {
+      const int j = plant.flex_[f];
+      tau_s[f] = plant.K_[f] * (x[2 * n + f] - x[j]);
+      dtau_s[f] = plant.K_[f] * (x[2 * n + nf + f] - x[n + j]);
+    }
     if (lam_given_)  // lambda_d(t_i) of a force trajectory, evaluated by Python beforehand
       lamd_ = lam_des.row(i).head(k).transpose();
     else
@@ -143,8 +148,20 @@ class NativeRun {
     }
     // the logged row (x, tau_s, lambda, u, Psi) and its bounds (NaN fails too)
     auto row = table.row(i);
-    row.segment(0, 4 * n) = x.transpose();
-    row.segment(4 * n, n) = tau_s.transpose();
+    if (nf == n) {
+      row.segment(0, 4 * n) = x.transpose();
+      row.segment(4 * n, n) = tau_s.transpose();
+    } else {  // the log's (4 n,) layout, a rigid rotor at its link, and the link torques
+      // (Plant.joint_torque: spring torques, and u - B_m q' clipped less friction on rigid ones)
+      row.segment(0, 2 * n) = x.head(2 * n).transpose();
+      row.segment(2 * n, 2 * n) = x.head(2 * n).transpose();
+      for (int f = 0; f < nf; ++f) {
+        row[2 * n + plant.flex_[f]] = x[2 * n + f];
+        row[3 * n + plant.flex_[f]] = x[2 * n + nf + f];
+      }
+      plant.joint_torque(x, plant.motor_torque(x, plant.tl_.applied(u)));
+      row.segment(4 * n, n) = plant.tau_.transpose();
+    }
     row.segment(5 * n, k) = lam.transpose();
     row.segment(5 * n + k, n) = u.transpose();
     row.segment(6 * n + k, k) = psi.transpose();
@@ -205,8 +222,7 @@ class NativeRun {
       c.link_acceleration();
       backward_differences(c.tau_sd_, prev ? &c.prev_tau_ : nullptr,
                            prev ? &c.prev_d1_ : nullptr, c.T_, c.d1_, c.d2_);
-      torque_input(c.ts_, c.tau_s_, c.dtau_s_, c.dq_, c.ddq_, c.tau_sd_, c.d1_, c.d2_, c.tw_);
-      u = c.tw_.u;
+      u = c.torque_stage_input();
       ex.segment(at, n) = c.d1_.transpose();
       ex.segment(at + n, n) = c.d2_.transpose();
       ex.segment(at + 2 * n, ndu) = c.tw_.du.transpose();
