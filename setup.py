@@ -63,7 +63,16 @@ def _extensions() -> list[Extension]:
             ("BOOST_FUSION_INVOKE_MAX_ARITY", "12"),
             ("NDEBUG", None),
         ],
-        extra_compile_args=["-std=c++17", "-O3", "-g0", "-fvisibility=hidden", "-w"],
+        # no fused multiply-add: the sensor pipeline the whole-run loop runs (sensors.hpp) must
+        # give the bits of its Python reference, as in flexjoint._native_sensors
+        extra_compile_args=[
+            "-std=c++17",
+            "-O3",
+            "-g0",
+            "-fvisibility=hidden",
+            "-w",
+            "-ffp-contract=off",
+        ],
         extra_link_args=["-s"],
         language="c++",
         optional=True,
@@ -77,6 +86,8 @@ def _extensions() -> list[Extension]:
             "flexjoint/_native/plant.hpp",
             "flexjoint/_native/control.hpp",
             "flexjoint/_native/run.hpp",
+            "flexjoint/_native/sensors.hpp",
+            "flexjoint/_native/small_cholesky.hpp",
         ],
     )
     # One module, one translation unit: the plant, the controller step and the whole-run loop

@@ -34,6 +34,7 @@ from .controllers.state import ControllerState
 from .exceptions import FlexJointError, NativeUnavailableError, SimulationError
 from .integrators import ATOL, RK8_A, RK8_B, RTOL
 from .plant import _RK45, Plant
+from .sensors.stage import NativePipeline, SensorStage
 from .trajectories import Polynomial, Spline
 
 #: Values of ``simulate(loop=...)``.
@@ -46,6 +47,8 @@ _METHOD = {"rk4": 0, "dopri5": 1, "rk8": 2}
 CHECK_EVERY = 200
 #: The dopri5 step limit of :meth:`Plant.advance`.
 MAX_STEPS = 100_000
+#: The step [s] of lambda' (a central difference along x'), as :meth:`Plant.measure`'s default.
+FD_STEP = 1e-6
 
 
 #: The methods the native loop stands in for, as defined (a replaced one keeps the Python loop).
@@ -71,13 +74,16 @@ def loop_reason(
         return str(native.loader.unavailable_reason())
     if on_tick is not None:
         return "on_tick is a Python callback at every tick"
-    if sensors is not None:
-        return "sensors (flexjoint.sensors) are applied in Python at every tick"
     if integrator not in NATIVE_INTEGRATORS:
         return f"integrator {integrator!r} runs in Python (the kernel has {NATIVE_INTEGRATORS})"
     if type(plant) is not Plant or plant.backend != "native":
         return f"the plant runs in Python (backend {plant.backend!r}, {type(plant).__name__})"
     constant = type(controller) is ConstantTorque
+    if sensors is not None:
+        if native.loader.sensors_module() is None:
+            return "sensors need flexjoint._native_sensors in the native loop; it is not built"
+        if plant.layout.mixed or constant:
+            return "sensors on an arm with rigid joints or under a ConstantTorque run in Python"
     if not constant and (not isinstance(controller, ComposedController) or not controller.native):
         return f"{type(controller).__name__} does not run a compiled step"
     patched = [f"Plant.{m}" for m, f in _PLANT_METHODS.items() if _replaced(plant, m, f)]
@@ -152,6 +158,10 @@ class NativeLoop:
         The bound of each entry of a logged row (width,).
     N
         Ticks of the run.
+    sensing
+        The run's sensors (their compiled pipeline), or None: the controller gets the readings
+        the kernel's copy of the pipeline makes, written into ``sensing.table``; after the run
+        the stage's pipeline carries on from the kernel's state.
     """
 
     def __init__(
@@ -162,6 +172,7 @@ class NativeLoop:
         max_step: float,
         limit_row: np.ndarray,
         N: int,
+        sensing: SensorStage | None = None,
     ) -> None:
         period, n, k = float(controller.period), plant.n, plant.kappa
         self.controller, self.plant, self.n, self.k = controller, plant._native, n, k
@@ -210,6 +221,11 @@ class NativeLoop:
             u_const,
             CHECK_EVERY,
         )
+        self._sensing = sensing
+        if sensing is not None:
+            assert isinstance(sensing.pipeline, NativePipeline)  # loop_reason checked it
+            lanes = sensing.lanes
+            self._run.set_sensors(lanes.seed, **lanes.arrays(), fd_step=FD_STEP)
         # the extras of NativeStep.step, in its order: (name, width); columns z, d1, d2, du, P
         names = [] if self.constant else [("z", k)]
         if two:
@@ -311,12 +327,15 @@ class NativeLoop:
                 lam_des if self.k else np.zeros((self.N, 1)),
                 q_des,
                 self.extras,
+                np.zeros((1, 1)) if self._sensing is None else self._sensing.table,
                 0,
                 self.N,
                 callback,
             )
         finally:
             self._sync_controller()
+            if self._sensing is not None:  # a tick handed to Python reads on from here
+                self._sensing.pipeline._kernel.set_state(self._run.sensor_state())
         return self.status
 
     def extras_arrays(self) -> dict[str, np.ndarray]:

@@ -293,7 +293,9 @@ def simulate(
     done, t = 0, 0.0  # rows complete; time of the tick being computed [s]
     stopped, failure, where = False, None, ""  # failure: the error that stopped the run
     fast = (
-        None if python_reason else NativeLoop(plant, controller, integrator, max_step, limit_row, N)
+        None
+        if python_reason
+        else NativeLoop(plant, controller, integrator, max_step, limit_row, N, sensing)
     )
     try:
         if fast is not None:  # the native loop (flexjoint.native_loop) runs the ticks it can

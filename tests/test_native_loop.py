@@ -239,9 +239,36 @@ def test_friction_and_a_torque_limit_run_in_the_native_loop_as_in_python() -> No
     _same(native, python)
 
 
-def test_sensors_keep_the_python_loop_and_say_so() -> None:
+@pytest.mark.parametrize(
+    ("name", "duration"),
+    [
+        ("iris-known-sensors", 0.4),
+        ("iris-adaptive-robust-sensors", 0.4),
+        ("panda-table-sensors", 0.12),
+    ],
+)
+def test_sensors_run_in_the_native_loop_as_in_python(name: str, duration: float) -> None:
+    # the kernel runs its own copy of the compiled pipeline on the same truth (lambda'
+    # included): the same readings reach the controller, the same meas_* are logged
+    native, python = _pair(name, duration)
+    assert native.metadata["sensors"]["backend"] == "native"
+    assert np.any(native.signals["meas_q"] != native.signals["q"])  # the sensors do act
+    _same(native, python)
+    for s in ("meas_q", "meas_dq", "meas_tau_s", "meas_lam", "meas_dlam"):
+        assert s in native.signals, s
+
+
+def test_sensors_under_a_constant_torque_keep_the_python_loop_and_say_so() -> None:
     b = _built("iris-known", 0.02)
-    log = b.simulate(progress=False, sensors=Sensors())
+    plant = b.plant
+    log = fj.simulate(
+        plant,
+        fj.ConstantTorque(np.zeros(plant.n), plant.kappa),
+        b.x0,
+        0.02,
+        progress=False,
+        sensors=Sensors(),
+    )
     assert log.metadata["loop"] == "python" and "sensors" in log.metadata["loop_reason"]
 
 

@@ -102,6 +102,24 @@ def test_the_same_seed_gives_the_same_run_on_both_backends(kernel) -> None:
         np.testing.assert_allclose(cc.signals[name], py.signals[name], rtol=0, atol=1e-9 * scale)
 
 
+def test_a_pipeline_carries_on_from_another_ones_state(kernel) -> None:
+    # what the whole-run loop hands to Python at a tick it cannot compute
+    ln = lanes(iris_sensors(seed=4), 2, 1, T)
+    a, b = pipeline(ln, "native"), pipeline(ln, "native")
+    rng = np.random.default_rng(9)
+    z = np.cumsum(rng.normal(scale=0.01, size=(60, ln.size)), axis=0)
+    for k in range(40):
+        a.step(k, z[k])
+    b._kernel.set_state(a._kernel.state())
+    ya = [a.step(k, z[k]) for k in range(40, 60)]
+    yb = [b.step(k, z[k]) for k in range(40, 60)]
+    np.testing.assert_array_equal(np.array(ya), np.array(yb))
+    fresh = pipeline(ln, "native")
+    assert np.any(fresh.step(40, z[40]) != ya[0])  # the state does matter
+    with pytest.raises(ValueError, match="does not fit"):
+        b._kernel.set_state([0.0, 1.0])
+
+
 def test_step_into_assembles_the_truth_as_step_does(kernel) -> None:
     ln = lanes(SETTINGS[1], 2, 1, T)
     a, b = pipeline(ln, "native"), pipeline(ln, "native")

@@ -175,11 +175,18 @@ void bind_run(py::module_& m) {
            "dopri5, 2 explicit Runge-Kutta of tableau A, B with `steps` of h), rotor "
            "feedback, row bounds, lambda_d (constant, or each tick's row of lam_des with "
            "lam_profile), ConstantTorque's u.")
+      .def("set_sensors", &NativeRun::set_sensors, py::arg("seed"), py::arg("noise"),
+           py::arg("bias"), py::arg("step"), py::arg("pole"), py::arg("delay"),
+           py::arg("source"), py::arg("rate_pole"), py::arg("fd_step"),
+           "Feed the controller the readings of this sensor pipeline (flexjoint.sensors.lanes).")
+      .def("sensor_state", &NativeRun::sensor_state,
+           "The sensor pipeline's run state (empty without sensors).")
       .def("run", &NativeRun::run, py::arg("plant"), py::arg("controller"),
            py::arg("x").noconvert(), py::arg("u").noconvert(), py::arg("state").noconvert(),
            py::arg("counters").noconvert(), py::arg("table").noconvert(),
            py::arg("tau_sd").noconvert(), py::arg("lam_des").noconvert(),
-           py::arg("q_des").noconvert(), py::arg("extras").noconvert(), py::arg("start"),
+           py::arg("q_des").noconvert(), py::arg("extras").noconvert(),
+           py::arg("readings").noconvert(), py::arg("start"),
            py::arg("N"), py::arg("callback"),
            "Ticks start .. N - 1 into the given arrays; counters = (done, has_prev, status).");
   m.attr("COMPLETED") = static_cast<int>(RUN_COMPLETED);

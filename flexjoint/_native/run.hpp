@@ -9,8 +9,10 @@
 #pragma once
 #include "control.hpp"
 #include "plant.hpp"
+#include "sensors.hpp"
 
 #include <cstdint>
+#include <memory>
 
 // What stopped a run (flexjoint/native_loop.py reads the same numbers).
 enum RunStatus {
@@ -39,6 +41,28 @@ class NativeRun {
         u_const_(std::move(u_const)),
         every_(check_every < 1 ? 1 : check_every) {}
 
+  // Sensors (flexjoint.sensors, docs/sensors.md): from now on the controller gets the readings
+  // of this pipeline (the lanes of flexjoint.sensors.lanes, period T) instead of the truth,
+  // and run() writes them into its `readings` table; lambda' (a central difference of step
+  // fd_step [s] along x', as Plant.measure) joins the truth the sensors read.
+  void set_sensors(std::uint64_t seed, std::vector<double> noise, std::vector<double> bias,
+                   std::vector<double> step, std::vector<double> pole,
+                   std::vector<std::int64_t> delay, std::vector<std::int64_t> source,
+                   std::vector<double> rate_pole, double fd_step) {
+    sensors_ = std::make_unique<fj_sensors::Pipeline>(seed, T_, std::move(noise),
+                                                      std::move(bias), std::move(step),
+                                                      std::move(pole), std::move(delay),
+                                                      std::move(source), std::move(rate_pole));
+    fd_step_ = fd_step;
+    truth_.assign(sensors_->size(), 0.0);
+  }
+
+  // The sensor pipeline's run state (fj_sensors::Pipeline::state), for a run Python goes on
+  // with; empty without sensors.
+  std::vector<double> sensor_state() const {
+    return sensors_ ? sensors_->state() : std::vector<double>();
+  }
+
   // Ticks start .. N - 1 from state x (2 n + 2 n_f,) and held input u (n,) (both advance in place),
   // the controller state `state` = (z (kappa,), P_hat (r,), tau_sd_prev (n,),
   // tau_sd_dot_prev (n,)) in and out, counters = (done, has_prev, status) in and out.
@@ -51,7 +75,8 @@ class NativeRun {
   void run(NativePlant& plant, NativeController* ctrl, Eigen::Ref<Vec> x, Eigen::Ref<Vec> u,
            Eigen::Ref<Vec> state, py::array_t<std::int64_t> counters, Eigen::Ref<RowMat> table,
            Eigen::Ref<RowMat> tau_sd, Eigen::Ref<RowMat> lam_des, Eigen::Ref<RowMat> q_des,
-           Eigen::Ref<RowMat> extras, int start, int N, const py::object& callback) {
+           Eigen::Ref<RowMat> extras, Eigen::Ref<RowMat> readings, int start, int N,
+           const py::object& callback) {
     const int n = plant.n(), k = plant.kappa();
     if (ctrl == nullptr) {
       if (u_const_.size() != n ||
@@ -64,6 +89,11 @@ class NativeRun {
     }
     if (rotor_ && plant.nf_ != n)
       throw std::invalid_argument("rotor feedback needs every joint flexible");
+    if (sensors_ && (plant.nf_ != n || ctrl == nullptr ||
+                     static_cast<int>(sensors_->size()) != 6 * n + 2 * k ||
+                     readings.cols() != 6 * n + 2 * k || readings.rows() < N))
+      throw std::invalid_argument(
+          "the sensors need every joint flexible, a controller, and readings (N, 6 n + 2 kappa)");
     const int r = ctrl ? ctrl->r_par_ : 0;
     const bool two = ctrl && ctrl->ts_.law != NO_TORQUE;
     const int ndu = ctrl ? static_cast<int>(ctrl->tw_.du.size()) : 0;
@@ -102,7 +132,7 @@ class NativeRun {
         py::gil_scoped_release release;  // pure C++ until the next check
         for (; i < stop; ++i) {
           status = tick(plant, ctrl, i, N, xv, uv, z, P, prev_tau, prev_d1, has_prev, table,
-                        tau_sd, lam_des, q_des, extras, two, ndu, done);
+                        tau_sd, lam_des, q_des, extras, readings, two, ndu, done);
           if (status != RUN_COMPLETED) break;
         }
       }
@@ -118,14 +148,24 @@ class NativeRun {
   int tick(NativePlant& plant, NativeController* ctrl, int i, int N, Vec& x, Vec& u, Vec& z,
            Vec& P, Vec& prev_tau, Vec& prev_d1, bool& has_prev, Eigen::Ref<RowMat>& table,
            Eigen::Ref<RowMat>& tau_sd, Eigen::Ref<RowMat>& lam_des, Eigen::Ref<RowMat>& q_des,
-           Eigen::Ref<RowMat>& extras, bool two, int ndu, int& done) {
+           Eigen::Ref<RowMat>& extras, Eigen::Ref<RowMat>& readings, bool two, int ndu,
+           int& done) {
     const int n = plant.n_, nf = plant.nf_, k = plant.kappa_;
     const double t = static_cast<double>(i) * T_;
     // The A1 measurements the controllers read (Plant.measure): tau_s = K (q_m - q) of (3),
-    // tau_s' = K (q_m' - q'), lambda of (8) at x and Psi of (6), from one solve. (lambda',
-    // a central difference of two more solves, is read by no controller of this loop.)
-    const Vec lam = plant.constraint_force(x, u);
-    const Vec psi = k ? plant.system().psi : Vec(0);
+    // tau_s' = K (q_m' - q'), lambda of (8) at x and Psi of (6), from one solve. lambda', a
+    // central difference of two more solves, only with sensors (they read and log it; no
+    // controller of this loop does).
+    Vec lam, dlam, psi;
+    if (sensors_) {
+      const Vec m = plant.measure(x, u, fd_step_);  // (tau_s, tau_s', lambda, lambda', Psi)
+      lam = m.segment(2 * n, k);
+      dlam = m.segment(2 * n + k, k);
+      psi = m.segment(2 * n + 2 * k, k);
+    } else {
+      lam = plant.constraint_force(x, u);
+      psi = k ? plant.system().psi : Vec(0);
+    }
     // on the n_f flexible joints (all joints but rigid ones: docs/rigid_joints.md)
     Vec tau_s(nf), dtau_s(nf);
     for (int f = 0; f < nf; ++f) {
@@ -141,10 +181,31 @@ class NativeRun {
       u = u_const_;
       tau_sd.row(i) = u.transpose();
       q_des.row(i) = x.segment(0, n).transpose();
-    } else if (control(*ctrl, t, i, x, lam, tau_s, dtau_s, u, z, P, prev_tau, prev_d1, has_prev,
-                       tau_sd, extras, two, ndu) != OK) {
-      done = i;
-      return RUN_SINGULAR;
+    } else {
+      // what the controller reads: the truth, or the sensors' readings of it (the log keeps
+      // the truth): lanes (q, q', tau_s, tau_s', lambda, lambda', q_m, q_m') of sensors.lanes
+      Vec q = x.segment(rotor_ ? 2 * n : 0, n), dq = x.segment(rotor_ ? 3 * n : n, n);
+      Vec ts = tau_s, dts = dtau_s, lm = lam;
+      if (sensors_) {
+        double* zt = truth_.data();
+        for (int j = 0; j < 2 * n; ++j) zt[j] = x[j];
+        for (int j = 0; j < n; ++j) zt[2 * n + j] = tau_s[j], zt[3 * n + j] = dtau_s[j];
+        for (int j = 0; j < k; ++j) zt[4 * n + j] = lam[j], zt[4 * n + k + j] = dlam[j];
+        for (int j = 0; j < 2 * n; ++j) zt[4 * n + 2 * k + j] = x[2 * n + j];
+        auto y = readings.row(i);
+        sensors_->step(i, zt, y.data());
+        const int qa = rotor_ ? 4 * n + 2 * k : 0, va = rotor_ ? 5 * n + 2 * k : n;
+        q = y.segment(qa, n).transpose();
+        dq = y.segment(va, n).transpose();
+        ts = y.segment(2 * n, n).transpose();
+        dts = y.segment(3 * n, n).transpose();
+        lm = y.segment(4 * n, k).transpose();
+      }
+      if (control(*ctrl, t, i, q, dq, lm, ts, dts, u, z, P, prev_tau, prev_d1, has_prev,
+                  tau_sd, extras, two, ndu) != OK) {
+        done = i;
+        return RUN_SINGULAR;
+      }
     }
     // the logged row (x, tau_s, lambda, u, Psi) and its bounds (NaN fails too)
     auto row = table.row(i);
@@ -187,13 +248,15 @@ class NativeRun {
 
   // One tick of NativeController::step on these values: u, tau_sd and extras row i, the
   // next state (z, P, prev_tau, prev_d1, has_prev); SINGULAR where dPsi/dq^2 is.
-  int control(NativeController& c, double t, int i, const Vec& x, const Vec& lam,
+  // q, q' are what the controller feeds back (link or rotor angles), lam, tau_s, tau_s' the
+  // measured force and spring torques.
+  int control(NativeController& c, double t, int i, const Vec& q, const Vec& dq, const Vec& lam,
               const Vec& tau_s, const Vec& dtau_s, Vec& u, Vec& z, Vec& P, Vec& prev_tau,
-              Vec& prev_d1, bool& has_prev, Eigen::Ref<RowMat>& tau_sd, Eigen::Ref<RowMat>& extras, bool two,
-              int ndu) {
+              Vec& prev_d1, bool& has_prev, Eigen::Ref<RowMat>& tau_sd,
+              Eigen::Ref<RowMat>& extras, bool two, int ndu) {
     const int n = c.n_, k = c.k_, r = c.r_par_;
-    c.q_ = x.segment(rotor_ ? 2 * n : 0, n);
-    c.dq_ = x.segment(rotor_ ? 3 * n : n, n);
+    c.q_ = q;
+    c.dq_ = dq;
     c.lam_ = lam;
     c.lamd_ = lamd_;
     c.z_ = z;
@@ -255,4 +318,7 @@ class NativeRun {
   bool lam_given_;
   Vec u_const_;
   int every_;
+  std::unique_ptr<fj_sensors::Pipeline> sensors_;  // none: the controller reads the truth
+  double fd_step_ = 1e-6;
+  std::vector<double> truth_;  // the pipeline's input z of a tick
 };

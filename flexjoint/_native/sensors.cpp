@@ -24,6 +24,10 @@ PYBIND11_MODULE(_native_sensors, m) {
            py::arg("seed"), py::arg("period"), py::arg("noise"), py::arg("bias"), py::arg("step"),
            py::arg("pole"), py::arg("delay"), py::arg("source"), py::arg("rate_pole"))
       .def("reset", &fj_sensors::Pipeline::reset)
+      .def("state", &fj_sensors::Pipeline::state,
+           "The run state (filters, delay ring, previous readings, rates) as one array.")
+      .def("set_state", &fj_sensors::Pipeline::set_state, py::arg("state"),
+           "Carry on from a state() (of this pipeline's lanes).")
       .def_property_readonly("size", &fj_sensors::Pipeline::size)
       .def(
           "step",

@@ -7,6 +7,7 @@
 // uses -ffp-contract=off: no fused multiply-add). No Pinocchio, no Eigen.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
@@ -75,6 +76,29 @@ class Pipeline {
   }
 
   std::size_t size() const { return L_; }
+
+  // The run state (filters, delay ring, previous readings, rates) as one array, and back: what
+  // a run handed from one pipeline to another carries (the whole-run loop's to Python's).
+  std::vector<double> state() const {
+    std::vector<double> s(f_);
+    s.insert(s.end(), ring_.begin(), ring_.end());
+    s.insert(s.end(), previous_.begin(), previous_.end());
+    s.insert(s.end(), rate_.begin(), rate_.end());
+    return s;
+  }
+
+  void set_state(const std::vector<double>& s) {
+    const std::size_t ring = ring_.size();
+    if (s.size() != 3 * L_ + ring)
+      throw std::invalid_argument("sensor pipeline: a state of " + std::to_string(s.size()) +
+                                  " values does not fit (" + std::to_string(3 * L_ + ring) +
+                                  " expected)");
+    auto at = s.begin();
+    std::copy(at, at + L_, f_.begin());
+    std::copy(at + L_, at + L_ + ring, ring_.begin());
+    std::copy(at + L_ + ring, at + 2 * L_ + ring, previous_.begin());
+    std::copy(at + 2 * L_ + ring, s.end(), rate_.begin());
+  }
 
   // A buffer of L doubles for the caller to assemble z in (no allocation per tick).
   std::vector<double>& scratch() { return scratch_; }
