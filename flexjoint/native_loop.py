@@ -222,8 +222,10 @@ class NativeLoop:
             CHECK_EVERY,
         )
         self._sensing = sensing
+        self._pipeline: NativePipeline | None = None  # the stage's, carried on after the run
         if sensing is not None:
             assert isinstance(sensing.pipeline, NativePipeline)  # loop_reason checked it
+            self._pipeline = sensing.pipeline
             lanes = sensing.lanes
             self._run.set_sensors(lanes.seed, **lanes.arrays(), fd_step=FD_STEP)
         # the extras of NativeStep.step, in its order: (name, width); columns z, d1, d2, du, P
@@ -334,8 +336,8 @@ class NativeLoop:
             )
         finally:
             self._sync_controller()
-            if self._sensing is not None:  # a tick handed to Python reads on from here
-                self._sensing.pipeline._kernel.set_state(self._run.sensor_state())
+            if self._pipeline is not None:  # a tick handed to Python reads on from here
+                self._pipeline._kernel.set_state(self._run.sensor_state())
         return self.status
 
     def extras_arrays(self) -> dict[str, np.ndarray]:
