@@ -29,6 +29,21 @@ Derivative = Callable[[np.ndarray], np.ndarray]
 INTEGRATORS: tuple[str, ...] = ("rk4", "rk8", "adaptive", "dopri5")
 #: Tolerances of the adaptive methods.
 RTOL, ATOL = 1e-9, 1e-11
+#: The compiled dopri5's step limit over one interval (one control period).
+DOPRI5_MAX_STEPS = 100_000
+
+
+def dopri5_limit_error(duration: float) -> SimulationError:
+    """The error of a compiled dopri5 that hit :data:`DOPRI5_MAX_STEPS` over ``duration`` [s]."""
+    return SimulationError(
+        f"dopri5 took more than {DOPRI5_MAX_STEPS} steps over {duration:g} s; the plant is too "
+        "stiff for it: use integrator='rk4' with a small max_step"
+    )
+
+
+def fixed_steps(duration: float, max_step: float) -> int:
+    """How many equal steps of at most ``max_step`` [s] split ``duration`` [s] (at least 1)."""
+    return max(1, math.ceil(duration / max_step - 1e-9))
 
 
 def rk4_step(f: Derivative, x: np.ndarray, h: float) -> np.ndarray:
@@ -96,7 +111,7 @@ def integrate_interval(
             f"{max_step!r}"
         )
     if method in ("rk4", "rk8"):
-        steps = max(1, math.ceil(duration / max_step - 1e-9))
+        steps = fixed_steps(duration, max_step)
         h = duration / steps
         step = rk4_step if method == "rk4" else rk8_step
         for _ in range(steps):
@@ -119,4 +134,14 @@ def integrate_interval(
     raise SimulationError(f"unknown integrator {method!r}; use one of {INTEGRATORS}")
 
 
-__all__ = ["INTEGRATORS", "RK8_A", "RK8_B", "integrate_interval", "rk4_step", "rk8_step"]
+__all__ = [
+    "DOPRI5_MAX_STEPS",
+    "INTEGRATORS",
+    "RK8_A",
+    "RK8_B",
+    "dopri5_limit_error",
+    "fixed_steps",
+    "integrate_interval",
+    "rk4_step",
+    "rk8_step",
+]

@@ -20,7 +20,6 @@ run goes on in the Python loop from that tick.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from typing import Any
 
@@ -31,9 +30,17 @@ from .controllers.base import ConstantTorque, Controller
 from .controllers.composed import ComposedController
 from .controllers.reference import ConstrainedReference
 from .controllers.state import ControllerState
-from .exceptions import FlexJointError, NativeUnavailableError, SimulationError
-from .integrators import ATOL, RK8_A, RK8_B, RTOL
-from .plant import _RK45, Plant
+from .exceptions import FlexJointError, NativeUnavailableError
+from .integrators import (
+    ATOL,
+    DOPRI5_MAX_STEPS,
+    RK8_A,
+    RK8_B,
+    RTOL,
+    dopri5_limit_error,
+    fixed_steps,
+)
+from .plant import _RK45, FD_STEP, Plant
 from .sensors.stage import NativePipeline, SensorStage
 from .trajectories import Polynomial, Spline
 
@@ -45,10 +52,6 @@ NATIVE_INTEGRATORS: tuple[str, ...] = ("rk4", "rk8", "dopri5")
 _METHOD = {"rk4": 0, "dopri5": 1, "rk8": 2}
 #: Ticks between two checks for Ctrl-C (and two progress-bar updates) in the native loop.
 CHECK_EVERY = 200
-#: The dopri5 step limit of :meth:`Plant.advance`.
-MAX_STEPS = 100_000
-#: The step [s] of lambda' (a central difference along x'), as :meth:`Plant.measure`'s default.
-FD_STEP = 1e-6
 
 
 #: The methods the native loop stands in for, as defined (a replaced one keeps the Python loop).
@@ -199,7 +202,7 @@ class NativeLoop:
             du = step._du.stop - step._du.start
             rotor = step.rotor_feedback
         self.r = r
-        steps = max(1, math.ceil(period / max_step - 1e-9))
+        steps = fixed_steps(period, max_step)
         A, B, E = _RK45
         if integrator == "rk8":
             A, B = RK8_A, RK8_B
@@ -213,7 +216,7 @@ class NativeLoop:
             E,
             RTOL,
             ATOL,
-            MAX_STEPS,
+            DOPRI5_MAX_STEPS,
             rotor,
             np.ascontiguousarray(limit_row, dtype=float),
             np.array(lam_d, dtype=float),
@@ -221,11 +224,12 @@ class NativeLoop:
             u_const,
             CHECK_EVERY,
         )
-        self._sensing = sensing
-        self._pipeline: NativePipeline | None = None  # the stage's, carried on after the run
+        # with sensors: the stage's pipeline (it carries on after the run) and readings table
+        self._pipeline: NativePipeline | None = None
+        self._readings = np.zeros((1, 1))  # (a dummy without sensors)
         if sensing is not None:
             assert isinstance(sensing.pipeline, NativePipeline)  # loop_reason checked it
-            self._pipeline = sensing.pipeline
+            self._pipeline, self._readings = sensing.pipeline, sensing.table
             lanes = sensing.lanes
             self._run.set_sensors(lanes.seed, **lanes.arrays(), fd_step=FD_STEP)
         # the extras of NativeStep.step, in its order: (name, width); columns z, d1, d2, du, P
@@ -284,14 +288,11 @@ class NativeLoop:
         Raises
         ------
         SimulationError
-            dopri5 took more than :data:`MAX_STEPS` steps in one period (the message of
-            :meth:`~flexjoint.plant.Plant.advance`).
+            dopri5 took more than :data:`~flexjoint.integrators.DOPRI5_MAX_STEPS` steps in one
+            period (the error of :meth:`~flexjoint.plant.Plant.advance`).
         """
         if self.status == self._dopri5:
-            raise SimulationError(
-                f"dopri5 took more than {MAX_STEPS} steps over {self.period:g} s; the plant "
-                "is too stiff for it: use integrator='rk4' with a small max_step"
-            )
+            raise dopri5_limit_error(self.period)
         if self.status == self._singular:
             meta["loop"] = f"native to tick {self.done}, then python (dPsi/dq^2 singular)"
 
@@ -329,7 +330,7 @@ class NativeLoop:
                 lam_des if self.k else np.zeros((self.N, 1)),
                 q_des,
                 self.extras,
-                np.zeros((1, 1)) if self._sensing is None else self._sensing.table,
+                self._readings,
                 0,
                 self.N,
                 callback,

@@ -37,7 +37,16 @@ from scipy.integrate import RK45
 
 from . import native
 from .exceptions import RobotModelError, SimulationError
-from .integrators import ATOL, RK8_A, RK8_B, RTOL, integrate_interval
+from .integrators import (
+    ATOL,
+    DOPRI5_MAX_STEPS,
+    RK8_A,
+    RK8_B,
+    RTOL,
+    dopri5_limit_error,
+    fixed_steps,
+    integrate_interval,
+)
 from .measurement import Measurement, RotorMeasurement
 from .native.losses import native_losses
 from .reduced import ConstrainedRobot
@@ -50,6 +59,8 @@ _RK45 = (
     np.asarray(RK45.B, dtype=float),
     np.asarray(RK45.E, dtype=float),
 )
+#: The step [s] of the central difference that gives lambda' (:meth:`Plant.measure`).
+FD_STEP = 1e-6
 
 
 class Plant:
@@ -262,7 +273,7 @@ class Plant:
                 raise self._input_error(ValueError("bad shapes"), x, u)
             return np.array(x, dtype=float)
         if self._native is not None and method in ("rk4", "rk8"):
-            steps = max(1, math.ceil(duration / max_step - 1e-9))
+            steps = fixed_steps(duration, max_step)
             y = np.asarray(x).astype(float)  # a copy, advanced in place
             try:
                 if method == "rk4":
@@ -275,14 +286,11 @@ class Plant:
         if self._native is not None and method == "dopri5":
             y = np.array(x, dtype=float)
             try:
-                steps = self._native.dopri5(y, u, duration, *_RK45, RTOL, ATOL, 100_000)
+                steps = self._native.dopri5(y, u, duration, *_RK45, RTOL, ATOL, DOPRI5_MAX_STEPS)
             except (ValueError, TypeError) as exc:
                 raise self._input_error(exc, x, u) from None
             if steps < 0 and np.all(np.isfinite(y)):
-                raise SimulationError(
-                    f"dopri5 took more than 100000 steps over {duration:g} s; the plant is too "
-                    "stiff for it: use integrator='rk4' with a small max_step"
-                )
+                raise dopri5_limit_error(duration)
             return y
         held = np.array(u, dtype=float)
         return integrate_interval(
@@ -323,7 +331,13 @@ class Plant:
         return self.link_dynamics(s.q, s.v, self.joint_torque(x, u))[1]
 
     def measure(
-        self, t: float, x: np.ndarray, u: np.ndarray, *, rotor: bool = False, fd_step: float = 1e-6
+        self,
+        t: float,
+        x: np.ndarray,
+        u: np.ndarray,
+        *,
+        rotor: bool = False,
+        fd_step: float = FD_STEP,
     ) -> Measurement:
         """Sensor readings (A1) at state ``x`` with input ``u`` held.
 
@@ -335,7 +349,7 @@ class Plant:
         return self._measure_python(t, x, u, rotor, fd_step)
 
     def _measure_and_psi(
-        self, t: float, x: np.ndarray, u: np.ndarray, rotor: bool = False, fd_step: float = 1e-6
+        self, t: float, x: np.ndarray, u: np.ndarray, rotor: bool = False, fd_step: float = FD_STEP
     ) -> tuple[Measurement, np.ndarray]:
         """:meth:`measure` and ``Psi(q)`` (kappa,) at ``x`` (the simulator logs both)."""
         n, nf = self.n, self.n_flexible
@@ -432,4 +446,4 @@ class Plant:
         return x
 
 
-__all__ = ["Plant", "PlantState"]
+__all__ = ["FD_STEP", "Plant", "PlantState"]
