@@ -194,7 +194,8 @@ class NativeController {
         read_vec(tau_sd_dot_prev, prev_d1_, "tau_sd_dot_prev");
       }
     }
-    if (desired_torque() != OK) return py::none();
+    const Vec* u = compute(has_prev);
+    if (u == nullptr) return py::none();
     if (o_.empty()) o_ = layout();
     const std::vector<int>& o = o_;
     Array out(o[11]);
@@ -204,15 +205,9 @@ class NativeController {
     };
     put(o[1], tau_sd_);
     put(o[4], z_);
-    if (kind_ == ADAPTIVE) {
-      put(o[6], P_);
-      parameter_rate();
-    }
+    if (kind_ == ADAPTIVE) put(o[6], P_);
     if (two) {
-      link_acceleration();
-      backward_differences(tau_sd_, has_prev ? &prev_tau_ : nullptr,
-                           has_prev ? &prev_d1_ : nullptr, T_, d1_, d2_);
-      put(o[0], torque_stage_input());
+      put(o[0], *u);
       put(o[2], d1_);
       put(o[3], d2_);
       put(o[5], tw_.du);
@@ -225,10 +220,25 @@ class NativeController {
     return std::move(out);
   }
 
+  // One tick's arithmetic once its inputs are set (q_, dq_, lam_, lamd_, z_, P_, the
+  // reference rows and, with a torque stage, tau_s_, dtau_s_, prev_tau_, prev_d1_): tau_sd_
+  // of (17)/(25), the parameter rate of (31) and, with a torque stage, q''_hat of (15), the
+  // differences d1_, d2_ of tau_sd and u of (20)/(28). Returns u (tau_sd_ without a torque
+  // stage), or nullptr where dPsi/dq^2 is singular. step and the whole-run loop (run.hpp)
+  // both run it; each reads the outputs, then calls advance().
+  const Vec* compute(bool has_prev) {
+    if (desired_torque() != OK) return nullptr;
+    if (kind_ == ADAPTIVE) parameter_rate();
+    if (ts_.law == NO_TORQUE) return &tau_sd_;
+    link_acceleration();
+    backward_differences(tau_sd_, has_prev ? &prev_tau_ : nullptr, has_prev ? &prev_d1_ : nullptr,
+                         T_, d1_, d2_);
+    return &torque_stage_input();
+  }
+
   // The input u (n,) of the torque stage (20) / (28), after link_acceleration and the
   // differences d1_, d2_ of tau_sd: on every joint, or on the flexible ones with
-  // u = tau_sd + B_m q' on the rigid ones (docs/rigid_joints.md). step and the whole-run
-  // loop (run.hpp) both take it from here.
+  // u = tau_sd + B_m q' on the rigid ones (docs/rigid_joints.md).
   const Vec& torque_stage_input() {
     if (nf_ == n_) {
       torque_input(ts_, tau_s_, dtau_s_, dq_, ddq_, tau_sd_, d1_, d2_, tw_);

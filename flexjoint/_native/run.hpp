@@ -63,12 +63,14 @@ class NativeRun {
     return sensors_ ? sensors_->state() : std::vector<double>();
   }
 
-  // Ticks start .. N - 1 from state x (2 n + 2 n_f,) and held input u (n,) (both advance in place),
+  // Ticks start .. N - 1 from state x (2 n + 2 n_f,) and held input u (n,) (both advance in
+  // place),
   // the controller state `state` = (z (kappa,), P_hat (r,), tau_sd_prev (n,),
   // tau_sd_dot_prev (n,)) in and out, counters = (done, has_prev, status) in and out.
   // Writes row i of table (N, width) = (x, tau_s, lambda, u, Psi), tau_sd (N, n),
   // lam_des (N, >= kappa) and extras (N, >= e) = (z, tau_sd', tau_sd'', delta_u, P_hat)
-  // (the entries the controller has; arrays of no column are given one); controller None: the constant input u_const, whose
+  // (the entries the controller has; arrays of no column are given one) and, with sensors,
+  // readings (N, 6 n + 2 kappa); controller None: the constant input u_const, whose
   // q_des (N, n) is the measured q (ConstantTorque.step). callback(t) (or None) every
   // check_every ticks; a pending Python signal (Ctrl-C) raises there, with the counters and
   // arrays up to date.
@@ -187,13 +189,10 @@ class NativeRun {
       Vec q = x.segment(rotor_ ? 2 * n : 0, n), dq = x.segment(rotor_ ? 3 * n : n, n);
       Vec ts = tau_s, dts = dtau_s, lm = lam;
       if (sensors_) {
-        double* zt = truth_.data();
-        for (int j = 0; j < 2 * n; ++j) zt[j] = x[j];
-        for (int j = 0; j < n; ++j) zt[2 * n + j] = tau_s[j], zt[3 * n + j] = dtau_s[j];
-        for (int j = 0; j < k; ++j) zt[4 * n + j] = lam[j], zt[4 * n + k + j] = dlam[j];
-        for (int j = 0; j < 2 * n; ++j) zt[4 * n + 2 * k + j] = x[2 * n + j];
+        fj_sensors::assemble_truth(n, k, x.data(), tau_s.data(), dtau_s.data(), lam.data(),
+                                   dlam.data(), truth_.data());
         auto y = readings.row(i);
-        sensors_->step(i, zt, y.data());
+        sensors_->step(i, truth_.data(), y.data());
         const int qa = rotor_ ? 4 * n + 2 * k : 0, va = rotor_ ? 5 * n + 2 * k : n;
         q = y.segment(qa, n).transpose();
         dq = y.segment(va, n).transpose();
@@ -274,24 +273,19 @@ class NativeRun {
         c.prev_d1_ = prev_d1;
       }
     }
-    if (c.desired_torque() != OK) return SINGULAR;
+    const Vec* input = c.compute(prev);
+    if (input == nullptr) return SINGULAR;
+    u = *input;
     auto ex = extras.row(i);
     int at = 0;
     ex.segment(at, k) = c.z_.transpose();
     at += k;
     tau_sd.row(i) = c.tau_sd_.transpose();
-    if (c.kind_ == ADAPTIVE) c.parameter_rate();
     if (two) {
-      c.link_acceleration();
-      backward_differences(c.tau_sd_, prev ? &c.prev_tau_ : nullptr,
-                           prev ? &c.prev_d1_ : nullptr, c.T_, c.d1_, c.d2_);
-      u = c.torque_stage_input();
       ex.segment(at, n) = c.d1_.transpose();
       ex.segment(at + n, n) = c.d2_.transpose();
       ex.segment(at + 2 * n, ndu) = c.tw_.du.transpose();
       at += 2 * n + ndu;
-    } else {
-      u = c.tau_sd_;
     }
     if (c.kind_ == ADAPTIVE) ex.segment(at, r) = c.P_.transpose();
     c.advance();

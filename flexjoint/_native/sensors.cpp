@@ -57,13 +57,8 @@ PYBIND11_MODULE(_native_sensors, m) {
                                           std::to_string(L) + " lanes");
             if (tick < 0) throw std::invalid_argument("sensor pipeline: tick must be >= 0");
             std::vector<double>& z = self.scratch();
-            const double* xs = x.data();
-            std::copy(xs, xs + 2 * n, z.begin());
-            std::copy(tau_s.data(), tau_s.data() + n, z.begin() + 2 * n);
-            std::copy(dtau_s.data(), dtau_s.data() + n, z.begin() + 3 * n);
-            std::copy(lam.data(), lam.data() + k, z.begin() + 4 * n);
-            std::copy(dlam.data(), dlam.data() + k, z.begin() + 4 * n + k);
-            std::copy(xs + 2 * n, xs + 4 * n, z.begin() + 4 * n + 2 * k);
+            fj_sensors::assemble_truth(n, k, x.data(), tau_s.data(), dtau_s.data(), lam.data(),
+                                       dlam.data(), z.data());
             self.step(tick, z.data(), out.mutable_data());
           },
           py::arg("tick"), py::arg("x"), py::arg("tau_s"), py::arg("dtau_s"), py::arg("lam"),

@@ -42,6 +42,19 @@ inline double normal(std::uint64_t seed, std::uint64_t tick, std::uint64_t lane)
 
 constexpr std::int64_t kMeasured = -1;
 
+// The truth z (6 n + 2 kappa) a pipeline reads: (x[:2 n], tau_s, tau_s', lambda, lambda',
+// x[2 n:]) of the state x (4 n) and the A1 signals (flexjoint.sensors.stage.SensorStage.apply).
+inline void assemble_truth(std::size_t n, std::size_t k, const double* x, const double* tau_s,
+                           const double* dtau_s, const double* lam, const double* dlam,
+                           double* z) {
+  std::copy(x, x + 2 * n, z);
+  std::copy(tau_s, tau_s + n, z + 2 * n);
+  std::copy(dtau_s, dtau_s + n, z + 3 * n);
+  std::copy(lam, lam + k, z + 4 * n);
+  std::copy(dlam, dlam + k, z + 4 * n + k);
+  std::copy(x + 2 * n, x + 4 * n, z + 4 * n + 2 * k);
+}
+
 class Pipeline {
  public:
   Pipeline(std::uint64_t seed, double period, std::vector<double> noise, std::vector<double> bias,
