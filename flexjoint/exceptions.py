@@ -132,6 +132,10 @@ class GainError(ControllerError):
     """Controller gains have the wrong shape or sign, or violate Lemma 1."""
 
 
+class EstimatorError(ControllerError):
+    """An estimator's settings do not fit its sensors, its delay or the controller's model."""
+
+
 class TrajectoryError(FlexJointError):
     """A reference trajectory is invalid or leaves the reachable set."""
 
@@ -174,6 +178,7 @@ __all__ = [
     "ControllerError",
     "DivergenceError",
     "DriveError",
+    "EstimatorError",
     "FileWriteError",
     "FlexJointError",
     "GainError",

@@ -87,6 +87,9 @@ def loop_reason(
             return "sensors need flexjoint._native_sensors in the native loop; it is not built"
         if plant.layout.mixed or constant:
             return "sensors on an arm with rigid joints or under a ConstantTorque run in Python"
+    estimator = getattr(controller, "estimator", None)
+    if estimator is not None:
+        return f"the {estimator.name} estimator runs in Python only (no compiled estimation stage)"
     if not constant and (not isinstance(controller, ComposedController) or not controller.native):
         return f"{type(controller).__name__} does not run a compiled step"
     patched = [f"Plant.{m}" for m, f in _PLANT_METHODS.items() if _replaced(plant, m, f)]

@@ -172,6 +172,7 @@ def simulate(
             raise SimulationError(f"bound of {name!r} must be > 0, got {bound!r}")
         limits[name] = value
 
+    estimation = getattr(controller, "check_sensors", lambda s: None)(sensors)  # its delay
     python_reason = choose(plant, controller, loop, on_tick, integrator, sensors)
     n, k = plant.n, plant.kappa
     x, projected = checked_start(plant, x, start_tolerance, project_start)
@@ -214,6 +215,7 @@ def simulate(
         "bounds": limits,
         "loop": "python" if python_reason else "native",
         **({"loop_reason": python_reason} if python_reason else {}),
+        **({"estimator": estimation} if estimation else {}),
         "flexjoint_version": __version__,
         **losses_metadata(plant.robot),  # friction and torque limits (docs/friction.md)
     }

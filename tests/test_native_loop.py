@@ -250,7 +250,7 @@ def test_friction_and_a_torque_limit_run_in_the_native_loop_as_in_python() -> No
 def test_sensors_run_in_the_native_loop_as_in_python(name: str, duration: float) -> None:
     # the kernel runs its own copy of the compiled pipeline on the same truth (lambda'
     # included): the same readings reach the controller, the same meas_* are logged
-    native, python = _pair(name, duration)
+    native, python = _pair(name, duration, {"estimator": "none"})  # the raw readings
     assert native.metadata["sensors"]["backend"] == "native"
     assert np.any(native.signals["meas_q"] != native.signals["q"])  # the sensors do act
     _same(native, python)

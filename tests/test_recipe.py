@@ -339,6 +339,7 @@ def _constructions(path: Path) -> list[str]:
 CLASS_TESTS = {
     "test_controllers.py",
     "test_native_control_state.py",
+    "test_estimation.py",  # the controller refuses an estimator of another model
     "test_recipe.py",
     "test_stages.py",
 }

@@ -38,6 +38,7 @@ from typing import Any
 
 import numpy as np
 
+from ..estimation.binding import bind
 from ..exceptions import ControllerError, GainError
 from ..reduced import ConstrainedRobot
 from ..robot import FlexibleJointRobot
@@ -238,6 +239,7 @@ def two_stage(
     jet_step: float = 2e-4,
     backend: str = "auto",
     allow_unstable_gains: bool = False,
+    estimator: Any = None,
 ) -> TwoStageController:
     """The two-stage controller (Fig. 1) in one call: a motion stage feeding a torque stage.
 
@@ -274,6 +276,12 @@ def two_stage(
         ``tau_sd'``, ``tau_sd''`` by ``"difference"`` or ``"model"``; the control
         period [s]; the model-differencing step [s]; ``"auto"``, ``"native"`` or
         ``"python"``; build despite a failed Lemma 1 check.
+    estimator
+        The estimation stage between the sensors and the stages (docs/estimation.md):
+        a :class:`~flexjoint.estimation.settings.KalmanFilter` or
+        :class:`~flexjoint.estimation.settings.SavitzkyGolay` (bound here to the
+        controller's model), or ``"none"``/None (default): the stages read the
+        sensors directly, as without this option.
 
     Returns
     -------
@@ -298,6 +306,7 @@ def two_stage(
         )
     if derivatives not in DERIVATIVES:
         raise ControllerError(f"unknown derivatives={derivatives!r}; use one of {DERIVATIVES}")
+    est = bind(estimator, mine, period)  # before the gain design: bad settings fail fast
     ref = _reference(reference, mine)
     g = _gains(_designed(gains, ref, period, derivatives), mine)
     motion: ConstrainedMotionStage
@@ -324,6 +333,7 @@ def two_stage(
         jet_step=jet_step,
         allow_unstable_gains=allow_unstable_gains,
         backend=backend,
+        estimator=est,
     )
 
 

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..estimation.base import EstimatorState
 from ..exceptions import ControllerError
 
 
@@ -45,6 +46,9 @@ class ControllerState:
     tau_sd_dot_prev
         ``tau_sd'`` (n,) [N m/s] of the previous tick; None exactly when
         ``tau_sd_prev`` is None.
+    estimator
+        The state of the controller's estimation stage (docs/estimation.md), or
+        None for a controller that reads its sensors directly.
 
     Raises
     ------
@@ -57,9 +61,15 @@ class ControllerState:
     P_hat: np.ndarray | None = None
     tau_sd_prev: np.ndarray | None = None
     tau_sd_dot_prev: np.ndarray | None = None
+    estimator: EstimatorState | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "z", _frozen(self.z, "z"))
+        if self.estimator is not None and not isinstance(self.estimator, EstimatorState):
+            raise ControllerError(
+                f"controller state estimator must be an EstimatorState or None, got "
+                f"{type(self.estimator).__name__}"
+            )
         if self.P_hat is not None:
             object.__setattr__(self, "P_hat", _frozen(self.P_hat, "P_hat"))
         if (self.tau_sd_prev is None) != (self.tau_sd_dot_prev is None):
@@ -97,6 +107,7 @@ class ControllerState:
         put(state, "P_hat", P_hat)
         put(state, "tau_sd_prev", tau_sd_prev)
         put(state, "tau_sd_dot_prev", tau_sd_dot_prev)
+        put(state, "estimator", None)
         return state
 
     @property

@@ -1,6 +1,6 @@
 """The two-stage controller: a motion stage feeding a torque stage (Fig. 1).
 
-The torque stage needs ``tau_sd'`` and ``tau_sd''``. Two honest sources (docs/signals.md):
+The torque stage needs ``tau_sd'`` and ``tau_sd''``. Honest sources (docs/signals.md):
 
 * ``"difference"`` (default): backward differences of ``tau_sd`` across control
   ticks (what a plain digital controller does; lags by about one period, but
@@ -13,6 +13,11 @@ The torque stage needs ``tau_sd'`` and ``tau_sd''``. Two honest sources (docs/si
   ``s = -h, 0, +h`` and differenced (central, error O(h^2)). Exact when the
   model is right; with a wrong model the predicted ``q''`` is not zero at rest,
   which biases the equilibrium (see docs/results.md).
+* ``"model-backward"``: the same chain rule, ``tau_sd(t + s)`` at ``s = 0, -h, -2h``
+  (one-sided, error O(h) in ``tau_sd''``), so that it never looks past the tick:
+  at the ends of a reference that is only C^2 there (erratum 6) the central jet
+  straddles the jump of ``q_d'''`` and puts ``jump / h`` into ``tau_sd''``. Meant for
+  the estimated signals of an estimator (docs/estimation.md).
 
 ``backend`` picks the Python step or the compiled one
 (:mod:`~flexjoint.controllers.native_step`), which reproduces it to rounding
@@ -25,10 +30,13 @@ tests/test_native_control.py). Both are functions ``(measurement, state) ->
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from .. import native
-from ..exceptions import ControllerError, GainError
+from ..estimation.base import Estimator
+from ..exceptions import ControllerError, EstimatorError, GainError
 from ..measurement import Measurement
 from .base import ControlOutput
 from .composed import ComposedController
@@ -38,7 +46,9 @@ from .sampled import reference_configurations
 from .stages import MotionStage, TorqueStage
 from .state import ControllerState
 
-DERIVATIVES: tuple[str, ...] = ("model", "difference")
+DERIVATIVES: tuple[str, ...] = ("model", "difference", "model-backward")
+#: The estimated signals a controller with an estimator logs, as ``est_<name>``.
+ESTIMATED: tuple[str, ...] = ("q", "dq", "tau_s", "dtau_s", "lam", "dlam")
 
 
 class TwoStageController(ComposedController):
@@ -65,6 +75,11 @@ class TwoStageController(ComposedController):
         ``"native"`` (or :class:`~flexjoint.native.NativeUnavailableError`) or
         ``"python"``. :attr:`native` says which runs; the native copy of the
         stages is taken at :meth:`reset`.
+    estimator
+        The estimation stage between the sensors and the stages
+        (:class:`~flexjoint.estimation.base.Estimator`, bound to this controller's
+        model; docs/estimation.md), or None: the stages read the sensors directly.
+        With one the step runs in Python.
     """
 
     def __init__(
@@ -77,6 +92,7 @@ class TwoStageController(ComposedController):
         jet_step: float = 2e-4,
         allow_unstable_gains: bool = False,
         backend: str = "auto",
+        estimator: Estimator | None = None,
     ) -> None:
         if derivatives not in DERIVATIVES:
             raise ControllerError(f"unknown derivatives={derivatives!r}; use one of {DERIVATIVES}")
@@ -96,12 +112,13 @@ class TwoStageController(ComposedController):
                 f"the motion stage's model has the rigid joints {list(motion.robot.rigid_joints)}"
                 f", the torque stage's {list(torque.robot.rigid_joints)}; give both one model"
             )
-        if motion.robot.has_rigid and derivatives == "model":
+        if motion.robot.has_rigid and derivatives != "difference":
             raise ControllerError(
-                f"derivatives='model' needs the spring torque of every joint, but joints "
+                f"derivatives={derivatives!r} needs the spring torque of every joint, but joints "
                 f"{list(motion.robot.rigid_joints)} are rigid (a rigid joint whose spring torque "
                 "a controller asks for); use derivatives='difference'"
             )
+        _check_estimator(estimator, motion)
         self.gain_check: GainCheck = check_gains(
             motion.gains,
             torque.joint_gains(),
@@ -121,15 +138,34 @@ class TwoStageController(ComposedController):
         self.derivatives = derivatives
         self.jet_step = float(jet_step)
         self.backend = backend
-        use = native.resolve_backend(
-            backend, native_reason(motion, torque, derivatives), "TwoStageController"
-        )
+        self.estimator = estimator
+        reason = native_reason(motion, torque, derivatives)
+        if estimator is not None:
+            reason = (
+                f"the {estimator.name} estimator runs in Python only (the compiled step and "
+                "the native loop have no estimation stage yet)"
+            )
+        use = native.resolve_backend(backend, reason, "TwoStageController")
         self._native = NativeStep(motion, torque, self.period) if use else None
         self.reset()
 
     def reset(self) -> None:  # noqa: D102
         self.torque.reset()
         self._restart()
+        if self.estimator is not None:
+            self._state = self._state.replace(estimator=self.estimator.initial())
+
+    def check_sensors(self, sensors: Any) -> dict[str, Any] | None:
+        """The estimator's settings for the run log, after checking it was built for ``sensors``.
+
+        None without an estimator. Raises
+        :class:`~flexjoint.exceptions.EstimatorError` when ``sensors`` (None: exact
+        signals) delay the readings by ticks the estimator was not told about.
+        """
+        if self.estimator is None:
+            return None
+        self.estimator.check_sensors(sensors)
+        return self.estimator.metadata()
 
     # ---------------------------------------------------------------- parts
     def _model_derivatives(
@@ -161,6 +197,9 @@ class TwoStageController(ComposedController):
             Ps = None if P is None or P_rate is None else P + s * P_rate
             return motion.desired_torque(m.t + s, qs, vs, zs, Ps).tau_sd
 
+        if self.derivatives == "model-backward":  # s = 0, -h, -2h: never past the tick
+            f_1, f_2 = at(-h), at(-2 * h)
+            return (3 * tau_sd - 4 * f_1 + f_2) / (2 * h), (tau_sd - 2 * f_1 + f_2) / (h * h)
         f_p, f_m = at(h), at(-h)
         return (f_p - f_m) / (2 * h), (f_p - 2 * tau_sd + f_m) / (h * h)
 
@@ -178,8 +217,19 @@ class TwoStageController(ComposedController):
     def _step_python(
         self, measurement: Measurement, state: ControllerState
     ) -> tuple[ControlOutput, ControllerState]:
-        """One tick in Python: ``tau_sd`` of (17)/(25), then ``u`` of (20)/(28) (the reference)."""
+        """One tick in Python: ``tau_sd`` of (17)/(25), then ``u`` of (20)/(28) (the reference).
+
+        With an estimator, the stages read its estimates instead of the readings.
+        """
         m = measurement
+        est = self.estimator
+        if est is not None:
+            if state.estimator is None:
+                raise ControllerError(
+                    "this controller has an estimator but the state has no estimator state; "
+                    "start from controller.state after reset()"
+                )
+            m, est_state = est.estimate(measurement, state.estimator)
         motion = self.motion
         P = state.P_hat
         terms = motion.desired_torque(m.t, m.q, m.dq, state.z, P)
@@ -192,7 +242,7 @@ class TwoStageController(ComposedController):
             tau = m.tau_s
         ddq = motion.link_acceleration(m.q, m.dq, tau, P, terms)
         P_rate = motion.parameter_rate(m.t, terms)
-        if self.derivatives == "model":
+        if self.derivatives != "difference":
             d1, d2 = self._model_derivatives(m, state, ddq, terms.tau_sd, terms.lam_d, P_rate)
         else:
             d1, d2 = self._difference_derivatives(terms.tau_sd, state)
@@ -208,7 +258,30 @@ class TwoStageController(ComposedController):
             extras["P_hat"] = P.copy()
         new = motion.advance(state, self.period, m.lam, terms, P_rate)
         new = new.replace(tau_sd_prev=terms.tau_sd, tau_sd_dot_prev=d1)
+        if est is not None:
+            extras.update({f"est_{name}": getattr(m, name).copy() for name in ESTIMATED})
+            new = new.replace(estimator=est.sent(est_state, u))
         return ControlOutput(u, terms.tau_sd, None, terms.lam_d, extras), new
 
 
-__all__ = ["DERIVATIVES", "TwoStageController"]
+def _check_estimator(estimator: Estimator | None, motion: MotionStage) -> None:
+    """Refuse an estimator that is not one, or one bound to a model of other joints."""
+    if estimator is None:
+        return
+    if not isinstance(estimator, Estimator):
+        raise EstimatorError(
+            f"estimator must be a flexjoint.estimation.Estimator (two_stage(..., estimator=...) "
+            f"builds one from its settings) or None, got {type(estimator).__name__}"
+        )
+    system = motion.system
+    names = tuple(motion.robot.joint_names)
+    theirs = getattr(estimator, "joint_names", names)
+    if (estimator.n, estimator.kappa) != (system.n, system.kappa) or theirs != names:
+        raise EstimatorError(
+            f"the estimator's model has joints {list(theirs)} and {estimator.kappa} constraint "
+            f"rows, the controller's {list(names)} and {system.kappa}: bind the estimator to "
+            "the controller's model (two_stage(..., estimator=settings) does)"
+        )
+
+
+__all__ = ["DERIVATIVES", "ESTIMATED", "TwoStageController"]

@@ -109,6 +109,7 @@ SCENARIOS: dict[str, Scenario] = {
             "",
             lambda **o: build_iris("known", **o),
             iris_sensors,
+            "kalman",
         ),
         Scenario(
             "iris-adaptive-robust-sensors",
@@ -117,6 +118,8 @@ SCENARIOS: dict[str, Scenario] = {
             "",
             lambda **o: build_iris("adaptive-robust", **o),
             iris_sensors,
+            "kalman",
+            (("acceleration_noise", 2.0), ("torque_noise", 0.5)),  # its model is wrong
         ),
         Scenario(
             "panda-table",
@@ -139,6 +142,7 @@ SCENARIOS: dict[str, Scenario] = {
             "",
             lambda **o: build_panda(False, **o),
             panda_sensors,
+            "kalman",
         ),
         Scenario(
             "ur5-rigid-wrist",

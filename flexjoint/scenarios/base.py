@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from ..controllers.base import Controller
+from ..estimation.settings import settings_for
 from ..exceptions import ScenarioError
 from ..plant import Plant
 from ..runlog import RunLog
@@ -64,6 +65,10 @@ class Built:
         )
 
 
+#: ``derivatives`` of a scenario's controller with an estimator (docs/estimation.md).
+ESTIMATED_DERIVATIVES = "model-backward"
+
+
 @dataclass(frozen=True)
 class Scenario:
     """A named scenario.
@@ -83,6 +88,12 @@ class Scenario:
     sensors
         ``sensors(seed)`` gives the controller's sensors (docs/sensors.md), or None
         (the exact A1 signals of the paper).
+    estimator
+        The estimation stage between them and the controller (a name of
+        :data:`~flexjoint.estimation.ESTIMATORS`, docs/estimation.md).
+    estimator_options
+        ``(field, value)`` pairs of that estimator's settings (e.g. the process
+        noise of a filter whose model is wrong on purpose).
     """
 
     name: str
@@ -91,6 +102,8 @@ class Scenario:
     figure: str
     builder: Builder
     sensors: Callable[[int], Sensors] | None = None
+    estimator: str = "none"
+    estimator_options: tuple[tuple[str, Any], ...] = ()
 
     def build(self, duration: float | None = None, **options: Any) -> Built:
         """Build fresh objects (``duration`` overrides the default).
@@ -100,11 +113,21 @@ class Scenario:
         for the adaptive ones, ``adaptation_gain`` and ``base`` (base parameters);
         Panda scenarios take ``derivatives``. Every scenario takes ``backend``
         (``"auto"``, ``"native"`` or ``"python"``) for its plant and controller;
-        a scenario with sensors takes ``seed`` (of the sensor noise, default 0).
+        a scenario with sensors takes ``seed`` (of the sensor noise, default 0) and
+        ``estimator`` (a name of :data:`~flexjoint.estimation.ESTIMATORS`, default
+        :attr:`estimator`), built with default settings for its sensors; with one,
+        ``derivatives`` defaults to :data:`ESTIMATED_DERIVATIVES`.
         """
         seed = options.pop("seed", 0)
         if seed != 0 and self.sensors is None:
             raise ScenarioError(f"scenario {self.name!r} has no sensors: it takes no seed")
+        sensors = None if self.sensors is None else self.sensors(seed)
+        name = options.pop("estimator", self.estimator)
+        own = dict(self.estimator_options) if name == self.estimator else {}
+        chosen = settings_for(name, sensors, **own)
+        if chosen is not None:  # tau_sd', tau_sd'' by the chain rule along the estimates
+            options["estimator"] = chosen
+            options.setdefault("derivatives", ESTIMATED_DERIVATIVES)
         try:
             plant, controller, x0, meta = self.builder(**options)
         except TypeError as exc:
@@ -122,8 +145,7 @@ class Scenario:
             "figure": self.figure,
             **meta,
         }
-        sensors = None if self.sensors is None else self.sensors(seed)
         return Built(plant, controller, x0, T, meta, sensors)
 
 
-__all__ = ["Builder", "Built", "Scenario"]
+__all__ = ["ESTIMATED_DERIVATIVES", "Builder", "Built", "Scenario"]

@@ -16,6 +16,7 @@ from ..controllers.base import Controller
 from ..controllers.recipe import Adaptation, Robust, rigid_baseline, two_stage
 from ..controllers.reference import ConstrainedReference
 from ..controllers.torque import default_rho
+from ..exceptions import ScenarioError
 from ..loading import load_iris
 from ..plant import Plant
 from ..reduced import ConstrainedRobot
@@ -91,6 +92,7 @@ def build_iris(
     backend: str = "auto",
     model_error: ModelError | None = None,
     gains: Mapping[str, Any] | None = None,
+    estimator: Any = None,
 ) -> tuple[Plant, Controller, np.ndarray, dict[str, Any]]:
     """Plant, controller, x0 and metadata of the scenario ``iris-<kind>`` (see :data:`IRIS_KINDS`).
 
@@ -100,6 +102,7 @@ def build_iris(
     model of every kind (the known kinds too); ``gains`` overrides entries of
     :data:`~flexjoint.scenarios.constants.IRIS_GAINS` (``K_lD``, ``Lambda_l``,
     ``k_I``, ``K_tD``, ``Lambda_t``; scalars broadcast). None: the scenario's own.
+    ``estimator`` is the two-stage controller's (``two_stage(..., estimator=...)``).
     """
     truth = iris_system()
     plant = Plant(truth, backend=backend)
@@ -121,6 +124,8 @@ def build_iris(
     }
     controller: Controller
     if kind in ("rigid-link", "rigid-rotor"):
+        if estimator not in (None, "none"):
+            raise ScenarioError(f"iris-{kind} is the rigid baseline: it has no estimation stage")
         feedback = "link" if kind == "rigid-link" else "rotor"
         controller = rigid_baseline(model, ref, gain_set, feedback=feedback, backend=backend)
     elif kind.startswith("adaptive"):
@@ -137,9 +142,12 @@ def build_iris(
             robust=Robust(law, rho=rho),
             derivatives=derivatives,
             backend=backend,
+            estimator=estimator,
         )
     else:
-        controller = two_stage(model, ref, gain_set, derivatives=derivatives, backend=backend)
+        controller = two_stage(
+            model, ref, gain_set, derivatives=derivatives, backend=backend, estimator=estimator
+        )
     meta["true_parameters"] = truth.robot.inertial_parameters()
     return plant, controller, x0, meta
 

@@ -80,6 +80,7 @@ def build_panda(
     backend: str = "auto",
     model_error: ModelError | None = None,
     gains: Mapping[str, Any] | None = None,
+    estimator: Any = None,
 ) -> tuple[Plant, Controller, np.ndarray, dict[str, Any]]:
     """Plant, controller, x0 and metadata of ``panda-table`` (or ``panda-table-adaptive``).
 
@@ -87,7 +88,8 @@ def build_panda(
     controller adaptive + robust; the controller comes from
     :mod:`~flexjoint.controllers.recipe`. ``model_error`` (a
     :class:`~flexjoint.scenarios.model_error.ModelError`) replaces the wrong model
-    (known scenario too); ``gains`` (all five keys) replaces the designed gains.
+    (known scenario too); ``gains`` (all five keys) replaces the designed gains;
+    ``estimator`` is the controller's (``two_stage(..., estimator=...)``).
     """
     truth, centre_start = panda_table()
     plant = Plant(truth, backend=backend)
@@ -109,6 +111,7 @@ def build_panda(
         robust=Robust() if adaptive else None,
         derivatives=derivatives,
         backend=backend,
+        estimator=estimator,
     )
     meta = {
         "gains": ARM_GAINS if gains is None else dict(gains),
