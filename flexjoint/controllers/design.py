@@ -27,56 +27,32 @@ from typing import Any
 import numpy as np
 
 from ..exceptions import ControllerError, GainError
+from ..plant import Plant
 from ..reduced import ConstrainedRobot
-from .gains import Gains, check_gains
-from .loops import (
-    LoopJoint,
-    effective_inertia,
-    joint_loop_matrix,
-    loop_joints,
-    radius,
-    rigid_rate,
-    torque_loop_radius,
+from .design_search import (
+    LEMMA_SPARE,
+    factors,
+    joint_stable,
+    motion_rates,
+    torque_gains,
+    torque_rate,
 )
+from .gains import Gains, check_gains
+from .loops import LoopJoint, effective_inertia, loop_joints, rigid_rate
 from .motion import ConstrainedMotionStage
 from .reference import ConstrainedReference
-from .sampled import sampled_margin
+from .sampled_split import PlantPart, split_margin
 from .torque import JointTorqueStage
 from .two_stage import DERIVATIVES, TwoStageController
 
-#: The rates tried, as multiples of 1/T (a geometric grid, refined by bisection).
-_GRID = np.geomspace(1e-4, 3.0, 32)
-#: Lemma 1 is met with this factor to spare: K_lD >= spare / (4 Lambda_t^2 K_tD).
-_LEMMA_SPARE = 1.5
 #: A torque rate is taken if its motion loop is at least this fraction of the fastest.
 _NEAR = 0.8
-#: Torque-loop rates tried, as fractions of the fastest one the margin allows.
-_TORQUE_FRACTIONS = tuple(np.geomspace(1.0, 0.01, 14))
-
-
-def _largest(stable: Any, T: float) -> float:
-    """Largest rate omega [1/s] on the grid (then bisected) with ``stable(omega)``; 0 if none."""
-    good = 0.0
-    bad = None
-    for x in _GRID:
-        if stable(x / T):
-            good = x / T
-        else:
-            bad = x / T
-            break
-    if good == 0.0:
-        return 0.0
-    if bad is None:
-        return good
-    for _ in range(16):
-        mid = 0.5 * (good + bad)
-        good, bad = (mid, bad) if stable(mid) else (good, mid)
-    return good
 
 
 def _torque_gains(omega: float, I_ts: float, B_ts: float) -> tuple[float, float]:
     """``(K_tD, Lambda_t)`` with both torque-loop poles at ``-omega`` (K_tD kept > 0)."""
-    return max(omega * I_ts - B_ts, 0.1 * omega * I_ts), omega
+    k, lam = torque_gains(np.array(omega), I_ts, B_ts)
+    return float(k), float(lam)
 
 
 def _configurations(
@@ -171,12 +147,7 @@ def design_gains(
     for j in map(int, np.flatnonzero(robot.flexible)):  # rigid joints: after the loop
         d = loops[j][0]
         I_ts, B_ts = d.I_m / d.K_s, d.B_m / d.K_s
-
-        def torque_ok(w: float, d: LoopJoint = d, I_ts: float = I_ts, B_ts: float = B_ts) -> bool:
-            k, lam = _torque_gains(w, I_ts, B_ts)
-            return all(torque_loop_radius(d, f * k, f * lam, T) < 1.0 for f in _factors(m))
-
-        w_t = _largest(torque_ok, T)
+        w_t = torque_rate(d, T, m)
         if w_t == 0.0:
             raise GainError(
                 f"no stable torque loop for joint {names[j]!r} at T = {T:g} s with margin {m:g} "
@@ -185,17 +156,7 @@ def design_gains(
         if np.isinf(d.a):
             K_tD[j], Lam_t[j] = _torque_gains(w_t, I_ts, B_ts)
             continue
-        tried = []  # (omega_l, omega_t) for each torque rate
-        for f in _TORQUE_FRACTIONS:
-            kt, lt = _torque_gains(f * w_t, I_ts, B_ts)
-            k_min = _LEMMA_SPARE / (4.0 * lt * lt * kt)  # Lemma 1: K_lD > 1/(4 Lambda_t^2 K_tD)
-
-            def joint_ok(
-                w: float, ds: Any = loops[j], kt: float = kt, lt: float = lt, k0: float = k_min
-            ) -> bool:
-                return _joint_ok(ds, (max(w * ds[0].a, k0), w, kt, lt), T, derivatives, m)
-
-            tried.append((min(_largest(joint_ok, T), cap), f * w_t))
+        tried = [(min(w, cap), wt) for w, wt in motion_rates(loops[j], w_t, T, derivatives, m)]
         # the fastest torque loop whose motion loop is within _NEAR of the fastest one
         top = max(w for w, _ in tried)
         best = next((w, wt) for w, wt in tried if w >= _NEAR * top)
@@ -207,7 +168,7 @@ def design_gains(
                 f"{m:g} (effective inertia {a[j]:.3g} kg m^2): shorten the period"
             )
     # a rigid joint: its motion loop alone (docs/rigid_joints.md)
-    omega_l[~robot.flexible & np.isfinite(a)] = min(rigid_rate(T, _factors(m)), cap)
+    omega_l[~robot.flexible & np.isfinite(a)] = min(rigid_rate(T, factors(m)), cap)
     moving = np.isfinite(a)
     w_slow = float(omega_l[moving].min())
     omega_l[~moving] = w_slow
@@ -215,7 +176,7 @@ def design_gains(
     K_lD[~moving] = w_slow * np.diag(robot.mass_matrix(Q[0]))[~moving]
     K_lD /= _coupling(system, Q, K_lD, omega_l)
     # Lemma 1: Lambda_t^2 K_tD > 1 / (4 K_lD); raise K_lD where needed (with some to spare)
-    K_lD = np.maximum(K_lD, np.where(robot.flexible, _LEMMA_SPARE / (4 * Lam_t**2 * K_tD), 0))
+    K_lD = np.maximum(K_lD, np.where(robot.flexible, LEMMA_SPARE / (4 * Lam_t**2 * K_tD), 0))
     for j in map(int, np.flatnonzero(moving & robot.flexible)):
         if not _joint_ok(loops[j], (K_lD[j], omega_l[j], K_tD[j], Lam_t[j]), T, derivatives, m):
             raise GainError(
@@ -246,24 +207,11 @@ def design_gains(
     return gains
 
 
-def _factors(m: float) -> tuple[float, ...]:
-    """The gain factors a loop must be stable at: 1, sqrt(m) and m.
-
-    Stability need not be monotonic in the gains when a link mode lies near the
-    Nyquist rate.
-    """
-    return (1.0, float(np.sqrt(m)), m)
-
-
 def _joint_ok(
     ds: tuple[LoopJoint, ...], g: tuple[float, ...], T: float, derivatives: str, m: float
 ) -> bool:
     """True when each loop of ``ds`` (one per link damping) is stable at ``g`` times each factor."""
-    return all(
-        radius(joint_loop_matrix(d, (f * g[0], f * g[1], f * g[2], f * g[3]), T, derivatives)) < 1.0
-        for f in _factors(m)
-        for d in ds
-    )
+    return bool(joint_stable(ds, np.array(g, dtype=float), T, derivatives, m))
 
 
 def _positive(value: Any, name: str) -> float:
@@ -330,12 +278,18 @@ def _worst(
     T: float,
     m: float,
     derivatives: str,
+    parts: list[PlantPart],
 ) -> tuple[float, set[int]]:
-    """Largest whole-loop radius over the points and the factors, and the joints unstable."""
+    """Largest whole-loop radius over the points and the factors, and the joints unstable.
+
+    ``parts``: the plant's side of the loop at the points (:class:`~.sampled_split.PlantPart`),
+    shared by every gain set tried (the whole loop's radius as
+    :func:`~.sampled.sampled_margin` gives it, by the chain rule).
+    """
     worst, joints = 0.0, set()
-    for f in _factors(m):
+    for f in factors(m):
         c = _controller(system, reference, _lowered(g, f, f), T, derivatives)
-        sm = sampled_margin(c, times=_times(reference))
+        sm = split_margin(c, parts)
         worst = max(worst, sm.radius)
         joints |= set(sm.joints[sm.radii >= 1.0].tolist())
     return worst, joints
@@ -356,7 +310,10 @@ def _verified(
     all motion gains (x0.8), whichever lowers the largest radius most.
     """
     g = gains
-    worst, joints = _worst(system, reference, g, T, m, derivatives)
+    plant = Plant(system)
+    first = _controller(system, reference, g, T, derivatives)
+    parts = [PlantPart(first, plant, t) for t in _times(reference)]
+    worst, joints = _worst(system, reference, g, T, m, derivatives, parts)
     for _ in range(16):
         if worst < 1.0:
             return g
@@ -364,7 +321,7 @@ def _verified(
         torque[sorted(joints)] = 0.8
         faster = np.where(torque < 1.0, 1.25, 1.0)
         tries = [_lowered(g, 1.0, torque), _lowered(g, 0.8, np.ones(g.n)), _lowered(g, 1.0, faster)]
-        results = [_worst(system, reference, t, T, m, derivatives) for t in tries]
+        results = [_worst(system, reference, t, T, m, derivatives, parts) for t in tries]
         k = int(np.argmin([r[0] for r in results]))
         g, (worst, joints) = tries[k], results[k]
     raise ControllerError(
