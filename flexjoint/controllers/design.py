@@ -211,7 +211,7 @@ def _joint_ok(
     ds: tuple[LoopJoint, ...], g: tuple[float, ...], T: float, derivatives: str, m: float
 ) -> bool:
     """True when each loop of ``ds`` (one per link damping) is stable at ``g`` times each factor."""
-    return bool(joint_stable(ds, np.array(g, dtype=float), T, derivatives, m))
+    return bool(joint_stable(ds, np.array([g], dtype=float), T, derivatives, m)[0])
 
 
 def _positive(value: Any, name: str) -> float:

@@ -24,7 +24,7 @@ from .loops import LoopJoint
 GRID = np.geomspace(1e-4, 3.0, 32)
 #: Bisection steps after the grid, and how many are evaluated in one batch.
 BISECTIONS = 16
-LEVELS = 2
+LEVELS = 1
 #: Grid rates evaluated in one batch (the grid stops at the first unstable rate).
 GRID_CHUNK = 4
 #: Lemma 1 is met with this factor to spare: K_lD >= spare / (4 Lambda_t^2 K_tD).
@@ -114,9 +114,18 @@ def torque_rate(d: LoopJoint, T: float, m: float) -> float:
 def joint_stable(
     ds: tuple[LoopJoint, ...], gains: np.ndarray, T: float, derivatives: str, m: float
 ) -> np.ndarray:
-    """Whether each joint loop of ``gains`` (..., 4) is stable at every factor and damping."""
-    G = np.asarray(gains, dtype=float)[..., None, :] * np.array(factors(m))[:, None]
-    return np.all([np.all(loop_radii(d, G, T, derivatives) < 1.0, axis=-1) for d in ds], axis=0)
+    """Whether each joint loop of ``gains`` (..., 4) is stable at every factor and damping.
+
+    The largest factor first: a loop it leaves unstable is not tried at the others.
+    """
+    G = np.asarray(gains, dtype=float)
+    ok = np.ones(G.shape[:-1], dtype=bool)
+    for f in factors(m)[::-1]:
+        for d in ds:
+            idx = np.nonzero(ok)
+            if idx[0].size:
+                ok[idx] = loop_radii(d, G[idx] * f, T, derivatives) < 1.0
+    return ok
 
 
 def motion_rates(
