@@ -29,6 +29,7 @@ import numpy as np
 from ..exceptions import ControllerError, GainError
 from ..plant import Plant
 from ..reduced import ConstrainedRobot
+from .design_cache import design_key, lookup, store
 from .design_search import (
     LEMMA_SPARE,
     factors,
@@ -87,6 +88,7 @@ def design_gains(
     max_rate: float | None = None,
     samples: int = 11,
     verify: bool = True,
+    cache: bool = True,
 ) -> Gains:
     """Motion and torque gains per joint for this arm, its drives and the control period.
 
@@ -115,6 +117,11 @@ def design_gains(
     verify
         With a reference: check the whole loop (:func:`~.sampled.sampled_margin`) with the
         gains times 1, sqrt(``margin``) and ``margin``, and lower the gains until it is stable.
+    cache
+        Reuse the gains designed before for the same system, configurations, reference,
+        period and options (in memory, and on disk in the folder of
+        :func:`~.design_cache.set_cache_folder` / ``FLEXJOINT_CACHE``; the key covers all
+        the design reads, :mod:`~.design_cache`), and keep these.
 
     Returns
     -------
@@ -138,6 +145,32 @@ def design_gains(
         raise GainError(f"unknown derivatives={derivatives!r}; use one of {DERIVATIVES}")
     cap = np.inf if max_rate is None else _positive(max_rate, "max_rate [1/s]")
     Q = _configurations(system, reference, q, int(samples))
+    key = None
+    if cache:
+        times: Any = _times(reference) if verify and reference is not None else []
+        options = {"period": T, "margin": m, "derivatives": derivatives, "max_rate": cap,
+                   "verify": bool(verify) and reference is not None}  # fmt: skip
+        key = design_key(system, Q, reference if verify else None, times, options)
+        kept = lookup(key, system.n, system.kappa)
+        if kept is not None:
+            return kept
+    gains = _design(system, Q, reference, T, m, derivatives, cap, verify)
+    if key is not None:
+        store(key, gains)
+    return gains
+
+
+def _design(
+    system: ConstrainedRobot,
+    Q: np.ndarray,
+    reference: ConstrainedReference | None,
+    T: float,
+    m: float,
+    derivatives: str,
+    cap: float,
+    verify: bool,
+) -> Gains:
+    """The design of :func:`design_gains` (validated arguments, no cache)."""
     robot = system.robot
     names = list(robot.joint_names)
     a = effective_inertia(system, Q)
