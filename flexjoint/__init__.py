@@ -50,6 +50,7 @@ from .controllers.recipe import Adaptation, Robust, own_model, rigid_baseline, t
 from .drives import Drives, JointDrive
 from .exceptions import (
     AmbiguousNameError,
+    AssumptionWarning,
     ConstraintError,
     ControllerError,
     DivergenceError,
@@ -123,6 +124,7 @@ def __getattr__(name: str) -> Any:
 
 __all__ = [
     "Adaptation",
+    "AssumptionWarning",
     "AdaptiveMotionStage",
     "AmbiguousNameError",
     "CirclePath",

@@ -79,7 +79,13 @@ def with_extras(drive: Any, entry: Mapping[str, object], where: str, gear_ratio:
                 "<transmission> reduction for it); add gear_ratio or give torque_limit"
             )
         motor = check_torque_limit(entry["motor_torque_limit"], f"{where}: motor")
-        ratio = float(gear_ratio)  # type: ignore[arg-type]
+        try:
+            ratio = float(gear_ratio)  # type: ignore[arg-type]
+        except (TypeError, ValueError):
+            raise DriveError(
+                f"{where} has motor_torque_limit and gear ratio {gear_ratio!r}, not a number; "
+                "add gear_ratio = <number> to the table or give torque_limit"
+            ) from None
         changes["torque_limit"] = None if motor is None else motor * ratio
     return replace(drive, **changes) if changes else drive
 

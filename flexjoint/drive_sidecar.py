@@ -34,7 +34,7 @@ def entry_drive(
     entry: object,
     where: str,
     formula: str,
-    gear_ratios: Mapping[str, float],
+    gear_ratios: Mapping[str, float | str],
     drive_type: Any,
 ) -> Any:
     """The drive of joint ``name`` from its sidecar table ``entry``.

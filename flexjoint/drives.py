@@ -305,7 +305,7 @@ class Drives:
 
     # ------------------------------------------------------------------ I/O
     @classmethod
-    def load(cls, path: str | Path, gear_ratios: Mapping[str, float] | None = None) -> Drives:
+    def load(cls, path: str | Path, gear_ratios: Mapping[str, float | str] | None = None) -> Drives:
         """Read a drive sidecar file (TOML).
 
         The file has an optional top-level ``formula`` (``"gamma^2"`` or ``"paper"``)
@@ -332,7 +332,7 @@ class Drives:
         cls,
         data: Mapping[str, object],
         where: str = "drive table",
-        gear_ratios: Mapping[str, float] | None = None,
+        gear_ratios: Mapping[str, float | str] | None = None,
     ) -> Drives:
         """Build from the parsed sidecar structure (see :meth:`load`).
 

@@ -168,8 +168,18 @@ class SchedulerError(SweepError):
     """The Dask scheduler of a sweep cannot be reached (nothing was written)."""
 
 
+class AssumptionWarning(UserWarning):
+    """flexjoint assumed what the input did not say, or left out what it does not use.
+
+    Generic drives for a URDF without any, an inertia moved to the nearest physical
+    one, a missing mesh drawn as a box, URDF content not used by the run. The message
+    names what was assumed and how to say it instead. Not an error: nothing is refused.
+    """
+
+
 __all__ = [
     "AmbiguousNameError",
+    "AssumptionWarning",
     "ConstraintError",
     "ControllerError",
     "DivergenceError",

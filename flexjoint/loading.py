@@ -2,70 +2,43 @@
 
 URDF text is checked before Pinocchio sees it (well-formed XML, positive link
 masses) so that errors are readable; Pinocchio's own ``ValueError`` is turned
-into a :class:`~flexjoint.exceptions.RobotModelError`. Drives come from a
-sidecar ``<urdf stem>.drives.toml`` next to the URDF, from ``drives=``, or
-(for arms without either) from :func:`~flexjoint.robot.default_drive` when
-``default_drives=True``. Continuous joints become revolute joints whose
-coordinate is the angle (:func:`~flexjoint.joints.revolute_model`) before any
-joint is locked; example-robot-data grippers are locked by default
-(:mod:`flexjoint.example_robots`, docs/arms_loading.md).
+into a :class:`~flexjoint.exceptions.RobotModelError`; every physical violation
+of the masses and inertias comes in one error, or is repaired with
+``repair_inertia=True`` (:mod:`flexjoint.inertia`). Drives come from ``drives=``,
+from a sidecar ``<urdf stem>.drives.toml`` next to the URDF, or (for arms without
+either) from the generic drives scaled to the arm (:mod:`flexjoint.generic_drives`),
+with an :class:`~flexjoint.exceptions.AssumptionWarning` saying so. URDF content a
+load does not use never refuses it (:mod:`flexjoint.urdf_content`). Continuous
+joints become revolute joints whose coordinate is the angle
+(:func:`~flexjoint.joints.revolute_model`) before any joint is locked;
+example-robot-data grippers are locked by default (:mod:`flexjoint.example_robots`,
+docs/arms_loading.md).
 """
 
 from __future__ import annotations
 
 import io
+import warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping, Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
-from .drives import Drives, JointDrive
+from .drive_choice import DriveSpec, resolve_drives
+from .drives import Drives
 from .example_robots import DEFAULT_LOCKS, default_locks
-from .exceptions import DriveError, RobotModelError, UnknownNameError
+from .exceptions import AssumptionWarning, DriveError, RobotModelError, UnknownNameError
+from .generic_drives import DEFAULT_PERIOD
+from .inertia import InertiaRepair
 from .joints import reduced_model, revolute_model
-from .robot import FlexibleJointRobot, default_drive
+from .robot import FlexibleJointRobot
 from .sources import RobotSource, data_path, example_robot_urdf
+from .urdf_content import transmission_ratios, unused_content, warn_unused
 from .validation import check_model, check_urdf_tree, pinocchio_stderr
-
-#: Drives as given to the loaders: every joint's drive, one drive for all joints,
-#: a mapping joint -> drive, a drive table (TOML) path, or None (sidecar / defaults).
-DriveSpec = Drives | JointDrive | Mapping[str, JointDrive] | str | Path | None
-
-#: How to pass drives, for error messages.
-DRIVES_HOW = (
-    "pass drives=Drives(...), one JointDrive(inertia=..., damping=..., stiffness=...) for "
-    "every joint, a mapping {joint: JointDrive}, or the path of a drive table (.drives.toml)"
-)
-
-
-def _transmission_ratios(root: ET.Element) -> dict[str, float]:
-    """Gear ratios by joint from ``<transmission>`` elements (ROS 1 formats).
-
-    Reads ``<actuator><mechanicalReduction>`` and the older form with
-    ``<mechanicalReduction>`` directly under ``<transmission>``. (yourdfpy 0.0.56
-    does not parse transmissions at all, so this is done here.)
-    """
-    ratios: dict[str, float] = {}
-    for tr in root.findall("transmission"):
-        node = tr.find("actuator/mechanicalReduction")
-        if node is None:
-            node = tr.find("mechanicalReduction")
-        if node is None or not (node.text or "").strip():
-            continue
-        try:
-            reduction = float((node.text or "").strip())
-        except ValueError:
-            raise RobotModelError(
-                f"transmission {tr.get('name')!r} has mechanicalReduction {node.text!r}; "
-                "it must be a number: fix the URDF"
-            ) from None
-        for joint in tr.findall("joint"):
-            if joint.get("name"):
-                ratios[str(joint.get("name"))] = reduction
-    return ratios
 
 
 def _yourdfpy_errors(text: str) -> list[str]:
@@ -85,17 +58,22 @@ def _yourdfpy_errors(text: str) -> list[str]:
         return []
 
 
-def _check_urdf_text(
-    text: str, where: str, locked: Sequence[str] = ()
-) -> tuple[str, dict[str, float]]:
-    """Check well-formedness and link masses; return robot name and transmission ratios."""
+def parse_urdf(text: str, where: str) -> ET.Element:
+    """The ``<robot>`` element of URDF text, or a :class:`RobotModelError` saying why not."""
     try:
         root = ET.fromstring(text)
     except ET.ParseError as exc:
         raise RobotModelError(f"{where} is not well-formed XML ({exc}); fix the URDF") from None
     if root.tag != "robot":
         raise RobotModelError(f"{where}: the root element is <{root.tag}>, a URDF needs <robot>")
-    check_urdf_tree(root, where, locked)  # loops, mimic joints, impossible inertias, names
+    return root
+
+
+def _check_urdf_text(
+    root: ET.Element, where: str, locked: Sequence[str], repair_inertia: bool
+) -> list[InertiaRepair]:
+    """Check the tree and link masses (repairing inertias on request); return the repairs."""
+    repairs = check_urdf_tree(root, where, locked, repair_inertia)  # loops, mimic, inertias
     for link in root.findall("link"):
         mass = link.find("inertial/mass")
         if mass is None:
@@ -109,35 +87,7 @@ def _check_urdf_text(
                 f"{where}: link {link.get('name')!r} has mass {mass.get('value')!r}; "
                 "masses must be >= 0 and every moving body needs a positive total mass"
             )
-    return str(root.get("name", "robot")), _transmission_ratios(root)
-
-
-def _resolve_drives(
-    drives: DriveSpec,
-    joint_names: Sequence[str],
-    sidecar: Path | None,
-    gear_ratios: Mapping[str, float],
-    default_drives: bool,
-) -> Drives:
-    if isinstance(drives, Drives):
-        return drives
-    if isinstance(drives, JointDrive):
-        return Drives.uniform(joint_names, drives)
-    if isinstance(drives, Mapping):
-        return Drives.of(drives)
-    if isinstance(drives, (str, Path)):
-        return Drives.load(drives, gear_ratios=gear_ratios)
-    if drives is not None:
-        raise DriveError(f"drives={drives!r} is a {type(drives).__name__}; {DRIVES_HOW}")
-    if sidecar is not None and sidecar.exists():
-        return Drives.load(sidecar, gear_ratios=gear_ratios)
-    if default_drives:
-        return Drives.uniform(joint_names, default_drive())
-    where = f" and no drive table {str(sidecar)!r} next to the URDF" if sidecar is not None else ""
-    raise DriveError(
-        f"no drives given for joints {list(joint_names)}{where}: {DRIVES_HOW}, or "
-        "default_drives=True for generic ones"
-    )
+    return repairs
 
 
 def _lock(
@@ -168,8 +118,10 @@ def load_urdf(
     locked_joints: Sequence[str] = (),
     lock_configuration: np.ndarray | None = None,
     package_dirs: Sequence[str] = (),
-    default_drives: bool = False,
+    default_drives: bool | None = None,
     name: str | None = None,
+    repair_inertia: bool = False,
+    period: float = DEFAULT_PERIOD,
 ) -> FlexibleJointRobot:
     """Load a URDF (a path, or the URDF text itself) into a flexible-joint robot.
 
@@ -185,11 +137,30 @@ def load_urdf(
         Joints to remove, fixed at ``lock_configuration`` (the q of every joint
         of the URDF, continuous joints as angles [rad]; neutral if None).
     package_dirs
-        Folders searched for ``package://`` meshes (visuals only).
+        Folders searched for ``package://`` meshes (visuals only), after the URDF's
+        folder and its ancestors and ``ROS_PACKAGE_PATH`` (:mod:`flexjoint.mesh_paths`).
     default_drives
-        Use :func:`default_drive` on every joint when no drives are found.
+        When no drives are given and there is no sidecar: ``None`` (default) uses
+        the generic drives scaled to the arm (:func:`~flexjoint.generic_drives.generic_drives`)
+        and says so in an :class:`~flexjoint.exceptions.AssumptionWarning`; ``True``
+        the same without the warning; ``False`` refuses (a :class:`DriveError`).
     name
         Display name (default: the URDF's robot name).
+    repair_inertia
+        Replace each link inertia that no body can have by the nearest physical one
+        (:func:`~flexjoint.inertia.nearest_physical_inertia`), with an
+        :class:`~flexjoint.exceptions.AssumptionWarning` saying per link how far it
+        moved; without it every violation is refused in one :class:`RobotModelError`.
+    period
+        The control period [s] the generic drives' spring modes are kept below the
+        Nyquist rate of (only for generic drives).
+
+    Warns
+    -----
+    AssumptionWarning
+        Generic drives (unless ``default_drives=True``), repaired inertias, and URDF
+        content this load does not use (transmissions without a drive table,
+        ``<gazebo>``, unknown tags), each in one warning.
     """
     text: str
     path: Path | None = None
@@ -208,12 +179,21 @@ def load_urdf(
     else:
         text = str(urdf)
         where = "URDF string"
-    robot_name, ratios = _check_urdf_text(text, where, locked_joints)
+    root = parse_urdf(text, where)
+    repairs = _check_urdf_text(root, where, locked_joints, repair_inertia)
+    built_text = ET.tostring(root, encoding="unicode") if repairs else text
+    if repairs:
+        warnings.warn(
+            f"{where}: inertias repaired (nearest physical tensor, Frobenius norm): "
+            + "; ".join(r.describe() for r in repairs),
+            AssumptionWarning,
+            stacklevel=2,
+        )
     try:
         with pinocchio_stderr() as printed:  # Pinocchio's reason is on C++ stderr
-            model = pin.buildModelFromXML(text)
+            model = pin.buildModelFromXML(built_text)
     except (ValueError, RuntimeError) as exc:
-        details = [t for t in printed if t] + _yourdfpy_errors(text)
+        details = [t for t in printed if t] + _yourdfpy_errors(built_text)
         hint = f" ({'; '.join(details)})" if details else ""
         raise RobotModelError(
             f"{where}: Pinocchio cannot build it: {exc}{hint}; fix the URDF"
@@ -225,16 +205,23 @@ def load_urdf(
     model, q_ref = _lock(model, locked_joints, lock_configuration)
     check_model(model, where)
     sidecar = path.with_name(path.stem + ".drives.toml") if path is not None else None
-    resolved = _resolve_drives(drives, list(model.names[1:]), sidecar, ratios, default_drives)
+    ratios = transmission_ratios(root)
+    resolved, origin = resolve_drives(drives, model, sidecar, ratios, default_drives, period)
+    warn_unused(where, unused_content(root, drives_from_table=origin.startswith("table:")))
     source = RobotSource(
         kind="urdf-file" if path is not None else "urdf-string",
         location=str(path.resolve()) if path is not None else text,
         locked_joints=tuple(locked_joints),
         package_dirs=tuple(package_dirs),
         lock_configuration=tuple(float(x) for x in q_ref),
+        repair_inertia=bool(repairs),
+        drives_origin=origin,
+        drives_period=float(period),
     )
     try:
-        return FlexibleJointRobot(model, resolved, name=name or robot_name, source=source)
+        return FlexibleJointRobot(
+            model, resolved, name=name or str(root.get("name", "robot")), source=source
+        )
     except DriveError as exc:  # joints missing from, or unknown to, a drive file: name it
         table = drives if isinstance(drives, (str, Path)) else sidecar if drives is None else None
         if table is None or not Path(table).exists():
@@ -258,7 +245,7 @@ def load_iris(formula: str = "paper") -> FlexibleJointRobot:
     data["formula"] = formula
     drives = Drives.from_dict(data, where=str(sidecar))
     robot = load_urdf(data_path("iris.urdf"), drives, name="iris")
-    robot.source = RobotSource(kind="iris", location=formula)
+    robot.source = RobotSource(kind="iris", location=formula, drives_origin=f"table:{sidecar}")
     return robot
 
 
@@ -327,21 +314,24 @@ def load_example_robot(
     """
     urdf_path, package_dirs = example_robot_urdf(name)
     locks = _example_locks(name, locked_joints, lock, unlock)
-    robot = load_urdf(
-        urdf_path,
-        drives,
-        locked_joints=locks,
-        lock_configuration=lock_configuration,
-        package_dirs=package_dirs,
-        default_drives=drives is None,
-        name=name,
-    )
-    robot.source = RobotSource(
+    with warnings.catch_warnings():  # a curated file: its gazebo tags are not news
+        warnings.filterwarnings("ignore", "URDF file .* not used by flexjoint", AssumptionWarning)
+        robot = load_urdf(
+            urdf_path,
+            drives,
+            locked_joints=locks,
+            lock_configuration=lock_configuration,
+            package_dirs=package_dirs,
+            default_drives=drives is None,
+            name=name,
+        )
+    assert robot.source is not None
+    robot.source = replace(
+        robot.source,
         kind="example-robot-data",
         location=name,
         locked_joints=locks,
         package_dirs=package_dirs,
-        lock_configuration=robot.source.lock_configuration if robot.source else (),
     )
     return robot
 
@@ -366,6 +356,8 @@ def load_robot(
             lock_configuration=q_lock,
             package_dirs=src.package_dirs,
             default_drives=drives is None,
+            repair_inertia=src.repair_inertia,
+            period=src.drives_period,
         )
     raise RobotModelError(f"unknown robot source kind {src.kind!r}")
 

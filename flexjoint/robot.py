@@ -406,6 +406,10 @@ __all__ = ["FlexibleJointRobot", "RobotSource", "default_drive"]
 def default_drive() -> JointDrive:
     """A generic drive for arms without a sidecar (documented defaults).
 
-    ``I_m = 0.05 kg m^2``, ``B_m = 0.5 N m s/rad``, ``K_s = 5000 N m/rad``.
+    ``I_m = 0.05 kg m^2``, ``B_m = 0.5 N m s/rad``, ``K_s = 5000 N m/rad``
+    (:data:`flexjoint.generic_drives.GENERIC`; arms without drives get it scaled to
+    the arm, :func:`flexjoint.generic_drives.generic_drives`).
     """
-    return JointDrive(inertia=0.05, damping=0.5, stiffness=5000.0)
+    from .generic_drives import GENERIC
+
+    return GENERIC

@@ -40,6 +40,14 @@ class RobotSource:
     lock_configuration
         Full-model configuration (nq,) [rad or m] the locked joints are fixed at
         (empty: neutral).
+    repair_inertia
+        Whether unphysical link inertias were replaced by the nearest physical ones.
+    drives_origin
+        Where the drives came from: ``"given"`` (in code), ``"table:PATH"`` (a drive
+        table or sidecar), ``"generic"`` (:mod:`flexjoint.generic_drives`); empty if
+        not recorded.
+    drives_period
+        The control period [s] generic drives were scaled for.
     """
 
     kind: str
@@ -47,6 +55,9 @@ class RobotSource:
     locked_joints: tuple[str, ...] = ()
     package_dirs: tuple[str, ...] = ()
     lock_configuration: tuple[float, ...] = ()
+    repair_inertia: bool = False
+    drives_origin: str = ""
+    drives_period: float = 1e-3
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready dictionary."""
@@ -56,6 +67,9 @@ class RobotSource:
             "locked_joints": list(self.locked_joints),
             "package_dirs": list(self.package_dirs),
             "lock_configuration": list(self.lock_configuration),
+            "repair_inertia": self.repair_inertia,
+            "drives_origin": self.drives_origin,
+            "drives_period": self.drives_period,
         }
 
     @classmethod
@@ -68,6 +82,9 @@ class RobotSource:
                 locked_joints=tuple(data.get("locked_joints", ())),
                 package_dirs=tuple(data.get("package_dirs", ())),
                 lock_configuration=tuple(float(x) for x in data.get("lock_configuration", ())),
+                repair_inertia=bool(data.get("repair_inertia", False)),
+                drives_origin=str(data.get("drives_origin", "")),
+                drives_period=float(data.get("drives_period", 1e-3)),
             )
         except (KeyError, TypeError, ValueError, AttributeError) as exc:
             raise RobotModelError(

@@ -3,11 +3,11 @@
 :func:`check_urdf_tree` reads the URDF XML before Pinocchio does and names the
 link or joint at fault: duplicate names, missing parent/child links, kinematic
 loops (a link with two parents, or no root), mimic joints (not supported),
-masses and inertias that no body can have (negative mass; an inertia tensor that
-is not positive semi-definite or violates the triangle inequality
-``I_a + I_b >= I_c`` of its principal moments), non-finite numbers, a zero joint
-axis and non-positive transmission reductions. A zero inertia tensor with a
-positive mass (a point mass) is accepted.
+masses and inertias that no body can have (:mod:`flexjoint.inertia`: negative mass;
+an inertia tensor that is not positive semi-definite or violates the triangle
+inequality ``I_a + I_b >= I_c`` of its principal moments; every such violation of
+every link in one error, or repaired on request), non-finite numbers and a zero
+joint axis. A zero inertia tensor with a positive mass (a point mass) is accepted.
 
 :func:`check_model` checks the Pinocchio model after joints are locked (at least
 one moving joint; every body's inertia physical). :func:`pinocchio_stderr`
@@ -32,17 +32,10 @@ import numpy as np
 import pinocchio as pin
 
 from .exceptions import AmbiguousNameError, ConstraintError, RobotModelError, UnknownNameError
+from .inertia import InertiaRepair, check_inertias, inertia_problem
 
 #: URDF joint types; the 1-dof ones flexjoint can drive are revolute and prismatic.
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
-#: Relative tolerance of the inertia checks (eigenvalues, triangle inequality).
-INERTIA_RTOL = 1e-9
-#: Absolute tolerance of the inertia checks [kg m^2] (rounding in URDF files).
-INERTIA_ATOL = 1e-12
-
-
-def _inertia_tol(eig: np.ndarray) -> float:
-    return INERTIA_RTOL * float(np.max(np.abs(eig))) + INERTIA_ATOL
 
 
 def _numbers(text: str | None, count: int, what: str, where: str) -> list[float]:
@@ -66,53 +59,6 @@ def _check_origin(parent: ET.Element, what: str, where: str) -> None:
         for attr in ("xyz", "rpy"):
             if origin.get(attr) is not None:
                 _numbers(origin.get(attr), 3, f"{what} {attr}", where)
-
-
-def _check_inertial(link: ET.Element, where: str) -> None:
-    """Mass >= 0 and a physical inertia tensor (PSD, triangle inequality) for one link."""
-    name = link.get("name")
-    inertial = link.find("inertial")
-    if inertial is None:
-        return
-    mass_el = inertial.find("mass")
-    if mass_el is not None:
-        raw = mass_el.get("value")
-        try:
-            mass = float(raw or "nan")
-        except ValueError:
-            mass = math.nan
-        if not mass >= 0 or not math.isfinite(mass):
-            raise RobotModelError(
-                f"{where}: link {name!r} has mass {raw!r}; masses must be >= 0 [kg] and "
-                "finite, and every moving body needs a positive total mass"
-            )
-    _check_origin(inertial, f"link {name!r} inertial origin", where)
-    el = inertial.find("inertia")
-    if el is None:
-        return
-    keys = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
-    v = {k: _numbers(el.get(k, "0"), 1, f"link {name!r} inertia {k}", where)[0] for k in keys}
-    inertia = np.array(
-        [
-            [v["ixx"], v["ixy"], v["ixz"]],
-            [v["ixy"], v["iyy"], v["iyz"]],
-            [v["ixz"], v["iyz"], v["izz"]],
-        ]
-    )
-    eig = np.linalg.eigvalsh(inertia)
-    tol = _inertia_tol(eig)
-    if eig[0] < -tol:
-        raise RobotModelError(
-            f"{where}: link {name!r} has an inertia tensor that is not positive semi-definite "
-            f"(principal moments {np.round(eig, 9).tolist()} [kg m^2], one negative; "
-            f"ixx={v['ixx']:g}, iyy={v['iyy']:g}, izz={v['izz']:g}); no body has it: fix the URDF"
-        )
-    if eig[0] + eig[1] < eig[2] - tol:
-        raise RobotModelError(
-            f"{where}: link {name!r} violates the triangle inequality of inertia: principal "
-            f"moments {np.round(eig, 9).tolist()} [kg m^2] have {eig[0]:.6g} + {eig[1]:.6g} < "
-            f"{eig[2]:.6g}; no body has it: fix the URDF"
-        )
 
 
 def _check_joint(
@@ -153,7 +99,9 @@ def _check_joint(
     return name, ends[0], ends[1]
 
 
-def check_urdf_tree(root: ET.Element, where: str, locked: Sequence[str] = ()) -> None:
+def check_urdf_tree(
+    root: ET.Element, where: str, locked: Sequence[str] = (), repair_inertia: bool = False
+) -> list[InertiaRepair]:
     """Refuse URDF content that no physical serial robot has, naming the link or joint.
 
     Parameters
@@ -164,11 +112,20 @@ def check_urdf_tree(root: ET.Element, where: str, locked: Sequence[str] = ()) ->
         How to name the source in messages (e.g. ``"URDF file 'arm.urdf'"``).
     locked
         Joints that will be locked (a locked mimic joint is accepted).
+    repair_inertia
+        Replace unphysical inertia tensors (in ``root``) by the nearest physical ones
+        (:func:`~flexjoint.inertia.check_inertias`) instead of refusing them.
+
+    Returns
+    -------
+    list of InertiaRepair
+        The links whose inertia was repaired.
 
     Raises
     ------
     RobotModelError
-        See the module docstring for what is checked.
+        See the module docstring for what is checked; every physical violation of
+        the masses and inertias in one error.
     """
     names = [link.get("name") for link in root.findall("link")]
     if any(not n for n in names):
@@ -225,9 +182,12 @@ def check_urdf_tree(root: ET.Element, where: str, locked: Sequence[str] = ()) ->
         name = todo.pop()
         still.add(name)
         todo.extend(fixed.get(name, []))
-    for element in root.findall("link"):
-        if element.get("name") not in still:
-            _check_inertial(element, where)
+    moving = [element for element in root.findall("link") if element.get("name") not in still]
+    for element in moving:
+        inertial = element.find("inertial")
+        if inertial is not None:
+            _check_origin(inertial, f"link {element.get('name')!r} inertial origin", where)
+    return check_inertias(moving, where, repair=repair_inertia)
 
 
 def check_model(model: pin.Model, where: str) -> None:
@@ -252,14 +212,11 @@ def check_model(model: pin.Model, where: str) -> None:
             "flexjoint needs at least one revolute or prismatic joint"
         )
     for jid in range(1, model.njoints):
-        inertia = model.inertias[jid]
-        eig = np.linalg.eigvalsh(np.asarray(inertia.inertia))
-        tol = _inertia_tol(eig)
-        if eig[0] < -tol or eig[0] + eig[1] < eig[2] - tol:
+        problem = inertia_problem(np.asarray(model.inertias[jid].inertia))
+        if problem is not None:
             raise RobotModelError(
-                f"{where}: the body moved by joint {model.names[jid]!r} has principal moments "
-                f"{np.round(eig, 9).tolist()} [kg m^2], which no body has (negative, or "
-                "violating the triangle inequality): fix its <inertial> elements"
+                f"{where}: the body moved by joint {model.names[jid]!r} has {problem}, which "
+                "no body has: fix its <inertial> elements"
             )
 
 

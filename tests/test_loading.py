@@ -1,3 +1,5 @@
+import warnings
+
 import numpy as np
 import pytest
 from hostile_fixtures import two_link_urdf
@@ -77,8 +79,17 @@ def test_old_style_transmission_and_bad_reduction(tmp_path):
     (tmp_path / "old.drives.toml").write_text(sidecar)
     assert fj.load_urdf(urdf).rotor_inertia[1] == pytest.approx(25.0**2 * 1e-5)
     urdf.write_text(two_link_urdf(extra=old.replace(">25<", ">lots<")))
-    with pytest.raises(fj.RobotModelError, match="'t2' has mechanicalReduction 'lots'"):
+    # refused where the sidecar uses it (j2 has motor_inertia and no gear_ratio) ...
+    with pytest.raises(fj.DriveError, match="j2.gear_ratio must be a number.*lots.*'t2'"):
         fj.load_urdf(urdf)
+    # ... and never where nothing reads it
+    (tmp_path / "old.drives.toml").write_text(
+        sidecar.replace("motor_inertia = 1e-5", "inertia = 1")
+    )
+    assert fj.load_urdf(urdf).rotor_inertia[1] == 1.0
+    (tmp_path / "old.drives.toml").unlink()
+    with pytest.warns(fj.AssumptionWarning, match="1 <transmission> element \\(t2;"):
+        fj.load_urdf(urdf, default_drives=True)
 
 
 def test_missing_urdf_file(tmp_path):
@@ -121,10 +132,17 @@ def test_joint_without_drive():
 
 
 def test_no_drives_at_all():
+    """One rule: generic drives, said in a warning unless asked for; refused on request."""
     with pytest.raises(fj.DriveError, match="default_drives=True"):
-        fj.load_urdf(two_link_urdf())
-    robot = fj.load_urdf(two_link_urdf(), default_drives=True)
+        fj.load_urdf(two_link_urdf(), default_drives=False)
+    with pytest.warns(fj.AssumptionWarning, match="generic on all 2 joints"):
+        robot = fj.load_urdf(two_link_urdf())
     assert robot.drives["j1"] == default_drive()
+    assert robot.source is not None and robot.source.drives_origin == "generic"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        again = fj.load_urdf(two_link_urdf(), default_drives=True)
+    assert again.drives == robot.drives
 
 
 def test_lock_unknown_joint():

@@ -148,4 +148,4 @@ def test_drives_of_the_wrong_kind_say_how_to_pass_them() -> None:
     assert ".drives.toml" in text and "looked for" not in text
     urdf = fj.loading.example_robot_urdf("ur5")[0]
     with pytest.raises(fj.DriveError, match="no drives given for joints.*pass drives=Drives"):
-        load_urdf(urdf)
+        load_urdf(urdf, default_drives=False)

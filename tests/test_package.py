@@ -84,7 +84,9 @@ def test_every_exception_derives_from_flexjointerror():
     ]
     assert len(classes) == len(exceptions.__all__)
     for cls in classes:
-        if issubclass(cls, Exception):
+        if issubclass(cls, Warning):  # warnings are not errors: one class, a UserWarning
+            assert cls is exceptions.AssumptionWarning and issubclass(cls, UserWarning)
+        elif issubclass(cls, Exception):
             assert issubclass(cls, fj.FlexJointError), cls
     # the one exception that is not an Exception: Ctrl-C must not be swallowed by `except Exception`
     others = [cls for cls in classes if not issubclass(cls, Exception)]

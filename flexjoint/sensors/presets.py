@@ -70,17 +70,17 @@ def urdf_gear_ratios(path: str | Path, joint_names: tuple[str, ...]) -> tuple[fl
     """
     import xml.etree.ElementTree as ET
 
-    from ..loading import _transmission_ratios
+    from ..urdf_content import transmission_ratios
 
     try:
         root = ET.fromstring(Path(path).read_text(encoding="utf-8"))
     except (OSError, ET.ParseError) as exc:
         raise SensorError(f"cannot read gear ratios from {str(path)!r}: {exc}") from None
-    ratios = _transmission_ratios(root)
-    missing = [name for name in joint_names if name not in ratios]
+    ratios = transmission_ratios(root)
+    missing = [name for name in joint_names if not isinstance(ratios.get(name), float)]
     if missing:
         raise SensorError(
-            f"{str(path)!r} has no <transmission> reduction for joints {missing}; pass "
+            f"{str(path)!r} has no numeric <transmission> reduction for joints {missing}; pass "
             "gear_ratio= to the motor encoder's Channel"
         )
     return tuple(float(ratios[name]) for name in joint_names)
