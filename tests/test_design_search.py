@@ -41,7 +41,7 @@ def sequential(stable, T: float) -> float:
 
 def batch_of(scalar_tests):
     def stable(rows, w):
-        return np.array([[scalar_tests[r](x) for x in row] for r, row in zip(rows, w)])
+        return np.array([[scalar_tests[r](x) for x in row] for r, row in zip(rows, w, strict=True)])
 
     return stable
 
@@ -51,10 +51,7 @@ def test_largest_is_the_sequential_search(T) -> None:
     rng = np.random.default_rng(3)
     limits = list(rng.uniform(0.0, 4.0, 10) / T) + [0.0, 1e9]  # none stable, all stable
     # not monotonic: stable below the limit except in a window
-    tests = [
-        lambda w, c=c, hole=0.37 * c: (w < c) and not (0.95 * hole < w < hole)
-        for c in limits
-    ]
+    tests = [lambda w, c=c, hole=0.37 * c: (w < c) and not (0.95 * hole < w < hole) for c in limits]
     got = largest(batch_of(tests), T, len(tests))
     want = [sequential(t, T) for t in tests]
     assert np.array_equal(got, want)
@@ -92,7 +89,7 @@ def test_joint_stable_needs_every_factor_and_damping() -> None:
     d0, d1 = LoopJoint(1e-2, 0.05, 0.5, 5000.0, 0.0), LoopJoint(1e-2, 0.05, 0.5, 5000.0, 3.0)
     g = np.array([[w * 1e-2, w, 1e-4, 100.0] for w in np.geomspace(10, 3000, 12)])
     both = joint_stable((d0, d1), g, 1e-3, "difference", 2.0)
-    for row, ok in zip(g, both):
+    for row, ok in zip(g, both, strict=True):
         radii = [
             radius(joint_loop_matrix(d, tuple(f * row), 1e-3, "difference"))
             for f in (1.0, np.sqrt(2.0), 2.0)

@@ -44,4 +44,6 @@ def test_batched_torque_loops_are_the_scalar_ones(drive) -> None:
     K = np.geomspace(1e-5, 1e-1, 9)
     L = np.geomspace(1.0, 3000.0, 9)
     r = torque_radii(drive, K, L, 1e-3)
-    assert np.array_equal(r, [torque_loop_radius(drive, k, lam, 1e-3) for k, lam in zip(K, L)])
+    assert np.array_equal(
+        r, [torque_loop_radius(drive, k, lam, 1e-3) for k, lam in zip(K, L, strict=True)]
+    )

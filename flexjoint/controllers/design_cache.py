@@ -45,7 +45,7 @@ _folder: list[Path | None] = [None]
 _stats = {"hits": 0, "misses": 0, "disk_hits": 0, "stale": 0}
 
 
-def _feed(h: Any, value: Any) -> None:
+def feed(h: Any, value: Any) -> None:
     """Feed ``value`` into the hash ``h``, exactly (arrays by their bytes, floats by repr)."""
     if isinstance(value, np.ndarray):
         a = np.ascontiguousarray(value)
@@ -55,15 +55,15 @@ def _feed(h: Any, value: Any) -> None:
         h.update(type(value).__qualname__.encode())
         for f in dataclasses.fields(value):
             h.update(f.name.encode())
-            _feed(h, getattr(value, f.name))
+            feed(h, getattr(value, f.name))
     elif isinstance(value, (list, tuple)):
         h.update(f"[{len(value)}".encode())
         for v in value:
-            _feed(h, v)
+            feed(h, v)
     elif isinstance(value, dict):
         for k in sorted(value):
             h.update(str(k).encode())
-            _feed(h, value[k])
+            feed(h, value[k])
     elif isinstance(value, (int, float, bool, str, type(None), np.generic)):
         h.update(repr(value).encode())
     else:  # a callable or another object: only equal to itself (never a wrong hit)
@@ -93,16 +93,16 @@ def design_key(system: Any, Q: np.ndarray, reference: Any, times: Any, options: 
     whole loop is checked at (the reference's desired motion and force there are fed).
     """
     h = hashlib.sha256(f"flexjoint {__version__} design_gains".encode())
-    _feed(h, robot_fingerprint(system.robot))
-    _feed(h, list(system.constraints))
-    _feed(h, [system.independent, system.dependent])
-    _feed(h, np.asarray(Q, dtype=float))
+    feed(h, robot_fingerprint(system.robot))
+    feed(h, list(system.constraints))
+    feed(h, [system.independent, system.dependent])
+    feed(h, np.asarray(Q, dtype=float))
     if reference is not None:
         ts = np.asarray(times, dtype=float)
-        _feed(h, [ts, [reference.motion(t) for t in ts], [reference.force(t) for t in ts]])
-        _feed(h, reference.full_configurations(ts))
+        feed(h, [ts, [reference.motion(t) for t in ts], [reference.force(t) for t in ts]])
+        feed(h, reference.full_configurations(ts))
         reference.reset()
-    _feed(h, options)
+    feed(h, options)
     return h.hexdigest()
 
 
@@ -212,6 +212,7 @@ __all__ = [
     "cache_folder",
     "clear_memory",
     "design_key",
+    "feed",
     "lookup",
     "robot_fingerprint",
     "set_cache_folder",

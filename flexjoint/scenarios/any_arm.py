@@ -23,8 +23,10 @@ from ..controllers.reference import ConstrainedReference
 from ..exceptions import ControllerError, RobotModelError, ScenarioError, UnknownNameError
 from ..loading import load_example_robot, load_urdf
 from ..plant import Plant
+from ..reduced import ConstrainedRobot
 from ..robot import FlexibleJointRobot
 from ..trajectories import Polynomial
+from .arm_cache import cached_arm, cached_start, keep_start, source_key, start_key
 from .arm_start import SPHERE_RADIUS, starts, surface_normal
 from .arm_tool import ToolChoice, pick_tool
 from .base import Built
@@ -176,14 +178,20 @@ def arm_scenario(
     T = float(duration) if isinstance(duration, (int, float)) else float("nan")
     if not (np.isfinite(T) and T > 0):
         raise ScenarioError(f"duration must be finite and > 0 [s], got {duration!r}")
-    arm = load_arm(robot)
+    if isinstance(robot, (str, Path)) and str(robot):  # loaded before: a copy of it
+        arm = cached_arm(source_key(robot), lambda: load_arm(robot))
+    else:
+        arm = load_arm(robot)
     rigid_names = rigid_joints(arm, rigid)
     arm = with_rigid(arm, rigid_names)
     choice: ToolChoice = pick_tool(arm, tool)
     lam = F if surface == "plane" else F / (2.0 * SPHERE_RADIUS)
     ramp = Polynomial([0.0], [lam], FORCE_RAMP, order=9)
-    rejected: list[str] = []
-    for start, system, motion in starts(arm, choice.frame, surface, T, q0):
+    key = start_key(arm, choice.frame, surface, T, q0, gains, period, derivatives)
+    kept = cached_start(key)
+    rejected: list[str] = [] if kept is None else list(kept[3])
+    tries = starts(arm, choice.frame, surface, T, q0) if kept is None else [_rebuilt(arm, kept)]
+    for start, system, motion in tries:
         reference = ConstrainedReference(system, motion, ramp, q_guess=start.q)
         try:
             controller = two_stage(
@@ -196,6 +204,7 @@ def arm_scenario(
             rejected.append(f"{start.name}: {' '.join(str(exc).split())}")
     else:
         raise ScenarioError(f"no start of {arm.name!r} has designed gains: {'; '.join(rejected)}")
+    keep_start(key, start, system.constraints[0], motion, rejected)
     plant = Plant(system, backend=backend)
     mg, tg = controller.motion.gains, controller.torque.gains
     meta: dict[str, Any] = {
@@ -230,6 +239,12 @@ def arm_scenario(
         "settle": round(SETTLE_FRACTION * T, 3),
     }
     return Built(plant, controller, plant.state(start.q), T, meta)
+
+
+def _rebuilt(arm: FlexibleJointRobot, kept: tuple[Any, ...]) -> tuple[Any, ...]:
+    """A kept start (:mod:`~.arm_cache`) with its system rebuilt on this copy of the arm."""
+    start, surface, motion = kept[:3]
+    return start, ConstrainedRobot(arm, surface, q_ref=start.q), motion
 
 
 def is_arm_source(value: str) -> bool:
