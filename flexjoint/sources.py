@@ -8,7 +8,7 @@ its source; that lives here, so the dependencies run one way:
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
@@ -124,26 +124,44 @@ def urdf_text(source: RobotSource) -> str:
     return source.location
 
 
-def build_visual_model(source: RobotSource) -> pin.GeometryModel:
-    """Visual geometry (meshes, shapes) of the robot loaded from ``source``.
+def urdf_folder(source: RobotSource) -> Path | None:
+    """The folder of the URDF a robot was loaded from (None for URDF text)."""
+    if source.kind == "iris":
+        return data_path("iris.urdf").parent
+    if source.kind == "example-robot-data":
+        return example_robot_urdf(source.location)[0].parent
+    if source.kind == "urdf-file":
+        return Path(source.location).parent
+    return None
 
-    It matches the robot's (reduced) model: joints in ``source.locked_joints`` are
+
+def build_visual_model(
+    source: RobotSource, package_dirs: Sequence[str] = (), kind: str = "visual"
+) -> pin.GeometryModel:
+    """Visual (or ``kind="collision"``) geometry of the robot loaded from ``source``.
+
+    Meshes are found by :func:`flexjoint.mesh_paths.resolve_meshes` (the URDF's
+    folder and its ancestors, ``ROS_PACKAGE_PATH``, then ``source.package_dirs`` and
+    ``package_dirs``); a missing one is drawn as a box, with a warning. The geometry
+    matches the robot's (reduced) model: joints in ``source.locked_joints`` are
     locked at ``source.lock_configuration`` as when the robot was loaded.
     """
+    from .mesh_paths import resolve_meshes
+
     text = urdf_text(source)
     full = revolute_model(pin.buildModelFromXML(text))  # continuous joints as angles
-    dirs = list(source.package_dirs)
+    dirs = [*source.package_dirs, *package_dirs]
+    name = "a URDF string" if source.kind == "urdf-string" else repr(source.location)
+    where = f"the {kind} meshes of {source.kind} robot {name}"
+    resolved, _ = resolve_meshes(text, urdf_folder(source), dirs, where)
+    geometry_type = pin.GeometryType.COLLISION if kind == "collision" else pin.GeometryType.VISUAL
     try:
         with pinocchio_stderr() as printed:  # Pinocchio says which mesh on C++ stderr
-            geom = pin.buildGeomFromUrdfString(
-                full, text, pin.GeometryType.VISUAL, package_dirs=dirs
-            )
+            geom = pin.buildGeomFromUrdfString(full, resolved, geometry_type, package_dirs=dirs)
     except (ValueError, RuntimeError, OSError) as exc:
         said = "".join(f"; {t}" for t in printed if t)
         raise RobotModelError(
-            f"the visuals of {source.kind} robot {source.location[:200]!r} cannot be built "
-            f"({exc}{said}); meshes are searched in package_dirs={dirs}: fix the mesh paths "
-            "in the URDF or pass package_dirs"
+            f"{where} cannot be built ({exc}{said}); fix the mesh files or their paths in the URDF"
         ) from None
     if source.locked_joints:
         ids = [full.getJointId(n) for n in source.locked_joints]
@@ -234,5 +252,6 @@ __all__ = [
     "build_visual_model",
     "data_path",
     "example_robot_urdf",
+    "urdf_folder",
     "urdf_text",
 ]

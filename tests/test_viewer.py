@@ -104,9 +104,9 @@ def test_arrow_length_follows_lambda_on_the_circle(
     np.testing.assert_allclose(T[:3, 3], X, atol=1e-12)  # the arrow starts at the tool
     expected = offline.force_scale * 2 * RADIUS * abs(lam)  # |2 (X - c) lambda|
     assert geo.arrow_length(T) == pytest.approx(max(expected, geo.MIN_ARROW), rel=1e-9)
-    if lam:
+    if lam:  # the force on the surface: minus the force (2 (X - c) lambda) on the tool
         direction = T[:3, 1] / np.linalg.norm(T[:3, 1])
-        np.testing.assert_allclose(direction, np.sign(lam) * X / np.linalg.norm(X), atol=1e-9)
+        np.testing.assert_allclose(direction, -np.sign(lam) * X / np.linalg.norm(X), atol=1e-9)
 
 
 def test_arrow_on_a_plane_is_normal_times_lambda() -> None:
@@ -114,10 +114,10 @@ def test_arrow_on_a_plane_is_normal_times_lambda() -> None:
     q0 = np.array([0.1, -0.6, 0.2, -2.2, 0.1, 1.7, 0.6])
     system = fj.ConstrainedRobot(robot, fj.Plane("panda_hand_tcp", (0, 0, 0.3), (0, 0, 1)))
     viewer = Viewer(system, server=False, force_scale=0.02, ghost=False)
-    viewer.display(q0, lam=np.array([-4.0]))
+    viewer.display(q0, lam=np.array([4.0]))  # the table pushes the tool up with 4 N ...
     T = matrix(viewer.window, FORCE)
     assert geo.arrow_length(T) == pytest.approx(0.08)
-    np.testing.assert_allclose(T[:3, 1] / 0.08, [0, 0, -1], atol=1e-12)
+    np.testing.assert_allclose(T[:3, 1] / 0.08, [0, 0, -1], atol=1e-12)  # ... drawn into it
     slab = viewer.window.decoded("/meshcat/flexjoint/constraints/0", "object")
     assert slab["object"]["geometries"][0]["type"] == "BoxGeometry"
 

@@ -6,6 +6,7 @@ and imported without meshcat.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -19,6 +20,41 @@ from ..exceptions import ViewerError
 CAMERA_FOV = 75.0
 #: Smallest drawn arrow length [m] (a zero-length transform is singular).
 MIN_ARROW = 1e-6
+#: An automatic force arrow is this fraction of the arm's reach long at the reference force.
+ARROW_REACH = 0.25
+#: The reference force of an automatic arrow when the run's largest force is not known [N].
+REFERENCE_FORCE = 10.0
+
+
+def check_force_scale(force_scale: object) -> None:
+    """Refuse a ``force_scale`` that is not None or a finite number > 0 [m/N]."""
+    if force_scale is None:
+        return
+    ok = isinstance(force_scale, (int, float, np.floating)) and not isinstance(force_scale, bool)
+    value = float(force_scale) if ok else math.nan  # type: ignore[arg-type]
+    if not (math.isfinite(value) and value > 0):
+        raise ViewerError(
+            f"force_scale must be finite and > 0 [m/N] (or None: scaled to the arm), got "
+            f"{force_scale!r}"
+        )
+
+
+def auto_force_scale(reach: float, largest_force: float = REFERENCE_FORCE) -> float:
+    """Arrow length per newton [m/N] that draws ``largest_force`` [N] at a quarter of the reach."""
+    force = largest_force if np.isfinite(largest_force) and largest_force > 0 else REFERENCE_FORCE
+    return ARROW_REACH * float(reach) / float(force)
+
+
+def reach_of(model: pin.Model, data: pin.Data, q0: np.ndarray) -> tuple[np.ndarray, float]:
+    """The first joint's origin and the farthest any frame gets from it [m] (>= 5 cm)."""
+    pin.forwardKinematics(model, data, q0)
+    base = data.oMi[min(1, model.njoints - 1)].translation.copy()
+    ids = range(len(model.frames))
+    best = 0.0
+    for q in [q0, *sample_configurations(model, 11, seed=1)]:
+        X = frame_positions(model, data, q, ids)
+        best = max(best, float(np.max(np.linalg.norm(X - base, axis=1))))
+    return base, max(best, 0.05)
 
 
 def constraint_from_description(desc: Mapping[str, Any]) -> Constraint | None:
@@ -284,10 +320,14 @@ def meshcat_camera_position(target: np.ndarray, position: np.ndarray) -> list[fl
 
 
 __all__ = [
+    "ARROW_REACH",
     "CAMERA_FOV",
+    "REFERENCE_FORCE",
     "arrow_length",
     "arrow_matrix",
+    "auto_force_scale",
     "camera_for",
+    "check_force_scale",
     "constraint_dims",
     "constraint_from_description",
     "force_vectors",
@@ -295,6 +335,7 @@ __all__ = [
     "meshcat_camera_position",
     "plane_of_motion",
     "plane_patch",
+    "reach_of",
     "rotation_from_axis",
     "sample_configurations",
     "sphere_outline",

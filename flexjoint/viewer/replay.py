@@ -11,16 +11,18 @@ Each mesh is stored in it once and large parts are compressed
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..exceptions import FlexJointError, ViewerError
+from ..exceptions import AssumptionWarning, FlexJointError, ViewerError
 from ..files import write_text
 from ..robot import FlexibleJointRobot
 from ..runlog import RunLog
+from . import _geometry as geo
 from .viewer import GHOST, ROOT, Viewer
 
 #: Scene node that holds the animation command (browsers ignore the path).
@@ -59,7 +61,11 @@ def _as_log(log: RunLog | str | Path) -> RunLog:
 
 
 def viewer_for_log(
-    log: RunLog | str | Path, *, robot: FlexibleJointRobot | None = None, **viewer_kwargs: Any
+    log: RunLog | str | Path,
+    *,
+    robot: FlexibleJointRobot | None = None,
+    repair_inertia: bool = False,
+    **viewer_kwargs: Any,
 ) -> Viewer:
     """A :class:`Viewer` of the robot and constraints recorded in a run log.
 
@@ -73,8 +79,12 @@ def viewer_for_log(
     robot
         Show this robot instead of rebuilding it from the log (e.g. the run's own
         robot object); its joints must be the log's.
+    repair_inertia
+        Rebuild the robot with its unphysical inertias repaired even if the run did
+        not record it (a URDF changed since; :func:`~flexjoint.loading.load_urdf`).
     **viewer_kwargs
-        Passed to :class:`Viewer` (``server``, ``port``, ``open_browser`` ...).
+        Passed to :class:`Viewer` (``server``, ``port``, ``open_browser``,
+        ``package_dirs``, ``force_scale`` ...).
 
     Raises
     ------
@@ -105,8 +115,12 @@ def viewer_for_log(
             f"the run log has no usable robot source (metadata 'robot' = {source!r}); record runs "
             "of robots loaded with load_iris/load_example_robot/load_urdf to replay them"
         )
+    if repair_inertia:
+        source = {**source, "repair_inertia": True}
     try:
-        robot = load_robot(source)
+        with warnings.catch_warnings():  # what the load assumed was said when the run ran
+            warnings.simplefilter("ignore", AssumptionWarning)
+            robot = load_robot(source)
     except FlexJointError as exc:
         raise ViewerError(
             f"cannot rebuild the run's robot from {dict(source)!r}: {exc}; is the URDF still there?"
@@ -188,6 +202,17 @@ def animate(
     t, q, qm, lam = log.t, log.q, log.qm, log.lam
     rows = _frame_rows(t, float(fps), float(speed))
     stride = max(1, len(t) // 4000)
+    if viewer.force_scale_auto:  # the run's largest force at a quarter of the reach
+        largest = max(
+            (
+                float(np.linalg.norm(f))
+                for r in rows
+                for f in viewer.forces(q[r], lam[r])
+                if f is not None
+            ),
+            default=0.0,
+        )
+        viewer.force_scale = geo.auto_force_scale(viewer.reach, largest)
     viewer.draw_surfaces(q[0])
     viewer.set_paths(viewer.path_points(q[::stride]), viewer.path_points(log.q_des[::stride]))
     viewer.fit_camera(q[rows[:: max(1, len(rows) // 50)]])

@@ -5,7 +5,8 @@ Scene tree (under meshcat's ``/meshcat``)::
     flexjoint/robot/visuals/<geometry>   the links at q_l (URDF visuals)
     flexjoint/ghost/visuals/<geometry>   translucent "rotor ghost" at q_m
     flexjoint/constraints/<i>            surface of constraint i
-    flexjoint/force/<i>                  contact-force arrow of constraint i
+    flexjoint/force/<i>                  contact-force arrow of constraint i (the
+                                         force on the surface, from the contact point)
     flexjoint/paths/actual_<k>, desired_<k>   end-effector paths of frame k
 
 The robot visuals are loaded by Pinocchio's ``MeshcatVisualizer``; their
@@ -26,8 +27,10 @@ import pinocchio as pin
 
 from ..constraints import Constraint, Sphere
 from ..exceptions import RobotModelError, ViewerError
+from ..mesh_paths import check_package_dirs
 from ..reduced import ConstrainedRobot
 from ..robot import FlexibleJointRobot
+from ..sources import build_visual_model
 from . import _geometry as geo
 from ._drawing import (
     ACTUAL_RGB,
@@ -85,7 +88,11 @@ class Viewer:
         (4 % of the reach, away from the default camera; ``ghost_offset`` [m])
         so that it does not flicker through the links it overlaps.
     force_scale
-        Arrow length per newton of contact force [m/N].
+        Arrow length per newton of contact force [m/N]; None (default): scaled to the
+        arm, a quarter of its reach for 10 N (:func:`~._geometry.auto_force_scale`; a
+        replay scales it to the run's largest force). The arrow is the force the tool
+        applies on the surface, drawn from the contact point into the surface (outside
+        the links; the surfaces are translucent).
     kappa
         Number of lambda columns (only needed for a user constraint read from a log).
     quiet
@@ -94,6 +101,9 @@ class Viewer:
         ``"full"``: the URDF's visual meshes; ``"low"``: simplified meshes in one
         colour per link (:func:`~flexjoint.viewer._meshes.low_detail`), for small
         HTML replays.
+    package_dirs
+        More folders to search for ``package://`` meshes (after the URDF's folder and
+        its ancestors and ``ROS_PACKAGE_PATH``; :mod:`flexjoint.mesh_paths`).
     """
 
     def __init__(
@@ -106,10 +116,11 @@ class Viewer:
         server: bool = True,
         ghost: bool = True,
         ghost_exaggeration: float = 1.0,
-        force_scale: float = 0.01,
+        force_scale: float | None = None,
         kappa: int | None = None,
         quiet: bool = False,
         detail: str = "full",
+        package_dirs: Sequence[str] = (),
     ) -> None:
         meshcat = _import_meshcat()
         if isinstance(system, ConstrainedRobot):
@@ -122,8 +133,7 @@ class Viewer:
                 "Viewer needs a ConstrainedRobot or FlexibleJointRobot, got "
                 f"{type(system).__name__}"
             )
-        if not (np.isfinite(force_scale) and force_scale > 0):
-            raise ViewerError(f"force_scale must be finite and > 0 [m/N], got {force_scale!r}")
+        geo.check_force_scale(force_scale)
         if not np.isfinite(ghost_exaggeration):
             raise ViewerError(f"ghost_exaggeration must be finite, got {ghost_exaggeration!r}")
         self.robot = robot
@@ -138,8 +148,8 @@ class Viewer:
         ]
         self.constraint_ids = [robot.frame_id(f) for f in self.constraint_frames]
         self.dims = geo.constraint_dims(self.constraints, kappa, descs)
-        self.detail = check_detail(detail)
-        self.force_scale = float(force_scale)
+        self.detail, self.package_dirs = check_detail(detail), check_package_dirs(package_dirs)
+        self.force_scale_auto, self.force_scale = force_scale is None, float(force_scale or 0)
         self.ghost_exaggeration = float(ghost_exaggeration)
         frames = list(dict.fromkeys(self.constraint_frames)) or [self.model.frames[-1].name]
         self.path_frames = frames
@@ -170,7 +180,9 @@ class Viewer:
 
     # ------------------------------------------------------------ building
     def _build(self, ghost: bool) -> None:
-        self.reach_center, self.reach = self._reach()
+        self.reach_center, self.reach = geo.reach_of(self.model, self.data, self.robot.neutral())
+        if self.force_scale_auto:
+            self.force_scale = geo.auto_force_scale(self.reach)
         plane = geo.plane_of_motion(self.model, self.path_ids[0]) if self.model.nv else None
         self.plane_normal = None if plane is None else plane[0]
         self.plane_offset = 0.0 if plane is None else plane[1]
@@ -184,7 +196,9 @@ class Viewer:
         self.set_camera(target, position)
         self.vis[ROOT].delete()
         try:
-            full = self.robot.visual_model()
+            if self.robot.source is None:
+                raise RobotModelError("it has no source to read visuals from")
+            full = build_visual_model(self.robot.source, self.package_dirs)
         except RobotModelError as exc:
             raise ViewerError(
                 f"cannot show robot {self.robot.name!r}: {exc}; load it with load_urdf, "
@@ -223,18 +237,6 @@ class Viewer:
             node = self.vis[f"{ROOT}/constraints/{i}"]
             draw_constraint(node, c, X0[i], plane, self.reach, base)
         self.surface_points = X0
-
-    def _reach(self) -> tuple[np.ndarray, float]:
-        """The first joint's origin and the farthest any frame gets from it [m]."""
-        pin.forwardKinematics(self.model, self.data, self.robot.neutral())
-        base = self.data.oMi[min(1, self.model.njoints - 1)].translation.copy()
-        ids = range(len(self.model.frames))
-        best = 0.0
-        qs = [self.robot.neutral(), *geo.sample_configurations(self.model, 11, seed=1)]
-        for q in qs:
-            X = geo.frame_positions(self.model, self.data, q, ids)
-            best = max(best, float(np.max(np.linalg.norm(X - base, axis=1))))
-        return base, max(best, 0.05)
 
     # ------------------------------------------------------------ state
     @property
@@ -282,7 +284,7 @@ class Viewer:
             forces = geo.force_vectors(self.constraints, self.dims, X, lam)
             for arrow, x, f in zip(self.force_nodes, X, forces, strict=True):
                 if arrow is not None:
-                    out[arrow] = geo.arrow_matrix(x, f, self.force_scale)
+                    out[arrow] = geo.arrow_matrix(x, None if f is None else -f, self.force_scale)
         if qm is not None:
             qg = q + self.ghost_exaggeration * (np.asarray(qm, dtype=float) - q)
             pin.forwardKinematics(model, data, qg)
