@@ -286,7 +286,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--derivatives",
-        choices=("difference", "model"),
+        choices=("difference", "model", "model-backward"),
         default=None,
         help="how the torque stage gets tau_sd', tau_sd'' (default: difference)",
     )

@@ -37,7 +37,7 @@ def loop_matrices(drive: LoopJoint, gains: np.ndarray, T: float, derivatives: st
     s, ds = K_s * (qm - p), K_s * (vm - v)
     ddq = (s - c * v) * inv_a
     tau_sd = -c_v * v - c_p * p
-    if derivatives == "model":
+    if derivatives != "difference":  # "model" or "model-backward": the chain rule
         d1 = -c_v * ddq - c_p * v
         d2 = -c_v * (ds - c * ddq) * inv_a - c_p * ddq
     else:
