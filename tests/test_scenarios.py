@@ -14,8 +14,8 @@ from flexjoint.exceptions import ScenarioError
 from flexjoint.scenarios import SCENARIOS, build, get_scenario
 
 
-def _build(name: str, duration: float, backend: str):
-    b = build(name, duration, backend=backend)
+def _build(name: str, duration: float, backend: str, **options: object):
+    b = build(name, duration, backend=backend, **options)
     assert b.plant.backend == backend
     assert b.controller.native == (backend == "native")
     return b
@@ -23,7 +23,13 @@ def _build(name: str, duration: float, backend: str):
 
 def test_every_scenario_builds(backend: str) -> None:
     for name in SCENARIOS:
-        b = _build(name, 0.01, backend)
+        options = {}
+        if backend == "native" and SCENARIOS[name].estimator != "none":
+            # the estimation stage runs in Python only (docs/estimation.md): refused, said why
+            with pytest.raises(fj.NativeUnavailableError, match="estimator runs in Python only"):
+                build(name, 0.01, backend=backend)
+            options = {"estimator": "none"}
+        b = _build(name, 0.01, backend, **options)
         assert b.metadata["scenario"] == name
         n, nf = b.plant.n, b.plant.robot.n_flexible  # rigid joints have no rotor state
         assert b.x0.shape == (2 * n + 2 * nf,)
