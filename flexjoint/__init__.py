@@ -83,6 +83,7 @@ from .measurement import Measurement, RotorMeasurement
 from .plant import Plant
 from .reduced import ConstrainedRobot
 from .robot import FlexibleJointRobot
+from .run_summary import RunSummary
 from .runlog import RunLog
 from .scenarios.table import table_under
 from .simulation import simulate
@@ -94,7 +95,7 @@ from .taskspace import (
     WaypointPath,
     task_space_reference,
 )
-from .taskspace_metrics import tool_path_error
+from .taskspace_metrics import relative_force_error, tool_path_error
 from .trajectories import Polynomial, Spline, Trajectory
 
 #: Names that left the top level: name -> the module that has it now.
@@ -169,6 +170,7 @@ __all__ = [
     "RobustTorqueStage",
     "RotorMeasurement",
     "RunLog",
+    "RunSummary",
     "RunLogError",
     "SampledMargin",
     "ScenarioError",
@@ -207,6 +209,7 @@ __all__ = [
     "simulate",
     "table_under",
     "task_space_reference",
+    "relative_force_error",
     "tool_path_error",
     "two_stage",
 ]

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from ._version import __version__
+from .assumptions import said_assumptions
 from .exceptions import FileWriteError, FlexJointError, SimulationInterrupted
 from .files import check_output
 from .integrators import INTEGRATORS
@@ -75,7 +76,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     if args.settle is not None:
         check_settle(args.settle)  # before the run
     built = None
-    if args.robot is not None:
+    if args.robot is not None or args.drives is not None or args.repair_inertia:
         from .scenarios.arm_options import arm_from_args
 
         built = arm_from_args(args)  # bad input: a FlexJointError before the run (exit 2)
@@ -364,6 +365,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     parser = build_parser()
     args = parser.parse_args(argv)
+    with said_assumptions():  # each AssumptionWarning: one "assumed: ..." line
+        return _main(args)
+
+
+def _main(args: argparse.Namespace) -> int:
     try:
         check_outputs(args)
     except FileWriteError as exc:

@@ -364,8 +364,8 @@ class FlexibleJointRobot:
         """A copy whose drives have torque limits (see :func:`flexjoint.saturation.limited_drives`).
 
         ``limits``: ``"urdf"`` (each joint's URDF ``<limit effort>``, link side),
-        a number [N m] for every joint, a ``{joint: N m or None}`` mapping, or None
-        (no limits).
+        a number [N m] for every joint, one per joint (a sequence, in joint order),
+        a ``{joint: N m or None}`` mapping, or None (no limits).
         """
         return self.with_drives(limited_drives(self, limits))
 

@@ -22,7 +22,9 @@ from .drive_options import check_torque_limit
 from .exceptions import DriveError, TorqueLimitError
 
 #: What :meth:`FlexibleJointRobot.with_torque_limits` accepts.
-TorqueLimits = Union[str, float, Mapping[str, Union[float, None]], None]  # noqa: UP007
+TorqueLimits = Union[  # noqa: UP007
+    str, float, Sequence[Union[float, None]], Mapping[str, Union[float, None]], None  # noqa: UP007
+]
 
 
 def limited_drives(robot: Any, limits: TorqueLimits) -> Any:
@@ -35,8 +37,9 @@ def limited_drives(robot: Any, limits: TorqueLimits) -> Any:
     limits
         ``"urdf"``: each joint's URDF ``<limit effort>`` [N m], which URDF defines
         at the joint (link side of any gear; a missing or zero effort means no limit);
-        a number [N m] for every joint; a ``{joint: N m or None}`` mapping (other
-        joints keep theirs); None: no limit on any joint.
+        a number [N m] for every joint; a sequence of one number (or None) per joint,
+        in joint order; a ``{joint: N m or None}`` mapping (other joints keep theirs);
+        None: no limit on any joint.
     """
     from dataclasses import replace
 
@@ -63,6 +66,14 @@ def limited_drives(robot: Any, limits: TorqueLimits) -> Any:
                 f"joints are {list(names)}"
             )
         values = dict(limits)
+    elif isinstance(limits, (Sequence, np.ndarray)) and not isinstance(limits, (str, bytes)):
+        given = list(limits)
+        if len(given) != len(names):
+            raise DriveError(
+                f"torque limits {given} give {len(given)} values for {len(names)} joints "
+                f"{list(names)}: give one per joint (None for no limit), or a mapping"
+            )
+        values = dict(zip(names, given, strict=True))
     else:
         value = check_torque_limit(limits, "the")
         values = dict.fromkeys(names, value)

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from ._version import __version__
+from .assumptions import drives_record, inertia_record
 from .controllers.base import Controller, ControlOutput
 from .exceptions import (
     DivergenceError,
@@ -200,6 +201,8 @@ def simulate(
     meta: dict[str, Any] = {
         "robot": plant.robot.source.to_dict() if plant.robot.source else {"kind": "unknown"},
         "added_frames": added_frames(plant.robot.model, plant.robot.source),
+        "drives": drives_record(plant.robot),
+        "inertia_repairs": inertia_record(plant.robot),
         "robot_name": plant.robot.name,
         "joint_names": list(plant.robot.joint_names),
         "constraints": plant.system.describe(),

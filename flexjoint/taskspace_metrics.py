@@ -26,6 +26,9 @@ def _window(log: RunLog, settle: float) -> np.ndarray:
         raise RunLogError(f"settle must be a time [s], got {settle!r}") from None
     if not np.isfinite(settle) or settle < 0:
         raise RunLogError(f"settle must be a finite time >= 0 [s], got {settle!r}")
+    stopped = stopped_at(log)
+    if stopped is not None:
+        raise RunLogError(stopped)
     rows = np.flatnonzero(log.t >= settle - 1e-12)
     if rows.size == 0:
         end = float(log.t[-1]) if len(log) else 0.0
@@ -34,6 +37,24 @@ def _window(log: RunLog, settle: float) -> np.ndarray:
             "pass a smaller settle"
         )
     return rows
+
+
+def stopped_at(log: RunLog) -> str | None:
+    """Why a run stopped early, with the time (None for a completed run).
+
+    ``"the run diverged at t = 1.234 s (q: ...); its errors after settling do not exist:
+    ..."``, or the same for a run interrupted or failed.
+    """
+    if log.status == "completed":
+        return None
+    meta = log.metadata
+    t = meta.get("diverged_at", meta.get("stopped_at", log.t[-1] if len(log) else 0.0))
+    what = {"diverged": "diverged", "interrupted": "was interrupted"}.get(log.status, "failed")
+    why = " ".join(str(meta.get("message", "")).split())
+    return (
+        f"the run {what} at t = {float(t):.4g} s ({why}); errors after settling are not "
+        "defined for it: fix the run (gains, period, start) before measuring it"
+    )
 
 
 def tool_path_points(
@@ -93,13 +114,14 @@ def tool_path_error(
     -------
     float
         ``max_t ||p_tool(t) - path.position(t)||`` over ``t >= settle`` [m]; NaN
-        if the run diverged in that window.
+        if a logged state is not finite in that window.
 
     Raises
     ------
     RunLogError
-        The run ends before ``settle``, or it does not fit the robot; a frame
-        error if ``frame`` is missing and cannot be found.
+        The run diverged or stopped early (the message says so, and when), ends
+        before ``settle``, or does not fit the robot; a frame error if ``frame`` is
+        missing and cannot be found.
     """
     if frame is None:
         frame = getattr(path, "frame", None)
@@ -144,4 +166,4 @@ def relative_force_error(log: RunLog, settle: float = SETTLE) -> float:
     return float(np.max(np.abs(log.lam[rows] - log.lam_des[rows]))) / scale
 
 
-__all__ = ["SETTLE", "relative_force_error", "tool_path_error", "tool_path_points"]
+__all__ = ["SETTLE", "relative_force_error", "stopped_at", "tool_path_error", "tool_path_points"]

@@ -359,6 +359,8 @@ def test_the_readme_quick_start_runs_as_written(
     monkeypatch.chdir(tmp_path)
     exec(compile(code, "README.md (quick start)", "exec"), {"__name__": "__readme__"})
     printed = capsys.readouterr().out
-    found = re.fullmatch(r"tool-path error after 1 s: (\d+\.\d+) mm\n", printed)
+    found = re.fullmatch(r"(\w+) (\d+\.\d+) mm (\d+\.\d+) %\n", printed)
     assert found, printed
-    assert float(found.group(1)) < 1.0  # the goal: < 1 mm with the known model
+    assert found.group(1) == "stable"
+    assert float(found.group(2)) < 1.0  # the goal: < 1 mm with the known model
+    assert float(found.group(3)) < 1.0  # and < 1 % of the force

@@ -77,7 +77,14 @@ def test_log_of_a_run(plant, backend):
         "locked_joints": [],
         "package_dirs": [],
         "lock_configuration": [],
+        "repair_inertia": False,
+        "drives_origin": f"table:{fj.loading.data_path('iris.drives.toml')}",
+        "drives_period": 0.001,
     }
+    assert meta["drives"]["origin"] == meta["robot"]["drives_origin"]
+    assert meta["drives"]["joints"]["joint2"]["K_s"] == 8.5  # paper, Table 1
+    assert meta["drives"]["joints"]["joint2"]["gear_ratio"] == 50.0
+    assert meta["inertia_repairs"] == []
     assert meta["control_period"] == 2e-3 and meta["controller"] == "Recorder"
     assert meta["plant_backend"] == backend and meta["controller_backend"] == "python"
     assert meta["joint_names"] == ["joint1", "joint2"]

@@ -75,14 +75,17 @@ def step_time(controller: Any, measurements: Sequence[Measurement]) -> dict[str,
     return summary(out)
 
 
-def arm_row(arm: str, duration: float = DURATION, backend: str = "auto") -> dict[str, Any]:
+def arm_row(
+    arm: str, duration: float = DURATION, backend: str = "auto", repair_inertia: bool = False
+) -> dict[str, Any]:
     """One row: build ``arm``'s scenario, run it, judge it, time its controller step.
 
     A scenario that cannot be built gives a row with status ``"failed to build: ..."``.
+    ``repair_inertia``: a URDF's unphysical inertias repaired (docs/your_own_arm.md).
     """
     row: dict[str, Any] = {"arm": label(arm)}
     try:
-        built = arm_scenario(arm, duration=duration, backend=backend)
+        built = arm_scenario(arm, duration=duration, backend=backend, repair_inertia=repair_inertia)
     except FlexJointError as exc:
         return {**row, "status": f"failed to build: {' '.join(str(exc).split())}"}
     ctrl, kept = built.controller, []
@@ -234,15 +237,17 @@ def arms_table(
     backend: str = "auto",
     command: str | None = None,
     echo: bool = False,
+    repair_inertia: bool = False,
 ) -> tuple[list[dict[str, Any]], str]:
     """Run every arm (default :func:`all_arms`), write the page to ``out`` (atomically).
 
     Returns the rows and the Markdown. ``command`` is the line the page says made it
-    (default: this process's command line); ``echo`` prints one line per arm as it goes.
+    (default: this process's command line); ``echo`` prints one line per arm as it goes;
+    ``repair_inertia`` is :func:`arm_row`'s.
     """
     rows = []
     for arm in all_arms() if arms is None else list(arms):
-        row = arm_row(arm, duration, backend)
+        row = arm_row(arm, duration, backend, repair_inertia)
         if echo:
             print(
                 f"{row['arm']}: {row['status']}"
@@ -269,13 +274,25 @@ def add_arms_parser(subparsers: Any) -> argparse.ArgumentParser:
     )
     p.add_argument("--duration", type=float, default=DURATION, help="simulated time [s]")
     p.add_argument("--backend", default="auto", choices=("auto", "native", "python"))
+    p.add_argument(
+        "--repair-inertia",
+        action="store_true",
+        help="replace URDF link inertias no body can have by the nearest physical ones",
+    )
     p.set_defaults(func=run_arms)
     return p
 
 
 def run_arms(args: argparse.Namespace) -> int:
     """``flexjoint arms``: run the arms, write the page, say how many are stable; 0."""
-    rows, _ = arms_table(args.robots, args.out, args.duration, args.backend, echo=True)
+    rows, _ = arms_table(
+        args.robots,
+        args.out,
+        args.duration,
+        args.backend,
+        echo=True,
+        repair_inertia=getattr(args, "repair_inertia", False),
+    )
     stable = sum(r["status"] == "stable" for r in rows)
     print(f"{stable} of {len(rows)} arms stable; table: {args.out}")
     return 0

@@ -198,8 +198,10 @@ def arm_case(name: str, gains: Mapping[str, Any] | str = "auto") -> Case:
     return plane_case(name, lambda: load_example_robot(name), frame, q, gains)
 
 
-def any_arm_case(arm: str) -> Case:
+def any_arm_case(arm: str, repair_inertia: bool = False) -> Case:
     """Any arm (example-robot-data name or URDF path) on its any-arm scenario's surface.
+
+    ``repair_inertia``: a URDF's unphysical inertias repaired (docs/your_own_arm.md).
 
     The tool, start, surface, partition, motion and designed gains of
     :func:`~flexjoint.scenarios.any_arm.arm_scenario`; the reference presses
@@ -211,13 +213,13 @@ def any_arm_case(arm: str) -> Case:
     from ..scenarios.any_arm import arm_scenario, load_arm
     from ..scenarios.arm_tool import pick_tool
 
-    built = arm_scenario(arm)
+    built = arm_scenario(arm, repair_inertia=repair_inertia)
     meta, truth = built.metadata, built.plant.system
     constraints, independent = truth.constraints, truth.independent.tolist()
     motion, duration = np.asarray(meta["motion"]), built.duration
 
     def load() -> FlexibleJointRobot:
-        robot = load_arm(arm)
+        robot = load_arm(arm, repair_inertia=repair_inertia)
         pick_tool(robot)  # the same choice; re-adds a frame the scenario added
         return robot
 

@@ -39,12 +39,16 @@ def run(
     robots: Sequence[str] | None = None,
     simulation: bool = True,
     scaling: bool = True,
+    repair_inertia: bool = False,
 ) -> dict[str, Any]:
-    """Run the benchmarks: ``{"meta": ..., "rows": [...]}`` (see :mod:`flexjoint.benchmarking`)."""
+    """Run the benchmarks: ``{"meta": ..., "rows": [...]}`` (see :mod:`flexjoint.benchmarking`).
+
+    ``repair_inertia``: URDF arms with unphysical inertias repaired (docs/your_own_arm.md).
+    """
     robots = ROBOTS if robots is None else robots
     for name in robots:  # every name checked before anything is timed
         if name != "iris" and name not in ARMS:
-            load_arm(name)
+            load_arm(name, repair_inertia=repair_inertia)
     cfg = MODES["quick" if quick else "full"]
     rows: list[dict] = []
     started = time.perf_counter()
@@ -52,7 +56,7 @@ def run(
         if name == "iris":
             case = iris_case()
         else:
-            case = arm_case(name) if name in ARMS else any_arm_case(name)
+            case = arm_case(name) if name in ARMS else any_arm_case(name, repair_inertia)
         rows += bench_case(case, cfg["ticks"], cfg["passes"])
     if simulation:
         rows += bench_simulation(cfg["sim_s"])
@@ -92,6 +96,11 @@ def add_bench_parser(subparsers: Any) -> argparse.ArgumentParser:
     )
     p.add_argument("--no-sim", action="store_true", help="skip the simulation-speed benchmark")
     p.add_argument("--no-scaling", action="store_true", help="skip the scaling benchmark")
+    p.add_argument(
+        "--repair-inertia",
+        action="store_true",
+        help="replace URDF link inertias no body can have by the nearest physical ones",
+    )
     p.set_defaults(func=run_bench)
     return p
 
@@ -103,6 +112,7 @@ def run_bench(args: argparse.Namespace) -> int:
         getattr(args, "robots", None),
         not getattr(args, "no_sim", False),
         not getattr(args, "no_scaling", False) or bool(args.plot),
+        getattr(args, "repair_inertia", False),
     )
     print(markdown(result), end="")
     if args.json:

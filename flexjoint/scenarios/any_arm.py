@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from ..constraints import Sphere
 from ..controllers.recipe import two_stage
 from ..controllers.reference import ConstrainedReference
 from ..exceptions import ControllerError, RobotModelError, ScenarioError, UnknownNameError
@@ -38,14 +39,24 @@ DURATION = 3.0
 SETTLE_FRACTION = 5.0 / 6.0
 
 
-def load_arm(robot: FlexibleJointRobot | str | Path) -> FlexibleJointRobot:
+def load_arm(
+    robot: FlexibleJointRobot | str | Path,
+    *,
+    drives: Any = None,
+    repair_inertia: bool = False,
+    package_dirs: Sequence[str] = (),
+    period: float = 1e-3,
+) -> FlexibleJointRobot:
     """A robot from an example-robot-data name (default locks), a URDF path, or a copy of it.
 
     A given robot is copied (its own model copy), so a tool frame the scenario adds
     (:func:`~.arm_tool.pick_tool`) never changes the caller's robot.
 
-    A URDF's drives come from its sidecar ``<stem>.drives.toml`` if there is one, else
-    :func:`~flexjoint.robot.default_drive` on every joint.
+    Drives: ``drives`` (a drive table path, or as for :func:`~flexjoint.loading.load_urdf`),
+    else a URDF's sidecar ``<stem>.drives.toml`` if there is one, else the generic drives
+    scaled to the arm for ``period`` (:mod:`flexjoint.generic_drives`; the run log's
+    metadata ``drives`` says which). ``repair_inertia`` and ``package_dirs`` are those of
+    :func:`~flexjoint.loading.load_urdf`.
 
     Raises
     ------
@@ -53,6 +64,9 @@ def load_arm(robot: FlexibleJointRobot | str | Path) -> FlexibleJointRobot:
         Not a robot, a known name or an existing ``.urdf`` file (the message says which
         names exist); or the robot has no moving joint.
     """
+    from ..mesh_paths import check_package_dirs
+
+    dirs = check_package_dirs(package_dirs)
     if isinstance(robot, FlexibleJointRobot):
         return robot.with_drives(robot.drives)  # a copy: the caller's model stays as it was
     if not isinstance(robot, (str, Path)) or not str(robot):
@@ -62,9 +76,16 @@ def load_arm(robot: FlexibleJointRobot | str | Path) -> FlexibleJointRobot:
         )
     text = str(robot)
     if text.endswith(".urdf") or Path(text).is_file():
-        return load_urdf(Path(text), default_drives=True)
+        return load_urdf(
+            Path(text),
+            drives,
+            default_drives=True,  # said by the CLI and recorded in the run log
+            repair_inertia=repair_inertia,
+            package_dirs=dirs,
+            period=period,
+        )
     try:
-        return load_example_robot(text)
+        return load_example_robot(text, drives)
     except UnknownNameError:
         raise
     except RobotModelError as exc:
@@ -130,6 +151,9 @@ def arm_scenario(
     period: float = 1e-3,
     derivatives: str = "difference",
     backend: str = "auto",
+    drives: Any = None,
+    repair_inertia: bool = False,
+    package_dirs: Sequence[str] = (),
 ) -> Built:
     """Any arm's tool pressing on a surface while its free joints move: plant, controller, x0.
 
@@ -158,12 +182,16 @@ def arm_scenario(
         Control period [s]; how the torque stage gets ``tau_sd'``, ``tau_sd''``
         (``"difference"`` or ``"model"``); ``"auto"``, ``"native"`` or ``"python"`` for the
         plant and the controller.
+    drives, repair_inertia, package_dirs
+        For a name or a URDF path: :func:`load_arm`.
 
     Returns
     -------
     Built
         With metadata: ``scenario`` (``"arm:NAME"``), ``tool``, ``tool_reason``,
-        ``start``, ``start_reason``, ``q0``, ``conditioning``, ``surface``, ``force``,
+        ``start``, ``start_reason``, ``q0``, ``conditioning``, ``surface`` (its ``kind``,
+        a plane's ``point`` and unit ``normal`` in the world frame, a sphere's ``center``
+        and ``radius``: :func:`surface_record`), ``force``,
         ``starts_rejected`` (starts whose gains could not be designed, with why),
         ``surface_normal``, ``surface_kind`` (``"table"`` or ``"wall"``), ``free_joints``,
         ``motion`` (the free joints' move), ``rigid``, ``gains`` (the five gains used),
@@ -176,7 +204,13 @@ def arm_scenario(
     T = float(duration) if isinstance(duration, (int, float)) else float("nan")
     if not (np.isfinite(T) and T > 0):
         raise ScenarioError(f"duration must be finite and > 0 [s], got {duration!r}")
-    arm = load_arm(robot)
+    arm = load_arm(
+        robot,
+        drives=drives,
+        repair_inertia=repair_inertia,
+        package_dirs=package_dirs,
+        period=period,
+    )
     rigid_names = rigid_joints(arm, rigid)
     arm = with_rigid(arm, rigid_names)
     choice: ToolChoice = pick_tool(arm, tool)
@@ -212,7 +246,9 @@ def arm_scenario(
             "normal": start.conditioning.normal,
             "tangent": start.conditioning.tangent,
         },
-        "surface": surface,
+        "surface": surface_record(
+            system.constraints[0], surface_normal(arm, choice.frame, start.q)[1]
+        ),
         "surface_normal": surface_normal(arm, choice.frame, start.q)[0].tolist(),
         "surface_kind": surface_normal(arm, choice.frame, start.q)[1],
         "force": F,
@@ -232,6 +268,22 @@ def arm_scenario(
     return Built(plant, controller, plant.state(start.q), T, meta)
 
 
+def surface_record(constraint: Any, kind: str) -> dict[str, Any]:
+    """The surface in the world frame, JSON-ready.
+
+    ``kind`` (``"table"``, ``"wall"`` or ``"sphere"``), a plane's ``point`` [m] and unit
+    ``normal``, a sphere's ``center`` [m] and ``radius`` [m].
+    """
+    if isinstance(constraint, Sphere):
+        return {"kind": "sphere", "center": constraint.center.tolist(), "radius": constraint.radius}
+    normal = np.asarray(constraint.normal, dtype=float)
+    return {
+        "kind": kind,
+        "point": np.asarray(constraint.point, dtype=float).tolist(),
+        "normal": (normal / np.linalg.norm(normal)).tolist(),
+    }
+
+
 def is_arm_source(value: str) -> bool:
     """Whether ``value`` names a URDF file (rather than an example-robot-data name)."""
     return value.endswith(".urdf") or Path(value).is_file()
@@ -246,5 +298,6 @@ __all__ = [
     "is_arm_source",
     "load_arm",
     "rigid_joints",
+    "surface_record",
     "with_rigid",
 ]

@@ -1,9 +1,10 @@
 """The any-arm options of ``flexjoint simulate --robot`` and what the scenario chose.
 
-:func:`add_arm_arguments` adds ``--tool``, ``--surface``, ``--force``, ``--rigid``
-and ``--q0`` to a parser; :func:`arm_from_args` builds
-:func:`~.any_arm.arm_scenario` from the parsed options (and prints its choices,
-:func:`choices`); every bad value is a :class:`~flexjoint.exceptions.FlexJointError`
+:func:`add_arm_arguments` adds ``--tool``, ``--surface``, ``--force``, ``--rigid``,
+``--q0``, ``--drives`` and (:func:`add_urdf_arguments`) ``--repair-inertia`` and
+``--package-dirs`` to a parser; :func:`arm_from_args` builds
+:func:`~.any_arm.arm_scenario` from the parsed options (and prints its choices and
+assumptions, :func:`choices`); every bad value is a :class:`~flexjoint.exceptions.FlexJointError`
 raised before the run (the command's exit status 2).
 """
 
@@ -12,6 +13,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from ..assumptions import drive_lines, drives_record
 from ..exceptions import ScenarioError
 from .any_arm import DURATION, arm_scenario
 from .arm_start import SPHERE_RADIUS
@@ -33,6 +35,32 @@ def add_arm_arguments(parser: argparse.ArgumentParser) -> None:
     g.add_argument(
         "--q0", default=None, metavar='"v1,v2,..."', help="the start [rad or m] (default: chosen)"
     )
+    g.add_argument(
+        "--drives",
+        default=None,
+        metavar="FILE.toml",
+        help="a drive table (default: the URDF's sidecar, else generic drives scaled to the arm)",
+    )
+    add_urdf_arguments(parser)
+
+
+def add_urdf_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add ``--repair-inertia`` and ``--package-dirs`` (commands that load or draw a URDF)."""
+    g = parser.add_argument_group("URDF files")
+    g.add_argument(
+        "--repair-inertia",
+        action="store_true",
+        help="replace link inertias no body can have by the nearest physical ones (said per "
+        "link; docs/your_own_arm.md)",
+    )
+    g.add_argument(
+        "--package-dirs",
+        nargs="+",
+        default=[],
+        metavar="DIR",
+        help="more folders to search for package:// meshes (after the URDF's folder and its "
+        "ancestors, and ROS_PACKAGE_PATH)",
+    )
 
 
 def arm_from_args(args: argparse.Namespace) -> Built:
@@ -44,6 +72,11 @@ def arm_from_args(args: argparse.Namespace) -> Built:
         An IRIS-only option (``--order``, ``--base-parameters``) with ``--robot``; and
         whatever :func:`~.any_arm.arm_scenario` refuses.
     """
+    if args.robot is None:
+        raise ScenarioError(
+            "--drives and --repair-inertia go with --robot (a URDF or an example-robot-data "
+            "name); the named scenarios have their own robots"
+        )
     if getattr(args, "order", None) is not None or getattr(args, "base_parameters", False):
         raise ScenarioError(
             "--order and --base-parameters are options of the IRIS scenarios; leave them out "
@@ -52,8 +85,12 @@ def arm_from_args(args: argparse.Namespace) -> Built:
     options: dict[str, Any] = {}
     if getattr(args, "derivatives", None) is not None:
         options["derivatives"] = args.derivatives
+    if getattr(args, "drives", None) is not None:
+        options["drives"] = args.drives
     built = arm_scenario(
         args.robot,
+        repair_inertia=getattr(args, "repair_inertia", False),
+        package_dirs=getattr(args, "package_dirs", ()),
         tool=args.tool,
         surface=args.surface,
         force=args.force,
@@ -78,11 +115,12 @@ def choices(built: Built) -> list[str]:
         f"start: {m['start_reason']}; q0 = [{', '.join(f'{v:.4g}' for v in m['q0'])}]",
     ]
     lines += [f"  (no gains designed at start {r})" for r in m["starts_rejected"]]
-    kind = m["surface_kind"] if m["surface"] == "plane" else "sphere"
+    kind = m["surface"]["kind"]
     lines.append(
         f"surface: {kind} through the tool at the start, normal "
         f"[{', '.join(f'{v:.3g}' for v in m['surface_normal'])}]; force {m['force']:g} N"
     )
+    lines += drive_lines(drives_record(built.plant.robot))
     g = m["gains"]
     lines.append(
         f"gains ({m['gains_source']}): K_lD {_span(g['K_lD'])}, Lambda_l {_span(g['Lambda_l'])}, "
@@ -98,4 +136,4 @@ def _span(values: list[float]) -> str:
     return f"{lo:.3g}" if lo == hi else f"{lo:.3g}..{hi:.3g}"
 
 
-__all__ = ["add_arm_arguments", "arm_from_args", "choices"]
+__all__ = ["add_arm_arguments", "add_urdf_arguments", "arm_from_args", "choices"]

@@ -28,8 +28,35 @@ def _speed(text: str) -> float:
     return value
 
 
+def _force_scale(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"force scale must be a number [m/N], got {text!r}"
+        ) from None
+    if not (value > 0 and value < float("inf")):
+        raise argparse.ArgumentTypeError(
+            f"force scale must be finite and > 0 [m/N], got {text!r} (leave it out: scaled to "
+            "the arm)"
+        )
+    return value
+
+
+def add_force_scale(parser: Any) -> None:
+    """Add ``--force-scale M_PER_N`` (default: the arrow scaled to the arm)."""
+    parser.add_argument(
+        "--force-scale",
+        type=_force_scale,
+        default=None,
+        metavar="M_PER_N",
+        help="force arrow length per newton [m/N] (default: a quarter of the arm's reach at "
+        "the run's largest force)",
+    )
+
+
 def add_viz_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add ``--viz``, ``--speed S`` and ``--no-browser`` to the ``simulate`` command."""
+    """Add ``--viz``, ``--speed S``, ``--no-browser`` and ``--force-scale`` to ``simulate``."""
     group = parser.add_argument_group("live view")
     group.add_argument(
         "--viz", action="store_true", help="show the run in the browser while it is computed"
@@ -46,6 +73,7 @@ def add_viz_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="do not open a browser (print the viewer's URL only)",
     )
+    add_force_scale(group)
 
 
 def hold(url: str | None, *, enabled: bool | None = None) -> None:
@@ -89,6 +117,8 @@ def make_live_callback(args: argparse.Namespace, plant: Any) -> Any:
         speed=speed,
         open_browser=not getattr(args, "no_browser", False),
         port=getattr(args, "port", None),
+        force_scale=getattr(args, "force_scale", None),
+        package_dirs=getattr(args, "package_dirs", ()),
     )
     atexit.register(finish_live, live)
     return live
@@ -123,6 +153,10 @@ def add_replay_parser(subparsers: Any) -> argparse.ArgumentParser:
         help="meshes: the URDF's visuals (full, default) or simplified ones in one colour per "
         "link (low: a much smaller --html file)",
     )
+    add_force_scale(p)
+    from ..scenarios.arm_options import add_urdf_arguments
+
+    add_urdf_arguments(p)
     p.set_defaults(func=run_replay)
     return p
 
@@ -138,9 +172,16 @@ def run_replay(args: argparse.Namespace, *, wait: bool | None = None) -> int:
     speed = float(args.speed)
     if speed <= 0:
         raise ViewerError(f"replay speed must be > 0 (1 = real time), got {speed:g}")
+    drawing: dict[str, Any] = {
+        "force_scale": getattr(args, "force_scale", None),
+        "package_dirs": getattr(args, "package_dirs", ()),
+        "repair_inertia": getattr(args, "repair_inertia", False),
+    }
     if args.html:
         detail = getattr(args, "detail", "full")
-        out = write_replay_html(args.run, Path(args.html), fps=args.fps, speed=speed, detail=detail)
+        out = write_replay_html(
+            args.run, Path(args.html), fps=args.fps, speed=speed, detail=detail, **drawing
+        )
         print(f"HTML replay: {out.resolve()} ({out.stat().st_size / 1e6:.1f} MB)")
         return 0
     viewer = replay(
@@ -151,6 +192,7 @@ def run_replay(args: argparse.Namespace, *, wait: bool | None = None) -> int:
         open_browser=not args.no_browser,
         quiet=True,
         detail=getattr(args, "detail", "full"),
+        **drawing,
     )
     print(f"replay of {args.run}: {viewer.url}")
     try:

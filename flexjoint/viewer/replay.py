@@ -275,8 +275,8 @@ def write_replay_html(
         ``"full"`` (the URDF's meshes) or ``"low"`` (simplified meshes, one colour
         per link: a much smaller file that opens faster).
     **viewer_kwargs
-        Passed to :func:`viewer_for_log` (``robot``) and :class:`Viewer` (``ghost``,
-        ``ghost_exaggeration``, ``force_scale``).
+        Passed to :func:`viewer_for_log` (``robot``, ``repair_inertia``) and
+        :class:`Viewer` (``ghost``, ``ghost_exaggeration``, ``force_scale``, ``package_dirs``).
 
     Each mesh is stored once (the rotor ghost reuses the links' meshes) and
     large parts are gzip-compressed; the page needs a browser with
