@@ -83,7 +83,7 @@ from .measurement import Measurement, RotorMeasurement
 from .plant import Plant
 from .reduced import ConstrainedRobot
 from .robot import FlexibleJointRobot
-from .run_summary import RunSummary
+from .run_summary import RunSummary, summarize
 from .runlog import RunLog
 from .scenarios.table import table_under
 from .simulation import simulate
@@ -207,6 +207,7 @@ __all__ = [
     "rigid_baseline",
     "sampled_margin",
     "simulate",
+    "summarize",
     "table_under",
     "task_space_reference",
     "relative_force_error",

@@ -1,4 +1,4 @@
-"""A run's verdict and errors in one call: :meth:`RunLog.metrics <flexjoint.runlog.RunLog.metrics>`.
+"""A run's verdict and errors in one call: ``fj.summarize(log, system, reference)``.
 
 :func:`summarize` gathers what otherwise takes four imports: the run status and its
 reason (:func:`flexjoint.status.run_status`), the joint tracking and force errors after

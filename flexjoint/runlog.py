@@ -99,19 +99,6 @@ class RunLog:
         """``"completed"``, ``"diverged"``, ``"interrupted"`` (Ctrl-C) or ``"failed"`` (error)."""
         return str(self.metadata.get("status", "completed"))
 
-    def metrics(
-        self, system: Any = None, reference: Any = None, settle: float | None = None
-    ) -> Any:
-        """The run's verdict and errors in one call (:func:`flexjoint.run_summary.summarize`).
-
-        Status and reason, tracking and force errors after settling, the relative force
-        error and, given the ``system`` and a task-space ``reference``, the tool-path
-        error; a diverged run says so, and when (``.stopped``).
-        """
-        from .run_summary import summarize
-
-        return summarize(self, system, reference, settle)
-
     @property
     def diverged(self) -> bool:
         """True when the run stopped on divergence."""

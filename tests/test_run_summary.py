@@ -1,4 +1,4 @@
-"""RunLog.metrics: the verdict and errors in one call; a diverged run says so, and when."""
+"""fj.summarize: the verdict and errors in one call; a diverged run says so, and when."""
 
 from __future__ import annotations
 
@@ -28,7 +28,7 @@ def iris_run() -> tuple[fj.ConstrainedRobot, fj.RunLog]:
 
 def test_one_call_matches_the_separate_ones(iris_run):
     system, log = iris_run
-    summary = log.metrics(settle=0.1)
+    summary = fj.summarize(log, settle=0.1)
     separate = run_metrics(log, 0.1)
     assert isinstance(summary, fj.RunSummary)
     assert (summary.status, summary.reason, summary.settle) == (
@@ -54,7 +54,7 @@ def test_a_diverged_run_says_it_diverged_and_when(iris_run):
     log = fj.simulate(plant, push, x0, 1.0, bounds={"dq": 0.5}, raise_on_divergence=False)
     assert log.diverged
     t = log.metadata["diverged_at"]
-    summary = log.metrics(settle=0.0)
+    summary = fj.summarize(log, settle=0.0)
     assert summary.stopped is not None and f"diverged at t = {t:.4g} s" in summary.stopped
     assert math.isnan(summary.max_tracking_error) and summary.status.startswith("diverged")
     path = fj.LinePath((0, 0, 0), (0.1, 0, 0), duration=1.0)
