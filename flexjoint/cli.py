@@ -95,6 +95,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         options["derivatives"] = args.derivatives
     if args.order is not None:
         options["order"] = args.order
+    if args.estimator is not None:
+        options["estimator"] = args.estimator
     if args.base_parameters:
         options["base"] = True
     if args.backend != "auto":
@@ -293,6 +295,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--order", type=int, choices=(5, 9), default=None, help="IRIS reference polynomial order"
+    )
+    p.add_argument(
+        "--estimator",
+        choices=("none", "kalman", "savgol"),
+        default=None,
+        help="scenarios with sensors: the estimation stage (default: the scenario's; "
+        "docs/estimation.md)",
     )
     p.add_argument(
         "--base-parameters",

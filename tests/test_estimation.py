@@ -164,3 +164,15 @@ def test_the_filter_refuses_rigid_joints_and_another_arms_model() -> None:
     other = bind(SavitzkyGolay(iris_sensors()), ur5, 1e-3)
     with pytest.raises(EstimatorError, match="joints"):
         fj.TwoStageController(iris.motion, iris.torque, estimator=other)
+
+
+def test_the_cli_picks_the_estimator_of_a_sensor_scenario(tmp_path, capsys) -> None:
+    from flexjoint.cli import main
+
+    out = tmp_path / "run.npz"
+    argv = ["simulate", "--scenario", "iris-known-sensors", "--duration", "0.05", "--out", str(out)]
+    assert main([*argv, "--estimator", "savgol"]) == 0
+    log = fj.RunLog.load(out)
+    assert log.metadata["estimator"]["kind"] == "savgol" and "est_dq" in log.extras
+    assert main(["simulate", "--scenario", "iris-known", "--estimator", "kalman"]) == 2
+    assert "needs the sensors it reads" in capsys.readouterr().err
