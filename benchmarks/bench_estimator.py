@@ -1,0 +1,95 @@
+"""What the estimation stage costs per tick, against the two-stage step without it.
+
+    python benchmarks/bench_estimator.py [--scenario panda-table-sensors] [--ticks 300]
+
+Records the readings of a short run of the scenario (its sensors, no estimator),
+then replays them through the controller's step (``controller.tick`` from its
+state, so every call does the same work as in a run): the two-stage step in
+Python and compiled, and the Python step with each estimator (``kalman`` with the
+scenario's options, ``savgol``). Prints the median time per tick [us] of each and
+the estimator's share (step with it minus step without, over the compiled step
+and over the Python step). Medians of interleaved repeats; the machine is shared.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from flexjoint.measurement import Measurement
+from flexjoint.scenarios import build, get_scenario
+
+
+def readings(name: str, ticks: int) -> list[Measurement]:
+    """The measurements a controller receives over ``ticks`` ticks of scenario ``name``."""
+    b = build(name, ticks * 1e-3, estimator="none")
+    log = b.simulate(progress=False)
+    s = log.signals
+    return [
+        Measurement(
+            float(log.t[i]),
+            s["meas_q"][i],
+            s["meas_dq"][i],
+            s["meas_tau_s"][i],
+            s["meas_dtau_s"][i],
+            s["meas_lam"][i],
+            s["meas_dlam"][i],
+        )
+        for i in range(len(log))
+    ]
+
+
+def per_tick(name: str, ms: list[Measurement], repeats: int, **options: object) -> float:
+    """Median over ``repeats`` of the mean time per tick [s] of replaying ``ms``."""
+    times = []
+    for _ in range(repeats):
+        c = build(name, 0.01, **options).controller
+        state = c.state
+        start = time.perf_counter()
+        for m in ms:
+            _, state = c.tick(m, state)
+        times.append((time.perf_counter() - start) / len(ms))
+    return float(np.median(times))
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Print the table (see the module docstring)."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scenario", default="panda-table-sensors")
+    parser.add_argument("--ticks", type=int, default=200)  # Panda raw diverges at 0.215 s
+    parser.add_argument("--repeats", type=int, default=5)
+    args = parser.parse_args(argv)
+    name = args.scenario
+    get_scenario(name)
+    ms = readings(name, args.ticks)
+    d = "model-backward"
+    cases = {
+        "two-stage, compiled (difference)": {"estimator": "none", "backend": "auto"},
+        "two-stage, Python (difference)": {"estimator": "none", "backend": "python"},
+        "two-stage, Python (model-backward)": {
+            "estimator": "none",
+            "backend": "python",
+            "derivatives": d,
+        },
+        "kalman + model-backward, Python": {"estimator": "kalman"},
+        "savgol + model-backward, Python": {"estimator": "savgol"},
+    }
+    us = {k: 1e6 * per_tick(name, ms, args.repeats, **o) for k, o in cases.items()}
+    print(f"{name}, {len(ms)} ticks, medians of {args.repeats}:")
+    for k, v in us.items():
+        print(f"  {k}: {v:.1f} us/tick")
+    base = us["two-stage, Python (model-backward)"]
+    for k in ("kalman + model-backward, Python", "savgol + model-backward, Python"):
+        extra = us[k] - base
+        print(
+            f"  {k.split(' ')[0]} alone: {extra:.1f} us/tick = "
+            f"{extra / us['two-stage, compiled (difference)']:.2f} x the compiled step, "
+            f"{extra / us['two-stage, Python (difference)']:.2f} x the Python step"
+        )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
