@@ -174,11 +174,14 @@ def _robot_of(log: RunLog) -> FlexibleJointRobot:
     """The run's robot rebuilt from the source its log records (kinematics only)."""
     from .loading import load_robot
     from .robot import default_drive
+    from .sources import add_frames
 
     source = log.metadata.get("robot")
     if not isinstance(source, dict) or source.get("kind") in (None, "unknown"):
         raise RunLogError(f"the run log has no usable robot source (metadata 'robot' = {source!r})")
-    return load_robot(source, default_drive())
+    robot = load_robot(source, default_drive())
+    add_frames(robot.model, log.metadata.get("added_frames", ()))  # e.g. an arm's added tool
+    return robot
 
 
 def _tool_paths(log: RunLog, robot: FlexibleJointRobot | None) -> tuple[np.ndarray, np.ndarray]:

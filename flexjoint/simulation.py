@@ -16,14 +16,20 @@ from .exceptions import (
     SimulationError,
     SimulationInterrupted,
 )
-from .integrators import INTEGRATORS
 from .native_loop import NativeLoop, choose
 from .plant import Plant
 from .progress import Progress
+from .resources import check_memory
 from .runlog import RunLog
 from .saturation import check_start_limits, losses_metadata, saturation_summary
 from .sensors import Sensors, sensor_stage
-from .simulation_checks import START_TOLERANCE, check_output_shapes, checked_start, number
+from .simulation_checks import (
+    START_TOLERANCE,
+    check_output_shapes,
+    check_settings,
+    checked_start,
+    number,
+)
 from .sources import added_frames
 
 #: Default divergence bounds (max absolute value) per signal.
@@ -147,14 +153,7 @@ def simulate(
             f"duration {duration:g} s is shorter than one control period ({period:g} s) of "
             f"{type(controller).__name__}; simulate at least {period:g} s"
         )
-    max_step = number(max_step, "max_step")
-    start_tolerance = number(start_tolerance, "start_tolerance", "units of Phi")
-    if not (start_tolerance >= 0 and math.isfinite(start_tolerance)):
-        raise SimulationError(f"start_tolerance must be finite and >= 0, got {start_tolerance!r}")
-    if integrator not in INTEGRATORS:
-        raise SimulationError(f"unknown integrator {integrator!r}; use one of {INTEGRATORS}")
-    if not (max_step > 0 and math.isfinite(max_step)):
-        raise SimulationError(f"max_step must be finite and > 0 [s], got {max_step!r}")
+    max_step, start_tolerance = check_settings(integrator, max_step, start_tolerance)
     if bounds is not None and not isinstance(bounds, Mapping):
         raise SimulationError(f"bounds must be a {{signal: max |value|}} mapping, got {bounds!r}")
     if metadata is not None and not isinstance(metadata, Mapping):
@@ -180,10 +179,17 @@ def simulate(
     N = ticks + 1
     ran = ticks * period
     backend = "auto" if getattr(plant, "backend", "python") == "native" else "python"
-    sensing = sensor_stage(sensors, n, k, period, N, backend)
     # The bounded signals of each tick share one row of `table` (one write, one check).
     columns = _columns(n, k)
     width = columns["psi"][1]
+    per_row = width + 1 + 3 * n + k  # table, t, q_des, tau_sd, u_applied, lam_des
+    check_memory(
+        8.0 * N * per_row,
+        f"the run log ({N} ticks x {per_row} values x 8 B)",
+        f"shorten the duration ({duration:g} s at {1 / period:g} Hz)",
+        SimulationError,
+    )
+    sensing = sensor_stage(sensors, n, k, period, N, backend)
     table = np.zeros((N, width))
     limit_row = np.full(width, np.inf)
     for name, lim in limits.items():

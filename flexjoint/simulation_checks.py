@@ -7,12 +7,14 @@ signal in a controller's first output. Used by :func:`flexjoint.simulation.simul
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .controllers.base import ControlOutput
 from .exceptions import OffConstraintError, SimulationError
+from .integrators import INTEGRATORS
 
 if TYPE_CHECKING:
     from .plant import Plant
@@ -43,6 +45,28 @@ def number(value: Any, what: str, unit: str = "s") -> float:
         return float(value)
     except (TypeError, ValueError):
         raise SimulationError(f"{what} must be a number [{unit}], got {value!r}") from None
+
+
+def check_settings(
+    integrator: Any = "rk4", max_step: Any = 1e-4, start_tolerance: Any = START_TOLERANCE
+) -> tuple[float, float]:
+    """``max_step`` [s] and ``start_tolerance`` as floats, after checking them and ``integrator``.
+
+    Raises
+    ------
+    SimulationError
+        An unknown integrator; ``max_step`` not finite and > 0; ``start_tolerance``
+        not finite and >= 0.
+    """
+    step = number(max_step, "max_step")
+    tol = number(start_tolerance, "start_tolerance", "units of Phi")
+    if not (tol >= 0 and math.isfinite(tol)):
+        raise SimulationError(f"start_tolerance must be finite and >= 0, got {start_tolerance!r}")
+    if not isinstance(integrator, str) or integrator not in INTEGRATORS:
+        raise SimulationError(f"unknown integrator {integrator!r}; use one of {INTEGRATORS}")
+    if not (step > 0 and math.isfinite(step)):
+        raise SimulationError(f"max_step must be finite and > 0 [s], got {max_step!r}")
+    return step, tol
 
 
 def checked_start(
@@ -84,4 +108,4 @@ def checked_start(
     return x, {"psi_before": err, "velocity_residual_before": verr}
 
 
-__all__ = ["START_TOLERANCE", "check_output_shapes", "checked_start", "number"]
+__all__ = ["START_TOLERANCE", "check_output_shapes", "check_settings", "checked_start", "number"]

@@ -2,8 +2,13 @@
 
 from __future__ import annotations
 
+import contextlib
+import os
+import shutil
+import subprocess
 import xml.etree.ElementTree as ET
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Iterator
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -112,3 +117,42 @@ def check(make, exc, *parts):
 #: The IRIS circle radius [m] and a start on it (independent of tests/conftest.py).
 RADIUS = 0.3313305483867716
 Q_START = np.array([-np.pi / 2, np.pi / 3])
+
+
+@contextlib.contextmanager
+def small_filesystem(folder: Path, size: str = "4m") -> Iterator[Path]:
+    """``folder`` as a filesystem of its own of ``size`` (a tmpfs; mounting needs root).
+
+    Without root the folder itself is used (the read-only helper then removes the
+    write permission instead, which root would ignore).
+    """
+    folder.mkdir(parents=True, exist_ok=True)
+    mounted = os.geteuid() == 0
+    if mounted:
+        subprocess.run(
+            ["mount", "-t", "tmpfs", "-o", f"size={size},mode=0755", "tmpfs", str(folder)],
+            check=True,
+            capture_output=True,
+        )
+    try:
+        yield folder
+    finally:
+        if mounted:
+            subprocess.run(["umount", "-l", str(folder)], check=False, capture_output=True)
+
+
+@contextlib.contextmanager
+def read_only_media(folder: Path, files: Iterable[Path]) -> Iterator[Path]:
+    """``folder`` holding copies of ``files``, then made read-only (remounted ``ro`` as root)."""
+    with small_filesystem(folder, "16m") as fs:
+        for f in files:
+            shutil.copy2(f, fs / f.name)
+        if os.geteuid() == 0:
+            subprocess.run(["mount", "-o", "remount,ro", str(fs)], check=True, capture_output=True)
+        else:
+            fs.chmod(0o555)
+        try:
+            yield fs
+        finally:
+            if os.geteuid() != 0:
+                fs.chmod(0o755)

@@ -54,3 +54,8 @@ def die(marker: str = "", tag: int = 0, **options):
         _attempt(marker)
         os.kill(os.getpid(), signal.SIGKILL)
     return build_iris("known", **options)
+
+
+def three_values(**options):
+    """A builder with a mistake: it forgets the metadata (3 values, not 4)."""
+    return build_iris("known", **options)[:3]

@@ -82,7 +82,7 @@ def test_several_scenarios_are_an_axis_of_their_own() -> None:
             '[axes."model.size"]\ndistribution = "uniform"\nlow = 0.5\nhigh = 0.1\n',
             "low < high, got low = 0.5",
         ),
-        ('[axes."model.size"]\nvalues = [0.1, 0.1]\n', None),  # duplicates: check_runs
+        ('[axes."model.size"]\nvalues = [0.1, 0.1]\n', "values 0 and 1 are the same value"),
         ('[fixed]\n"model.size" = 0.1\n[axes."model.size"]\nvalues = [0.2]\n', "more than once"),
         ("[other]\nx = 1\n", r"unknown table\(s\) \['other'\]"),
         ('[fixed]\n"option.order" = [5, 9]\n', "must be a number, string or boolean"),
@@ -90,12 +90,6 @@ def test_several_scenarios_are_an_axis_of_their_own() -> None:
     ],
 )
 def test_bad_specs(extra, match) -> None:
-    if match is None:
-        from flexjoint.sweeps.runner import check_runs
-
-        with pytest.raises(SweepSpecError, match="are the same run"):
-            check_runs(spec_from_text(BASE + extra).runs())
-        return
     with pytest.raises(SweepSpecError, match=match):
         spec_from_text(BASE + extra)
 

@@ -41,6 +41,14 @@ from .sensing import iris_sensors, panda_sensors
 from .table import frame_position, table_under
 from .ur5 import build_ur5_rigid_wrist
 
+#: The builder keywords each kind of scenario uses (:attr:`Scenario.options`).
+_TWO_STAGE = ("derivatives", "order", "backend", "model_error", "gains")
+_ADAPTIVE = (*_TWO_STAGE, "adaptation_gain", "base")
+_RIGID = ("order", "backend", "model_error", "gains")
+_PANDA = ("derivatives", "backend", "model_error", "gains")
+#: The gains a rigid-model baseline uses (its motion stage only).
+_MOTION_GAINS = ("K_lD", "Lambda_l", "k_I")
+
 SCENARIOS: dict[str, Scenario] = {
     s.name: s
     for s in [
@@ -50,6 +58,7 @@ SCENARIOS: dict[str, Scenario] = {
             5.0,
             "Fig. 3",
             lambda **o: build_iris("known", **o),
+            options=_TWO_STAGE,
         ),
         Scenario(
             "iris-nonadaptive",
@@ -57,6 +66,7 @@ SCENARIOS: dict[str, Scenario] = {
             10.0,
             "Fig. 6",
             lambda **o: build_iris("nonadaptive", **o),
+            options=_TWO_STAGE,
         ),
         Scenario(
             "iris-adaptive-robust",
@@ -64,6 +74,7 @@ SCENARIOS: dict[str, Scenario] = {
             10.0,
             "Figs. 4-5",
             lambda **o: build_iris("adaptive-robust", **o),
+            options=_ADAPTIVE,
         ),
         Scenario(
             "iris-adaptive-robust-single",
@@ -71,6 +82,7 @@ SCENARIOS: dict[str, Scenario] = {
             10.0,
             "Figs. 4-5 (law 30)",
             lambda **o: build_iris("adaptive-robust-single", **o),
+            options=_ADAPTIVE,
         ),
         Scenario(
             "iris-adaptive-robust-v1",
@@ -79,6 +91,7 @@ SCENARIOS: dict[str, Scenario] = {
             10.0,
             "Figs. 4-5 (first version)",
             lambda **o: build_iris("adaptive-robust-v1", **o),
+            options=_ADAPTIVE,
         ),
         Scenario(
             "iris-adaptive-robust-single-v1",
@@ -87,6 +100,7 @@ SCENARIOS: dict[str, Scenario] = {
             10.0,
             "Figs. 4-5 (law 30, first version)",
             lambda **o: build_iris("adaptive-robust-single-v1", **o),
+            options=_ADAPTIVE,
         ),
         Scenario(
             "iris-rigid-link",
@@ -94,6 +108,8 @@ SCENARIOS: dict[str, Scenario] = {
             5.0,
             "Fig. 7",
             lambda **o: build_iris("rigid-link", **o),
+            options=_RIGID,
+            gain_names=_MOTION_GAINS,
         ),
         Scenario(
             "iris-rigid-rotor",
@@ -101,6 +117,8 @@ SCENARIOS: dict[str, Scenario] = {
             5.0,
             "Fig. 8",
             lambda **o: build_iris("rigid-rotor", **o),
+            options=_RIGID,
+            gain_names=_MOTION_GAINS,
         ),
         Scenario(
             "iris-known-sensors",
@@ -109,6 +127,7 @@ SCENARIOS: dict[str, Scenario] = {
             "",
             lambda **o: build_iris("known", **o),
             iris_sensors,
+            options=_TWO_STAGE,
         ),
         Scenario(
             "iris-adaptive-robust-sensors",
@@ -117,6 +136,7 @@ SCENARIOS: dict[str, Scenario] = {
             "",
             lambda **o: build_iris("adaptive-robust", **o),
             iris_sensors,
+            options=_ADAPTIVE,
         ),
         Scenario(
             "panda-table",
@@ -124,6 +144,7 @@ SCENARIOS: dict[str, Scenario] = {
             5.0,
             "",
             lambda **o: build_panda(False, **o),
+            options=_PANDA,
         ),
         Scenario(
             "panda-table-adaptive",
@@ -131,6 +152,7 @@ SCENARIOS: dict[str, Scenario] = {
             5.0,
             "",
             lambda **o: build_panda(True, **o),
+            options=_PANDA,
         ),
         Scenario(
             "panda-table-sensors",
@@ -139,6 +161,7 @@ SCENARIOS: dict[str, Scenario] = {
             "",
             lambda **o: build_panda(False, **o),
             panda_sensors,
+            options=_PANDA,
         ),
         Scenario(
             "ur5-rigid-wrist",
@@ -146,6 +169,7 @@ SCENARIOS: dict[str, Scenario] = {
             5.0,
             "",
             lambda **o: build_ur5_rigid_wrist(**o),
+            options=("derivatives", "backend"),
         ),
     ]
 }

@@ -20,10 +20,17 @@ import numpy as np
 
 from ..controllers.recipe import two_stage
 from ..controllers.reference import ConstrainedReference
-from ..exceptions import ControllerError, RobotModelError, ScenarioError, UnknownNameError
+from ..exceptions import (
+    ControllerError,
+    RobotModelError,
+    ScenarioError,
+    TorqueLimitError,
+    UnknownNameError,
+)
 from ..loading import load_example_robot, load_urdf
 from ..plant import Plant
 from ..robot import FlexibleJointRobot
+from ..saturation import check_start_limits
 from ..trajectories import Polynomial
 from .arm_start import SPHERE_RADIUS, starts, surface_normal
 from .arm_tool import ToolChoice, pick_tool
@@ -84,8 +91,15 @@ def rigid_joints(robot: FlexibleJointRobot, rigid: str | Sequence[str]) -> tuple
     UnknownNameError
         A name that is not one of the robot's joints (the message lists them).
     """
-    names = [s.strip() for s in rigid.split(",")] if isinstance(rigid, str) else list(rigid)
-    names = [n for n in names if n]
+    if isinstance(rigid, str):
+        names = [s.strip() for s in rigid.split(",")] if rigid.strip() else []
+        if "" in names:
+            raise UnknownNameError(
+                f"rigid joints {rigid!r} has an empty name; give joint names separated by "
+                f"commas, from {list(robot.joint_names)}"
+            )
+    else:
+        names = list(rigid)
     for name in names:
         if not isinstance(name, str) or name not in robot.joint_names:
             raise UnknownNameError(
@@ -183,7 +197,16 @@ def arm_scenario(
     lam = F if surface == "plane" else F / (2.0 * SPHERE_RADIUS)
     ramp = Polynomial([0.0], [lam], FORCE_RAMP, order=9)
     rejected: list[str] = []
+    over_limit: list[TorqueLimitError] = []
     for start, system, motion in starts(arm, choice.frame, surface, T, q0):
+        try:  # a torque limit below gravity there: no gains to design (simulate refuses it)
+            check_start_limits(arm, start.q)
+        except TorqueLimitError as exc:
+            if start.name == "given":
+                raise
+            over_limit.append(exc)
+            rejected.append(f"{start.name}: {exc}")
+            continue
         reference = ConstrainedReference(system, motion, ramp, q_guess=start.q)
         try:
             controller = two_stage(
@@ -195,6 +218,8 @@ def arm_scenario(
                 raise
             rejected.append(f"{start.name}: {' '.join(str(exc).split())}")
     else:
+        if over_limit and len(over_limit) == len(rejected):
+            raise over_limit[0]
         raise ScenarioError(f"no start of {arm.name!r} has designed gains: {'; '.join(rejected)}")
     plant = Plant(system, backend=backend)
     mg, tg = controller.motion.gains, controller.torque.gains

@@ -94,6 +94,8 @@ def choices(built: Built) -> list[str]:
 
 
 def _span(values: list[float]) -> str:
+    if not values:  # a torque-stage gain with every joint rigid
+        return "none (no flexible joint)"
     lo, hi = min(values), max(values)
     return f"{lo:.3g}" if lo == hi else f"{lo:.3g}..{hi:.3g}"
 

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import inspect
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -64,6 +65,28 @@ class Built:
         )
 
 
+def _parts(name: str, result: Any) -> tuple[Plant, Controller, np.ndarray, dict[str, Any]]:
+    """A builder's ``(plant, controller, x0, metadata)``, or a :class:`ScenarioError`."""
+    if not isinstance(result, (tuple, list)) or len(result) != 4:
+        got = f"{len(result)} values" if isinstance(result, (tuple, list)) else repr(result)[:80]
+        raise ScenarioError(
+            f"the builder of scenario {name!r} returned {got}; a builder returns (plant, "
+            "controller, x0, metadata) (flexjoint.scenarios.base.Builder)"
+        )
+    plant, controller, x0, meta = result
+    if not isinstance(plant, Plant):
+        raise ScenarioError(
+            f"the builder of scenario {name!r} returned {type(plant).__name__} as its plant; "
+            "the first value must be a flexjoint Plant"
+        )
+    if not isinstance(meta, Mapping):
+        raise ScenarioError(
+            f"the builder of scenario {name!r} returned {type(meta).__name__} as its metadata; "
+            "the fourth value must be a dict"
+        )
+    return plant, controller, x0, dict(meta)
+
+
 @dataclass(frozen=True)
 class Scenario:
     """A named scenario.
@@ -83,6 +106,11 @@ class Scenario:
     sensors
         ``sensors(seed)`` gives the controller's sensors (docs/sensors.md), or None
         (the exact A1 signals of the paper).
+    options
+        The builder keywords this scenario uses (an option it would ignore is
+        refused); None: those of the builder's signature (any, if it takes ``**``).
+    gain_names
+        The gains its controller uses (``gains`` entries); None: all five.
     """
 
     name: str
@@ -91,6 +119,32 @@ class Scenario:
     figure: str
     builder: Builder
     sensors: Callable[[int], Sensors] | None = None
+    options: tuple[str, ...] | None = None
+    gain_names: tuple[str, ...] | None = None
+
+    def accepted_options(self) -> tuple[str, ...] | None:
+        """The options :meth:`build` takes (``seed`` with sensors); None: any (``**options``)."""
+        seed = ("seed",) if self.sensors is not None else ()
+        if self.options is not None:
+            return (*self.options, *seed)
+        try:
+            params = list(inspect.signature(self.builder).parameters.values())
+        except (TypeError, ValueError):  # no signature to read: anything goes to the builder
+            return None
+        if any(p.kind is p.VAR_KEYWORD for p in params):
+            return None
+        kinds = (inspect.Parameter.KEYWORD_ONLY, inspect.Parameter.POSITIONAL_OR_KEYWORD)
+        return (*(p.name for p in params if p.kind in kinds), *seed)
+
+    def check_options(self, options: Any) -> None:
+        """Refuse options this scenario does not take or would ignore, listing those it takes."""
+        accepted = self.accepted_options()
+        unknown = sorted(set(options) - set(accepted)) if accepted is not None else []
+        if unknown:
+            raise ScenarioError(
+                f"scenario {self.name!r} does not take option(s) {unknown} (it would ignore "
+                f"them); it takes {list(accepted or ())}"
+            )
 
     def build(self, duration: float | None = None, **options: Any) -> Built:
         """Build fresh objects (``duration`` overrides the default).
@@ -105,14 +159,16 @@ class Scenario:
         seed = options.pop("seed", 0)
         if seed != 0 and self.sensors is None:
             raise ScenarioError(f"scenario {self.name!r} has no sensors: it takes no seed")
+        self.check_options(options)
         try:
-            plant, controller, x0, meta = self.builder(**options)
+            result = self.builder(**options)
         except TypeError as exc:
             if "unexpected keyword argument" not in str(exc):
                 raise
             raise ScenarioError(
                 f"scenario {self.name!r} does not take option(s) {sorted(options)}: {exc}"
             ) from None
+        plant, controller, x0, meta = _parts(self.name, result)
         T = self.duration if duration is None else float(duration)
         if not T > 0:
             raise ScenarioError(f"duration must be > 0 [s], got {duration!r}")

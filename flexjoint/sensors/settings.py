@@ -9,6 +9,7 @@ The formulas are in docs/sensors.md.
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field, fields, replace
 from typing import Any
@@ -57,8 +58,23 @@ def _cutoff(value: Any, name: str) -> float | None:
     return None if math.isinf(v) else v
 
 
+class _Settings:
+    """Refuses an unknown setting (``Sensors(qq=...)``) with a :class:`SensorError`.
+
+    (A dataclass's own ``__init__`` would raise a bare ``TypeError``.)
+    """
+
+    def __new__(cls, *args: Any, **kwargs: Any) -> Any:
+        names = [f.name for f in fields(cls)]  # type: ignore[arg-type]
+        unknown = sorted(set(kwargs) - set(names))
+        if unknown or len(args) > len(names):
+            what = f"unknown setting(s) {unknown}" if unknown else f"{len(args)} positional values"
+            raise SensorError(f"{cls.__name__}() got {what}; its settings are {names}")
+        return super().__new__(cls)
+
+
 @dataclass(frozen=True)
-class Channel:
+class Channel(_Settings):
     """One measured signal: y = Q(F(x) + bias + noise), read ``delay`` ticks late.
 
     Attributes
@@ -98,6 +114,8 @@ class Channel:
         set_(self, "gear_ratio", _per_element(self.gear_ratio, "gear_ratio", 0.0, True))
         set_(self, "step", _per_element(self.step, "quantisation step", 0.0, False))
         set_(self, "bandwidth", _cutoff(self.bandwidth, "sensor bandwidth"))
+        if isinstance(self.counts, numbers.Integral) and not isinstance(self.counts, bool):
+            set_(self, "counts", int(self.counts))  # numpy integers too
         if self.counts is not None:
             if isinstance(self.counts, bool) or not isinstance(self.counts, int):
                 raise SensorError(
@@ -115,7 +133,9 @@ class Channel:
                     f"{self.counts!r}, step={self.step!r}"
                 )
         delay: Any = self.delay
-        if isinstance(delay, bool) or not isinstance(delay, int):
+        if isinstance(delay, numbers.Integral) and not isinstance(delay, bool):
+            set_(self, "delay", int(delay))  # numpy integers too
+        elif isinstance(delay, bool) or not isinstance(delay, int):
             if isinstance(delay, float) and delay.is_integer():
                 set_(self, "delay", int(delay))
             else:
@@ -137,7 +157,7 @@ class Channel:
 
 
 @dataclass(frozen=True)
-class Difference:
+class Difference(_Settings):
     """A rate formed from the measured signal: backward difference, then a first-order filter.
 
     ``r_k = (y_k - y_{k-1}) / T`` (0 at the first tick), filtered by a first-order
@@ -158,7 +178,7 @@ Rate = Channel | Difference
 
 
 @dataclass(frozen=True)
-class Sensors:
+class Sensors(_Settings):
     """The sensors of every signal a controller receives (A1, and q_m, q_m' for a rotor baseline).
 
     Attributes

@@ -15,6 +15,7 @@ import numpy as np
 from ..exceptions import SensorError
 from ..measurement import Measurement, RotorMeasurement
 from ..native.loader import resolve_backend, sensors_module
+from ..resources import check_memory
 from .lanes import Lanes, lanes
 from .pipeline import PythonPipeline
 from .settings import SIGNALS, Sensors
@@ -83,6 +84,14 @@ class SensorStage:
     ) -> None:
         self.sensors = sensors
         self.lanes = lanes(sensors, n, kappa, period)
+        depth = int(self.lanes.delay.max(initial=0)) + 1
+        check_memory(
+            8.0 * (ticks + depth) * self.lanes.size,
+            f"the sensors' readings and delay lines ({ticks} ticks + {depth - 1} ticks of "
+            f"delay, x {self.lanes.size} lanes x 8 B)",
+            "give a delay of fewer control ticks (Channel(delay=...)) or a shorter run",
+            SensorError,
+        )
         self.pipeline = pipeline(self.lanes, backend)
         self.table = np.zeros((ticks, self.lanes.size))
         o = self.lanes.offsets()

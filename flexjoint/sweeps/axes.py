@@ -23,7 +23,7 @@ from __future__ import annotations
 import itertools
 import math
 import random
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from statistics import NormalDist
 from typing import Any
@@ -44,6 +44,16 @@ AXIS_KEYS: tuple[str, ...] = ("values", "linspace", "logspace", "distribution")
 Value = bool | int | float | str
 
 
+def same_value(value: Value) -> tuple[str, Any]:
+    """What makes two values the same run: numbers by value (``0 == 0.0``), else type and value.
+
+    A boolean is not a number here (``true`` and ``1`` differ).
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return (type(value).__name__, value)
+    return ("number", float(value))
+
+
 @dataclass(frozen=True)
 class Grid:
     """An axis with listed values (each run takes one).
@@ -62,6 +72,20 @@ class Grid:
     def __post_init__(self) -> None:
         if not self.values:
             raise SweepSpecError(f"axis {self.name!r}: the grid is empty; give at least one value")
+        seen: dict[Any, int] = {}
+        for i, v in enumerate(self.values):
+            if isinstance(v, float) and not math.isfinite(v):
+                raise SweepSpecError(
+                    f"axis {self.name!r}: value {i} is {v!r}; a parameter must be finite"
+                )
+            key = same_value(v)
+            if key in seen:
+                raise SweepSpecError(
+                    f"axis {self.name!r}: values {seen[key]} and {i} are the same value "
+                    f"({self.values[seen[key]]!r} and {v!r}): the runs would be identical; list "
+                    "each value once"
+                )
+            seen[key] = i
 
     def as_dict(self) -> dict[str, Any]:
         """The axis as stored with the spec."""
@@ -191,27 +215,46 @@ def parse_axis(name: str, table: Mapping[str, Any]) -> Axis:
     return Distribution(name, kind, _number(name, p, table[p]), _number(name, q, table[q]))
 
 
-def expand(axes: Sequence[Axis], samples: int, seed: int) -> list[dict[str, Value]]:
-    """Every combination of the grids' values, each with ``samples`` random draws.
-
-    The grids vary in the order given (the last fastest), then the sample index;
-    a sweep without random axes must have ``samples == 1``.
-    """
-    grids = [a for a in axes if isinstance(a, Grid)]
-    dists = [a for a in axes if isinstance(a, Distribution)]
-    if samples > 1 and not dists:
+def check_samples(axes: Sequence[Axis], samples: int) -> None:
+    """A sweep without random axes must have ``samples == 1`` (else identical runs)."""
+    if samples > 1 and not any(isinstance(a, Distribution) for a in axes):
         raise SweepSpecError(
             f"samples = {samples} but no axis is random: the samples would be identical runs; "
             "set samples = 1 or add a distribution"
         )
+
+
+def iter_points(axes: Sequence[Axis], samples: int, seed: int) -> Iterator[dict[str, Value]]:
+    """Every combination of the grids' values, each with ``samples`` random draws, one by one.
+
+    The grids vary in the order given (the last fastest), then the sample index;
+    a sweep without random axes must have ``samples == 1``.
+    """
+    check_samples(axes, samples)
+    grids = [a for a in axes if isinstance(a, Grid)]
+    dists = [a for a in axes if isinstance(a, Distribution)]
     draws = {d.name: d.draw(seed, samples) for d in dists}
-    runs: list[dict[str, Value]] = []
     for point in itertools.product(*(g.values for g in grids)):
         for i in range(samples):
             params: dict[str, Value] = dict(zip((g.name for g in grids), point, strict=True))
             params.update({name: values[i] for name, values in draws.items()})
-            runs.append({a.name: params[a.name] for a in axes})
-    return runs
+            yield {a.name: params[a.name] for a in axes}
 
 
-__all__ = ["AXIS_KEYS", "DISTRIBUTIONS", "Axis", "Distribution", "Grid", "expand", "parse_axis"]
+def expand(axes: Sequence[Axis], samples: int, seed: int) -> list[dict[str, Value]]:
+    """:func:`iter_points` as a list."""
+    return list(iter_points(axes, samples, seed))
+
+
+__all__ = [
+    "AXIS_KEYS",
+    "DISTRIBUTIONS",
+    "Axis",
+    "Distribution",
+    "Grid",
+    "check_samples",
+    "expand",
+    "iter_points",
+    "parse_axis",
+    "same_value",
+]

@@ -11,36 +11,48 @@ RUN_ID [--out RUN.npz]`` reruns one run alone.
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
+from pathlib import Path
 from typing import Any
 
-from ..exceptions import SweepError
+from ..exceptions import SweepError, SweepStoreError
 from ..files import write_text
+from .spec import MAX_RUNS
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
+    from .probe import check_timeout
     from .report import status_counts
     from .runner import pending, run_sweep
     from .spec import EXAMPLE_TOML, load_spec
+    from .validate import check_spec_parameters
 
     if args.example:
         print(EXAMPLE_TOML, end="")
         return 0
     if args.spec is None:
         raise SweepError("give a sweep spec (SWEEP.toml), or --example to print one")
+    check_count(args.show, "--show", 0)
+    check_timeout(args.timeout)
     spec = load_spec(args.spec)
     if args.dry_run:
-        runs = spec.runs()
-        todo, done = pending(spec, args.out, args.fresh) if args.out else (runs, 0)
-        print(f"{len(runs)} runs ({len(todo)} to do, {done} already in {args.out or 'no db'})")
-        for r in runs[: args.show]:
+        total = spec.check_size(args.max_runs)  # counted, not made
+        check_spec_parameters(spec)
+        if args.out:
+            todo, done = pending(spec, args.out, args.fresh, args.max_runs)
+            left = len(todo)
+        else:
+            left, done = total, 0
+        print(f"{total} runs ({left} to do, {done} already in {args.out or 'no db'})")
+        for r in itertools.islice(spec.iter_runs(), args.show):
             print(f"  {r.index:5d} {r.run_id} {r.scenario} {json.dumps(r.params)}")
-        if len(runs) > args.show:
-            print(f"  ... ({len(runs) - args.show} more)")
+        if total > args.show:
+            print(f"  ... ({total - args.show} more)")
         return 0
     if args.out is None:
         raise SweepError("give --out RESULTS.db (the SQLite file of the results)")
-    todo, done = pending(spec, args.out, args.fresh)
+    todo, done = pending(spec, args.out, args.fresh, args.max_runs)
     print(f"{spec.size()} runs: {len(todo)} to do, {done} already in {args.out}", flush=True)
     df = run_sweep(
         spec,
@@ -50,6 +62,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         fresh=args.fresh,
         progress=not args.no_progress,
         timeout=args.timeout,
+        max_runs=args.max_runs,
     )
     for row in status_counts(df).itertuples():
         print(f"  {row.scenario}: {row.runs} {row.kind}")
@@ -57,9 +70,17 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def check_count(value: int, option: str, low: int) -> int:
+    """A count option (``--show``, ``--worst``) >= ``low``, or a :class:`SweepError` naming it."""
+    if value < low:
+        raise SweepError(f"{option} must be a whole number >= {low}, got {value}")
+    return value
+
+
 def _cmd_report(args: argparse.Namespace) -> int:
     from .report import write_report
 
+    check_count(args.worst, "--worst", 0)
     heatmap = args.heatmap.split(",") if args.heatmap else None
     for path in write_report(args.db, args.out, heatmap, args.worst):
         print(f"wrote {path}")
@@ -93,17 +114,19 @@ def _cmd_rerun(args: argparse.Namespace) -> int:
     from ..metrics import markdown_table, run_metrics
     from .execute import simulate_run
     from .spec import parse_spec_dict
-    from .store import read_meta
+    from .store import connect_readonly, damaged, read_meta
 
     meta = read_meta(args.db)
     if meta is None:
         raise SweepError(f"{args.db!r} is not a sweep database (missing or empty)")
     spec = parse_spec_dict(json.loads(meta["spec"]))
-    con = sqlite3.connect(f"file:{args.db}?mode=ro", uri=True)
+    con = connect_readonly(args.db)
     try:
         row = con.execute(
             "SELECT scenario, params FROM runs WHERE run_id = ?", (args.run_id,)
         ).fetchone()
+    except sqlite3.DatabaseError as exc:
+        raise SweepStoreError(damaged(Path(args.db), "runs", exc)) from None
     finally:
         con.close()
     if row is None:
@@ -132,6 +155,13 @@ def add_sweep_parsers(subparsers: Any) -> None:
     p.add_argument("--workers", type=int, default=None, help="local worker processes (CPUs)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS", help="tcp://HOST:PORT")
     p.add_argument("--timeout", type=float, default=10.0, help="seconds to reach --scheduler")
+    p.add_argument(
+        "--max-runs",
+        type=int,
+        default=None,
+        metavar="N",
+        help=f"refuse a spec of more runs than this (default {MAX_RUNS})",
+    )
     p.add_argument("--dry-run", action="store_true", help="print the runs, run nothing")
     p.add_argument("--show", type=int, default=5, help="parameter sets --dry-run prints")
     p.add_argument("--fresh", action="store_true", help="discard the database's runs first")
@@ -167,4 +197,4 @@ OUTPUTS: dict[str, tuple[tuple[str, bool], ...]] = {
     "sweep-rerun": (("out", False),),
 }
 
-__all__ = ["OUTPUTS", "add_sweep_parsers"]
+__all__ = ["OUTPUTS", "add_sweep_parsers", "check_count"]

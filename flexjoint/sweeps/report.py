@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import json
 import math
+import shlex
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -160,7 +161,8 @@ def plot_errors(df: Any, path: Path) -> Path:
         ax.set_xscale("log")
         ax.set_xlabel(f"{col} after settling [{unit}]")
         ax.set_ylabel("runs")
-        ax.legend(fontsize=8)
+        if ax.get_legend_handles_labels()[0]:  # none when every run failed
+            ax.legend(fontsize=8)
     fig.tight_layout()
     return _save(fig, path)
 
@@ -175,7 +177,7 @@ def worst(df: Any, count: int = 10) -> Any:
 
 def rerun_command(db: str | Path, run_id: str) -> str:
     """The command that reruns one run alone and saves its log."""
-    return f"flexjoint sweep-rerun {db} {run_id} --out {run_id}.npz"
+    return f"flexjoint sweep-rerun {shlex.quote(str(db))} {run_id} --out {run_id}.npz"
 
 
 def rerun_call(spec: SweepSpec, row: Any) -> str:
@@ -184,17 +186,26 @@ def rerun_call(spec: SweepSpec, row: Any) -> str:
     return f"flexjoint.sweeps.simulate_run({row['scenario']!r}, {spec.duration!r}, {params!r})"
 
 
+def _g(value: Any) -> str:
+    """A metric as text: ``"none"`` for a run that has none (it failed before any tick)."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        return "none"
+    return "none" if math.isnan(v) else f"{v:.3g}"
+
+
 def _markdown(df: Any, spec: SweepSpec, db: Path, figures: Sequence[Path], count: int) -> str:
     lines = [f"# Sweep report: {db.name}", "", f"{len(df)} runs of {spec.size()} in the spec.", ""]
     lines += ["| scenario | status | runs |", "| --- | --- | --- |"]
     lines += [f"| {r.scenario} | {r.kind} | {r.runs} |" for r in status_counts(df).itertuples()]
     lines += ["", "Figures: " + ", ".join(f"`{p.name}`" for p in figures), ""]
-    lines += [f"## The {count} worst runs", ""]
+    lines += [f"## The {min(count, len(df))} worst runs", ""]
     for _, row in worst(df, count).iterrows():
         lines += [
             f"- `{row['run_id']}` ({row['scenario']}): **{row['status']}**, "
-            f"max abs(q - q_d) = {row['max_tracking_error']:.3g} rad, max abs(lambda - "
-            f"lambda_d) = {row['max_force_error']:.3g}, max abs(u) = {row['max_input']:.3g} "
+            f"max abs(q - q_d) = {_g(row['max_tracking_error'])} rad, max abs(lambda - "
+            f"lambda_d) = {_g(row['max_force_error'])}, max abs(u) = {_g(row['max_input'])} "
             f"N m; parameters `{row['params']}`"
             + (f"; error: {row['error']}" if row["error"] else ""),
             f"  - rerun: `{rerun_command(db, row['run_id'])}`",
@@ -207,6 +218,8 @@ def write_report(
     db: str | Path, out: str | Path, heatmap: Sequence[str] | None = None, count: int = 10
 ) -> list[Path]:
     """Write the figures and ``report.md`` of a sweep database into ``out``; the paths."""
+    if isinstance(count, bool) or not isinstance(count, int) or count < 0:
+        raise SweepError(f"the number of worst runs (--worst) must be >= 0, got {count!r}")
     db, out = Path(db), Path(out)
     meta = read_meta(db)
     if meta is None:

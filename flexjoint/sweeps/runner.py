@@ -21,6 +21,7 @@ from __future__ import annotations
 import logging
 import os
 import sys
+import threading
 import time
 import uuid
 from collections.abc import Sequence
@@ -29,8 +30,10 @@ from typing import Any, TextIO
 
 from ..exceptions import FlexJointError, SchedulerError, SweepSpecError
 from .execute import build_run, execute
+from .probe import check_timeout, probe_scheduler
 from .spec import Run, SweepSpec, load_spec
 from .store import SweepStore, check_spec, read_runs
+from .validate import check_spec_parameters
 
 #: Seconds to wait for a scheduler given by address.
 CONNECT_TIMEOUT = 10.0
@@ -108,12 +111,15 @@ def preflight(spec: SweepSpec, runs: Sequence[Run]) -> None:
 
 def connect(workers: int | None, scheduler: str | None, timeout: float = CONNECT_TIMEOUT):
     """A Dask client (and the local cluster it owns, or None), or a :class:`SchedulerError`."""
+    if scheduler:
+        timeout = check_timeout(timeout)
+        left = probe_scheduler(scheduler, timeout)  # within the deadline, or "not a Dask ..."
     import dask
     from distributed import Client, LocalCluster
 
     if scheduler:
         try:
-            return Client(scheduler, timeout=timeout), None
+            return _client_within(Client, scheduler, left), None
         except (OSError, TimeoutError, ValueError) as exc:
             raise SchedulerError(
                 f"cannot reach the Dask scheduler {scheduler!r} within {timeout:g} s "
@@ -130,6 +136,26 @@ def connect(workers: int | None, scheduler: str | None, timeout: float = CONNECT
             silence_logs=logging.ERROR,
         )
     return Client(cluster), cluster
+
+
+def _client_within(Client: Any, address: str, timeout: float) -> Any:
+    """``Client(address)``, given up after ``timeout`` [s] even if its handshake hangs."""
+    box: dict[str, Any] = {}
+
+    def make() -> None:
+        try:
+            box["client"] = Client(address, timeout=timeout)
+        except BaseException as exc:  # handed to the caller's thread
+            box["error"] = exc
+
+    thread = threading.Thread(target=make, daemon=True, name="flexjoint-connect")
+    thread.start()
+    thread.join(timeout + 1.0)
+    if "error" in box:
+        raise box["error"]
+    if "client" not in box:
+        raise TimeoutError(f"no answer from {address!r} within {timeout:g} s")
+    return box["client"]
 
 
 def _failed(reason: str) -> dict[str, Any]:
@@ -178,6 +204,7 @@ def run_sweep(
     fresh: bool = False,
     progress: bool | None = None,
     timeout: float = CONNECT_TIMEOUT,
+    max_runs: int | None = None,
 ) -> Any:
     """Run every run of ``spec`` not yet in ``db``; the whole ``runs`` table as a DataFrame.
 
@@ -196,7 +223,9 @@ def run_sweep(
     progress
         Progress on stderr (None: on a terminal only).
     timeout
-        Seconds to wait for ``scheduler`` [s].
+        Seconds to wait for ``scheduler`` [s] (finite, > 0).
+    max_runs
+        Refuse a spec of more runs than this (default :data:`~.spec.MAX_RUNS`).
 
     Returns
     -------
@@ -207,11 +236,12 @@ def run_sweep(
         raise SweepSpecError(f"workers must be an integer >= 1, got {workers!r}")
     if workers is not None and workers < 1:
         raise SweepSpecError(f"workers (--workers) must be >= 1, got {workers!r}")
+    timeout = check_timeout(timeout)
     if not isinstance(spec, SweepSpec):
         spec = load_spec(spec)
-    todo, _ = pending(spec, db, fresh)
+    todo, _ = pending(spec, db, fresh, max_runs)
     if todo:
-        preflight(spec, spec.runs())
+        preflight(spec, todo)
     client, cluster = connect(workers, scheduler, timeout) if todo else (None, None)
     try:
         with SweepStore(db, spec.canonical(), spec.parameters, fresh) as store:
@@ -229,12 +259,18 @@ def run_sweep(
     return read_runs(db)
 
 
-def pending(spec: SweepSpec, db: str | Path, fresh: bool = False) -> tuple[list[Run], int]:
+def pending(
+    spec: SweepSpec, db: str | Path, fresh: bool = False, max_runs: int | None = None
+) -> tuple[list[Run], int]:
     """The runs still to do and the number already in ``db`` (nothing written).
 
-    With ``fresh`` every run is to do (the database's runs will be discarded).
+    With ``fresh`` every run is to do (the database's runs will be discarded); a
+    spec of more than ``max_runs`` runs (default :data:`~.spec.MAX_RUNS`) is refused
+    before any run is made.
     """
-    runs = spec.runs()
+    spec.check_size(max_runs)
+    check_spec_parameters(spec)
+    runs = spec.runs(max_runs)
     check_runs(runs)
     meta = check_spec(db, spec.canonical(), fresh)
     done: set[str] = set()

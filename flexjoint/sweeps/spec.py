@@ -31,15 +31,17 @@ import hashlib
 import json
 import math
 import tomllib
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from ..exceptions import SweepSpecError
-from .axes import AXIS_KEYS, Axis, Grid, expand, parse_axis
+from .axes import AXIS_KEYS, Axis, Grid, check_samples, iter_points, parse_axis
 from .params import check_name
 
+#: The most runs a spec may name unless raised (``--max-runs``, ``max_runs=``).
+MAX_RUNS = 100_000
 SWEEP_KEYS: tuple[str, ...] = ("scenario", "duration", "settle", "samples", "seed")
 TOP_KEYS: tuple[str, ...] = ("sweep", "fixed", "axes")
 
@@ -134,6 +136,12 @@ class SweepSpec:
         for s in self.scenarios:
             if not isinstance(s, str) or not s:
                 raise SweepSpecError(f"sweep.scenario: a scenario is a name, got {s!r}")
+        twice = sorted({s for s in self.scenarios if self.scenarios.count(s) > 1})
+        if twice:
+            raise SweepSpecError(
+                f"sweep.scenario lists {twice} more than once: its runs would be identical; "
+                "list each scenario once"
+            )
         for key, value in (("duration", self.duration), ("settle", self.settle)):
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise SweepSpecError(f"sweep.{key} must be a number of seconds, got {value!r}")
@@ -153,22 +161,51 @@ class SweepSpec:
         twice = sorted({n for n in names if names.count(n) > 1})
         if twice:
             raise SweepSpecError(f"parameter(s) {twice} given more than once (axes and fixed)")
+        check_samples(self.axes, self.samples)
 
     @property
     def parameters(self) -> tuple[str, ...]:
         """Every parameter name: the axes', then the fixed ones."""
         return tuple(a.name for a in self.axes) + tuple(k for k, _ in self.fixed)
 
-    def runs(self) -> list[Run]:
-        """The runs, in order (scenarios slowest, then the grids, then the samples)."""
-        points = expand(self.axes, self.samples, self.seed)
-        out: list[Run] = []
+    def runs(self, limit: int | None = None) -> list[Run]:
+        """The runs, in order (scenarios slowest, then the grids, then the samples).
+
+        Refused (:meth:`check_size`) when there are more than ``limit`` (default
+        :data:`MAX_RUNS`), before any is made.
+        """
+        self.check_size(limit)
+        return list(self.iter_runs())
+
+    def iter_runs(self) -> Iterator[Run]:
+        """The runs one by one (:meth:`runs` without the list: the first few of a big sweep)."""
+        fixed = dict(self.fixed)
+        index = 0
         for scenario in self.scenarios:
-            for point in points:
-                params = {**point, **dict(self.fixed)}
-                rid = run_id(scenario, self.duration, params)
-                out.append(Run(rid, len(out), scenario, params))
-        return out
+            for point in iter_points(self.axes, self.samples, self.seed):
+                params = {**point, **fixed}
+                yield Run(run_id(scenario, self.duration, params), index, scenario, params)
+                index += 1
+
+    def check_size(self, limit: int | None = None) -> int:
+        """The number of runs, or a :class:`SweepSpecError` when it is above ``limit``.
+
+        ``limit`` defaults to :data:`MAX_RUNS` (``--max-runs`` raises it).
+        """
+        limit = MAX_RUNS if limit is None else limit
+        if isinstance(limit, bool) or not isinstance(limit, int) or limit < 1:
+            raise SweepSpecError(f"max_runs (--max-runs) must be an integer >= 1, got {limit!r}")
+        n = self.size()
+        if n > limit:
+            factors = [f"{len(self.scenarios)} scenario(s)"]
+            factors += [f"{len(a.values)} {a.name}" for a in self.axes if isinstance(a, Grid)]
+            factors += [f"{self.samples} samples"] if self.samples > 1 else []
+            raise SweepSpecError(
+                f"the spec names {n} runs ({' x '.join(factors)}), more than the limit {limit}; "
+                "check the grids (a typo in num?), or raise the limit with --max-runs "
+                "(max_runs=)"
+            )
+        return n
 
     def as_dict(self) -> dict[str, Any]:
         """The spec as plain data (what the database stores and compares)."""
@@ -247,9 +284,12 @@ def parse_spec(data: Mapping[str, Any], source: str = "the spec") -> SweepSpec:
     fixed = _flatten(fixed_table, "", lambda t: False)
     for name, value in fixed.items():
         check_name(name)
-        if not isinstance(value, (bool, int, float, str)):
+        if not isinstance(value, (bool, int, float, str)) or (
+            isinstance(value, float) and not math.isfinite(value)
+        ):
             raise SweepSpecError(
-                f"fixed parameter {name!r} must be a number, string or boolean, got {value!r}"
+                f"fixed parameter {name!r} must be a number, string or boolean (numbers "
+                f"finite), got {value!r}"
             )
     return SweepSpec(
         scenarios=scenarios,
@@ -285,9 +325,23 @@ def load_spec(path: str | Path) -> SweepSpec:
     """Read and validate a TOML spec file."""
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        raw = p.read_bytes()
     except OSError as exc:
         raise SweepSpecError(f"cannot read the sweep spec {str(p)!r}: {exc.strerror}") from None
+    if raw.startswith(b"SQLite format 3\x00"):
+        raise SweepSpecError(
+            f"{str(p)!r} is a SQLite database (a sweep's results?), not a TOML sweep spec; give "
+            "the spec (SWEEP.toml) first and the database with --out"
+        )
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw[: exc.start].count(b"\n") + 1
+        bad = raw[exc.start : exc.start + 1]
+        raise SweepSpecError(
+            f"{str(p)!r} is not UTF-8 text: byte {bad!r} at line {line} "
+            "(Latin-1 or another encoding?); a TOML spec is UTF-8: save it as UTF-8"
+        ) from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -306,6 +360,7 @@ def spec_from_text(text: str) -> SweepSpec:
 
 __all__ = [
     "EXAMPLE_TOML",
+    "MAX_RUNS",
     "SWEEP_KEYS",
     "TOP_KEYS",
     "Run",

@@ -26,6 +26,7 @@ import json
 import os
 import sqlite3
 import time
+import urllib.parse
 from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -66,6 +67,53 @@ def _connect(path: Path) -> sqlite3.Connection:
     return con
 
 
+def connect_readonly(path: str | Path) -> sqlite3.Connection:
+    """A read-only connection to the database ``path`` (an escaped ``file:`` URI).
+
+    Any file name works (``#``, ``?``, ``%`` are escaped, so nothing else is opened
+    or created). In a read-only folder a WAL database without its ``-shm`` file
+    cannot be opened read-only; it is then opened ``immutable`` when it has no
+    pending WAL content (else refused: copy it to a writable folder).
+
+    Raises
+    ------
+    SweepStoreError
+        It cannot be opened, naming the path and whether its folder is read-only.
+    """
+    p = Path(path).resolve()
+    uri = f"file:{urllib.parse.quote(str(p), safe='/')}?mode=ro"
+    folder_ro = not os.access(p.parent, os.W_OK)
+    wal = Path(f"{p}-wal")
+    try:
+        con = sqlite3.connect(uri, uri=True, timeout=30.0)
+        con.execute("SELECT 1 FROM sqlite_master LIMIT 1").fetchall()
+        return con
+    except sqlite3.OperationalError as exc:
+        con.close()
+        if not folder_ro:
+            raise SweepStoreError(f"cannot read the sweep database {str(p)!r}: {exc}") from None
+        if wal.exists() and wal.stat().st_size > 0:
+            raise SweepStoreError(
+                f"cannot read the sweep database {str(p)!r}: its folder {str(p.parent)!r} is "
+                f"read-only and it has pending WAL content ({str(wal)!r}) SQLite cannot read "
+                "there; copy the database and its -wal file to a writable folder"
+            ) from None
+    except sqlite3.DatabaseError as exc:
+        con.close()
+        raise SweepStoreError(
+            f"{str(p)!r} is not a SQLite database ({exc}); give another file or remove it"
+        ) from None
+    try:  # a read-only folder, nothing pending: no one can be writing it
+        con = sqlite3.connect(f"{uri}&immutable=1", uri=True, timeout=30.0)
+        con.execute("SELECT 1 FROM sqlite_master LIMIT 1").fetchall()
+    except sqlite3.DatabaseError as exc:
+        con.close()
+        raise SweepStoreError(
+            f"cannot read the sweep database {str(p)!r} (its folder is read-only): {exc}"
+        ) from None
+    return con
+
+
 def read_meta(path: str | Path) -> dict[str, str] | None:
     """The ``meta`` table of an existing sweep database; None if ``path`` has no tables.
 
@@ -79,12 +127,15 @@ def read_meta(path: str | Path) -> dict[str, str] | None:
         raise SweepStoreError(f"the sweep database {str(p)!r} is a directory; give a file name")
     if not p.exists() or p.stat().st_size == 0:
         return None
+    con = connect_readonly(p)
     try:
-        con = sqlite3.connect(f"file:{p}?mode=ro", uri=True, timeout=30.0)
-    except sqlite3.Error as exc:
-        raise SweepStoreError(f"cannot read the sweep database {str(p)!r}: {exc}") from None
-    try:
-        tables = {r[0] for r in con.execute("SELECT name FROM sqlite_master WHERE type='table'")}
+        try:
+            rows = con.execute("SELECT name FROM sqlite_master WHERE type='table'").fetchall()
+        except sqlite3.DatabaseError as exc:
+            raise SweepStoreError(
+                f"{str(p)!r} is not a SQLite database ({exc}); give another --out or remove it"
+            ) from None
+        tables = {r[0] for r in rows}
         if not tables:
             return None
         if "meta" not in tables or "runs" not in tables:
@@ -92,11 +143,10 @@ def read_meta(path: str | Path) -> dict[str, str] | None:
                 f"{str(p)!r} is a SQLite database but not a flexjoint sweep database (tables "
                 f"{sorted(tables)}); give another --out or remove it"
             )
-        meta = dict(con.execute("SELECT key, value FROM meta").fetchall())
-    except sqlite3.DatabaseError as exc:
-        raise SweepStoreError(
-            f"{str(p)!r} is not a SQLite database ({exc}); give another --out or remove it"
-        ) from None
+        try:
+            meta = dict(con.execute("SELECT key, value FROM meta").fetchall())
+        except (sqlite3.DatabaseError, ValueError, TypeError) as exc:
+            raise SweepStoreError(damaged(p, "meta", exc)) from None
     finally:
         con.close()
     if meta.get("format") != FORMAT:
@@ -120,9 +170,18 @@ def check_spec(path: str | Path, spec_json: str, fresh: bool = False) -> dict[st
     """
     p = Path(path)
     meta = read_meta(p)
-    if p.exists() and not os.access(p, os.W_OK):
-        raise SweepStoreError(f"the sweep database {str(p)!r} is not writable")
     folder = p.parent if str(p.parent) else Path(".")
+    if p.exists() and not os.access(p, os.W_OK):
+        raise SweepStoreError(
+            f"the sweep database {str(p)!r} is read-only; a sweep writes its runs there (give "
+            "another --out; sweep-report and sweep-export only read it)"
+        )
+    if p.exists() and not os.access(folder, os.W_OK):
+        raise SweepStoreError(
+            f"the sweep database {str(p)!r} is in a read-only folder {str(folder)!r}; a sweep "
+            "writes its journal beside it (give another --out; sweep-report and sweep-export "
+            "only read it)"
+        )
     if not p.exists() and not (folder.is_dir() and os.access(folder, os.W_OK)):
         raise SweepStoreError(
             f"cannot create the sweep database {str(p)!r}: its folder {str(folder)!r} does not "
@@ -254,11 +313,22 @@ def read_runs(path: str | Path) -> Any:
     p = Path(path)
     if read_meta(p) is None:
         raise SweepStoreError(f"{str(p)!r} is not a sweep database (missing or empty)")
-    con = sqlite3.connect(f"file:{p}?mode=ro", uri=True, timeout=30.0)
+    con = connect_readonly(p)
     try:
         return pd.read_sql_query("SELECT * FROM runs ORDER BY run_index", con)
+    except (sqlite3.DatabaseError, pd.errors.DatabaseError) as exc:
+        raise SweepStoreError(damaged(p, "runs", exc)) from None
     finally:
         con.close()
+
+
+def damaged(path: Path, table: str, exc: BaseException) -> str:
+    """The message of a damaged table ``table`` of the database ``path``."""
+    cause = " ".join(str(exc).split()).split(": ")[-1]
+    return (
+        f"the sweep database {str(path)!r} is damaged: its table {table!r} cannot be read "
+        f"({cause}); restore it from a copy, or run the sweep again into a new --out"
+    )
 
 
 __all__ = [
@@ -267,6 +337,8 @@ __all__ = [
     "METRIC_COLUMNS",
     "SweepStore",
     "check_spec",
+    "connect_readonly",
+    "damaged",
     "read_meta",
     "read_runs",
 ]

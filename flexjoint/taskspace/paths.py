@@ -104,6 +104,11 @@ class LinePath(Path):
     ) -> None:
         self.start = _point(start, "LinePath start")
         self.end = _point(end, "LinePath end")
+        if np.array_equal(self.start, self.end):
+            raise TrajectoryError(
+                f"LinePath start and end are the same point {self.start.tolist()} m: a segment of "
+                "length 0 goes nowhere; give two different points"
+            )
         super().__init__(float(np.linalg.norm(self.end - self.start)), duration, speed)
 
     def curve(self, u: np.ndarray) -> np.ndarray:  # noqa: D102

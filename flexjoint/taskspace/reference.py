@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from ..constraints import Plane
 from ..controllers.reference import ConstrainedReference
 from ..exceptions import ConstraintError, TrajectoryError, UnreachableConstraintError
 from ..reduced import ConstrainedRobot
@@ -129,6 +130,23 @@ def _surface_rows(system: ConstrainedRobot, frame_id: int) -> list[Any]:
     return on_frame
 
 
+def _check_pressing(profile: ForceProfile, surfaces: list[Any], times: np.ndarray) -> None:
+    """On a table (every constraint a :class:`~flexjoint.constraints.Plane`) lambda_d >= 0.
+
+    A plane's multiplier is the normal force [N] the surface exerts: a table pushes
+    (the tool presses on it), it cannot pull. The profile is checked at the samples.
+    """
+    if not surfaces or not all(isinstance(c, Plane) for c in surfaces):
+        return
+    for t in times:
+        lam = np.asarray(profile(float(t)), dtype=float)
+        if np.any(lam < 0):
+            raise TrajectoryError(
+                f"force {np.round(lam, 9).tolist()} at t = {float(t):.4f} s is negative: a table "
+                "(Plane) pushes the tool, it cannot pull; give a force >= 0 [N] (the tool presses)"
+            )
+
+
 def task_space_reference(
     system: ConstrainedRobot,
     path: Path,
@@ -221,6 +239,8 @@ def task_space_reference(
                     f"{np.round(X, 6).tolist()} m has Phi = {np.round(phi, 9).tolist()} "
                     f"(|Phi| > tol = {tol:g}) for {c!r}; put the path on the constraint"
                 )
+    profile = ForceProfile.of(force)
+    _check_pressing(profile, surfaces, times)
     q0 = robot.neutral() if q_start is None else robot.check_q(q_start, "q_start")
     data = robot.model.createData()
     pin.framesForwardKinematics(robot.model, data, q0)
@@ -244,7 +264,6 @@ def task_space_reference(
             f"{fail.error:.3g} > tol = {tol:g}): out of the arm's reach or joint limits; move "
             "the path, or start the IK nearer it with q_start="
         ) from None
-    profile = ForceProfile.of(force)
     ref = TaskSpaceReference(
         system, Spline(times, Q[:, system.independent], rest=True), profile, q_guess=Q[0]
     )
