@@ -16,6 +16,7 @@ from .exceptions import (
     SimulationError,
     SimulationInterrupted,
 )
+from .integrators import DOPRI5_MAX_STEPS
 from .native_loop import NativeLoop, choose
 from .plant import Plant
 from .progress import Progress
@@ -154,6 +155,12 @@ def simulate(
             f"{type(controller).__name__}; simulate at least {period:g} s"
         )
     max_step, start_tolerance = check_settings(integrator, max_step, start_tolerance)
+    if period / max_step > DOPRI5_MAX_STEPS:  # a run that would never end
+        raise SimulationError(
+            f"max_step {max_step:g} s makes {period / max_step:.3g} steps per control period "
+            f"({period:g} s), more than {DOPRI5_MAX_STEPS}; use max_step >= "
+            f"{period / DOPRI5_MAX_STEPS:g} s"
+        )
     if bounds is not None and not isinstance(bounds, Mapping):
         raise SimulationError(f"bounds must be a {{signal: max |value|}} mapping, got {bounds!r}")
     if metadata is not None and not isinstance(metadata, Mapping):
@@ -175,20 +182,13 @@ def simulate(
     n, k = plant.n, plant.kappa
     x, projected = checked_start(plant, x, start_tolerance, project_start)
     check_start_limits(plant.robot, x[:n])  # a torque limit below the gravity torque at x0
-    ticks = max(1, int(round(duration / period)))
+    ticks = check_run_size(duration, period, n, k)
     N = ticks + 1
     ran = ticks * period
     backend = "auto" if getattr(plant, "backend", "python") == "native" else "python"
     # The bounded signals of each tick share one row of `table` (one write, one check).
     columns = _columns(n, k)
     width = columns["psi"][1]
-    per_row = width + 1 + 3 * n + k  # table, t, q_des, tau_sd, u_applied, lam_des
-    check_memory(
-        8.0 * N * per_row,
-        f"the run log ({N} ticks x {per_row} values x 8 B)",
-        f"shorten the duration ({duration:g} s at {1 / period:g} Hz)",
-        SimulationError,
-    )
     sensing = sensor_stage(sensors, n, k, period, N, backend)
     table = np.zeros((N, width))
     limit_row = np.full(width, np.inf)
@@ -422,6 +422,34 @@ def _with_log(exc: Exception, log: RunLog, t: float, done: int) -> Exception:
     return error
 
 
+def check_run_size(duration: float, period: float, n: int, k: int) -> int:
+    """The ticks of a run of ``duration`` [s] at ``period`` [s], if its log fits in memory.
+
+    The log holds, per tick, the bounded signals (``6 n + 2 k``), ``t``, ``q_des``,
+    ``tau_sd``, ``u_applied`` and ``lam_des`` (8 bytes each), more with extras.
+
+    Raises
+    ------
+    SimulationError
+        Too many ticks to count, or a log above :func:`flexjoint.resources.memory_limit`
+        (the message gives its size and the limit).
+    """
+    if not duration / period < 2.0**53:  # 1e308 s: no whole number of ticks
+        raise SimulationError(
+            f"duration {duration:g} s is {duration / period:.3g} control periods of {period:g} s, "
+            "too many to count; shorten the duration"
+        )
+    ticks = max(1, int(round(duration / period)))
+    per_row = 9 * n + 3 * k + 1
+    check_memory(
+        8.0 * (ticks + 1) * per_row,
+        f"the run log ({ticks + 1} ticks x {per_row} values x 8 B)",
+        f"shorten the duration ({duration:g} s at {1 / period:g} Hz)",
+        SimulationError,
+    )
+    return ticks
+
+
 def _columns(n: int, k: int) -> dict[str, tuple[int, int]]:
     """Column ranges of the bounded signals in a tick's row, in :data:`BOUND_SIGNALS` order."""
     sizes = {"q": n, "dq": n, "qm": n, "dqm": n, "tau_s": n, "lam": k, "u": n, "psi": k}
@@ -446,4 +474,4 @@ def _violation(
     raise AssertionError("no violation in a row that failed its bounds")  # pragma: no cover
 
 
-__all__ = ["DEFAULT_BOUNDS", "START_TOLERANCE", "simulate"]
+__all__ = ["DEFAULT_BOUNDS", "START_TOLERANCE", "check_run_size", "simulate"]

@@ -34,13 +34,13 @@ settle = 0.5
 [axes."model.size"]
 values = [0.1, 0.2, 0.3]
 """
-SPEC = spec_from_text(TEXT)
+SWEEP = spec_from_text(TEXT)
 
 
 def fake_db(path: Path, status: str = "stable", close: bool = True) -> Path:
-    """A sweep database of :data:`SPEC` with every run written (made-up metrics)."""
-    store = SweepStore(path, SPEC.canonical(), SPEC.parameters)
-    for i, r in enumerate(SPEC.runs()):
+    """A sweep database of :data:`SWEEP` with every run written (made-up metrics)."""
+    store = SweepStore(path, SWEEP.canonical(), SWEEP.parameters)
+    for i, r in enumerate(SWEEP.runs()):
         failed = status == "failed"
         result = {
             "status": status,
@@ -85,20 +85,20 @@ def test_export_of_a_read_only_database(shared, tmp_path, capsys):
 
 
 def test_a_sweep_into_a_read_only_folder_names_it(shared, tmp_path):
-    err = check(lambda: check_spec(shared, SPEC.canonical()), SweepStoreError, str(shared))
+    err = check(lambda: check_spec(shared, SWEEP.canonical()), SweepStoreError, str(shared))
     assert "read-only" in str(err) and "sweep-report" in str(err)
 
 
 def test_a_new_database_in_a_read_only_folder(shared):
     new = shared.parent / "new.db"
-    check(lambda: check_spec(new, SPEC.canonical()), SweepStoreError, str(new), "not writable")
+    check(lambda: check_spec(new, SWEEP.canonical()), SweepStoreError, str(new), "not writable")
 
 
 def test_a_wal_database_still_open_on_read_only_media(tmp_path, capsys):
     (tmp_path / "src").mkdir()
     src = tmp_path / "src" / "live.db"
-    store = SweepStore(src, SPEC.canonical(), SPEC.parameters)  # open: rows in the WAL
-    r = SPEC.runs()[0]
+    store = SweepStore(src, SWEEP.canonical(), SWEEP.parameters)  # open: rows in the WAL
+    r = SWEEP.runs()[0]
     store.add(r.run_id, 0, r.scenario, r.params, {"status": "stable"})
     files = [p for p in src.parent.iterdir()]
     assert Path(f"{src}-wal").stat().st_size > 0
@@ -113,8 +113,8 @@ def test_a_wal_database_still_open_on_read_only_media(tmp_path, capsys):
 def test_pending_wal_without_its_shm_on_read_only_media(tmp_path):
     (tmp_path / "src").mkdir()
     src = tmp_path / "src" / "live.db"
-    store = SweepStore(src, SPEC.canonical(), SPEC.parameters)
-    r = SPEC.runs()[0]
+    store = SweepStore(src, SWEEP.canonical(), SWEEP.parameters)
+    r = SWEEP.runs()[0]
     store.add(r.run_id, 0, r.scenario, r.params, {"status": "stable"})
     try:
         with read_only_media(tmp_path / "ro", [src, Path(f"{src}-wal")]) as folder:

@@ -70,7 +70,7 @@ def test_bad_paths_are_named() -> None:
         fj.LinePath([0, 0, 0], [1, 0, 0])
     with pytest.raises(fj.TrajectoryError, match=r"speed \[m/s\] must be finite and > 0"):
         fj.LinePath([0, 0, 0], [1, 0, 0], speed=-1.0)
-    with pytest.raises(fj.TrajectoryError, match="length 0: give duration="):
+    with pytest.raises(fj.TrajectoryError, match=r"same point \[0.0, 0.0, 0.0\] m"):
         fj.LinePath([0, 0, 0], [0, 0, 0], speed=1.0)
     with pytest.raises(fj.TrajectoryError, match="LinePath end must be 3 finite numbers"):
         fj.LinePath([0, 0, 0], [1, np.nan, 0], duration=1.0)

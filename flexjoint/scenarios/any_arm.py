@@ -31,6 +31,7 @@ from ..loading import load_example_robot, load_urdf
 from ..plant import Plant
 from ..robot import FlexibleJointRobot
 from ..saturation import check_start_limits
+from ..simulation import check_run_size
 from ..trajectories import Polynomial
 from .arm_start import SPHERE_RADIUS, starts, surface_normal
 from .arm_tool import ToolChoice, pick_tool
@@ -40,6 +41,8 @@ from .base import Built
 SURFACES: tuple[str, ...] = ("plane", "sphere")
 #: The force ramps from 0 to its value over this time [s] (9th-order smoothstep).
 FORCE_RAMP = 0.5
+#: The largest force accepted [N] (beyond any drive; larger ones overflow the design).
+MAX_FORCE = 1e9
 #: Default simulated time [s], and the settle window's start as a fraction of the run.
 DURATION = 3.0
 SETTLE_FRACTION = 5.0 / 6.0
@@ -126,8 +129,10 @@ def _force(value: Any) -> float:
         f = float(value)
     except (TypeError, ValueError):
         raise ScenarioError(f"force must be a number >= 0 [N], got {value!r}") from None
-    if not (np.isfinite(f) and f >= 0):
-        raise ScenarioError(f"force must be finite and >= 0 [N] (it presses), got {value!r}")
+    if not (np.isfinite(f) and 0 <= f <= MAX_FORCE):
+        raise ScenarioError(
+            f"force must be finite, >= 0 [N] (it presses) and <= {MAX_FORCE:g} N, got {value!r}"
+        )
     return f
 
 
@@ -190,7 +195,13 @@ def arm_scenario(
     T = float(duration) if isinstance(duration, (int, float)) else float("nan")
     if not (np.isfinite(T) and T > 0):
         raise ScenarioError(f"duration must be finite and > 0 [s], got {duration!r}")
+    P = float(period) if isinstance(period, (int, float)) else float("nan")
+    if not (np.isfinite(P) and 0 < P <= T):
+        raise ScenarioError(
+            f"the control period must be finite, > 0 and <= the duration {T:g} s, got {period!r}"
+        )
     arm = load_arm(robot)
+    check_run_size(T, P, arm.n, 1)  # a run too long for memory: refused before the design
     rigid_names = rigid_joints(arm, rigid)
     arm = with_rigid(arm, rigid_names)
     choice: ToolChoice = pick_tool(arm, tool)

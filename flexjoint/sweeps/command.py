@@ -71,9 +71,9 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def check_count(value: int, option: str, low: int) -> int:
-    """A count option (``--show``, ``--worst``) >= ``low``, or a :class:`SweepError` naming it."""
-    if value < low:
-        raise SweepError(f"{option} must be a whole number >= {low}, got {value}")
+    """A count option (``--show``, ``--worst``) in [``low``, 10^9], or a :class:`SweepError`."""
+    if not low <= value <= 10**9:
+        raise SweepError(f"{option} must be a whole number >= {low} (and <= 10^9), got {value}")
     return value
 
 

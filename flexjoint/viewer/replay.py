@@ -131,12 +131,22 @@ def viewer_for_log(
     return Viewer(robot, constraints=constraints, kappa=kappa, **viewer_kwargs)
 
 
+#: The most animation frames a replay makes.
+MAX_FRAMES = 1_000_000
+
+
 def _frame_rows(t: np.ndarray, fps: float, speed: float) -> np.ndarray:
     """Log row shown at each animation frame (frame k shows run time ``t0 + k speed / fps``)."""
     if len(t) == 0:
         raise ViewerError("the run log is empty; there is nothing to replay")
     duration = float(t[-1] - t[0])
-    frames = int(math.floor(duration * fps / speed + 1e-9)) + 1
+    count = duration * fps / speed if speed > 0 else math.inf
+    if not count < MAX_FRAMES:
+        raise ViewerError(
+            f"fps {fps:g} at speed {speed:g} gives {count:.3g} frames for {duration:g} s of run, "
+            f"more than {MAX_FRAMES}; lower --fps or raise --speed"
+        )
+    frames = int(math.floor(count + 1e-9)) + 1
     times = t[0] + np.arange(frames) * (speed / fps)
     rows = np.searchsorted(t, times - 1e-12)
     rows = np.minimum(rows, len(t) - 1)

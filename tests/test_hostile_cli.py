@@ -1,0 +1,285 @@
+"""Every documented command with its documented options at their edge values: no "internal error".
+
+The CLI's catch-all ("internal error: ... a bug") is for bugs only. Each case runs
+one command in this process with one option (or positional argument) set to an
+edge value -- NaN, infinities, negative, zero, huge, tiny, text where a number
+goes, empty, unknown names, files of the wrong kind or encoding, missing files,
+folders -- on a base command line that is cheap (a 0.01 s run, a dry run). The
+command must end with exit status 0 (it was valid), 1 (a run failed) or 2 (bad
+input, one line naming it), without a traceback and without reaching the
+catch-all. The table below covers every command and option of ``flexjoint
+--help``; tests/test_hostile_cli.py::test_every_option_has_edge_cases checks that.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sqlite3
+
+import pytest
+from hostile_fixtures import two_link_urdf
+
+from flexjoint.cli import build_parser, main
+
+#: Edge values of a float option, and of an int option.
+FLOATS = ["nan", "inf", "-inf", "-1", "0", "1e308", "1e-300", "abc", ""]
+INTS = ["-1", "0", "99999999999999999999", "2.5", "abc"]
+
+#: Files of every wrong kind, by name (made by the ``files`` fixture).
+BAD_FILES = ["{missing}", "{folder}", "{text}", "{latin1}", "{binary}", "{empty}", "{sqlite}"]
+
+#: (command base argv, {option: edge values}); "{...}" are files of the fixture.
+TABLE: list[tuple[str, list[str], dict[str, list[str]]]] = [
+    ("scenarios", ["scenarios"], {}),
+    (
+        "simulate",
+        ["simulate", "--scenario", "iris-known", "--duration", "0.01", "--backend", "python"],
+        {
+            "--duration": FLOATS,
+            "--settle": FLOATS,
+            "--max-step": FLOATS,
+            "--order": INTS + ["7"],
+            "--integrator": ["euler", ""],
+            "--backend": ["gpu"],
+            "--derivatives": ["exact"],
+            "--scenario": ["", "iris-nowhere", "panda"],
+            "--out": ["{folder}", "{text}/run.npz"],
+            "--plot": ["{text}"],
+            "--speed": ["0", "-1", "nan", "fast"],
+        },
+    ),
+    (
+        "simulate-robot",
+        ["simulate", "--robot", "{urdf}", "--duration", "0.02"],
+        {
+            "--robot": ["", "{missing}.urdf", "{text}", "no_such_robot", "{latin1}"],
+            "--duration": ["nan", "inf", "-1", "0", "1e308", "1e-300"],
+            "--force": ["nan", "inf", "-10", "1e308"],
+            "--surface": ["", "ceiling"],
+            "--rigid": [",", "j1,,j2", "j9", "j1,j1", "j1,j2"],
+            "--q0": ["", "nan,nan", "1", "a,b", "1e308,0", "0,0,0"],
+            "--tool": ["", "no_such_frame", "base"],
+            "--order": ["5"],
+            "--base-parameters": [None],
+        },
+    ),
+    (
+        "reproduce",
+        ["reproduce", "--only", "iris-known", "--duration", "0.01", "--no-html", "--out", "{rep}"],
+        {
+            "--duration": ["nan", "-1", "0", "1e308"],
+            "--settle": ["nan", "-1", "1e308"],
+            "--only": ["iris-nowhere", "panda-table", ""],
+            "--out": ["{text}"],
+        },
+    ),
+    (
+        "replay",
+        ["replay", "{log}", "--html", "{html}", "--no-browser"],
+        {
+            "run": BAD_FILES + ["{spec}"],
+            "--fps": ["nan", "inf", "-1", "0", "1e308", "abc"],
+            "--port": ["-1", "70000", "abc"],
+            "--speed": ["0", "-1", "nan", "inf", "fast"],
+            "--detail": ["ultra"],
+            "--html": ["{folder}", "{text}/r.html"],
+        },
+    ),
+    (
+        "plot",
+        ["plot", "{log}", "--out", "{figs}"],
+        {
+            "runs": BAD_FILES,
+            "--labels": ["a b c", ""],
+            "--out": ["{text}"],
+        },
+    ),
+    (
+        "bench",
+        ["bench", "--no-sim", "--no-scaling", "--robots", "no_such_robot"],
+        {
+            "--robots": ["", "{missing}.urdf", "{text}"],
+            "--json": ["{folder}"],
+            "--plot": ["{folder}"],
+            "--quick": [None],
+        },
+    ),
+    (
+        "arms",
+        ["arms", "--robots", "no_such_robot", "--out", "{arms}"],
+        {
+            "--duration": ["nan", "-1", "0", "inf"],
+            "--robots": ["", "{text}"],
+            "--backend": ["gpu"],
+            "--out": ["{folder}"],
+        },
+    ),
+    (
+        "sweep",
+        ["sweep", "{spec}", "--dry-run"],
+        {
+            "spec": BAD_FILES + ["{sqlite}"],
+            "--timeout": FLOATS,
+            "--max-runs": INTS,
+            "--show": INTS,
+            "--workers": INTS,
+            "--scheduler": ["nonsense", "tcp://", "tcp://127.0.0.1:0"],
+            "--out": ["{folder}", "{text}", "{sqlite}", "{binary}"],
+            "--example": [None],
+            "--fresh": [None],
+            "--no-progress": [None],
+        },
+    ),
+    (
+        "sweep-run",
+        ["sweep", "{spec}", "--out", "{newdb}", "--no-progress"],
+        {"--workers": ["-1", "0"], "--scheduler": ["tcp://127.0.0.1:1", "ucx://"]},
+    ),
+    (
+        "sweep-report",
+        ["sweep-report", "{db}", "--out", "{rep}"],
+        {
+            "db": BAD_FILES,
+            "--worst": INTS,
+            "--heatmap": ["a", "a,b,c", "model.size,model.size", ",", "model.size,nope"],
+            "--out": ["{text}"],
+        },
+    ),
+    (
+        "sweep-export",
+        ["sweep-export", "{db}", "--csv", "{csv}"],
+        {
+            "db": BAD_FILES,
+            "--csv": ["{folder}", "{text}/x.csv"],
+            "--parquet": ["{folder}"],
+        },
+    ),
+    (
+        "sweep-rerun",
+        ["sweep-rerun", "{db}", "nosuchrun"],
+        {"db": BAD_FILES, "run_id": ["", "'; DROP TABLE runs; --"], "--out": ["{folder}"]},
+    ),
+]
+
+
+def _cases():
+    for name, base, options in TABLE:
+        yield pytest.param(base, None, None, id=f"{name}-base")
+        for option, values in options.items():
+            for value in values:
+                yield pytest.param(base, option, value, id=f"{name}{option}={value}")
+
+
+def _argv(base: list[str], option: str | None, value: str | None) -> list[str]:
+    argv = list(base)
+    if option is None:
+        return argv
+    if not option.startswith("-"):  # a positional: the first one of the base is replaced
+        positions = {"run": 1, "runs": 1, "spec": 1, "db": 1, "run_id": 2}
+        argv[positions[option]] = str(value)
+        return argv
+    if option in argv and value is not None:
+        argv[argv.index(option) + 1] = value
+        return argv
+    return argv + ([option] if value is None else [option, *str(value).split(" ")])
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory):
+    """Every file the table names, made once: a real run log, a sweep database, bad files."""
+    from test_hostile_store import fake_db
+
+    from flexjoint.sweeps.spec import EXAMPLE_TOML
+
+    tmp = tmp_path_factory.mktemp("cli")
+    (tmp / "folder").mkdir()
+    (tmp / "text").write_text("just some text\n")
+    (tmp / "latin1").write_bytes("caf\xe9 = 1\n".encode("latin-1"))
+    (tmp / "binary").write_bytes(bytes(range(256)) * 4)
+    (tmp / "empty").write_bytes(b"")
+    con = sqlite3.connect(tmp / "other.db")
+    con.execute("CREATE TABLE customers (name)")
+    con.commit()
+    con.close()
+    (tmp / "arm.urdf").write_text(two_link_urdf())
+    spec = tmp / "spec.toml"
+    text = EXAMPLE_TOML.replace('"iris-adaptive-robust"', '"iris-known"')
+    for old, new in (
+        ('"option.adaptation_gain"', '"model.links"'),
+        ('"log-uniform"', '"uniform"'),
+        ("low = 0.03", "low = 0.8"),
+        ("high = 0.3", "high = 1.2"),
+    ):
+        text = text.replace(old, new)
+    spec.write_text(text)
+    log = tmp / "run.npz"
+    assert (
+        main(["simulate", "--scenario", "iris-known", "--duration", "0.05", "--out", str(log)]) == 0
+    )
+    db = fake_db(tmp / "results.db")
+    names = {
+        "{missing}": str(tmp / "missing"),
+        "{folder}": str(tmp / "folder"),
+        "{text}": str(tmp / "text"),
+        "{latin1}": str(tmp / "latin1"),
+        "{binary}": str(tmp / "binary"),
+        "{empty}": str(tmp / "empty"),
+        "{sqlite}": str(tmp / "other.db"),
+        "{urdf}": str(tmp / "arm.urdf"),
+        "{spec}": str(spec),
+        "{log}": str(log),
+        "{db}": str(db),
+        "{newdb}": str(tmp / "new.db"),
+        "{html}": str(tmp / "r.html"),
+        "{figs}": str(tmp / "figs"),
+        "{rep}": str(tmp / "rep"),
+        "{csv}": str(tmp / "r.csv"),
+        "{arms}": str(tmp / "arms.md"),
+    }
+    return names
+
+
+def _fill(argv: list[str], names: dict[str, str]) -> list[str]:
+    out = []
+    for a in argv:
+        for key, value in names.items():
+            a = a.replace(key, value)
+        out.append(a)
+    return out
+
+
+@pytest.mark.parametrize(("base", "option", "value"), list(_cases()))
+def test_no_edge_value_reaches_the_catch_all(files, capsys, monkeypatch, base, option, value):
+    monkeypatch.delenv("FLEXJOINT_TRACEBACK", raising=False)
+    argv = _fill(_argv(base, option, value), files)
+    try:
+        code = main(argv)
+    except SystemExit as exc:  # argparse's usage errors
+        code = exc.code
+    out = capsys.readouterr()
+    assert "internal error" not in out.err, (argv, out.err)
+    assert "Traceback" not in out.err + out.out, (argv, out.err)
+    assert code in (0, 1, 2), (argv, code, out.err)
+    if code == 2:
+        errors = [line for line in out.err.splitlines() if "error" in line]
+        assert errors, (argv, out.err)
+
+
+def test_every_option_has_edge_cases():
+    """The table names every command and every option of ``flexjoint --help``."""
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    tested: dict[str, set[str]] = {}
+    for _name, base, options in TABLE:
+        command = base[0]
+        tested.setdefault(command, set()).update(options)
+        tested[command].update(a for a in base if a.startswith("--"))
+    missing = []
+    for command, p in sub.choices.items():
+        for action in p._actions:
+            if isinstance(action, argparse._HelpAction):
+                continue
+            key = action.option_strings[0] if action.option_strings else action.dest
+            if key not in tested.get(command, set()) and key not in ("--viz", "--no-browser"):
+                missing.append(f"{command} {key}")
+    assert not missing, missing
