@@ -364,8 +364,8 @@ class FlexibleJointRobot:
         """A copy whose drives have torque limits (see :func:`flexjoint.saturation.limited_drives`).
 
         ``limits``: ``"urdf"`` (each joint's URDF ``<limit effort>``, link side),
-        a number [N m] for every joint, a ``{joint: N m or None}`` mapping, or None
-        (no limits).
+        a number [N m] for every joint, one per joint (a sequence, in joint order),
+        a ``{joint: N m or None}`` mapping, or None (no limits).
         """
         return self.with_drives(limited_drives(self, limits))
 
@@ -406,6 +406,10 @@ __all__ = ["FlexibleJointRobot", "RobotSource", "default_drive"]
 def default_drive() -> JointDrive:
     """A generic drive for arms without a sidecar (documented defaults).
 
-    ``I_m = 0.05 kg m^2``, ``B_m = 0.5 N m s/rad``, ``K_s = 5000 N m/rad``.
+    ``I_m = 0.05 kg m^2``, ``B_m = 0.5 N m s/rad``, ``K_s = 5000 N m/rad``
+    (:data:`flexjoint.generic_drives.GENERIC`; arms without drives get it scaled to
+    the arm, :func:`flexjoint.generic_drives.generic_drives`).
     """
-    return JointDrive(inertia=0.05, damping=0.5, stiffness=5000.0)
+    from .generic_drives import GENERIC
+
+    return GENERIC

@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from ..constraints import Sphere
 from ..controllers.recipe import two_stage
 from ..controllers.reference import ConstrainedReference
 from ..exceptions import (
@@ -29,10 +30,12 @@ from ..exceptions import (
 )
 from ..loading import load_example_robot, load_urdf
 from ..plant import Plant
+from ..reduced import ConstrainedRobot
 from ..robot import FlexibleJointRobot
 from ..saturation import check_start_limits
 from ..simulation import check_run_size
 from ..trajectories import Polynomial
+from .arm_cache import cached_arm, cached_start, keep_start, source_key, start_key
 from .arm_start import SPHERE_RADIUS, starts, surface_normal
 from .arm_tool import ToolChoice, pick_tool
 from .base import Built
@@ -48,14 +51,24 @@ DURATION = 3.0
 SETTLE_FRACTION = 5.0 / 6.0
 
 
-def load_arm(robot: FlexibleJointRobot | str | Path) -> FlexibleJointRobot:
+def load_arm(
+    robot: FlexibleJointRobot | str | Path,
+    *,
+    drives: Any = None,
+    repair_inertia: bool = False,
+    package_dirs: Sequence[str] = (),
+    period: float = 1e-3,
+) -> FlexibleJointRobot:
     """A robot from an example-robot-data name (default locks), a URDF path, or a copy of it.
 
     A given robot is copied (its own model copy), so a tool frame the scenario adds
     (:func:`~.arm_tool.pick_tool`) never changes the caller's robot.
 
-    A URDF's drives come from its sidecar ``<stem>.drives.toml`` if there is one, else
-    :func:`~flexjoint.robot.default_drive` on every joint.
+    Drives: ``drives`` (a drive table path, or as for :func:`~flexjoint.loading.load_urdf`),
+    else a URDF's sidecar ``<stem>.drives.toml`` if there is one, else the generic drives
+    scaled to the arm for ``period`` (:mod:`flexjoint.generic_drives`; the run log's
+    metadata ``drives`` says which). ``repair_inertia`` and ``package_dirs`` are those of
+    :func:`~flexjoint.loading.load_urdf`.
 
     Raises
     ------
@@ -63,6 +76,9 @@ def load_arm(robot: FlexibleJointRobot | str | Path) -> FlexibleJointRobot:
         Not a robot, a known name or an existing ``.urdf`` file (the message says which
         names exist); or the robot has no moving joint.
     """
+    from ..mesh_paths import check_package_dirs
+
+    dirs = check_package_dirs(package_dirs)
     if isinstance(robot, FlexibleJointRobot):
         return robot.with_drives(robot.drives)  # a copy: the caller's model stays as it was
     if not isinstance(robot, (str, Path)) or not str(robot):
@@ -72,9 +88,16 @@ def load_arm(robot: FlexibleJointRobot | str | Path) -> FlexibleJointRobot:
         )
     text = str(robot)
     if text.endswith(".urdf") or Path(text).is_file():
-        return load_urdf(Path(text), default_drives=True)
+        return load_urdf(
+            Path(text),
+            drives,
+            default_drives=True,  # said by the CLI and recorded in the run log
+            repair_inertia=repair_inertia,
+            package_dirs=dirs,
+            period=period,
+        )
     try:
-        return load_example_robot(text)
+        return load_example_robot(text, drives)
     except UnknownNameError:
         raise
     except RobotModelError as exc:
@@ -149,6 +172,9 @@ def arm_scenario(
     period: float = 1e-3,
     derivatives: str = "difference",
     backend: str = "auto",
+    drives: Any = None,
+    repair_inertia: bool = False,
+    package_dirs: Sequence[str] = (),
 ) -> Built:
     """Any arm's tool pressing on a surface while its free joints move: plant, controller, x0.
 
@@ -177,12 +203,16 @@ def arm_scenario(
         Control period [s]; how the torque stage gets ``tau_sd'``, ``tau_sd''``
         (``"difference"`` or ``"model"``); ``"auto"``, ``"native"`` or ``"python"`` for the
         plant and the controller.
+    drives, repair_inertia, package_dirs
+        For a name or a URDF path: :func:`load_arm`.
 
     Returns
     -------
     Built
         With metadata: ``scenario`` (``"arm:NAME"``), ``tool``, ``tool_reason``,
-        ``start``, ``start_reason``, ``q0``, ``conditioning``, ``surface``, ``force``,
+        ``start``, ``start_reason``, ``q0``, ``conditioning``, ``surface`` (its ``kind``,
+        a plane's ``point`` and unit ``normal`` in the world frame, a sphere's ``center``
+        and ``radius``: :func:`surface_record`), ``force``,
         ``starts_rejected`` (starts whose gains could not be designed, with why),
         ``surface_normal``, ``surface_kind`` (``"table"`` or ``"wall"``), ``free_joints``,
         ``motion`` (the free joints' move), ``rigid``, ``gains`` (the five gains used),
@@ -200,16 +230,29 @@ def arm_scenario(
         raise ScenarioError(
             f"the control period must be finite, > 0 and <= the duration {T:g} s, got {period!r}"
         )
-    arm = load_arm(robot)
+    options = {
+        "drives": drives,
+        "repair_inertia": repair_inertia,
+        "package_dirs": package_dirs,
+        "period": period,
+    }
+    if isinstance(robot, (str, Path)) and str(robot):  # loaded before: a copy of it
+        key = source_key(robot, *(str(v) for v in options.values()))
+        arm = cached_arm(key, lambda: load_arm(robot, **options))
+    else:
+        arm = load_arm(robot, **options)
     check_run_size(T, P, arm.n, 1)  # a run too long for memory: refused before the design
     rigid_names = rigid_joints(arm, rigid)
     arm = with_rigid(arm, rigid_names)
     choice: ToolChoice = pick_tool(arm, tool)
     lam = F if surface == "plane" else F / (2.0 * SPHERE_RADIUS)
     ramp = Polynomial([0.0], [lam], FORCE_RAMP, order=9)
-    rejected: list[str] = []
+    key = start_key(arm, choice.frame, surface, T, q0, gains, period, derivatives)
+    kept = cached_start(key)
+    rejected: list[str] = [] if kept is None else list(kept[3])
     over_limit: list[TorqueLimitError] = []
-    for start, system, motion in starts(arm, choice.frame, surface, T, q0):
+    tries = starts(arm, choice.frame, surface, T, q0) if kept is None else [_rebuilt(arm, kept)]
+    for start, system, motion in tries:
         try:  # a torque limit below gravity there: no gains to design (simulate refuses it)
             check_start_limits(arm, start.q)
         except TorqueLimitError as exc:
@@ -232,6 +275,7 @@ def arm_scenario(
         if over_limit and len(over_limit) == len(rejected):
             raise over_limit[0]
         raise ScenarioError(f"no start of {arm.name!r} has designed gains: {'; '.join(rejected)}")
+    keep_start(key, start, system.constraints[0], motion, rejected)
     plant = Plant(system, backend=backend)
     mg, tg = controller.motion.gains, controller.torque.gains
     meta: dict[str, Any] = {
@@ -248,7 +292,9 @@ def arm_scenario(
             "normal": start.conditioning.normal,
             "tangent": start.conditioning.tangent,
         },
-        "surface": surface,
+        "surface": surface_record(
+            system.constraints[0], surface_normal(arm, choice.frame, start.q)[1]
+        ),
         "surface_normal": surface_normal(arm, choice.frame, start.q)[0].tolist(),
         "surface_kind": surface_normal(arm, choice.frame, start.q)[1],
         "force": F,
@@ -268,6 +314,28 @@ def arm_scenario(
     return Built(plant, controller, plant.state(start.q), T, meta)
 
 
+def surface_record(constraint: Any, kind: str) -> dict[str, Any]:
+    """The surface in the world frame, JSON-ready.
+
+    ``kind`` (``"table"``, ``"wall"`` or ``"sphere"``), a plane's ``point`` [m] and unit
+    ``normal``, a sphere's ``center`` [m] and ``radius`` [m].
+    """
+    if isinstance(constraint, Sphere):
+        return {"kind": "sphere", "center": constraint.center.tolist(), "radius": constraint.radius}
+    normal = np.asarray(constraint.normal, dtype=float)
+    return {
+        "kind": kind,
+        "point": np.asarray(constraint.point, dtype=float).tolist(),
+        "normal": (normal / np.linalg.norm(normal)).tolist(),
+    }
+
+
+def _rebuilt(arm: FlexibleJointRobot, kept: tuple[Any, ...]) -> tuple[Any, ...]:
+    """A kept start (:mod:`~.arm_cache`) with its system rebuilt on this copy of the arm."""
+    start, surface, motion = kept[:3]
+    return start, ConstrainedRobot(arm, surface, q_ref=start.q), motion
+
+
 def is_arm_source(value: str) -> bool:
     """Whether ``value`` names a URDF file (rather than an example-robot-data name)."""
     return value.endswith(".urdf") or Path(value).is_file()
@@ -282,5 +350,6 @@ __all__ = [
     "is_arm_source",
     "load_arm",
     "rigid_joints",
+    "surface_record",
     "with_rigid",
 ]
