@@ -61,6 +61,10 @@ TABLE: list[tuple[str, list[str], dict[str, list[str]]]] = [
             "--tool": ["", "no_such_frame", "base"],
             "--order": ["5"],
             "--base-parameters": [None],
+            "--drives": ["{missing}.toml", "{text}", "{latin1}", "{folder}", "{binary}"],
+            "--repair-inertia": [None],
+            "--package-dirs": ["{missing}", "{text}"],
+            "--force-scale": ["nan", "-1", "0", "inf", "abc"],
         },
     ),
     (
@@ -83,6 +87,9 @@ TABLE: list[tuple[str, list[str], dict[str, list[str]]]] = [
             "--speed": ["0", "-1", "nan", "inf", "fast"],
             "--detail": ["ultra"],
             "--html": ["{folder}", "{text}/r.html"],
+            "--force-scale": ["nan", "-1", "0", "inf"],
+            "--repair-inertia": [None],
+            "--package-dirs": ["{missing}", "{text}"],
         },
     ),
     (
@@ -102,6 +109,7 @@ TABLE: list[tuple[str, list[str], dict[str, list[str]]]] = [
             "--json": ["{folder}"],
             "--plot": ["{folder}"],
             "--quick": [None],
+            "--repair-inertia": [None],
         },
     ),
     (
@@ -112,6 +120,7 @@ TABLE: list[tuple[str, list[str], dict[str, list[str]]]] = [
             "--robots": ["", "{text}"],
             "--backend": ["gpu"],
             "--out": ["{folder}"],
+            "--repair-inertia": [None],
         },
     ),
     (
