@@ -154,7 +154,8 @@ def _force(value: Any) -> float:
         raise ScenarioError(f"force must be a number >= 0 [N], got {value!r}") from None
     if not (np.isfinite(f) and 0 <= f <= MAX_FORCE):
         raise ScenarioError(
-            f"force must be finite, >= 0 [N] (it presses) and <= {MAX_FORCE:g} N, got {value!r}"
+            f"force must be finite and >= 0 [N] (it presses), at most {MAX_FORCE:g} N, got "
+            f"{value!r}"
         )
     return f
 
