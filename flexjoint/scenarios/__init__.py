@@ -127,6 +127,7 @@ SCENARIOS: dict[str, Scenario] = {
             "",
             lambda **o: build_iris("known", **o),
             iris_sensors,
+            "kalman",
             options=_TWO_STAGE,
         ),
         Scenario(
@@ -136,6 +137,8 @@ SCENARIOS: dict[str, Scenario] = {
             "",
             lambda **o: build_iris("adaptive-robust", **o),
             iris_sensors,
+            "kalman",
+            (("acceleration_noise", 2.0), ("torque_noise", 0.5)),  # its model is wrong
             options=_ADAPTIVE,
         ),
         Scenario(
@@ -161,6 +164,7 @@ SCENARIOS: dict[str, Scenario] = {
             "",
             lambda **o: build_panda(False, **o),
             panda_sensors,
+            "kalman",
             options=_PANDA,
         ),
         Scenario(

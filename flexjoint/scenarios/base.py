@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from ..controllers.base import Controller
+from ..estimation.settings import settings_for
 from ..exceptions import ScenarioError
 from ..plant import Plant
 from ..runlog import RunLog
@@ -87,6 +88,10 @@ def _parts(name: str, result: Any) -> tuple[Plant, Controller, np.ndarray, dict[
     return plant, controller, x0, dict(meta)
 
 
+#: ``derivatives`` of a scenario's controller with an estimator (docs/estimation.md).
+ESTIMATED_DERIVATIVES = "model-backward"
+
+
 @dataclass(frozen=True)
 class Scenario:
     """A named scenario.
@@ -106,6 +111,12 @@ class Scenario:
     sensors
         ``sensors(seed)`` gives the controller's sensors (docs/sensors.md), or None
         (the exact A1 signals of the paper).
+    estimator
+        The estimation stage between them and the controller (a name of
+        :data:`~flexjoint.estimation.ESTIMATORS`, docs/estimation.md).
+    estimator_options
+        ``(field, value)`` pairs of that estimator's settings (e.g. the process
+        noise of a filter whose model is wrong on purpose).
     options
         The builder keywords this scenario uses (an option it would ignore is
         refused); None: those of the builder's signature (any, if it takes ``**``).
@@ -119,12 +130,14 @@ class Scenario:
     figure: str
     builder: Builder
     sensors: Callable[[int], Sensors] | None = None
+    estimator: str = "none"
+    estimator_options: tuple[tuple[str, Any], ...] = ()
     options: tuple[str, ...] | None = None
     gain_names: tuple[str, ...] | None = None
 
     def accepted_options(self) -> tuple[str, ...] | None:
-        """The options :meth:`build` takes (``seed`` with sensors); None: any (``**options``)."""
-        seed = ("seed",) if self.sensors is not None else ()
+        """The options :meth:`build` takes (``seed``, ``estimator`` with sensors); None: any."""
+        seed = ("seed", "estimator") if self.sensors is not None else ()
         if self.options is not None:
             return (*self.options, *seed)
         try:
@@ -154,12 +167,22 @@ class Scenario:
         for the adaptive ones, ``adaptation_gain`` and ``base`` (base parameters);
         Panda scenarios take ``derivatives``. Every scenario takes ``backend``
         (``"auto"``, ``"native"`` or ``"python"``) for its plant and controller;
-        a scenario with sensors takes ``seed`` (of the sensor noise, default 0).
+        a scenario with sensors takes ``seed`` (of the sensor noise, default 0) and
+        ``estimator`` (a name of :data:`~flexjoint.estimation.ESTIMATORS`, default
+        :attr:`estimator`), built with default settings for its sensors; with one,
+        ``derivatives`` defaults to :data:`ESTIMATED_DERIVATIVES`.
         """
         seed = options.pop("seed", 0)
         if seed != 0 and self.sensors is None:
             raise ScenarioError(f"scenario {self.name!r} has no sensors: it takes no seed")
+        sensors = None if self.sensors is None else self.sensors(seed)
+        name = options.pop("estimator", self.estimator)
         self.check_options(options)
+        own = dict(self.estimator_options) if name == self.estimator else {}
+        chosen = settings_for(name, sensors, **own)
+        if chosen is not None:  # tau_sd', tau_sd'' by the chain rule along the estimates
+            options["estimator"] = chosen
+            options.setdefault("derivatives", ESTIMATED_DERIVATIVES)
         try:
             result = self.builder(**options)
         except TypeError as exc:
@@ -178,8 +201,7 @@ class Scenario:
             "figure": self.figure,
             **meta,
         }
-        sensors = None if self.sensors is None else self.sensors(seed)
         return Built(plant, controller, x0, T, meta, sensors)
 
 
-__all__ = ["Builder", "Built", "Scenario"]
+__all__ = ["ESTIMATED_DERIVATIVES", "Builder", "Built", "Scenario"]
