@@ -152,3 +152,25 @@ def test_replay_repairs_on_request(capsys, tmp_path):
     assert "--repair-inertia" in capsys.readouterr().err
     assert main(["replay", str(run), "--html", str(html), "--repair-inertia"]) == 0
     assert html.exists()
+
+
+def test_the_options_on_the_python_backend(capsys, tmp_path):
+    status, printed, log = _simulate(
+        capsys, tmp_path, XARM6, "--repair-inertia", "--backend", "python", "--duration", "0.2"
+    )
+    assert status == 0 and log is not None, printed
+    assert log.metadata["plant_backend"] == "python"
+    assert {r["link"] for r in log.metadata["inertia_repairs"]} == set(XARM6_BAD_LINKS)
+    assert log.metadata["drives"]["joints"]["joint6"]["K_s"] < 5000.0
+    status, printed, html = _replay(capsys, tmp_path)
+    assert status == 0 and html.exists()
+
+
+def test_drives_and_repair_go_with_robot(capsys):
+    assert main(["simulate", "--scenario", "iris-known", "--drives", "x.drives.toml"]) == 2
+    assert "--drives and --repair-inertia go with --robot" in capsys.readouterr().err
+    assert main(["simulate", "--scenario", "iris-known", "--repair-inertia"]) == 2
+    with pytest.raises(SystemExit) as info:  # argparse refuses it: usage error, status 2
+        main(["replay", "run.npz", "--force-scale", "0"])
+    assert info.value.code == 2
+    assert "force scale must be finite and > 0" in capsys.readouterr().err
