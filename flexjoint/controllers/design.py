@@ -26,10 +26,11 @@ from typing import Any
 
 import numpy as np
 
-from ..exceptions import ControllerError, GainError
+from ..exceptions import GainError
 from ..plant import Plant
 from ..reduced import ConstrainedRobot
 from .design_cache import design_key, lookup, store
+from .design_explain import no_gains
 from .design_search import (
     LEMMA_SPARE,
     factors,
@@ -182,10 +183,8 @@ def _design(
         I_ts, B_ts = d.I_m / d.K_s, d.B_m / d.K_s
         w_t = torque_rate(d, T, m)
         if w_t == 0.0:
-            raise GainError(
-                f"no stable torque loop for joint {names[j]!r} at T = {T:g} s with margin {m:g} "
-                f"(I_ts = {I_ts:.3g} s^2, B_ts = {B_ts:.3g} s): shorten the period"
-            )
+            what = f"no torque rate is stable (I_ts = {I_ts:.3g} s^2, B_ts = {B_ts:.3g} s)"
+            raise no_gains(robot, a, j, T, m, "torque", what)
         if np.isinf(d.a):
             K_tD[j], Lam_t[j] = _torque_gains(w_t, I_ts, B_ts)
             continue
@@ -196,10 +195,8 @@ def _design(
         omega_l[j] = best[0]
         K_tD[j], Lam_t[j] = _torque_gains(best[1] or w_t, I_ts, B_ts)
         if omega_l[j] == 0.0:
-            raise GainError(
-                f"no stable motion loop for joint {names[j]!r} at T = {T:g} s with margin "
-                f"{m:g} (effective inertia {a[j]:.3g} kg m^2): shorten the period"
-            )
+            what = f"no motion rate is stable with any torque rate (a = {a[j]:.3g} kg m^2)"
+            raise no_gains(robot, a, j, T, m, "motion", what)
     # a rigid joint: its motion loop alone (docs/rigid_joints.md)
     omega_l[~robot.flexible & np.isfinite(a)] = min(rigid_rate(T, factors(m)), cap)
     moving = np.isfinite(a)
@@ -212,14 +209,14 @@ def _design(
     K_lD = np.maximum(K_lD, np.where(robot.flexible, LEMMA_SPARE / (4 * Lam_t**2 * K_tD), 0))
     for j in map(int, np.flatnonzero(moving & robot.flexible)):
         if not _joint_ok(loops[j], (K_lD[j], omega_l[j], K_tD[j], Lam_t[j]), T, derivatives, m):
-            raise GainError(
-                f"joint {names[j]!r}: Lemma 1 needs K_lD >= {K_lD[j]:.3g} N m s/rad, which "
-                f"the sampled loop at T = {T:g} s does not allow with margin {m:g}; shorten "
-                "the period or raise max_rate"
+            what = (
+                f"Lemma 1 needs K_lD >= {K_lD[j]:.3g} N m s/rad, which the sampled loop does "
+                "not allow (raise max_rate if you set it)"
             )
+            raise no_gains(robot, a, j, T, m, "joint (Lemma 1)", what)
     gains = _assemble(system, K_lD, omega_l, w_slow, K_tD, Lam_t)
     if verify and reference is not None:
-        gains = _verified(system, reference, gains, T, m, derivatives)
+        gains = _verified(system, reference, gains, T, m, derivatives, a)
     check = check_gains(
         gains.motion,
         gains.torque,
@@ -229,14 +226,13 @@ def _design(
         derivatives=derivatives,
     )
     if not check.sampled_ok:
-        raise GainError(f"the designed gains fail the controller's sampled check: {check}")
+        radii = np.zeros(system.n) if check.sampled is None else check.sampled
+        j = names.index(check.limits[0][0]) if check.limits else int(np.argmax(radii))
+        raise no_gains(robot, a, j, T, m, "joint", f"the controller's sampled check fails: {check}")
     lemma = check_gains(gains.motion, gains.torque, flexible=robot.flexible)
     if not lemma.ok:
         j = int(np.argmin(lemma.margins))
-        raise GainError(
-            f"the designed gains fail Lemma 1 at joint {names[j]!r} ({lemma}); the period "
-            f"T = {T:g} s is too long for this arm's drives: shorten it"
-        )
+        raise no_gains(robot, a, j, T, m, "joint (Lemma 1)", f"the gains fail Lemma 1 ({lemma})")
     return gains
 
 
@@ -335,6 +331,7 @@ def _verified(
     T: float,
     m: float,
     derivatives: str,
+    a: np.ndarray,
 ) -> Gains:
     """``gains`` lowered until the whole loop with them times 1, sqrt(m) and m is stable.
 
@@ -357,10 +354,9 @@ def _verified(
         results = [_worst(system, reference, t, T, m, derivatives, parts) for t in tries]
         k = int(np.argmin([r[0] for r in results]))
         g, (worst, joints) = tries[k], results[k]
-    raise ControllerError(
-        f"design_gains found no gains whose sampled loop is stable with margin {m:g} "
-        f"at T = {T:g} s; shorten the period or lower margin"
-    )
+    j = min(joints) if joints else int(np.argmin(a))
+    what = f"no gains found whose whole sampled loop is stable (radius {worst:.4g} at best)"
+    raise no_gains(system.robot, a, j, T, m, "whole sampled", what)
 
 
 def _lowered(g: Gains, motion: float, torque: float | np.ndarray) -> Gains:

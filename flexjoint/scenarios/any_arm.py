@@ -12,15 +12,23 @@ the table of every serial arm of example-robot-data run this way.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from ..controllers.design import design_gains
+from ..controllers.design_explain import period_with_gains
 from ..controllers.recipe import two_stage
 from ..controllers.reference import ConstrainedReference
-from ..exceptions import ControllerError, RobotModelError, ScenarioError, UnknownNameError
+from ..exceptions import (
+    ControllerError,
+    NoGainsError,
+    RobotModelError,
+    ScenarioError,
+    UnknownNameError,
+)
 from ..loading import load_example_robot, load_urdf
 from ..plant import Plant
 from ..reduced import ConstrainedRobot
@@ -119,6 +127,18 @@ def _force(value: Any) -> float:
     return f
 
 
+def _number(value: Any, name: str, fix: str, low: float, inclusive: bool = False) -> float:
+    """``value`` as a finite float above ``low`` (or at it, ``inclusive``), else a ScenarioError."""
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        x = float("nan")
+    if not (np.isfinite(x) and (x >= low if inclusive else x > low)):
+        bound = f">= {low:g}" if inclusive else f"> {low:g}"
+        raise ScenarioError(f"{name} must be a finite number {bound}, got {value!r}: give {fix}")
+    return x
+
+
 def arm_scenario(
     robot: FlexibleJointRobot | str | Path,
     *,
@@ -132,6 +152,8 @@ def arm_scenario(
     period: float = 1e-3,
     derivatives: str = "difference",
     backend: str = "auto",
+    margin: float = 2.0,
+    progress: Callable[[str], None] | None = None,
 ) -> Built:
     """Any arm's tool pressing on a surface while its free joints move: plant, controller, x0.
 
@@ -160,6 +182,20 @@ def arm_scenario(
         Control period [s]; how the torque stage gets ``tau_sd'``, ``tau_sd''``
         (``"difference"`` or ``"model"``); ``"auto"``, ``"native"`` or ``"python"`` for the
         plant and the controller.
+    margin
+        Gain margin of the designed gains (``gains="auto"``; >= 1, docs/gain_design.md).
+    progress
+        Called with a line before each step that may take seconds (a start's gain design,
+        the search for a shorter period); None: quiet.
+
+    Raises
+    ------
+    NoGainsError
+        No start has designed gains: the joint, the loop and the physical cause named, and
+        a shorter period at which gains exist if one of two tried has
+        (:func:`~flexjoint.controllers.design_explain.period_with_gains`). A start whose
+        failure has a physical cause (a spring mode above the Nyquist rate, ...) ends the
+        search: the other starts share the arm's physics.
 
     Returns
     -------
@@ -175,6 +211,8 @@ def arm_scenario(
     if surface not in SURFACES:
         raise ScenarioError(f"unknown surface {surface!r}; use one of {list(SURFACES)}")
     F = _force(force)
+    period = _number(period, "period [s]", "the control period, e.g. 0.001 (--period)", 0.0)
+    margin = _number(margin, "margin", "a gain margin >= 1, e.g. 2 (--margin)", 1.0, True)
     T = float(duration) if isinstance(duration, (int, float)) else float("nan")
     if not (np.isfinite(T) and T > 0):
         raise ScenarioError(f"duration must be finite and > 0 [s], got {duration!r}")
@@ -187,21 +225,33 @@ def arm_scenario(
     choice: ToolChoice = pick_tool(arm, tool)
     lam = F if surface == "plane" else F / (2.0 * SPHERE_RADIUS)
     ramp = Polynomial([0.0], [lam], FORCE_RAMP, order=9)
-    key = start_key(arm, choice.frame, surface, T, q0, gains, period, derivatives)
+    key = start_key(arm, choice.frame, surface, T, q0, gains, period, derivatives, margin)
     kept = cached_start(key)
     rejected: list[str] = [] if kept is None else list(kept[3])
     tries = starts(arm, choice.frame, surface, T, q0) if kept is None else [_rebuilt(arm, kept)]
     for start, system, motion in tries:
         reference = ConstrainedReference(system, motion, ramp, q_guess=start.q)
         try:
+            chosen = gains
+            if isinstance(gains, str) and gains == "auto":
+                what = f"T = {period:g} s, margin {margin:g}; 1-3 s unless designed before"
+                _say(progress, f"start {start.name}: designing gains ({what})")
+                chosen = design_gains(
+                    system, period, margin=margin, reference=reference, derivatives=derivatives
+                )
             controller = two_stage(
-                system, reference, gains, period=period, derivatives=derivatives, backend=backend
+                system, reference, chosen, period=period, derivatives=derivatives, backend=backend
             )
             break
         except ControllerError as exc:  # GainError too: no designed gains there
             if start.name == "given" or not isinstance(gains, str):
                 raise
             rejected.append(f"{start.name}: {' '.join(str(exc).split())}")
+            if isinstance(exc, NoGainsError) and exc.causes:  # the arm's physics: stop here
+                _say(progress, f"no gains at T = {period:g} s ({exc.causes[0].split(':')[0]}); "
+                               "trying shorter periods (a few seconds each)")  # fmt: skip
+                raise _no_gains(arm, system, reference, period, margin, derivatives, exc) from None
+            _say(progress, f"start {start.name}: no gains ({exc.__class__.__name__}); next start")
     else:
         raise ScenarioError(f"no start of {arm.name!r} has designed gains: {'; '.join(rejected)}")
     keep_start(key, start, system.constraints[0], motion, rejected)
@@ -239,6 +289,37 @@ def arm_scenario(
         "settle": round(SETTLE_FRACTION * T, 3),
     }
     return Built(plant, controller, plant.state(start.q), T, meta)
+
+
+def _say(progress: Callable[[str], None] | None, line: str) -> None:
+    if progress is not None:
+        progress(line)
+
+
+def _no_gains(
+    arm: FlexibleJointRobot,
+    system: ConstrainedRobot,
+    reference: ConstrainedReference,
+    period: float,
+    margin: float,
+    derivatives: str,
+    exc: NoGainsError,
+) -> NoGainsError:
+    """``exc`` for the scenario, with a shorter period at which gains exist if one is found."""
+    shorter = period_with_gains(
+        system, period, exc, margin=margin, reference=reference, derivatives=derivatives
+    )
+    if shorter is None:
+        tail = "no period down to 1/4 of it has gains either"
+    else:
+        tail = f"gains exist at T = {shorter:g} s (--period {shorter:g})"
+    return NoGainsError(
+        f"{arm.name!r} has no gains at T = {period:g} s: {exc}; {tail}",
+        exc.joint,
+        exc.loop,
+        exc.causes,
+        exc.below,
+    )
 
 
 def _rebuilt(arm: FlexibleJointRobot, kept: tuple[Any, ...]) -> tuple[Any, ...]:

@@ -1,7 +1,7 @@
 """The any-arm options of ``flexjoint simulate --robot`` and what the scenario chose.
 
-:func:`add_arm_arguments` adds ``--tool``, ``--surface``, ``--force``, ``--rigid``
-and ``--q0`` to a parser; :func:`arm_from_args` builds
+:func:`add_arm_arguments` adds ``--tool``, ``--surface``, ``--force``, ``--rigid``,
+``--q0``, ``--period`` and ``--margin`` to a parser; :func:`arm_from_args` builds
 :func:`~.any_arm.arm_scenario` from the parsed options (and prints its choices,
 :func:`choices`); every bad value is a :class:`~flexjoint.exceptions.FlexJointError`
 raised before the run (the command's exit status 2).
@@ -10,6 +10,7 @@ raised before the run (the command's exit status 2).
 from __future__ import annotations
 
 import argparse
+import sys
 from typing import Any
 
 from ..exceptions import ScenarioError
@@ -32,6 +33,13 @@ def add_arm_arguments(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--rigid", default="", metavar="JOINT,...", help="joints without a spring")
     g.add_argument(
         "--q0", default=None, metavar='"v1,v2,..."', help="the start [rad or m] (default: chosen)"
+    )
+    g.add_argument("--period", type=float, default=1e-3, help="control period [s] (default 0.001)")
+    g.add_argument(
+        "--margin",
+        type=float,
+        default=2.0,
+        help="gain margin of the designed gains, >= 1 (default 2; docs/gain_design.md)",
     )
 
 
@@ -61,11 +69,19 @@ def arm_from_args(args: argparse.Namespace) -> Built:
         duration=DURATION if args.duration is None else args.duration,
         q0=args.q0,
         backend=args.backend,
+        period=args.period,
+        margin=args.margin,
+        progress=_progress,
         **options,
     )
     for line in choices(built):
         print(line, flush=True)
     return built
+
+
+def _progress(line: str) -> None:
+    """A progress line of the scenario's build, on stderr (before a step of seconds)."""
+    print(f"flexjoint: {line}", file=sys.stderr, flush=True)
 
 
 def choices(built: Built) -> list[str]:
