@@ -84,6 +84,7 @@ from .measurement import Measurement, RotorMeasurement
 from .plant import Plant
 from .reduced import ConstrainedRobot
 from .robot import FlexibleJointRobot
+from .run_summary import RunSummary, summarize
 from .runlog import RunLog
 from .scenarios.table import table_under
 from .simulation import simulate
@@ -95,7 +96,7 @@ from .taskspace import (
     WaypointPath,
     task_space_reference,
 )
-from .taskspace_metrics import tool_path_error
+from .taskspace_metrics import relative_force_error, tool_path_error
 from .trajectories import Polynomial, Spline, Trajectory
 
 #: Names that left the top level: name -> the module that has it now.
@@ -171,6 +172,7 @@ __all__ = [
     "RobustTorqueStage",
     "RotorMeasurement",
     "RunLog",
+    "RunSummary",
     "RunLogError",
     "SampledMargin",
     "ScenarioError",
@@ -207,8 +209,10 @@ __all__ = [
     "rigid_baseline",
     "sampled_margin",
     "simulate",
+    "summarize",
     "table_under",
     "task_space_reference",
+    "relative_force_error",
     "tool_path_error",
     "two_stage",
 ]
