@@ -17,7 +17,7 @@ says which joint, which loop, and what in the arm's physics makes it hard at thi
   through the spring, and Lemma 1's floor on ``K_lD`` (``1 / (4 Lambda_t^2 K_tD)``) is
   large against the motion loop's own limit (about ``2 a / T``).
 
-:func:`period_with_gains` finds a period at which the per-joint design succeeds.
+:func:`~.design_period.period_with_gains` finds a shorter period with gains.
 """
 
 from __future__ import annotations
@@ -26,15 +26,13 @@ from typing import Any
 
 import numpy as np
 
-from ..exceptions import FlexJointError, NoGainsError
+from ..exceptions import NoGainsError
 from .loops import link_friction_slopes
 
 #: Friction slopes ``c T / a`` from this on are named.
 FRICTION_SLOPE = 1.0
 #: Rotor-to-link inertia ratios ``I_m / a`` from this on are named.
 INERTIA_RATIO = 100.0
-#: Shorter periods tried by :func:`period_with_gains`, as fractions of the period.
-PERIOD_FRACTIONS = (0.5, 0.25, 0.2, 0.1, 0.05)
 
 
 def causes(robot: Any, inertia: np.ndarray, j: int, T: float) -> tuple[list[str], float | None]:
@@ -110,42 +108,9 @@ def no_gains(
     return NoGainsError(message, joint=name, loop=loop, causes=tuple(found), below=below)
 
 
-def period_with_gains(
-    system: Any,
-    T: float,
-    error: NoGainsError,
-    *,
-    margin: float = 2.0,
-    reference: Any = None,
-    q: Any = None,
-    derivatives: str = "difference",
-    tries: int = 2,
-) -> float | None:
-    """A shorter period at which :func:`~.design.design_gains` finds gains, or None.
-
-    The candidates are ``T`` times :data:`PERIOD_FRACTIONS`, from the first below the
-    Nyquist bound of ``error``'s causes (``T < pi / mode``) if it names one; at most
-    ``tries`` of them are designed (with ``reference``, verified, as the run would).
-    """
-    from .design import design_gains
-
-    bound = T if error.below is None else min(T, error.below)
-    candidates = [f * T for f in PERIOD_FRACTIONS if f * T < bound] or [PERIOD_FRACTIONS[-1] * T]
-    for period in candidates[:tries]:
-        try:
-            design_gains(system, period, margin=margin, reference=reference, q=q,
-                         derivatives=derivatives)  # fmt: skip
-        except FlexJointError:
-            continue
-        return period
-    return None
-
-
 __all__ = [
     "FRICTION_SLOPE",
     "INERTIA_RATIO",
-    "PERIOD_FRACTIONS",
     "causes",
     "no_gains",
-    "period_with_gains",
 ]

@@ -20,7 +20,7 @@ import numpy as np
 
 from ..constraints import Sphere
 from ..controllers.design import design_gains
-from ..controllers.design_explain import period_with_gains
+from ..controllers.design_period import period_with_gains
 from ..controllers.recipe import two_stage
 from ..controllers.reference import ConstrainedReference
 from ..exceptions import (
@@ -219,7 +219,7 @@ def arm_scenario(
     NoGainsError
         No start has designed gains: the joint, the loop and the physical cause named, and
         a shorter period at which gains exist if one of two tried has
-        (:func:`~flexjoint.controllers.design_explain.period_with_gains`). A start whose
+        (:func:`~flexjoint.controllers.design_period.period_with_gains`). A start whose
         failure has a physical cause (a spring mode above the Nyquist rate, ...) ends the
         search: the other starts share the arm's physics.
 
