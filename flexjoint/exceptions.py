@@ -161,6 +161,10 @@ class NoGainsError(GainError):
         self.joint, self.loop, self.causes, self.below = joint, loop, tuple(causes), below
 
 
+class EstimatorError(ControllerError):
+    """An estimator's settings do not fit its sensors, its delay or the controller's model."""
+
+
 class TrajectoryError(FlexJointError):
     """A reference trajectory is invalid or leaves the reachable set."""
 
@@ -213,6 +217,7 @@ __all__ = [
     "ControllerError",
     "DivergenceError",
     "DriveError",
+    "EstimatorError",
     "FileWriteError",
     "FlexJointError",
     "GainError",
