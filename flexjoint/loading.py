@@ -58,7 +58,7 @@ def _yourdfpy_errors(text: str) -> list[str]:
         return []
 
 
-def parse_urdf(text: str, where: str) -> ET.Element:
+def _parse_urdf(text: str, where: str) -> ET.Element:
     """The ``<robot>`` element of URDF text, or a :class:`RobotModelError` saying why not."""
     try:
         root = ET.fromstring(text)
@@ -179,7 +179,7 @@ def load_urdf(
     else:
         text = str(urdf)
         where = "URDF string"
-    root = parse_urdf(text, where)
+    root = _parse_urdf(text, where)
     repairs = _check_urdf_text(root, where, locked_joints, repair_inertia)
     built_text = ET.tostring(root, encoding="unicode") if repairs else text
     if repairs:
