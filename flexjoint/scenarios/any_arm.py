@@ -12,20 +12,31 @@ the table of every serial arm of example-robot-data run this way.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ..constraints import Sphere
+from ..controllers.design import design_gains
+from ..controllers.design_period import period_with_gains
 from ..controllers.recipe import two_stage
 from ..controllers.reference import ConstrainedReference
-from ..exceptions import ControllerError, RobotModelError, ScenarioError, UnknownNameError
+from ..exceptions import (
+    ControllerError,
+    NoGainsError,
+    RobotModelError,
+    ScenarioError,
+    TorqueLimitError,
+    UnknownNameError,
+)
 from ..loading import load_example_robot, load_urdf
 from ..plant import Plant
 from ..reduced import ConstrainedRobot
 from ..robot import FlexibleJointRobot
+from ..saturation import check_start_limits
+from ..simulation import check_run_size
 from ..trajectories import Polynomial
 from .arm_cache import cached_arm, cached_start, keep_start, source_key, start_key
 from .arm_start import SPHERE_RADIUS, starts, surface_normal
@@ -36,6 +47,8 @@ from .base import Built
 SURFACES: tuple[str, ...] = ("plane", "sphere")
 #: The force ramps from 0 to its value over this time [s] (9th-order smoothstep).
 FORCE_RAMP = 0.5
+#: The largest force accepted [N] (beyond any drive; larger ones overflow the design).
+MAX_FORCE = 1e9
 #: Default simulated time [s], and the settle window's start as a fraction of the run.
 DURATION = 3.0
 SETTLE_FRACTION = 5.0 / 6.0
@@ -107,8 +120,15 @@ def rigid_joints(robot: FlexibleJointRobot, rigid: str | Sequence[str]) -> tuple
     UnknownNameError
         A name that is not one of the robot's joints (the message lists them).
     """
-    names = [s.strip() for s in rigid.split(",")] if isinstance(rigid, str) else list(rigid)
-    names = [n for n in names if n]
+    if isinstance(rigid, str):
+        names = [s.strip() for s in rigid.split(",")] if rigid.strip() else []
+        if "" in names:
+            raise UnknownNameError(
+                f"rigid joints {rigid!r} has an empty name; give joint names separated by "
+                f"commas, from {list(robot.joint_names)}"
+            )
+    else:
+        names = list(rigid)
     for name in names:
         if not isinstance(name, str) or name not in robot.joint_names:
             raise UnknownNameError(
@@ -135,9 +155,24 @@ def _force(value: Any) -> float:
         f = float(value)
     except (TypeError, ValueError):
         raise ScenarioError(f"force must be a number >= 0 [N], got {value!r}") from None
-    if not (np.isfinite(f) and f >= 0):
-        raise ScenarioError(f"force must be finite and >= 0 [N] (it presses), got {value!r}")
+    if not (np.isfinite(f) and 0 <= f <= MAX_FORCE):
+        raise ScenarioError(
+            f"force must be finite and >= 0 [N] (it presses), at most {MAX_FORCE:g} N, got "
+            f"{value!r}"
+        )
     return f
+
+
+def _number(value: Any, name: str, fix: str, low: float, inclusive: bool = False) -> float:
+    """``value`` as a finite float above ``low`` (or at it, ``inclusive``), else a ScenarioError."""
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        x = float("nan")
+    if not (np.isfinite(x) and (x >= low if inclusive else x > low)):
+        bound = f">= {low:g}" if inclusive else f"> {low:g}"
+        raise ScenarioError(f"{name} must be a finite number {bound}, got {value!r}: give {fix}")
+    return x
 
 
 def arm_scenario(
@@ -153,6 +188,8 @@ def arm_scenario(
     period: float = 1e-3,
     derivatives: str = "difference",
     backend: str = "auto",
+    margin: float = 2.0,
+    progress: Callable[[str], None] | None = None,
     drives: Any = None,
     repair_inertia: bool = False,
     package_dirs: Sequence[str] = (),
@@ -184,8 +221,22 @@ def arm_scenario(
         Control period [s]; how the torque stage gets ``tau_sd'``, ``tau_sd''``
         (``"difference"`` or ``"model"``); ``"auto"``, ``"native"`` or ``"python"`` for the
         plant and the controller.
+    margin
+        Gain margin of the designed gains (``gains="auto"``; >= 1, docs/gain_design.md).
+    progress
+        Called with a line before each step that may take seconds (a start's gain design,
+        the search for a shorter period); None: quiet.
     drives, repair_inertia, package_dirs
         For a name or a URDF path: :func:`load_arm`.
+
+    Raises
+    ------
+    NoGainsError
+        No start has designed gains: the joint, the loop and the physical cause named, and
+        a shorter period at which gains exist if one of two tried has
+        (:func:`~flexjoint.controllers.design_period.period_with_gains`). A start whose
+        failure has a physical cause (a spring mode above the Nyquist rate, ...) ends the
+        search: the other starts share the arm's physics.
 
     Returns
     -------
@@ -203,9 +254,16 @@ def arm_scenario(
     if surface not in SURFACES:
         raise ScenarioError(f"unknown surface {surface!r}; use one of {list(SURFACES)}")
     F = _force(force)
+    period = _number(period, "period [s]", "the control period, e.g. 0.001 (--period)", 0.0)
+    margin = _number(margin, "margin", "a gain margin >= 1, e.g. 2 (--margin)", 1.0, True)
     T = float(duration) if isinstance(duration, (int, float)) else float("nan")
     if not (np.isfinite(T) and T > 0):
         raise ScenarioError(f"duration must be finite and > 0 [s], got {duration!r}")
+    P = float(period) if isinstance(period, (int, float)) else float("nan")
+    if not (np.isfinite(P) and 0 < P <= T):
+        raise ScenarioError(
+            f"the control period must be finite, > 0 and <= the duration {T:g} s, got {period!r}"
+        )
     options = {
         "drives": drives,
         "repair_inertia": repair_inertia,
@@ -217,27 +275,51 @@ def arm_scenario(
         arm = cached_arm(key, lambda: load_arm(robot, **options))
     else:
         arm = load_arm(robot, **options)
+    check_run_size(T, P, arm.n, 1)  # a run too long for memory: refused before the design
     rigid_names = rigid_joints(arm, rigid)
     arm = with_rigid(arm, rigid_names)
     choice: ToolChoice = pick_tool(arm, tool)
     lam = F if surface == "plane" else F / (2.0 * SPHERE_RADIUS)
     ramp = Polynomial([0.0], [lam], FORCE_RAMP, order=9)
-    key = start_key(arm, choice.frame, surface, T, q0, gains, period, derivatives)
+    key = start_key(arm, choice.frame, surface, T, q0, gains, period, derivatives, margin)
     kept = cached_start(key)
     rejected: list[str] = [] if kept is None else list(kept[3])
+    over_limit: list[TorqueLimitError] = []
     tries = starts(arm, choice.frame, surface, T, q0) if kept is None else [_rebuilt(arm, kept)]
     for start, system, motion in tries:
+        try:  # a torque limit below gravity there: no gains to design (simulate refuses it)
+            check_start_limits(arm, start.q)
+        except TorqueLimitError as exc:
+            if start.name == "given":
+                raise
+            over_limit.append(exc)
+            rejected.append(f"{start.name}: {exc}")
+            continue
         reference = ConstrainedReference(system, motion, ramp, q_guess=start.q)
         try:
+            chosen = gains
+            if isinstance(gains, str) and gains == "auto":
+                what = f"T = {period:g} s, margin {margin:g}; 1-3 s unless designed before"
+                _say(progress, f"start {start.name}: designing gains ({what})")
+                chosen = design_gains(
+                    system, period, margin=margin, reference=reference, derivatives=derivatives
+                )
             controller = two_stage(
-                system, reference, gains, period=period, derivatives=derivatives, backend=backend
+                system, reference, chosen, period=period, derivatives=derivatives, backend=backend
             )
             break
         except ControllerError as exc:  # GainError too: no designed gains there
             if start.name == "given" or not isinstance(gains, str):
                 raise
             rejected.append(f"{start.name}: {' '.join(str(exc).split())}")
+            if isinstance(exc, NoGainsError) and exc.causes:  # the arm's physics: stop here
+                _say(progress, f"no gains at T = {period:g} s ({exc.causes[0].split(':')[0]}); "
+                               "trying shorter periods (a few seconds each)")  # fmt: skip
+                raise _no_gains(arm, system, reference, period, margin, derivatives, exc) from None
+            _say(progress, f"start {start.name}: no gains ({exc.__class__.__name__}); next start")
     else:
+        if over_limit and len(over_limit) == len(rejected):
+            raise over_limit[0]
         raise ScenarioError(f"no start of {arm.name!r} has designed gains: {'; '.join(rejected)}")
     keep_start(key, start, system.constraints[0], motion, rejected)
     plant = Plant(system, backend=backend)
@@ -276,6 +358,37 @@ def arm_scenario(
         "settle": round(SETTLE_FRACTION * T, 3),
     }
     return Built(plant, controller, plant.state(start.q), T, meta)
+
+
+def _say(progress: Callable[[str], None] | None, line: str) -> None:
+    if progress is not None:
+        progress(line)
+
+
+def _no_gains(
+    arm: FlexibleJointRobot,
+    system: ConstrainedRobot,
+    reference: ConstrainedReference,
+    period: float,
+    margin: float,
+    derivatives: str,
+    exc: NoGainsError,
+) -> NoGainsError:
+    """``exc`` for the scenario, with a shorter period at which gains exist if one is found."""
+    shorter = period_with_gains(
+        system, period, exc, margin=margin, reference=reference, derivatives=derivatives
+    )
+    if shorter is None:
+        tail = "no period down to 1/4 of it has gains either"
+    else:
+        tail = f"gains exist at T = {shorter:g} s (--period {shorter:g})"
+    return NoGainsError(
+        f"{arm.name!r} has no gains at T = {period:g} s: {exc}; {tail}",
+        exc.joint,
+        exc.loop,
+        exc.causes,
+        exc.below,
+    )
 
 
 def surface_record(constraint: Any, kind: str) -> dict[str, Any]:
