@@ -65,6 +65,8 @@ TABLE: list[tuple[str, list[str], dict[str, list[str]]]] = [
             "--repair-inertia": [None],
             "--package-dirs": ["{missing}", "{text}"],
             "--force-scale": ["nan", "-1", "0", "inf", "abc"],
+            "--period": ["nan", "inf", "-1", "0", "1e308", "1e-300", "abc"],
+            "--margin": ["nan", "inf", "-1", "0", "1e308", "abc"],
         },
     ),
     (

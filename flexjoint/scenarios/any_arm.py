@@ -49,6 +49,8 @@ SURFACES: tuple[str, ...] = ("plane", "sphere")
 FORCE_RAMP = 0.5
 #: The largest force accepted [N] (beyond any drive; larger ones overflow the design).
 MAX_FORCE = 1e9
+#: The largest gain margin accepted (larger ones overflow the design's arithmetic).
+MAX_MARGIN = 1e6
 #: Default simulated time [s], and the settle window's start as a fraction of the run.
 DURATION = 3.0
 SETTLE_FRACTION = 5.0 / 6.0
@@ -259,11 +261,11 @@ def arm_scenario(
     T = float(duration) if isinstance(duration, (int, float)) else float("nan")
     if not (np.isfinite(T) and T > 0):
         raise ScenarioError(f"duration must be finite and > 0 [s], got {duration!r}")
-    P = float(period) if isinstance(period, (int, float)) else float("nan")
-    if not (np.isfinite(P) and 0 < P <= T):
-        raise ScenarioError(
-            f"the control period must be finite, > 0 and <= the duration {T:g} s, got {period!r}"
-        )
+    if period > T:
+        raise ScenarioError(f"the control period {period:g} s is longer than the run ({T:g} s)")
+    if margin > MAX_MARGIN:
+        raise ScenarioError(f"margin must be at most {MAX_MARGIN:g}, got {margin!r}")
+    check_run_size(T, period, 1, 1)  # a count of ticks that overflows: before anything loads
     options = {
         "drives": drives,
         "repair_inertia": repair_inertia,
@@ -275,7 +277,7 @@ def arm_scenario(
         arm = cached_arm(key, lambda: load_arm(robot, **options))
     else:
         arm = load_arm(robot, **options)
-    check_run_size(T, P, arm.n, 1)  # a run too long for memory: refused before the design
+    check_run_size(T, period, arm.n, 1)  # a run too long for memory: refused before the design
     rigid_names = rigid_joints(arm, rigid)
     arm = with_rigid(arm, rigid_names)
     choice: ToolChoice = pick_tool(arm, tool)
