@@ -20,7 +20,6 @@ from typing import Any
 from ._version import __version__
 from .exceptions import FileWriteError, FlexJointError, SimulationInterrupted
 from .files import check_output
-from .integrators import INTEGRATORS
 
 
 def _cmd_scenarios(args: argparse.Namespace) -> int:
@@ -74,11 +73,9 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
     if args.settle is not None:
         check_settle(args.settle)  # before the run
-    built = None
-    if args.robot is not None:
-        from .scenarios.arm_options import arm_from_args
+    from .scenarios.run_options import built_from_args
 
-        built = arm_from_args(args)  # bad input: a FlexJointError before the run (exit 2)
+    built = built_from_args(args)  # bad input: a FlexJointError before the run (exit 2)
 
     live = None
     views: list = []
@@ -89,15 +86,6 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             views.append(make_live_callback(args, plant))
             return views[-1]
 
-    options: dict = {}
-    if args.derivatives is not None:
-        options["derivatives"] = args.derivatives
-    if args.order is not None:
-        options["order"] = args.order
-    if args.base_parameters:
-        options["base"] = True
-    if args.backend != "auto":
-        options["backend"] = args.backend
     try:
         log = _run(
             args.scenario,
@@ -106,7 +94,6 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             on_tick=live,
             integrator=args.integrator,
             max_step=args.max_step,
-            builder_options=options,
             built=built,
         )
     except (FlexJointError, SimulationInterrupted) as exc:
@@ -115,7 +102,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     if args.settle is not None:
         settle = args.settle
     else:  # the scenarios' 3 s, or the any-arm run's own window
-        settle = built.metadata["settle"] if built is not None else DEFAULT_SETTLE
+        settle = built.metadata["settle"] if args.robot is not None else DEFAULT_SETTLE
     metrics = run_metrics(log, settle)
     log.metadata.update(run_status=metrics.status, settle=metrics.settle)
     if args.out:
@@ -261,15 +248,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_scenarios)
 
     p = sub.add_parser("simulate", help="run one scenario, or any arm's tool on a surface")
-    which = p.add_mutually_exclusive_group(required=True)
-    which.add_argument("--scenario", help="a name from `flexjoint scenarios`")
-    which.add_argument(
-        "--robot", help="an example-robot-data name or a URDF path: any arm on a surface"
-    )
-    p.add_argument("--duration", type=float, default=None, help="simulated time [s]")
+    from .scenarios.run_options import add_run_arguments
+
+    add_run_arguments(p)
     p.add_argument("--out", default=None, help="save the run log (.npz)")
     p.add_argument("--plot", default=None, help="write figures into this folder")
-    p.add_argument("--integrator", default="rk4", choices=INTEGRATORS)
     p.add_argument(
         "--settle",
         type=float,
@@ -277,36 +260,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="start of the settle window [s]: errors and status are judged after it (default 3; "
         "with --robot 5/6 of the run)",
     )
-    p.add_argument("--max-step", type=float, default=1e-4, help="largest RK4 step [s]")
-    p.add_argument(
-        "--backend",
-        default="auto",
-        choices=("auto", "native", "python"),
-        help="compiled kernels where they apply (auto), always (native), or the Python path",
-    )
-    p.add_argument(
-        "--derivatives",
-        choices=("difference", "model"),
-        default=None,
-        help="how the torque stage gets tau_sd', tau_sd'' (default: difference)",
-    )
-    p.add_argument(
-        "--order", type=int, choices=(5, 9), default=None, help="IRIS reference polynomial order"
-    )
-    p.add_argument(
-        "--base-parameters",
-        action="store_true",
-        help="adaptive IRIS scenarios: adapt the identifiable base parameters only",
-    )
     try:
         from .viewer.cli import add_viz_arguments
 
         add_viz_arguments(p)
     except ImportError:  # the viewer is optional at import time
         pass
-    from .scenarios.arm_options import add_arm_arguments
-
-    add_arm_arguments(p)
     p.set_defaults(func=_cmd_simulate)
 
     p = sub.add_parser("reproduce", help="the paper's Section 4 on IRIS: figures and metrics")

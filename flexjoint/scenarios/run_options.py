@@ -1,0 +1,98 @@
+"""The options that choose and build a run: ``--scenario`` or ``--robot`` and their settings.
+
+``flexjoint simulate``, ``flexjoint ros-sim`` and ``flexjoint ros-control`` take
+the same options (:func:`add_run_arguments`) and build the same objects from
+them (:func:`built_from_args`), so a ROS node runs exactly what ``simulate``
+would; :data:`RUN_OPTIONS` names the options that describe a run (the ROS
+nodes record them as their description).
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from ..integrators import INTEGRATORS
+from .arm_options import add_arm_arguments, arm_from_args
+from .base import Built
+
+#: The option names (argparse ``dest``) that choose and build a run.
+RUN_OPTIONS: tuple[str, ...] = (
+    "scenario",
+    "robot",
+    "duration",
+    "integrator",
+    "max_step",
+    "backend",
+    "derivatives",
+    "order",
+    "base_parameters",
+    "tool",
+    "surface",
+    "force",
+    "rigid",
+    "q0",
+)
+
+
+def add_run_arguments(parser: argparse.ArgumentParser, *, required: bool = True) -> None:
+    """Add ``--scenario`` / ``--robot`` (one of them), the integrator, backend and arm options.
+
+    ``required=False`` lets a command take the run from elsewhere (a description file).
+    """
+    which = parser.add_mutually_exclusive_group(required=required)
+    which.add_argument("--scenario", help="a name from `flexjoint scenarios`")
+    which.add_argument(
+        "--robot", help="an example-robot-data name or a URDF path: any arm on a surface"
+    )
+    parser.add_argument("--duration", type=float, default=None, help="simulated time [s]")
+    parser.add_argument("--integrator", default="rk4", choices=INTEGRATORS)
+    parser.add_argument("--max-step", type=float, default=1e-4, help="largest RK4 step [s]")
+    parser.add_argument(
+        "--backend",
+        default="auto",
+        choices=("auto", "native", "python"),
+        help="compiled kernels where they apply (auto), always (native), or the Python path",
+    )
+    parser.add_argument(
+        "--derivatives",
+        choices=("difference", "model"),
+        default=None,
+        help="how the torque stage gets tau_sd', tau_sd'' (default: difference)",
+    )
+    parser.add_argument(
+        "--order", type=int, choices=(5, 9), default=None, help="IRIS reference polynomial order"
+    )
+    parser.add_argument(
+        "--base-parameters",
+        action="store_true",
+        help="adaptive IRIS scenarios: adapt the identifiable base parameters only",
+    )
+    add_arm_arguments(parser)
+
+
+def built_from_args(args: argparse.Namespace) -> Built:
+    """The plant, controller and start of the parsed run options (see :func:`add_run_arguments`).
+
+    Raises
+    ------
+    FlexJointError
+        A bad name or value, before anything runs (the command's exit status 2).
+    """
+    if args.robot is not None:
+        return arm_from_args(args)
+    from . import build
+
+    options: dict[str, Any] = {}
+    if args.derivatives is not None:
+        options["derivatives"] = args.derivatives
+    if args.order is not None:
+        options["order"] = args.order
+    if args.base_parameters:
+        options["base"] = True
+    if args.backend != "auto":
+        options["backend"] = args.backend
+    return build(args.scenario, args.duration, **options)
+
+
+__all__ = ["RUN_OPTIONS", "add_run_arguments", "built_from_args"]
