@@ -310,6 +310,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_sweep_parsers(sub)
     OUTPUTS.update(SWEEP_OUTPUTS)
+    from .ros.command import OUTPUTS as ROS_OUTPUTS
+    from .ros.command import add_ros_parsers
+
+    add_ros_parsers(sub)  # the nodes import rclpy only when they run
+    OUTPUTS.update(ROS_OUTPUTS)
     return parser
 
 

@@ -152,6 +152,14 @@ class SensorError(FlexJointError):
     """Sensor settings (noise, resolution, bandwidth, delay) are not physical or do not fit."""
 
 
+class RosError(FlexJointError):
+    """A ROS 2 node (``flexjoint ros-sim``, ``ros-control``) cannot start or run as asked."""
+
+
+class RosUnavailableError(RosError):
+    """The ROS 2 wheels (``rclpy`` and the message packages) are not installed."""
+
+
 class SweepError(FlexJointError):
     """A parameter sweep (``flexjoint sweep``) cannot run: its spec, database or cluster."""
 
@@ -180,6 +188,8 @@ __all__ = [
     "NativeUnavailableError",
     "OffConstraintError",
     "RobotModelError",
+    "RosError",
+    "RosUnavailableError",
     "RunLogError",
     "ScenarioError",
     "SchedulerError",

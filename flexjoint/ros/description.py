@@ -1,0 +1,137 @@
+"""What a ROS node runs: :class:`RunDescription`, the run options as a file or ROS parameters.
+
+Both nodes build their objects from the same run options as ``flexjoint
+simulate`` (:mod:`flexjoint.scenarios.run_options`): the simulator takes the
+plant and the start from them, the controller node takes the controller (with
+its own model). A description is written and read as JSON
+(``--description FILE``) and declared by ``ros-control`` as its ROS parameters
+(read back after ``--ros-args -p name:=value`` overrides), so a controller is
+described by one file that a later C++ controller can load too.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ..exceptions import RosError
+from ..files import write_text
+from ..scenarios.base import Built
+from ..scenarios.run_options import RUN_OPTIONS, add_run_arguments, built_from_args
+
+#: The ROS parameter type of each run option; None is declared as "" (text) or 0 (numbers).
+PARAMETER_TYPES: dict[str, type] = {
+    "scenario": str,
+    "robot": str,
+    "duration": float,
+    "integrator": str,
+    "max_step": float,
+    "backend": str,
+    "derivatives": str,
+    "order": int,
+    "base_parameters": bool,
+    "tool": str,
+    "surface": str,
+    "force": float,
+    "rigid": str,
+    "q0": str,
+}
+
+
+def defaults() -> dict[str, Any]:
+    """The run options' defaults, as :func:`~flexjoint.scenarios.run_options.add_run_arguments`."""
+    parser = argparse.ArgumentParser(add_help=False)
+    add_run_arguments(parser, required=False)
+    values = vars(parser.parse_args([]))
+    return {k: values[k] for k in RUN_OPTIONS}
+
+
+@dataclass(frozen=True)
+class RunDescription:
+    """The run options of one run (see :data:`~flexjoint.scenarios.run_options.RUN_OPTIONS`).
+
+    Attributes
+    ----------
+    options
+        Every run option by its argparse name (``scenario``, ``robot``,
+        ``surface``, ...); exactly one of ``scenario`` and ``robot`` is set.
+    """
+
+    options: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        unknown = sorted(set(self.options) - set(RUN_OPTIONS))
+        if unknown:
+            raise RosError(
+                f"unknown run option(s) {unknown} in the description; known: {list(RUN_OPTIONS)}"
+            )
+        full = {**defaults(), **self.options}
+        if (full["scenario"] is None) == (full["robot"] is None):
+            raise RosError(
+                "the description needs exactly one of scenario (a name from `flexjoint "
+                f"scenarios`) and robot (an arm); got scenario={full['scenario']!r}, "
+                f"robot={full['robot']!r}"
+            )
+        object.__setattr__(self, "options", full)
+
+    @classmethod
+    def from_args(cls, args: argparse.Namespace) -> RunDescription:
+        """The run options of parsed arguments; ``args.description`` (a file) is merged under them.
+
+        Options given on the command line (other than their defaults) win over the file's.
+
+        Raises
+        ------
+        RosError
+            Both a file and ``--scenario`` / ``--robot``, or neither.
+        """
+        given = {k: getattr(args, k) for k in RUN_OPTIONS}
+        path = getattr(args, "description", None)
+        if path is None:
+            if given["scenario"] is None and given["robot"] is None:
+                raise RosError("give --scenario, --robot or --description FILE.json")
+            return cls(given)
+        if given["scenario"] is not None or given["robot"] is not None:
+            raise RosError("give --description FILE.json or --scenario / --robot, not both")
+        base = cls.load(path).options
+        changed = {k: v for k, v in given.items() if v != defaults()[k]}
+        return cls({**base, **changed})
+
+    @classmethod
+    def load(cls, path: str | Path) -> RunDescription:
+        """A description from a JSON file of run options (``{"scenario": "iris-known"}``)."""
+        p = Path(path)
+        try:
+            data = json.loads(p.read_text(encoding="utf-8"))
+        except OSError as exc:
+            raise RosError(f"cannot read the description {str(p)!r}: {exc.strerror}") from None
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+            raise RosError(f"the description {str(p)!r} is not JSON: {exc}") from None
+        if not isinstance(data, dict):
+            raise RosError(f"the description {str(p)!r} must be a JSON object of run options")
+        return cls(data)
+
+    def save(self, path: str | Path) -> Path:
+        """Write the description as JSON (atomically); returns the path."""
+        return write_text(path, json.dumps(dict(self.options), indent=2) + "\n")
+
+    def parameters(self) -> dict[str, Any]:
+        """The options as ROS parameter values (None as "" or 0, per :data:`PARAMETER_TYPES`)."""
+        return {k: PARAMETER_TYPES[k]() if v is None else v for k, v in self.options.items()}
+
+    @classmethod
+    def from_parameters(cls, values: Mapping[str, Any]) -> RunDescription:
+        """The description of ROS parameter values ("" and 0 are None again, but not for force)."""
+        keep = ("force", "max_step", "base_parameters")
+        return cls({k: (None if v in ("", 0) and k not in keep else v) for k, v in values.items()})
+
+    def build(self) -> Built:
+        """Plant, controller and start of these options (what ``flexjoint simulate`` runs)."""
+        return built_from_args(argparse.Namespace(**self.options))
+
+
+__all__ = ["PARAMETER_TYPES", "RunDescription", "defaults"]

@@ -1,0 +1,79 @@
+"""What ``ros-sim`` keeps of its ticks: a :class:`~flexjoint.runlog.RunLog` of the plant's side.
+
+The simulator knows the truth and the commands it applied, not the controller's
+desired values: ``q_des``, ``lam_des`` and ``tau_sd`` are NaN in its log.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..measurement import Measurement
+from ..plant import Plant
+from ..runlog import RunLog
+
+
+class TickLog:
+    """The rows of ``N`` ticks of a plant, filled as the simulator runs.
+
+    Parameters
+    ----------
+    plant
+        The simulated plant (for its sizes and state layout).
+    rows
+        Ticks to keep room for (the run's ticks + 1).
+    period
+        The control period [s].
+    """
+
+    def __init__(self, plant: Plant, rows: int, period: float) -> None:
+        n, k = plant.n, plant.kappa
+        self._plant = plant
+        self.period = period
+        nan = np.full
+        ts = n if plant.layout.mixed else plant.n_flexible
+        self.signals: dict[str, np.ndarray] = {
+            "t": np.arange(rows) * period,
+            "q": np.zeros((rows, n)),
+            "dq": np.zeros((rows, n)),
+            "qm": np.zeros((rows, n)),
+            "dqm": np.zeros((rows, n)),
+            "q_des": nan((rows, n), np.nan),
+            "lam": np.zeros((rows, k)),
+            "lam_des": nan((rows, k), np.nan),
+            "tau_s": np.zeros((rows, ts)),
+            "tau_sd": nan((rows, n), np.nan),
+            "u": np.zeros((rows, n)),
+            "u_applied": np.zeros((rows, n)),
+            "psi": np.zeros((rows, k)),
+        }
+        self.rows = 0  # rows with a state
+        self.commands = 0  # rows with their command too
+
+    def state(self, i: int, x: np.ndarray, u: np.ndarray, meas: Measurement) -> None:
+        """Row ``i``: the state ``x``, its measurement and ``Psi`` (``u`` the torque held)."""
+        p, s = self._plant, self.signals
+        n = p.n
+        full = p.layout.full_state(x) if p.layout.mixed else x
+        s["q"][i], s["dq"][i] = full[:n], full[n : 2 * n]
+        s["qm"][i], s["dqm"][i] = full[2 * n : 3 * n], full[3 * n :]
+        s["lam"][i] = meas.lam
+        s["tau_s"][i] = p.joint_torque(x, u) if p.layout.mixed else meas.tau_s
+        s["psi"][i] = p.psi(full[:n])
+        self.rows = i + 1
+
+    def command(self, i: int, u: np.ndarray) -> None:
+        """Row ``i``'s command ``u`` (n,) [N m] (the torque applied over the next period)."""
+        self.signals["u"][i] = u
+        self.signals["u_applied"][i] = self._plant.applied_torque(u)
+        self.commands = i + 1
+
+    def runlog(self, metadata: dict[str, Any]) -> RunLog:
+        """The rows that have a state and a command, as a run log with ``metadata``."""
+        rows = min(self.rows, self.commands)
+        return RunLog({k: v[:rows] for k, v in self.signals.items()}, {}, metadata)
+
+
+__all__ = ["TickLog"]
