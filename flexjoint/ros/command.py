@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import argparse
 import signal
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Any
 
@@ -98,17 +98,31 @@ def _ros(rclpy: Any, args: argparse.Namespace) -> Iterator[None]:
 
     settings = configure(args.domain_id)
     print(", ".join(f"{k}={v}" for k, v in settings.items()), flush=True)
-    previous = signal.signal(signal.SIGTERM, _interrupt)
     rclpy.init(
         args=["flexjoint", "--ros-args", *args.ros_args] if args.ros_args else None,
         signal_handler_options=SignalHandlerOptions.NO,
     )
+    previous = signal.signal(signal.SIGTERM, _interrupt)  # after init, which resets it
     try:
         yield
     finally:
         signal.signal(signal.SIGTERM, previous)
         if rclpy.ok():
             rclpy.shutdown()
+
+
+def _spin(node: Any, stop: Callable[[], bool]) -> None:
+    """Run ``node``'s callbacks until ``stop()`` (one executor for the whole run)."""
+    from rclpy.experimental import EventsExecutor
+
+    executor = EventsExecutor()
+    executor.add_node(node)
+    try:
+        while not stop():
+            executor.spin_once(timeout_sec=0.1)
+    finally:
+        executor.remove_node(node)
+        executor.shutdown()
 
 
 def _interrupt(signum: int, frame: Any) -> None:
@@ -132,8 +146,7 @@ def run_sim(args: argparse.Namespace) -> int:
         node.metadata["ros_description"] = dict(description.options)
         status = "interrupted"
         try:
-            while not node.done:
-                rclpy.spin_once(node, timeout_sec=0.1)
+            _spin(node, lambda: node.done)
             status = "completed"
         finally:
             log = node.runlog(status)
@@ -168,8 +181,7 @@ def run_control(args: argparse.Namespace) -> int:
         built = description.build()  # its controller: own model, reset by start
         node.start(built.controller, built.plant.robot.flexible_index)
         try:
-            while rclpy.ok() and not node.failed:
-                rclpy.spin_once(node, timeout_sec=0.1)
+            _spin(node, lambda: node.failed or not rclpy.ok())
         finally:
             st = node.step_times()
             if st["count"]:

@@ -34,6 +34,8 @@ from . import messages as m
 from .tick_log import TickLog
 
 MODES = ("lockstep", "realtime")
+#: Wall time [s] between a controller's topics matching and tick 0 (its other topics match too).
+START_GRACE = 0.25
 
 
 class SimNode(Node):
@@ -90,6 +92,7 @@ class SimNode(Node):
         self._published_at: float | None = None  # wall time of the unanswered tick
         self._last_command = time.monotonic()
         self._warned_hold = False
+        self._ready_since: float | None = None
         self.log = TickLog(plant, self.ticks + 1, self.period)
         robot = plant.robot
         self.names = list(robot.joint_names)
@@ -111,8 +114,8 @@ class SimNode(Node):
         self._timer: Any = None
         self.get_logger().info(
             f"{mode}: {self.metadata.get('scenario')} ({plant.n} joints {self.names}), "
-            f"period {self.period:g} s, {self.ticks} ticks; waiting for a subscriber on "
-            f"{m.JOINT_STATES} and a publisher on {m.COMMANDS}"
+            f"period {self.period:g} s, {self.ticks} ticks; waiting for subscribers on "
+            f"{m.JOINT_STATES} and {m.A1_TOPIC} and a publisher on {m.COMMANDS}"
         )
 
     # ------------------------------------------------------------------ ticks
@@ -121,7 +124,7 @@ class SimNode(Node):
         p, i, x, u = self.plant, self.i, self.x, self.u
         t = i * self.period
         meas = p.measure(t, x, u)
-        self.log.state(i, x, u, meas)
+        self.log.state(i, x, meas)
         s = p.split(x)
         effort = np.zeros(p.n)
         effort[self._f] = meas.tau_s
@@ -204,9 +207,7 @@ class SimNode(Node):
         late = due - self.i - 1
         while self.i < due and not self.done:
             if self.i > self.log.rows - 1:
-                self.log.state(
-                    self.i, self.x, self.u, self.plant.measure(self.time, self.x, self.u)
-                )
+                self.log.state(self.i, self.x, self.plant.measure(self.time, self.x, self.u))
             self._advance()
         if late > 0:
             self.behind += late
@@ -222,8 +223,17 @@ class SimNode(Node):
         if self.done:
             return
         if not self.started:
-            ready = self._states.get_subscription_count() > 0
-            if ready and self.count_publishers(m.COMMANDS) > 0:
+            ready = (
+                self._states.get_subscription_count() > 0
+                and self._a1.get_subscription_count() > 0
+                and self.count_publishers(m.COMMANDS) > 0
+            )
+            now = time.monotonic()
+            if not ready:
+                self._ready_since = None
+            elif self._ready_since is None:
+                self._ready_since = now
+            elif now - self._ready_since >= START_GRACE:  # the peer's other topics match too
                 self._start()
             return
         idle = time.monotonic() - self._last_command

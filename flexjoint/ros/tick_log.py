@@ -49,24 +49,35 @@ class TickLog:
             "u_applied": np.zeros((rows, n)),
             "psi": np.zeros((rows, k)),
         }
+        self._x = np.zeros(plant.size)  # the state of the last row (mixed layouts)
         self.rows = 0  # rows with a state
         self.commands = 0  # rows with their command too
 
-    def state(self, i: int, x: np.ndarray, u: np.ndarray, meas: Measurement) -> None:
-        """Row ``i``: the state ``x``, its measurement and ``Psi`` (``u`` the torque held)."""
+    def state(self, i: int, x: np.ndarray, meas: Measurement) -> None:
+        """Row ``i``: the state ``x``, its measurement and ``Psi``.
+
+        With rigid joints the row's ``tau_s`` are the joint torques (n,) of the state
+        and the row's command (as :func:`~flexjoint.simulation.simulate` logs them), set
+        by :meth:`command`.
+        """
         p, s = self._plant, self.signals
         n = p.n
         full = p.layout.full_state(x) if p.layout.mixed else x
         s["q"][i], s["dq"][i] = full[:n], full[n : 2 * n]
         s["qm"][i], s["dqm"][i] = full[2 * n : 3 * n], full[3 * n :]
         s["lam"][i] = meas.lam
-        s["tau_s"][i] = p.joint_torque(x, u) if p.layout.mixed else meas.tau_s
+        if p.layout.mixed:  # as simulate: the joint torques of the command of this tick
+            self._x = x
+        else:
+            s["tau_s"][i] = meas.tau_s
         s["psi"][i] = p.psi(full[:n])
         self.rows = i + 1
 
     def command(self, i: int, u: np.ndarray) -> None:
         """Row ``i``'s command ``u`` (n,) [N m] (the torque applied over the next period)."""
         self.signals["u"][i] = u
+        if self._plant.layout.mixed:
+            self.signals["tau_s"][i] = self._plant.joint_torque(self._x, u)
         self.signals["u_applied"][i] = self._plant.applied_torque(u)
         self.commands = i + 1
 
