@@ -125,9 +125,9 @@ class RunDescription:
 
     @classmethod
     def from_parameters(cls, values: Mapping[str, Any]) -> RunDescription:
-        """The description of ROS parameter values ("" and 0 are None again, but not for force)."""
-        keep = ("force", "max_step", "base_parameters")
-        return cls({k: (None if v in ("", 0) and k not in keep else v) for k, v in values.items()})
+        """The description of ROS parameter values ("" or 0: None, where that is the default)."""
+        unset = {k for k, v in defaults().items() if v is None}
+        return cls({k: (None if k in unset and v in ("", 0) else v) for k, v in values.items()})
 
     def build(self) -> Built:
         """Plant, controller and start of these options (what ``flexjoint simulate`` runs)."""
