@@ -26,6 +26,7 @@ TOOLS = (
     "flexjoint.viewer",
     "flexjoint.plots",
     "flexjoint.sweeps",
+    "flexjoint.ros",
 )
 
 Graph = dict[str, set[str]]

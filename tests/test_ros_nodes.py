@@ -23,19 +23,24 @@ def _ros() -> None:
 
 
 IRIS_URDF = str(ROOT / "urdf" / "iris.urdf")
-#: (run options, the same run built here): a named scenario on both backends, and any arm
-#: (IRIS from its URDF, a rigid elbow, its tool on a sphere) through --robot.
+#: (run options, the controller's if other, the same run built here): a named scenario on
+#: both backends, and any arm (IRIS from its URDF, a rigid elbow, its tool on a sphere)
+#: through --robot, the controller's surface given as a ROS parameter.
 CASES = {
     "iris-known-native": (
         ["--scenario", "iris-known", "--duration", "2", "--backend", "native"],
+        None,
         lambda: build("iris-known", 2.0, backend="native"),
     ),
     "iris-known-python": (
         ["--scenario", "iris-known", "--duration", "0.2", "--backend", "python"],
+        None,
         lambda: build("iris-known", 0.2, backend="python"),
     ),
     "iris-urdf-rigid-elbow-sphere": (
         ["--robot", IRIS_URDF, "--rigid", "joint2", "--surface", "sphere", "--duration", "0.2"],
+        ["--robot", IRIS_URDF, "--rigid", "joint2", "--duration", "0.2"]
+        + ["--ros-args", "-p", "surface:=sphere"],
         lambda: arm_scenario(IRIS_URDF, rigid="joint2", surface="sphere", duration=0.2),
     ),
 }
@@ -43,13 +48,13 @@ CASES = {
 
 @pytest.mark.parametrize("case", list(CASES))
 def test_lockstep_closed_loop_equals_the_one_process_run(nodes, tmp_path, case):  # noqa: F811
-    options, reference = CASES[case]
+    options, control, reference = CASES[case]
     if "native" in options:
         require_native()
-    common = [*options, "--domain-id", str(new_domain())]
+    domain = ["--domain-id", str(new_domain())]
     out = tmp_path / "sim.npz"
-    sim = nodes("sim", "ros-sim", *common, "--out", str(out))
-    ctl = nodes("ctl", "ros-control", *common, "--report-every", "0")
+    sim = nodes("sim", "ros-sim", *options, *domain, "--out", str(out))
+    ctl = nodes("ctl", "ros-control", *domain, "--report-every", "0", *(control or options))
     assert sim.wait(timeout=120) == 0, sim.stderr
     assert ctl.stop() == 130, ctl.stderr  # Ctrl-C: the node reports and stops
     assert "step time: median" in ctl.stdout

@@ -16,7 +16,7 @@ from typing import Any
 
 from ..exceptions import RosError
 from ..scenarios.run_options import add_run_arguments
-from .description import RunDescription
+from .description import RunDescription, defaults
 from .environment import DOMAIN_MAX, check_domain, configure, require_rclpy
 
 #: Output options checked before the commands run (``flexjoint.cli.OUTPUTS``).
@@ -179,6 +179,9 @@ def run_control(args: argparse.Namespace) -> int:
         node = ControlNode(description.parameters(), report_every=args.report_every)
         description = RunDescription.from_parameters(node.parameter_values)
         built = description.build()  # its controller: own model, reset by start
+        base = defaults()
+        chosen = {k: v for k, v in description.options.items() if v != base[k]}
+        node.get_logger().info(f"controller {type(built.controller).__name__} of {chosen}")
         node.start(built.controller, built.plant.robot.flexible_index)
         try:
             _spin(node, lambda: node.failed or not rclpy.ok())

@@ -167,6 +167,7 @@ class SimNode(Node):
 
     def _start(self) -> None:
         self.started = True
+        self._wall_start = time.perf_counter()
         self._last_command = time.monotonic()
         self.get_logger().info("controller connected: starting")
         if self.mode == "lockstep":
@@ -251,6 +252,7 @@ class SimNode(Node):
     def runlog(self, status: str) -> RunLog:
         """The ticks simulated so far as a run log (truth and commands; see :mod:`.tick_log`)."""
         lat = np.array(self.latencies)
+        wall = time.perf_counter() - self._wall_start if self.started else 0.0
         meta = {
             **self.metadata,
             "status": self.metadata.get("status", status),
@@ -261,6 +263,8 @@ class SimNode(Node):
             "joint_names": self.names,
             "commands_refused": self.refused,
             "ticks_behind": self.behind,
+            "wall_time": wall,  # [s] from tick 0 to now
+            "ticks_per_second": (self.i + 1) / wall if wall > 0 else None,
             "command_latency": {
                 "count": int(lat.size),
                 "median": float(np.median(lat)) if lat.size else None,
