@@ -50,6 +50,7 @@ from .controllers.recipe import Adaptation, Robust, own_model, rigid_baseline, t
 from .drives import Drives, JointDrive
 from .exceptions import (
     AmbiguousNameError,
+    AssumptionWarning,
     ConstraintError,
     ControllerError,
     DivergenceError,
@@ -125,6 +126,7 @@ def __getattr__(name: str) -> Any:
 
 __all__ = [
     "Adaptation",
+    "AssumptionWarning",
     "AdaptiveMotionStage",
     "AmbiguousNameError",
     "CirclePath",
