@@ -21,25 +21,15 @@ from typing import Any
 from ..exceptions import RosError
 from ..files import write_text
 from ..scenarios.base import Built
-from ..scenarios.run_options import RUN_OPTIONS, add_run_arguments, built_from_args
+from ..scenarios.run_options import (
+    RUN_OPTIONS,
+    add_run_arguments,
+    built_from_args,
+    run_option_types,
+)
 
 #: The ROS parameter type of each run option; None is declared as "" (text) or 0 (numbers).
-PARAMETER_TYPES: dict[str, type] = {
-    "scenario": str,
-    "robot": str,
-    "duration": float,
-    "integrator": str,
-    "max_step": float,
-    "backend": str,
-    "derivatives": str,
-    "order": int,
-    "base_parameters": bool,
-    "tool": str,
-    "surface": str,
-    "force": float,
-    "rigid": str,
-    "q0": str,
-}
+PARAMETER_TYPES: dict[str, type] = run_option_types()
 
 
 def defaults() -> dict[str, Any]:

@@ -16,24 +16,6 @@ from ..integrators import INTEGRATORS
 from .arm_options import add_arm_arguments, arm_from_args
 from .base import Built
 
-#: The option names (argparse ``dest``) that choose and build a run.
-RUN_OPTIONS: tuple[str, ...] = (
-    "scenario",
-    "robot",
-    "duration",
-    "integrator",
-    "max_step",
-    "backend",
-    "derivatives",
-    "order",
-    "base_parameters",
-    "tool",
-    "surface",
-    "force",
-    "rigid",
-    "q0",
-)
-
 
 def add_run_arguments(parser: argparse.ArgumentParser, *, required: bool = True) -> None:
     """Add ``--scenario`` / ``--robot`` (one of them), the integrator, backend and arm options.
@@ -71,6 +53,29 @@ def add_run_arguments(parser: argparse.ArgumentParser, *, required: bool = True)
     add_arm_arguments(parser)
 
 
+def run_option_types() -> dict[str, type]:
+    """Every run option (argparse ``dest``) and the type of its value (str, int, float, bool).
+
+    Read from :func:`add_run_arguments`, so an option added there is a run option
+    everywhere (the ROS nodes' descriptions and parameters too).
+    """
+    parser = argparse.ArgumentParser(add_help=False)
+    add_run_arguments(parser, required=False)
+    types: dict[str, type] = {}
+    for action in parser._actions:
+        if action.type in (int, float):
+            types[action.dest] = action.type
+        elif isinstance(action.default, (bool, int, float)):
+            types[action.dest] = type(action.default)
+        else:
+            types[action.dest] = str
+    return types
+
+
+#: The option names (argparse ``dest``) that choose and build a run.
+RUN_OPTIONS: tuple[str, ...] = tuple(run_option_types())
+
+
 def built_from_args(args: argparse.Namespace) -> Built:
     """The plant, controller and start of the parsed run options (see :func:`add_run_arguments`).
 
@@ -95,4 +100,4 @@ def built_from_args(args: argparse.Namespace) -> Built:
     return build(args.scenario, args.duration, **options)
 
 
-__all__ = ["RUN_OPTIONS", "add_run_arguments", "built_from_args"]
+__all__ = ["RUN_OPTIONS", "add_run_arguments", "built_from_args", "run_option_types"]
