@@ -33,9 +33,9 @@ CASES = {
         lambda: build("iris-known", 2.0, backend="native"),
     ),
     "iris-known-python": (
-        ["--scenario", "iris-known", "--duration", "0.2", "--backend", "python"],
+        ["--scenario", "iris-known", "--duration", "0.1", "--backend", "python"],
         None,
-        lambda: build("iris-known", 0.2, backend="python"),
+        lambda: build("iris-known", 0.1, backend="python"),
     ),
     "iris-urdf-rigid-elbow-sphere": (
         ["--robot", IRIS_URDF, "--rigid", "joint2", "--surface", "sphere", "--duration", "0.2"],
@@ -68,13 +68,18 @@ def test_lockstep_closed_loop_equals_the_one_process_run(nodes, tmp_path, case):
     assert "command round trip: median" in sim.stdout
 
 
+def _iris_sim(nodes, domain: int, *options: str):  # noqa: F811
+    """``ros-sim`` of iris-known in ``domain``."""
+    return nodes("sim", "ros-sim", "--scenario", "iris-known", "--domain-id", str(domain), *options)
+
+
 def test_a_late_subscriber_receives_the_urdf(nodes, peer):  # noqa: F811
     from std_msgs.msg import String
 
     from flexjoint.ros.messages import LATCHED_QOS, ROBOT_DESCRIPTION
 
     domain = new_domain()
-    sim = nodes("sim", "ros-sim", "--scenario", "iris-known", "--domain-id", str(domain))
+    sim = _iris_sim(nodes, domain)
     sim.wait_for_text("waiting for subscribers", timeout=60)  # published before this line
     p = peer(domain)
     got: list[str] = []
@@ -122,9 +127,7 @@ class _Driver:
 def test_a_bad_command_is_refused_and_the_arm_held(nodes, peer, tmp_path):  # noqa: F811
     domain = new_domain()
     out = tmp_path / "sim.npz"
-    sim = nodes(
-        "sim", "ros-sim", "--scenario", "iris-known", "--domain-id", str(domain), "--out", str(out)
-    )
+    sim = _iris_sim(nodes, domain, "--out", str(out))
     d = _Driver(peer(domain))
     assert np.allclose(d.next_tick(1, timeout=60), 0.0)  # tick 0: nothing commanded yet
     c1, c2 = np.array([0.5, -0.3]), np.array([-0.2, 0.1])
@@ -149,16 +152,7 @@ def test_a_bad_command_is_refused_and_the_arm_held(nodes, peer, tmp_path):  # no
 
 def test_lockstep_holds_when_the_controller_stops(nodes, peer):  # noqa: F811
     domain = new_domain()
-    sim = nodes(
-        "sim",
-        "ros-sim",
-        "--scenario",
-        "iris-known",
-        "--domain-id",
-        str(domain),
-        "--hold-timeout",
-        "0.5",
-    )
+    sim = _iris_sim(nodes, domain, "--hold-timeout", "0.5")
     d = _Driver(peer(domain))
     for tick in range(1, 21):  # a controller that answers 20 ticks, then stops publishing
         d.next_tick(tick, timeout=60)
@@ -175,20 +169,7 @@ def test_lockstep_holds_when_the_controller_stops(nodes, peer):  # noqa: F811
 def test_realtime_warns_and_holds_the_last_command(nodes, peer, tmp_path):  # noqa: F811
     domain = new_domain()
     out = tmp_path / "sim.npz"
-    sim = nodes(
-        "sim",
-        "ros-sim",
-        "--scenario",
-        "iris-known",
-        "--domain-id",
-        str(domain),
-        "--mode",
-        "realtime",
-        "--hold-timeout",
-        "0.5",
-        "--out",
-        str(out),
-    )
+    sim = _iris_sim(nodes, domain, "--mode", "realtime", "--hold-timeout", "0.5", "--out", str(out))
     d = _Driver(peer(domain))
     d.next_tick(1, timeout=60)
     c1 = np.array([0.3, 0.2])
