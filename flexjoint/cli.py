@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from ._version import __version__
+from .assumptions import said_assumptions
 from .exceptions import FileWriteError, FlexJointError, SimulationInterrupted
 from .files import check_output
 
@@ -328,6 +329,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     parser = build_parser()
     args = parser.parse_args(argv)
+    with said_assumptions():  # each AssumptionWarning: one "assumed: ..." line
+        return _main(args)
+
+
+def _main(args: argparse.Namespace) -> int:
     try:
         check_outputs(args)
     except FileWriteError as exc:

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from ._version import __version__
+from .assumptions import drives_record, inertia_record
 from .controllers.base import Controller, ControlOutput
 from .exceptions import (
     DivergenceError,
@@ -172,6 +173,7 @@ def simulate(
             raise SimulationError(f"bound of {name!r} must be > 0, got {bound!r}")
         limits[name] = value
 
+    estimation = getattr(controller, "check_sensors", lambda s: None)(sensors)  # its delay
     python_reason = choose(plant, controller, loop, on_tick, integrator, sensors)
     n, k = plant.n, plant.kappa
     x, projected = checked_start(plant, x, start_tolerance, project_start)
@@ -200,6 +202,8 @@ def simulate(
     meta: dict[str, Any] = {
         "robot": plant.robot.source.to_dict() if plant.robot.source else {"kind": "unknown"},
         "added_frames": added_frames(plant.robot.model, plant.robot.source),
+        "drives": drives_record(plant.robot),
+        "inertia_repairs": inertia_record(plant.robot),
         "robot_name": plant.robot.name,
         "joint_names": list(plant.robot.joint_names),
         "constraints": plant.system.describe(),
@@ -214,6 +218,7 @@ def simulate(
         "bounds": limits,
         "loop": "python" if python_reason else "native",
         **({"loop_reason": python_reason} if python_reason else {}),
+        **({"estimator": estimation} if estimation else {}),
         "flexjoint_version": __version__,
         **losses_metadata(plant.robot),  # friction and torque limits (docs/friction.md)
     }

@@ -41,7 +41,8 @@ def test_parameters_round_trip_with_none_as_empty():
     d = RunDescription({"robot": "panda", "force": 5.0, "q0": None})
     p = d.parameters()
     assert p["scenario"] == "" and p["q0"] == "" and p["order"] == 0 and p["duration"] == 0.0
-    assert RunDescription.from_parameters(p) == d
+    assert "package_dirs" not in p  # a list: from the command line or the file only
+    assert RunDescription({"scenario": "iris-known"}).with_parameters(p) == d
 
 
 def test_the_description_builds_what_simulate_runs():

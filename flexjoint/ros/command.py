@@ -177,7 +177,7 @@ def run_control(args: argparse.Namespace) -> int:
         from .control_node import ControlNode
 
         node = ControlNode(description.parameters(), report_every=args.report_every)
-        description = RunDescription.from_parameters(node.parameter_values)
+        description = description.with_parameters(node.parameter_values)
         built = description.build()  # its controller: own model, reset by start
         base = defaults()
         chosen = {k: v for k, v in description.options.items() if v != base[k]}

@@ -110,14 +110,22 @@ class RunDescription:
         return write_text(path, json.dumps(dict(self.options), indent=2) + "\n")
 
     def parameters(self) -> dict[str, Any]:
-        """The options as ROS parameter values (None as "" or 0, per :data:`PARAMETER_TYPES`)."""
-        return {k: PARAMETER_TYPES[k]() if v is None else v for k, v in self.options.items()}
+        """The scalar options as ROS parameter values (None as "" or 0: :data:`PARAMETER_TYPES`).
 
-    @classmethod
-    def from_parameters(cls, values: Mapping[str, Any]) -> RunDescription:
-        """The description of ROS parameter values ("" or 0: None, where that is the default)."""
+        List-valued options (``package_dirs``) are not parameters: they come from
+        the command line or the file.
+        """
+        return {
+            k: PARAMETER_TYPES[k]() if v is None else v
+            for k, v in self.options.items()
+            if not isinstance(v, (list, tuple))
+        }
+
+    def with_parameters(self, values: Mapping[str, Any]) -> RunDescription:
+        """These options with ROS parameter ``values`` applied ("" or 0: the default None)."""
         unset = {k for k, v in defaults().items() if v is None}
-        return cls({k: (None if k in unset and v in ("", 0) else v) for k, v in values.items()})
+        changed = {k: (None if k in unset and v in ("", 0) else v) for k, v in values.items()}
+        return RunDescription({**self.options, **changed})
 
     def build(self) -> Built:
         """Plant, controller and start of these options (what ``flexjoint simulate`` runs)."""

@@ -38,7 +38,7 @@ def add_run_arguments(parser: argparse.ArgumentParser, *, required: bool = True)
     )
     parser.add_argument(
         "--derivatives",
-        choices=("difference", "model"),
+        choices=("difference", "model", "model-backward"),
         default=None,
         help="how the torque stage gets tau_sd', tau_sd'' (default: difference)",
     )
@@ -84,8 +84,8 @@ def built_from_args(args: argparse.Namespace) -> Built:
     FlexJointError
         A bad name or value, before anything runs (the command's exit status 2).
     """
-    if args.robot is not None:
-        return arm_from_args(args)
+    if args.robot is not None or args.drives is not None or args.repair_inertia:
+        return arm_from_args(args)  # the arm options without --robot: its error
     from . import build
 
     options: dict[str, Any] = {}
