@@ -180,6 +180,7 @@ def test_realtime_warns_and_holds_the_last_command(nodes, peer, tmp_path):  # no
     assert len(d.clock) > before  # real time goes on
     assert sim.stop() == 130
     log = fj.RunLog.load(out)
-    first = int(np.argmax(np.any(log.u != 0, axis=1)))
-    assert first > 0 and log.metadata["ros_mode"] == "realtime"
+    assert log.metadata["ros_mode"] == "realtime" and np.any(log.u != 0)
+    first = int(np.argmax(np.any(log.u != 0, axis=1)))  # the tick the command arrived in
+    np.testing.assert_array_equal(log.u[:first], 0.0)
     np.testing.assert_array_equal(log.u[first:], np.tile(c1, (len(log) - first, 1)))
