@@ -39,6 +39,9 @@ def _pair(folder: Path, domain: int, options: list[str]) -> tuple[fj.RunLog, str
     cmd = [sys.executable, "-m", "flexjoint.cli"]
     common = [*options, "--domain-id", str(domain)]
     out = folder / f"sim-{domain}.npz"
+    print(
+        f"ros-sim / ros-control {' '.join(options)} (domain {domain})", file=sys.stderr, flush=True
+    )
     with (folder / "ctl.txt").open("w") as ctl_out:
         ctl = subprocess.Popen(
             [*cmd, "ros-control", *common, "--report-every", "0"],
