@@ -1,8 +1,8 @@
 """The any-arm options of ``flexjoint simulate --robot`` and what the scenario chose.
 
 :func:`add_arm_arguments` adds ``--tool``, ``--surface``, ``--force``, ``--rigid``,
-``--q0``, ``--drives`` and (:func:`add_urdf_arguments`) ``--repair-inertia`` and
-``--package-dirs`` to a parser; :func:`arm_from_args` builds
+``--q0``, ``--period``, ``--margin``, ``--drives`` and (:func:`add_urdf_arguments`)
+``--repair-inertia`` and ``--package-dirs`` to a parser; :func:`arm_from_args` builds
 :func:`~.any_arm.arm_scenario` from the parsed options (and prints its choices and
 assumptions, :func:`choices`); every bad value is a :class:`~flexjoint.exceptions.FlexJointError`
 raised before the run (the command's exit status 2).
@@ -11,6 +11,7 @@ raised before the run (the command's exit status 2).
 from __future__ import annotations
 
 import argparse
+import sys
 from typing import Any
 
 from ..assumptions import drive_lines, drives_record
@@ -34,6 +35,13 @@ def add_arm_arguments(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--rigid", default="", metavar="JOINT,...", help="joints without a spring")
     g.add_argument(
         "--q0", default=None, metavar='"v1,v2,..."', help="the start [rad or m] (default: chosen)"
+    )
+    g.add_argument("--period", type=float, default=1e-3, help="control period [s] (default 0.001)")
+    g.add_argument(
+        "--margin",
+        type=float,
+        default=2.0,
+        help="gain margin of the designed gains, >= 1 (default 2; docs/gain_design.md)",
     )
     g.add_argument(
         "--drives",
@@ -98,11 +106,19 @@ def arm_from_args(args: argparse.Namespace) -> Built:
         duration=DURATION if args.duration is None else args.duration,
         q0=args.q0,
         backend=args.backend,
+        period=args.period,
+        margin=args.margin,
+        progress=_progress,
         **options,
     )
     for line in choices(built):
         print(line, flush=True)
     return built
+
+
+def _progress(line: str) -> None:
+    """A progress line of the scenario's build, on stderr (before a step of seconds)."""
+    print(f"flexjoint: {line}", file=sys.stderr, flush=True)
 
 
 def choices(built: Built) -> list[str]:
@@ -132,6 +148,8 @@ def choices(built: Built) -> list[str]:
 
 
 def _span(values: list[float]) -> str:
+    if not values:  # a torque-stage gain with every joint rigid
+        return "none (no flexible joint)"
     lo, hi = min(values), max(values)
     return f"{lo:.3g}" if lo == hi else f"{lo:.3g}..{hi:.3g}"
 
