@@ -42,6 +42,7 @@ TABLE: list[tuple[str, list[str], dict[str, list[str]]]] = [
             "--integrator": ["euler", ""],
             "--backend": ["gpu"],
             "--derivatives": ["exact"],
+            "--estimator": ["ekf", "", "kalman"],  # kalman: iris-known has no sensors
             "--scenario": ["", "iris-nowhere", "panda"],
             "--out": ["{folder}", "{text}/run.npz"],
             "--plot": ["{text}"],
