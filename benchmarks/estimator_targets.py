@@ -116,9 +116,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=None)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--quick", action="store_true", help="seed 0, no extra delay, 1.5 s")
+    parser.add_argument("--only", default=None, help="one scenario with sensors (and its twin)")
     args = parser.parse_args(argv)
     jobs = []
-    for noisy, clean, settle in CASES:
+    cases = [c for c in CASES if args.only in (None, c[0])]
+    for noisy, clean, settle in cases:
         duration = 1.5 if args.quick else get_scenario(noisy).duration
         settle = min(settle, 0.6 * duration)
         jobs.append((clean, None, 0, settle, duration))
@@ -128,14 +130,15 @@ def main(argv: list[str] | None = None) -> int:
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
         rows = list(pool.map(run, *zip(*jobs, strict=True)))
     ideal = {
-        noisy: next(r["max_u"] for r in rows if r["scenario"] == clean) for noisy, clean, _ in CASES
+        noisy: next(r["max_u"] for r in rows if r["scenario"] == clean) for noisy, clean, _ in cases
     }
     text = table(rows, ideal)
     print(text)
     if args.out is not None:
         args.out.mkdir(parents=True, exist_ok=True)
-        write_text(args.out / "estimator_targets.md", text)
-        write_text(args.out / "estimator_targets.json", json.dumps(rows, indent=1) + "\n")
+        stem = "estimator_targets" if args.only is None else f"estimator_targets_{args.only}"
+        write_text(args.out / f"{stem}.md", text)
+        write_text(args.out / f"{stem}.json", json.dumps(rows, indent=1) + "\n")
     return 0
 
 

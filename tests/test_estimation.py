@@ -131,6 +131,10 @@ def test_bad_estimator_settings_name_the_setting() -> None:
     for bad in (0.0, -1.0, float("nan"), "1"):
         with pytest.raises(EstimatorError, match="acceleration_noise"):
             KalmanFilter(s, acceleration_noise=bad)  # type: ignore[arg-type]
+    with pytest.raises(EstimatorError, match="acceleration_bias"):
+        KalmanFilter(s, acceleration_bias=0.0)
+    with pytest.raises(EstimatorError, match="no option"):
+        settings_for("kalman", s, bias=1.0)
     with pytest.raises(EstimatorError, match="tau_variance"):
         KalmanFilter(s, tau_variance=-1e-4)
     with pytest.raises(EstimatorError, match="needs the sensors"):
@@ -176,3 +180,12 @@ def test_the_cli_picks_the_estimator_of_a_sensor_scenario(tmp_path, capsys) -> N
     assert log.metadata["estimator"]["kind"] == "savgol" and "est_dq" in log.extras
     assert main(["simulate", "--scenario", "iris-known", "--estimator", "kalman"]) == 2
     assert "needs the sensors it reads" in capsys.readouterr().err
+
+
+def test_the_adaptive_scenario_estimates_its_models_error_in_the_acceleration() -> None:
+    b = build("iris-adaptive-robust-sensors", 0.05)
+    est = b.controller.estimator
+    assert est.settings.acceleration_bias == 0.05 and est.size == 5
+    log = b.simulate(progress=False)
+    assert log.metadata["estimator"]["acceleration_bias"] == 0.05
+    assert build("iris-known-sensors", 0.01).controller.estimator.size == 4

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 from scipy.linalg import expm, solve_discrete_are
@@ -13,7 +15,7 @@ from flexjoint.scenarios.sensing import iris_sensors
 T = 1e-3
 
 
-def _iris_joint(**kw: float) -> object:
+def _iris_joint(**kw: float) -> Any:
     # IRIS's first drive (urdf/iris.drives.toml): I_m = gamma^2 J_m, B_m = gamma^2 b_m, K_s = 10
     gamma = 100.0
     return joint_blocks(
@@ -25,6 +27,7 @@ def _iris_joint(**kw: float) -> object:
         np.array([kw.get("w", 0.5)]),
         np.array([kw.get("rq", 2.0e-10)]),
         np.array([kw.get("rt", 1.0e-4)]),
+        None if "bias" not in kw else np.array([kw["bias"]]),
     )
 
 
@@ -33,12 +36,22 @@ def _dare_gain(Phi: np.ndarray, C: np.ndarray, Q: np.ndarray, R: np.ndarray) -> 
     return X @ C.T @ np.linalg.inv(C @ X @ C.T + R)
 
 
-@pytest.mark.parametrize("kw", [{}, {"a": 50.0, "w": 0.01}, {"rq": 1e-6, "rt": 1e-2}])
+@pytest.mark.parametrize(
+    "kw", [{}, {"a": 50.0, "w": 0.01}, {"rq": 1e-6, "rt": 1e-2}, {"bias": 0.05}, {"bias": 1.0}]
+)
 def test_a_single_flexible_joint_has_scipys_steady_state_gain(kw: dict[str, float]) -> None:
     b = _iris_joint(**kw)
     K = b.steady_gain()[0]
     expected = _dare_gain(b.Phi[0], b.C, b.Q[0], b.R[0])
     assert np.allclose(K, expected, rtol=1e-8, atol=1e-12 * np.abs(expected).max())
+
+
+def test_the_bias_state_enters_where_the_model_acceleration_does() -> None:
+    b, plain = _iris_joint(bias=0.05), _iris_joint()
+    assert b.Phi.shape == (1, 5, 5) and b.C.shape == (2, 5)
+    assert np.allclose(b.Phi[0, :4, :4], plain.Phi[0])  # the joint itself is unchanged
+    assert np.allclose(b.Phi[0, :4, 4], plain.Gamma[0, :, 1])  # d is held like a
+    assert b.Phi[0, 4, 4] == 1.0 and b.Q[0, 4, 4] == pytest.approx(0.05**2)
 
 
 def test_the_joint_block_is_the_exact_hold_of_the_rotor_equation() -> None:

@@ -107,30 +107,40 @@ class KalmanEstimator(Estimator):
             np.full(n, settings.torque_noise),
             var["q"],
             var["tau_s"],
+            None if settings.acceleration_bias is None else np.full(n, settings.acceleration_bias),
         )
+        #: States per joint: 4, or 5 with the model's error in q_l'' (``acceleration_bias``).
+        self.size = self.joints.Phi.shape[1]
         drift = settings.force_noise
         if drift is None:
             drift = 0.01 * np.sqrt(var["lam"])
         self.forces = force_blocks(np.broadcast_to(drift, (k,)), var["lam"])
-        #: Steady-state gains (n, 4, 2) of the joints and (kappa, 1, 1) of the rows.
+        #: Steady-state gains (n, size, 2) of the joints and (kappa, 1, 1) of the rows.
         self.joint_gain = self.joints.steady_gain()
         self.force_gain = self.forces.steady_gain()[:, 0, 0]
         self._data = robot.model.createData()
         self._drive = (robot.stiffness, robot.rotor_inertia, robot.rotor_damping)
 
     def initial(self) -> EstimatorState:  # noqa: D102
-        x = np.zeros(4 * self.n + self.kappa)
+        x = np.zeros(self.size * self.n + self.kappa)
         return EstimatorState(0, x, np.zeros((self.delay + 1, self.n)))
 
     def rate(self, s: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``s'`` (n, 4) and ``lambda_model`` (kappa,) at joints ``s`` (n, 4) under ``u`` (n,)."""
+        """``s'`` (n, size) and ``lambda_model`` (kappa,) at joints ``s`` under ``u`` (n,)."""
         a, lam = model_dynamics(self.system, self._data, s[:, 0], s[:, 1], s[:, 2])
+        rates = [s[:, 1], a, s[:, 3]]
+        if self.size == 5:  # the model's error in q_l'', constant over the period
+            a = a + s[:, 4]
+            rates[1] = a
         K, Im, Bm = self._drive
         ddtau = (K / Im) * (u - Im * a - Bm * s[:, 1] - s[:, 2]) - (Bm / Im) * s[:, 3]
-        return np.stack((s[:, 1], a, s[:, 3], ddtau), axis=1), lam
+        rates.append(ddtau)
+        if self.size == 5:
+            rates.append(np.zeros(self.n))
+        return np.stack(rates, axis=1), lam
 
     def predict(self, s: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """The joints ``s`` (n, 4) a period on under the torque ``u`` (n,).
+        """The joints ``s`` (n, size) a period on under the torque ``u`` (n,).
 
         One classical Runge-Kutta step of the model (four solves of the KKT system):
         the link acceleration is re-evaluated within the period, which a stiff spring
@@ -153,10 +163,11 @@ class KalmanEstimator(Estimator):
     def estimate(self, m: Measurement, state: EstimatorState) -> tuple[Measurement, EstimatorState]:  # noqa: D102
         k, D, n = state.tick, self.delay, self.n
         if k == 0:  # the first reading is the estimate of tick 0
-            s = np.stack((m.q, m.dq, m.tau_s, m.dtau_s), axis=1)
+            s = np.zeros((n, self.size))
+            s[:, :4] = np.stack((m.q, m.dq, m.tau_s, m.dtau_s), axis=1)
             b = m.lam - self.rate(s, state.sent[-1])[1]
         else:
-            s, b = state.x[: 4 * n].reshape(n, 4), state.x[4 * n :]
+            s, b = state.x[: self.size * n].reshape(n, self.size), state.x[self.size * n :]
             if k > D:  # a new reading, of tick k - D: predict the lagged estimate to it, update
                 s = self.predict(s, state.sent[0])
                 innovation = np.stack((m.q - s[:, 0], m.tau_s - s[:, 2]), axis=1)

@@ -132,8 +132,13 @@ def joint_blocks(
     torque_noise: np.ndarray,
     r_q: np.ndarray,
     r_tau: np.ndarray,
+    bias_noise: np.ndarray | None = None,
 ) -> LinearBlocks:
     """The joints' blocks (module docstring): inputs ``(u, a)``, noises ``(w_u, w_a)``.
+
+    With ``bias_noise`` each block has a fifth state, the model's error ``d`` in
+    ``q_l''`` (``q_l'' = a + d + w_a``, ``tau_s''`` with ``a + d`` likewise), a random
+    walk of standard deviation ``bias_noise`` (m,) [rad/s^2] a period.
 
     Parameters
     ----------
@@ -147,7 +152,8 @@ def joint_blocks(
         Variances of the encoder [rad^2] and torque sensor [N^2 m^2] readings (m,).
     """
     m = len(stiffness)
-    Phi, Gamma, Q = np.zeros((m, 4, 4)), np.zeros((m, 4, 2)), np.zeros((m, 4, 4))
+    size = 4 if bias_noise is None else 5
+    Phi, Gamma, Q = np.zeros((m, size, size)), np.zeros((m, size, 2)), np.zeros((m, size, size))
     for j in range(m):
         K, Im, Bm = float(stiffness[j]), float(rotor_inertia[j]), float(rotor_damping[j])
         A = np.array(
@@ -159,12 +165,18 @@ def joint_blocks(
             ]
         )
         B = np.array([[0.0, 0.0], [0.0, 1.0], [0.0, 0.0], [K / Im, -K]])
+        if bias_noise is not None:  # d enters where a does
+            A = np.block([[A, B[:, 1:]], [np.zeros((1, 5))]])
+            B = np.vstack((B, np.zeros((1, 2))))
         Phi[j], Gamma[j] = _hold(A, B, period)
         W = np.diag([torque_noise[j] ** 2, acceleration_noise[j] ** 2])
         Q[j] = Gamma[j] @ W @ Gamma[j].T
+        if bias_noise is not None:
+            Q[j, 4, 4] += bias_noise[j] ** 2
     R = np.zeros((m, 2, 2))
     R[:, 0, 0], R[:, 1, 1] = r_q, r_tau
-    return LinearBlocks(Phi, Gamma, Q, JOINT_C, R)
+    C = JOINT_C if bias_noise is None else np.hstack((JOINT_C, np.zeros((2, 1))))
+    return LinearBlocks(Phi, Gamma, Q, C, R)
 
 
 def force_blocks(drift: np.ndarray, r_lam: np.ndarray) -> LinearBlocks:

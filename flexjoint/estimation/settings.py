@@ -82,6 +82,10 @@ class KalmanFilter:
     force_noise
         Standard deviation of the drift per period of the model's error in ``lambda``
         [units of lambda] > 0; None: 1 % of the force sensor's standard deviation.
+    acceleration_bias
+        None, or the standard deviation of the drift per period [rad/s^2] > 0 of a
+        fifth state per joint: the model's error in ``q_l''`` (for a model that is
+        wrong on purpose; docs/estimation.md).
     q_variance, tau_variance, lam_variance
         Measurement variances [rad^2], [N^2 m^2], [units of lambda ^2] that replace
         the ones from ``sensors`` (None: from ``sensors``); > 0.
@@ -91,6 +95,7 @@ class KalmanFilter:
     acceleration_noise: float = 0.05
     torque_noise: float = 0.005
     force_noise: float | None = None
+    acceleration_bias: float | None = None
     q_variance: float | None = None
     tau_variance: float | None = None
     lam_variance: float | None = None
@@ -107,6 +112,11 @@ class KalmanFilter:
         )
         set_(self, "torque_noise", _positive(self.torque_noise, "torque_noise", "N m"))
         set_(self, "force_noise", _optional(self.force_noise, "force_noise", "units of lambda"))
+        set_(
+            self,
+            "acceleration_bias",
+            _optional(self.acceleration_bias, "acceleration_bias", "rad/s^2"),
+        )
         set_(self, "q_variance", _optional(self.q_variance, "q_variance", "rad^2"))
         set_(self, "tau_variance", _optional(self.tau_variance, "tau_variance", "N^2 m^2"))
         set_(self, "lam_variance", _optional(self.lam_variance, "lam_variance", "lambda^2"))
@@ -125,6 +135,7 @@ class KalmanFilter:
             "acceleration_noise": self.acceleration_noise,
             "torque_noise": self.torque_noise,
             "force_noise": self.force_noise,
+            "acceleration_bias": self.acceleration_bias,
             "q_variance": self.q_variance,
             "tau_variance": self.tau_variance,
             "lam_variance": self.lam_variance,

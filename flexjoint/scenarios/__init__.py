@@ -138,7 +138,7 @@ SCENARIOS: dict[str, Scenario] = {
             lambda **o: build_iris("adaptive-robust", **o),
             iris_sensors,
             "kalman",
-            (("acceleration_noise", 2.0), ("torque_noise", 0.5)),  # its model is wrong
+            (("acceleration_bias", 0.05),),  # its model is wrong: estimate the error in q''
             options=_ADAPTIVE,
         ),
         Scenario(
