@@ -28,6 +28,33 @@ INTS = ["-1", "0", "99999999999999999999", "2.5", "abc"]
 #: Files of every wrong kind, by name (made by the ``files`` fixture).
 BAD_FILES = ["{missing}", "{folder}", "{text}", "{latin1}", "{binary}", "{empty}", "{sqlite}"]
 
+#: The run options of the ROS commands (the options of simulate) at edge values.
+ROS_RUN_OPTIONS: dict[str, list] = {
+    "--scenario": ["", "iris-nowhere", "iris-known-sensors"],
+    "--robot": ["{urdf}"],  # with --scenario: a usage error
+    "--duration": ["nan", "inf", "-1", "0", "1e308", "1e-300"],
+    "--integrator": ["euler"],
+    "--max-step": ["nan", "-1", "0", "abc"],
+    "--backend": ["gpu"],
+    "--derivatives": ["exact"],
+    "--order": ["7", "abc"],
+    "--base-parameters": [None],
+    "--tool": ["no_such_frame"],
+    "--surface": ["ceiling"],
+    "--force": ["nan"],
+    "--rigid": ["j9"],
+    "--q0": ["a,b"],
+    "--period": ["nan", "-1"],
+    "--margin": ["nan"],
+    "--drives": ["{missing}.toml"],
+    "--repair-inertia": [None],
+    "--package-dirs": ["{missing}"],
+    "--description": ["{missing}"],
+    "--save-description": ["{folder}", "{text}/d.json"],
+    "--domain-id": INTS + ["233"],
+    "--ros-args": ["-p", "--nonsense x", "-r"],
+}
+
 #: (command base argv, {option: edge values}); "{...}" are files of the fixture.
 TABLE: list[tuple[str, list[str], dict[str, list[str]]]] = [
     ("scenarios", ["scenarios"], {}),
@@ -124,6 +151,32 @@ TABLE: list[tuple[str, list[str], dict[str, list[str]]]] = [
             "--out": ["{folder}"],
             "--repair-inertia": [None],
         },
+    ),
+    (  # ROS 2 nodes (docs/ros.md): without a peer they stop after 0.3 s (exit 1)
+        "ros-sim",
+        ["ros-sim", "--scenario", "iris-known", "--duration", "0.01", "--backend", "python"]
+        + ["--start-timeout", "0.3", "--domain-id", "231"],
+        {
+            **ROS_RUN_OPTIONS,
+            "--mode": ["fast", ""],
+            "--hold-timeout": FLOATS,
+            "--start-timeout": ["nan", "inf", "-1", "0", "abc", ""],
+            "--out": ["{folder}", "{text}/run.npz"],
+        },
+    ),
+    (
+        "ros-control",
+        ["ros-control", "--scenario", "iris-known", "--idle-timeout", "0.3", "--domain-id", "232"],
+        {
+            **ROS_RUN_OPTIONS,
+            "--idle-timeout": ["nan", "inf", "-1", "0", "abc", ""],
+            "--report-every": FLOATS,
+        },
+    ),
+    (
+        "ros-control-description",
+        ["ros-control", "--description", "{text}", "--idle-timeout", "0.3", "--domain-id", "232"],
+        {"--description": BAD_FILES + ["{log}"], "--scenario": ["iris-known"]},
     ),
     (
         "sweep",

@@ -17,7 +17,7 @@ def test_configure_sets_the_domain_and_keeps_discovery_on_this_machine():
         "ROS_DOMAIN_ID": "7",
         "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
     }
-    assert env == {"ROS_DOMAIN_ID": "7", "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+    assert env == {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}  # the domain goes to rclpy.init
 
 
 def test_a_users_discovery_setting_wins():

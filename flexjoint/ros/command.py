@@ -9,7 +9,9 @@ without the ROS wheels the command says how to install them (exit 2).
 from __future__ import annotations
 
 import argparse
+import math
 import signal
+import sys
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Any
@@ -18,6 +20,7 @@ from ..exceptions import RosError
 from ..scenarios.run_options import add_run_arguments
 from .description import RunDescription, defaults
 from .environment import DOMAIN_MAX, check_domain, configure, require_rclpy
+from .sim_checks import check_settings
 
 #: Output options checked before the commands run (``flexjoint.cli.OUTPUTS``).
 OUTPUTS: dict[str, tuple[tuple[str, bool], ...]] = {
@@ -66,11 +69,24 @@ def add_ros_parsers(sub: Any) -> None:
         default=1.0,
         help="warn after this long without a command [s] (default 1)",
     )
+    p.add_argument(
+        "--start-timeout",
+        type=float,
+        default=None,
+        help="give up (exit 1) when no controller connects within this long [s] (default: wait)",
+    )
     p.add_argument("--out", default=None, help="save the simulated ticks as a run log (.npz)")
     p.set_defaults(func=run_sim)
 
     p = sub.add_parser("ros-control", help="a flexjoint controller as a ROS 2 node")
     _common(p)
+    p.add_argument(
+        "--idle-timeout",
+        type=float,
+        default=None,
+        help="stop when no tick arrives for this long [s] (exit 0 after a tick, else 1; default: "
+        "run until stopped)",
+    )
     p.add_argument(
         "--report-every",
         type=float,
@@ -98,10 +114,16 @@ def _ros(rclpy: Any, args: argparse.Namespace) -> Iterator[None]:
 
     settings = configure(args.domain_id)
     print(", ".join(f"{k}={v}" for k, v in settings.items()), flush=True)
-    rclpy.init(
-        args=["flexjoint", "--ros-args", *args.ros_args] if args.ros_args else None,
-        signal_handler_options=SignalHandlerOptions.NO,
-    )
+    try:
+        rclpy.init(
+            args=["flexjoint", "--ros-args", *args.ros_args] if args.ros_args else None,
+            domain_id=args.domain_id,
+            signal_handler_options=SignalHandlerOptions.NO,
+        )
+    except Exception as exc:  # rclpy's RCLError family: bad --ros-args, no middleware
+        raise RosError(
+            f"ROS 2 could not start with --ros-args {args.ros_args}: {' '.join(str(exc).split())}"
+        ) from None
     previous = signal.signal(signal.SIGTERM, _interrupt)  # after init, which resets it
     try:
         yield
@@ -133,6 +155,8 @@ def run_sim(args: argparse.Namespace) -> int:
     """``flexjoint ros-sim``: run the simulator node until its duration is simulated."""
     rclpy, description = _prepare(args)
     built = description.build()
+    options = description.options
+    check_settings(built, args.mode, args.hold_timeout, args.start_timeout, options["max_step"])
     with _ros(rclpy, args):
         from .sim_node import SimNode
 
@@ -142,12 +166,13 @@ def run_sim(args: argparse.Namespace) -> int:
             integrator=description.options["integrator"],
             max_step=description.options["max_step"],
             hold_timeout=args.hold_timeout,
+            start_timeout=args.start_timeout,
         )
         node.metadata["ros_description"] = dict(description.options)
         status = "interrupted"
         try:
             _spin(node, lambda: node.done)
-            status = "completed"
+            status = "failed" if node.failure else "completed"
         finally:
             log = node.runlog(status)
             lat = log.metadata["command_latency"]
@@ -165,14 +190,19 @@ def run_sim(args: argparse.Namespace) -> int:
             if args.out:
                 print(f"run log: {log.save(args.out)}", flush=True)
             node.destroy_node()
+    if node.failure:
+        print(f"flexjoint: error: {node.failure}", file=sys.stderr)
     return 0 if log.metadata["status"] == "completed" else 1
 
 
 def run_control(args: argparse.Namespace) -> int:
     """``flexjoint ros-control``: run the controller node until stopped (Ctrl-C, SIGTERM)."""
     rclpy, description = _prepare(args)
-    if args.report_every < 0:
-        raise RosError(f"--report-every must be >= 0 [s], got {args.report_every!r}")
+    if not 0 <= args.report_every <= 1e6:  # a ROS timer's period is whole nanoseconds
+        raise RosError(f"--report-every must be in 0..1e6 [s], got {args.report_every!r}")
+    idle = args.idle_timeout
+    if idle is not None and not (idle > 0 and math.isfinite(idle)):
+        raise RosError(f"--idle-timeout must be finite and > 0 [s], got {idle!r}")
     with _ros(rclpy, args):
         from .control_node import ControlNode
 
@@ -184,7 +214,7 @@ def run_control(args: argparse.Namespace) -> int:
         node.get_logger().info(f"controller {type(built.controller).__name__} of {chosen}")
         node.start(built.controller, built.plant.robot.flexible_index)
         try:
-            _spin(node, lambda: node.failed or not rclpy.ok())
+            _spin(node, lambda: node.failed or not rclpy.ok() or node.idle(idle))
         finally:
             st = node.step_times()
             if st["count"]:
@@ -194,7 +224,13 @@ def run_control(args: argparse.Namespace) -> int:
                     flush=True,
                 )
             node.destroy_node()
-    return 1 if node.failed else 0
+    if node.failed or not node.steps:
+        if not node.failed:
+            print(
+                f"flexjoint: error: no tick arrived within --idle-timeout {idle} s", file=sys.stderr
+            )
+        return 1
+    return 0
 
 
 __all__ = ["OUTPUTS", "add_ros_parsers", "run_control", "run_sim"]

@@ -61,6 +61,7 @@ class ControlNode(Node):
         self._last = -1  # the stamp stepped last [ns]
         self.steps: list[float] = []  # [s] each controller step
         self.report_every = report_every
+        self._last_tick = time.monotonic()
 
     def start(self, controller: Controller, flexible: np.ndarray) -> None:
         """Reset ``controller`` and step it on every tick from now on.
@@ -82,6 +83,11 @@ class ControlNode(Node):
             self.create_subscription(m.JointState, m.ROTOR_STATES, self._rotors, m.TICK_QOS)
         if self.report_every > 0:
             self.create_timer(self.report_every, self._report)
+        self._last_tick = time.monotonic()
+
+    def idle(self, timeout: float | None) -> bool:
+        """True when no tick arrived for ``timeout`` [s] since the last one (or the start)."""
+        return timeout is not None and time.monotonic() - self._last_tick > timeout
 
     def _states(self, msg: m.JointState) -> None:
         self._add(m.stamp_key(msg.header.stamp.sec, msg.header.stamp.nanosec), "states", msg)
@@ -105,7 +111,7 @@ class ControlNode(Node):
         if "states" in parts and "a1" in parts and ("rotor" in parts or not self.rotor):
             for old in [k for k in self._parts if k <= key]:
                 del self._parts[old]
-            self._last = key
+            self._last, self._last_tick = key, time.monotonic()
             self._step(parts)
 
     def _step(self, parts: dict[str, Any]) -> None:

@@ -2,8 +2,8 @@
 
 The nodes use only the loopback by default: :func:`configure` sets
 ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` (ROS 2 Iron and later; Kilted's
-wheels read it) unless the caller set it, and ``ROS_DOMAIN_ID`` to the domain
-asked for. Both must be set before ``rclpy.init``.
+wheels read it) unless the caller set it; it must be set before
+``rclpy.init``, which takes the domain id.
 """
 
 from __future__ import annotations
@@ -59,15 +59,18 @@ def configure(
     localhost: bool = True,
     environ: MutableMapping[str, str] | None = None,
 ) -> dict[str, str]:
-    """Set the domain id and the discovery range in ``environ`` (default ``os.environ``).
+    """Limit discovery to this machine in ``environ`` (default ``os.environ``); the settings.
+
+    The domain is given to ``rclpy.init(domain_id=...)``, not written to the
+    environment.
 
     Parameters
     ----------
     domain_id
-        The ROS domain; None keeps ``ROS_DOMAIN_ID`` as it is (ROS's default 0).
+        The ROS domain; None: ``ROS_DOMAIN_ID`` of the environment (ROS's default 0).
     localhost
-        Limit discovery to this machine unless ``ROS_AUTOMATIC_DISCOVERY_RANGE``
-        is already set (a user's choice wins).
+        Set ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` unless it is already set
+        (a user's choice wins).
 
     Returns
     -------
@@ -76,14 +79,10 @@ def configure(
         "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}``.
     """
     env = os.environ if environ is None else environ
-    if domain_id is not None:
-        env["ROS_DOMAIN_ID"] = str(check_domain(domain_id))
     if localhost:
         env.setdefault(DISCOVERY_VARIABLE, "LOCALHOST")
-    return {
-        "ROS_DOMAIN_ID": env.get("ROS_DOMAIN_ID", "0"),
-        DISCOVERY_VARIABLE: env.get(DISCOVERY_VARIABLE, "SUBNET"),
-    }
+    domain = env.get("ROS_DOMAIN_ID", "0") if domain_id is None else str(check_domain(domain_id))
+    return {"ROS_DOMAIN_ID": domain, DISCOVERY_VARIABLE: env.get(DISCOVERY_VARIABLE, "SUBNET")}
 
 
 __all__ = [

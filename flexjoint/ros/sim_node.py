@@ -31,9 +31,9 @@ from ..runlog import RunLog
 from ..scenarios.base import Built
 from ..sources import urdf_text
 from . import messages as m
+from .sim_checks import check_settings
 from .tick_log import TickLog
 
-MODES = ("lockstep", "realtime")
 #: Wall time [s] between a controller's topics matching and tick 0 (its other topics match too).
 START_GRACE = 0.25
 
@@ -52,6 +52,8 @@ class SimNode(Node):
         How the plant is integrated over a period (as ``simulate``).
     hold_timeout
         Wall time [s] without a command before the node warns.
+    start_timeout
+        Wall time [s] to wait for a controller before giving up (None: for ever).
     name
         The node's name.
     """
@@ -64,18 +66,14 @@ class SimNode(Node):
         integrator: str = "rk4",
         max_step: float = 1e-4,
         hold_timeout: float = 1.0,
+        start_timeout: float | None = None,
         name: str = "flexjoint_sim",
     ) -> None:
-        if mode not in MODES:
-            raise RosError(f"--mode must be one of {MODES}, got {mode!r}")
-        if not (hold_timeout > 0 and math.isfinite(hold_timeout)):
-            raise RosError(f"--hold-timeout must be finite and > 0 [s], got {hold_timeout!r}")
-        if built.sensors is not None:
-            raise RosError(
-                f"scenario {built.metadata.get('scenario')!r} has realistic sensors; ros-sim "
-                "publishes the exact A1 signals: use the scenario without sensors"
-            )
+        check_settings(built, mode, hold_timeout, start_timeout)
         super().__init__(name)
+        self.start_timeout = start_timeout
+        self.failure = ""  # why the run stopped early (no controller), else ""
+        self._created = time.monotonic()
         plant: Plant = built.plant
         self.plant, self.mode, self.integrator, self.max_step = plant, mode, integrator, max_step
         self.hold_timeout = hold_timeout
@@ -224,6 +222,15 @@ class SimNode(Node):
         if self.done:
             return
         if not self.started:
+            waited = time.monotonic() - self._created
+            if self.start_timeout is not None and waited > self.start_timeout:
+                self.done = True
+                self.failure = (
+                    f"no controller connected within --start-timeout {self.start_timeout:g} s "
+                    f"(nothing subscribed to {m.JOINT_STATES} and {m.A1_TOPIC} and published "
+                    f"on {m.COMMANDS} in ROS domain {self.context.get_domain_id()})"
+                )
+                return
             ready = (
                 self._states.get_subscription_count() > 0
                 and self._a1.get_subscription_count() > 0
@@ -274,4 +281,4 @@ class SimNode(Node):
         return self.log.runlog(meta)
 
 
-__all__ = ["MODES", "SimNode"]
+__all__ = ["SimNode"]

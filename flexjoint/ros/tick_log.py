@@ -32,26 +32,31 @@ class TickLog:
         n, k = plant.n, plant.kappa
         self._plant = plant
         self.period = period
-        nan = np.full
         ts = n if plant.layout.mixed else plant.n_flexible
-        self.signals: dict[str, np.ndarray] = {
-            "t": np.arange(rows) * period,
-            "q": np.zeros((rows, n)),
-            "dq": np.zeros((rows, n)),
-            "qm": np.zeros((rows, n)),
-            "dqm": np.zeros((rows, n)),
-            "q_des": nan((rows, n), np.nan),
-            "lam": np.zeros((rows, k)),
-            "lam_des": nan((rows, k), np.nan),
-            "tau_s": np.zeros((rows, ts)),
-            "tau_sd": nan((rows, n), np.nan),
-            "u": np.zeros((rows, n)),
-            "u_applied": np.zeros((rows, n)),
-            "psi": np.zeros((rows, k)),
+        #: the width of each signal; NaN: what the simulator does not know
+        self._widths = {
+            **{s: (n, 0.0) for s in ("q", "dq", "qm", "dqm", "u", "u_applied")},
+            **{"q_des": (n, np.nan), "tau_sd": (n, np.nan), "lam_des": (k, np.nan)},
+            **{"lam": (k, 0.0), "psi": (k, 0.0), "tau_s": (ts, 0.0)},
         }
+        self.signals: dict[str, np.ndarray] = {}
+        self._grow(min(rows, 10_001))  # more as the run goes on (a long run is not preallocated)
         self._x = np.zeros(plant.size)  # the state of the last row (mixed layouts)
         self.rows = 0  # rows with a state
         self.commands = 0  # rows with their command too
+
+    def _grow(self, capacity: int) -> None:
+        old = self.signals
+        self.signals = {"t": np.arange(capacity) * self.period}
+        for name, (width, fill) in self._widths.items():
+            arr = np.full((capacity, width), fill)
+            if name in old:
+                arr[: len(old[name])] = old[name]
+            self.signals[name] = arr
+
+    def _room(self, i: int) -> None:
+        if i >= len(self.signals["t"]):
+            self._grow(2 * (i + 1))
 
     def state(self, i: int, x: np.ndarray, meas: Measurement) -> None:
         """Row ``i``: the state ``x``, its measurement and ``Psi``.
@@ -60,6 +65,7 @@ class TickLog:
         and the row's command (as :func:`~flexjoint.simulation.simulate` logs them), set
         by :meth:`command`.
         """
+        self._room(i)
         p, s = self._plant, self.signals
         n = p.n
         full = p.layout.full_state(x) if p.layout.mixed else x
@@ -75,6 +81,7 @@ class TickLog:
 
     def command(self, i: int, u: np.ndarray) -> None:
         """Row ``i``'s command ``u`` (n,) [N m] (the torque applied over the next period)."""
+        self._room(i)
         self.signals["u"][i] = u
         if self._plant.layout.mixed:
             self.signals["tau_s"][i] = self._plant.joint_torque(self._x, u)
