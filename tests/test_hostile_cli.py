@@ -37,6 +37,7 @@ ROS_RUN_OPTIONS: dict[str, list] = {
     "--max-step": ["nan", "-1", "0", "abc"],
     "--backend": ["gpu"],
     "--derivatives": ["exact"],
+    "--estimator": ["ekf", "kalman"],
     "--order": ["7", "abc"],
     "--base-parameters": [None],
     "--tool": ["no_such_frame"],
