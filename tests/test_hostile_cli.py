@@ -161,6 +161,7 @@ TABLE: list[tuple[str, list[str], dict[str, list[str]]]] = [
         {
             **ROS_RUN_OPTIONS,
             "--mode": ["fast", ""],
+            "--real-time-factor": ["nan", "inf", "-1", "0", "1e308", "1e-300", "abc"],
             "--hold-timeout": FLOATS,
             "--start-timeout": ["nan", "inf", "-1", "0", "abc", ""],
             "--out": ["{folder}", "{text}/run.npz"],

@@ -70,6 +70,12 @@ def add_ros_parsers(sub: Any) -> None:
         help="warn after this long without a command [s] (default 1)",
     )
     p.add_argument(
+        "--real-time-factor",
+        type=float,
+        default=1.0,
+        help="realtime: simulated seconds per wall second (default 1; 0.25 runs 4x slower)",
+    )
+    p.add_argument(
         "--start-timeout",
         type=float,
         default=None,
@@ -156,7 +162,14 @@ def run_sim(args: argparse.Namespace) -> int:
     rclpy, description = _prepare(args)
     built = description.build()
     options = description.options
-    check_settings(built, args.mode, args.hold_timeout, args.start_timeout, options["max_step"])
+    check_settings(
+        built,
+        args.mode,
+        args.hold_timeout,
+        args.start_timeout,
+        options["max_step"],
+        real_time_factor=args.real_time_factor,
+    )
     with _ros(rclpy, args):
         from .sim_node import SimNode
 
@@ -167,6 +180,7 @@ def run_sim(args: argparse.Namespace) -> int:
             max_step=description.options["max_step"],
             hold_timeout=args.hold_timeout,
             start_timeout=args.start_timeout,
+            real_time_factor=args.real_time_factor,
         )
         node.metadata["ros_description"] = dict(description.options)
         status = "interrupted"

@@ -22,11 +22,15 @@ def check_settings(
     hold_timeout: float,
     start_timeout: float | None = None,
     max_step: float = 1e-4,
+    *,
+    real_time_factor: float = 1.0,
 ) -> None:
     """Refuse, before ROS starts, what the simulator cannot run (a :class:`RosError` naming it)."""
     if mode not in MODES:
         raise RosError(f"--mode must be one of {MODES}, got {mode!r}")
     timeouts = (("--hold-timeout", hold_timeout), ("--start-timeout", start_timeout))
+    if not 1e-3 <= real_time_factor <= 1e3:
+        raise RosError(f"--real-time-factor must be in 0.001..1000, got {real_time_factor!r}")
     for what, value in (*timeouts, ("--max-step", max_step)):
         if value is not None and not (value > 0 and math.isfinite(value)):
             raise RosError(f"{what} must be finite and > 0 [s], got {value!r}")

@@ -54,6 +54,9 @@ class SimNode(Node):
         Wall time [s] without a command before the node warns.
     start_timeout
         Wall time [s] to wait for a controller before giving up (None: for ever).
+    real_time_factor
+        Real time: simulated seconds per wall-clock second (1: real time; 0.25: a
+        1 ms period every 4 ms of wall time).
     name
         The node's name.
     """
@@ -67,10 +70,12 @@ class SimNode(Node):
         max_step: float = 1e-4,
         hold_timeout: float = 1.0,
         start_timeout: float | None = None,
+        real_time_factor: float = 1.0,
         name: str = "flexjoint_sim",
     ) -> None:
-        check_settings(built, mode, hold_timeout, start_timeout)
+        check_settings(built, mode, hold_timeout, start_timeout, real_time_factor=real_time_factor)
         super().__init__(name)
+        self.factor = real_time_factor
         self.start_timeout = start_timeout
         self.failure = ""  # why the run stopped early (no controller), else ""
         self._created = time.monotonic()
@@ -173,7 +178,7 @@ class SimNode(Node):
         else:
             self._t0 = time.monotonic()
             self._publish()
-            self._timer = self.create_timer(self.period, self._realtime_tick)
+            self._timer = self.create_timer(self.period / self.factor, self._realtime_tick)
 
     # --------------------------------------------------------------- commands
     def _on_command(self, msg: Float64MultiArray) -> None:
@@ -200,7 +205,7 @@ class SimNode(Node):
     def _realtime_tick(self) -> None:
         if self.done:
             return
-        due = math.floor((time.monotonic() - self._t0) / self.period + 1e-9)
+        due = math.floor((time.monotonic() - self._t0) * self.factor / self.period + 1e-9)
         if due <= self.i:
             return
         late = due - self.i - 1
@@ -209,9 +214,10 @@ class SimNode(Node):
                 self.log.state(self.i, self.x, self.plant.measure(self.time, self.x, self.u))
             self._advance()
         if late > 0:
+            wall_period = self.period / self.factor
             self.behind += late
             self.get_logger().warning(
-                f"behind wall clock by {late} period(s) ({late * self.period * 1e3:.1f} ms) at "
+                f"behind wall clock by {late} period(s) ({late * wall_period * 1e3:.1f} ms) at "
                 f"t = {self.time:g} s; the plant was advanced without publishing those ticks",
                 throttle_duration_sec=1.0,
             )
@@ -264,6 +270,7 @@ class SimNode(Node):
             **self.metadata,
             "status": self.metadata.get("status", status),
             "ros_mode": self.mode,
+            "real_time_factor": self.factor,
             "control_period": self.period,
             "integrator": self.integrator,
             "max_step": self.max_step,
