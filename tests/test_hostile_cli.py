@@ -190,9 +190,14 @@ def _argv(base: list[str], option: str | None, value: str | None) -> list[str]:
         argv[positions[option]] = str(value)
         return argv
     if option in argv and value is not None:
-        argv[argv.index(option) + 1] = value
+        i = argv.index(option)
+        argv[i : i + 2] = [f"{option}={value}"]
         return argv
-    return argv + ([option] if value is None else [option, *str(value).split(" ")])
+    if value is None:
+        return [*argv, option]
+    if value.startswith("-"):  # "-inf": a value, not an option (as a user would write it)
+        return [*argv, f"{option}={value}"]
+    return [*argv, option, *str(value).split(" ")]
 
 
 @pytest.fixture(scope="module")
@@ -274,6 +279,35 @@ def test_no_edge_value_reaches_the_catch_all(files, capsys, monkeypatch, base, o
     if code == 2:
         errors = [line for line in out.err.splitlines() if "error" in line]
         assert errors, (argv, out.err)
+        assert _named(option, value, files, out.err), (argv, out.err)
+
+
+def _spellings(text: str) -> set[str]:
+    out = {text}
+    try:
+        number = float(text)
+    except (ValueError, OverflowError):
+        return out
+    out |= {f"{number:g}", repr(number)}
+    if number.is_integer() and abs(number) < 1e18:
+        out.add(str(int(number)))
+    return out
+
+
+def _named(option: str | None, value: str | None, files: dict[str, str], err: str) -> bool:
+    """Whether the error names the edge value (a file by its path, a number in any spelling,
+    each item of a comma list) or, for a flag that does not fit, the option itself."""
+    named = option is not None and option.lstrip("-") in err
+    if value is None:  # a flag (or the base command): no value to name
+        return True
+    if not value or value.startswith("'"):
+        return True  # an empty value, or a quoted text: nothing to look for
+    text = _fill([value], files)[0]
+    low = err.lower()
+    if named or any(s.lower() in low for s in _spellings(text)):
+        return True
+    pieces = [p for p in text.replace(" ", ",").split(",") if p]
+    return bool(pieces) and all(any(s.lower() in low for s in _spellings(p)) for p in pieces)
 
 
 def test_every_option_has_edge_cases():

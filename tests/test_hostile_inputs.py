@@ -275,3 +275,86 @@ def test_plot_keeps_the_tool_path_of_an_added_tool_frame(tmp_path, capsys):
         warnings.simplefilter("error")  # "no tool path" would be a warning
         paths = plot_runs([run], None, tmp_path / "fig")
     assert any(q.name == "runs_tool_path.png" for q in paths)
+
+
+# ------------------------------------------------------------ friction and torque limits
+@pytest.mark.parametrize(
+    ("make", "parts"),
+    [
+        (lambda: fj.Friction(coulomb=-1.0), ["coulomb", "-1.0"]),
+        (lambda: fj.Friction(coulomb="1"), ["coulomb", "'1'"]),
+        (lambda: fj.Friction(coulomb=float("nan")), ["coulomb", "nan"]),
+        (lambda: fj.Friction(coulomb=2.0, static=1.0), ["1.0", "2.0", "F_s"]),
+        (lambda: fj.Friction(stribeck_velocity=0.0), ["stribeck_velocity", "0.0"]),
+        (lambda: fj.Friction(width=-0.1), ["width", "-0.1"]),
+        (lambda: fj.Friction(width=float("inf")), ["width", "inf"]),
+        (lambda: fj.Friction.from_dict({"colomb": 1.0}), ["'colomb'", "coulomb"]),
+        (lambda: fj.Friction.from_dict([1.0]), ["[1.0]", "table"]),
+    ],
+    ids=["negative", "text", "nan", "static-below", "v_s", "width", "width-inf", "key", "list"],
+)
+def test_bad_friction(make, parts):
+    check(make, fj.DriveError, *parts)
+
+
+@pytest.mark.parametrize(
+    ("limits", "parts"),
+    [
+        ("effort", ["'effort'", "urdf"]),
+        ({"no_joint": 5.0}, ["'no_joint'"]),
+        ({"elbow_joint": -5.0}, ["-5.0", "elbow_joint"]),
+        ([1.0, 2.0], ["2", "6"]),
+        (-1.0, ["-1.0"]),
+        (float("nan"), ["nan"]),
+    ],
+    ids=["text", "unknown-joint", "negative-joint", "short-list", "negative", "nan"],
+)
+def test_bad_torque_limits(ur5, limits, parts):
+    check(lambda: ur5.with_torque_limits(limits), fj.DriveError, *parts)
+
+
+@pytest.mark.parametrize(
+    ("table", "parts"),
+    [
+        ("[joints.j1]\ntorque_limit = -3.0\n", ["j1", "-3.0"]),
+        ("[joints.j1]\nstiffness = 100.0\ninertia = 0.1\ndamping = 0.1\nfriction = 3\n", ["j1"]),
+        ("[joints.j1.friction]\ncoulomb = -1.0\n", ["j1", "coulomb", "-1.0"]),
+        ("[joints.j1]\nrigid = true\nstiffness = 100.0\n", ["j1", "rigid", "stiffness"]),
+        ("[joints.j9]\nstiffness = 100.0\n", ["j9"]),
+    ],
+    ids=["negative-limit", "friction-number", "friction-negative", "rigid-and-spring", "no-joint"],
+)
+def test_bad_drive_tables(tmp_path, table, parts):
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(two_link_urdf())
+    sidecar = tmp_path / "arm.drives.toml"
+    head = "".join(
+        f"[joints.{j}]\ninertia = 0.1\ndamping = 0.1\nstiffness = 100.0\n" for j in ("j1", "j2")
+    )
+    sidecar.write_text(_merge(head, table))  # good tables, the one under test merged in
+    with pytest.raises(FlexJointError) as info:
+        fj.load_urdf(urdf)
+    for part in parts:
+        assert part in str(info.value), (part, str(info.value))
+    assert str(sidecar.name) in str(info.value) or "drives" in str(info.value)
+
+
+def _merge(head: str, table: str) -> str:
+    """``head``'s tables with ``table``'s keys replacing or added to the ones it names."""
+    import tomllib
+
+    data = tomllib.loads(head)
+    extra = tomllib.loads(table)
+    for joint, entry in extra.get("joints", {}).items():
+        data["joints"].setdefault(joint, {}).update(entry)
+    lines = []
+    for joint, entry in data["joints"].items():
+        lines.append(f"[joints.{joint}]")
+        sub = {k: v for k, v in entry.items() if isinstance(v, dict)}
+        for k, v in entry.items():
+            if not isinstance(v, dict):
+                lines.append(f"{k} = {str(v).lower() if isinstance(v, bool) else v}")
+        for k, v in sub.items():
+            lines.append(f"[joints.{joint}.{k}]")
+            lines += [f"{kk} = {vv}" for kk, vv in v.items()]
+    return "\n".join(lines) + "\n"
