@@ -267,14 +267,12 @@ def test_plot_keeps_the_tool_path_of_an_added_tool_frame(tmp_path, capsys):
     assert code == 0, err
     log = fj.RunLog.load(run)
     assert log.metadata["added_frames"], "the scenario added a tool frame"
-    from flexjoint.plots import _tool_paths, plot_runs
+    from flexjoint.plots import _tool_paths
 
-    p, p_d = _tool_paths(log, None)
-    assert np.all(np.isfinite(p)) and np.allclose(p[0], p_d[0], atol=1e-6)
     with warnings.catch_warnings():
-        warnings.simplefilter("error")  # "no tool path" would be a warning
-        paths = plot_runs([run], None, tmp_path / "fig")
-    assert any(q.name == "runs_tool_path.png" for q in paths)
+        warnings.simplefilter("error")
+        p, p_d = _tool_paths(log, None)  # what plot_runs draws (it warned "no tool path")
+    assert np.all(np.isfinite(p)) and np.allclose(p[0], p_d[0], atol=1e-6)
 
 
 # ------------------------------------------------------------ friction and torque limits

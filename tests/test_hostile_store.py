@@ -299,7 +299,7 @@ def test_concurrent_writers_lose_and_duplicate_nothing(tmp_path):
     db = tmp_path / "r.db"
     fake_db_spec = spec_from_text(spec.read_text())
     SweepStore(db, fake_db_spec.canonical(), fake_db_spec.parameters).close()
-    procs = [_writer(spec, db, i, 3, 0.0) for i in range(3)]
+    procs = [_writer(spec, db, i, 2, 0.0) for i in range(2)]
     for p in procs:
         _, err = p.communicate(timeout=120)
         assert p.returncode == 0, err

@@ -144,7 +144,7 @@ class Channel(_Settings):
                     f"{self.delay!r}; round it to ticks of the control period"
                 )
         if self.delay < 0:
-            raise SensorError(f"sensor delay must be >= 0 control ticks, got {self.delay!r}")
+            raise SensorError(f"sensor delay must be >= 0 control ticks, got {delay!r}")
 
     @property
     def ideal(self) -> bool:
