@@ -62,26 +62,34 @@ def test_each_mesh_is_embedded_once_and_the_page_is_small(full_html: Path) -> No
     dae_bytes = sum(Path(o.meshPath).stat().st_size for o in visuals)
     html = full_html
     commands = page_commands(html.read_text())
-    meshes = [
-        c["path"]
+    links = {
+        c["path"]: c["object"]
         for c in commands
-        if c["type"] == "set_object" and c["object"]["object"].get("type") == "_meshfile_object"
-    ]
-    # one Collada mesh per link, none for the ghost, which the page clones from the links
-    assert sorted(meshes) == sorted(f"/meshcat/flexjoint/robot/visuals/{o.name}" for o in visuals)
+        if c["type"] == "set_object" and "/robot/visuals/" in c["path"]
+    }
+    # one mesh per link, none for the ghost, which the page clones from the links; the
+    # Collada files arrive as binary triangles with their materials' colours per vertex
+    assert sorted(links) == sorted(f"/meshcat/flexjoint/robot/visuals/{o.name}" for o in visuals)
+    for obj in links.values():
+        geometry = obj["geometries"][0]
+        assert geometry["type"] == "BufferGeometry"
+        assert set(geometry["data"]["attributes"]) == {"position", "color"}
+        assert obj["materials"][0]["vertexColors"]
+    link0 = links["/meshcat/flexjoint/robot/visuals/panda_link0_0"]["geometries"][0]
+    colours = np.frombuffer(link0["data"]["attributes"]["color"]["array"].data, dtype=np.float32)
+    assert len(np.unique(np.round(colours.reshape(3, -1).T, 3), axis=0)) >= 2  # its materials
     text = html.read_text()
     for o in visuals:
         assert f'["meshcat", "flexjoint", "ghost", "visuals", "{o.name}"]' in text
-    # the 10.6 MB of Collada text once, compressed: the page is well under the files' size
-    assert html.stat().st_size < 0.75 * dae_bytes, (html.stat().st_size, dae_bytes)
-    assert html.stat().st_size < 8e6
+    # the 10.6 MB of Collada text as compressed binary: well under a third of the files
+    assert html.stat().st_size < 0.35 * dae_bytes, (html.stat().st_size, dae_bytes)
 
 
 def test_low_detail_is_a_fraction_of_the_full_page(
     panda_run: fj.RunLog, full_html: Path, tmp_path: Path
 ) -> None:
     low = write_replay_html(panda_run, tmp_path / "low.html", detail="low")
-    assert low.stat().st_size < 0.35 * full_html.stat().st_size
+    assert low.stat().st_size < 0.7 * full_html.stat().st_size
     commands = page_commands(low.read_text())
     kinds = {
         c["path"].rsplit("/", 1)[1]: c["object"]["geometries"][0]["type"]

@@ -16,16 +16,25 @@ import numpy as np
 import pinocchio as pin
 
 from ._drawing import GHOST_RGBA, ghost_mesh, hex_color
-from ._meshes import mesh_arrays
+from ._meshes import collada_as_buffers, mesh_arrays
 
 
-def load_links(vis: Any, model: pin.Model, visual_model: pin.GeometryModel, root: str) -> None:
-    """Send the links' geometry to meshcat visualizer ``vis`` under ``root``/visuals."""
+def load_links(
+    vis: Any, model: pin.Model, visual_model: pin.GeometryModel, root: str, detail: str = "low"
+) -> None:
+    """Send the links' geometry to meshcat visualizer ``vis`` under ``root``/visuals.
+
+    At ``detail="full"`` Collada meshes are sent as binary triangles with their colours
+    (:func:`~._meshes.collada_as_buffers`).
+    """
     from pinocchio.visualize import MeshcatVisualizer
 
     viz = MeshcatVisualizer(model, None, visual_model)
     viz.initViewer(viewer=vis)
     viz.loadViewerModel(rootNodeName=root)
+    if detail == "full":
+        nodes = [f"{root}/visuals/{o.name}" for o in visual_model.geometryObjects]
+        collada_as_buffers(vis, visual_model, nodes)
 
 
 def load_ghost(

@@ -1,4 +1,9 @@
-"""Lower-detail visual meshes: vertex clustering of the meshes Pinocchio loaded.
+"""Lighter visual meshes: Collada as binary triangles, and vertex clustering for low detail.
+
+``detail="full"`` draws the URDF's meshes; a Collada (``.dae``) file is converted when
+the scene is built (:func:`collada_as_buffers`, with trimesh) into one binary triangle
+mesh with its materials' colours per vertex, so that a browser does not parse Collada
+(the larger part of a full-detail replay's load time, benchmarks/README.md).
 
 ``detail="low"`` replays draw each mesh of a robot's visual model as a
 simplified triangle mesh: the vertices (already scaled by the URDF's mesh
@@ -116,4 +121,40 @@ def low_detail(visual_model: pin.GeometryModel, cells: int = LOW_CELLS) -> pin.G
     return model
 
 
-__all__ = ["DETAILS", "LOW_CELLS", "check_detail", "cluster_vertices", "low_detail", "mesh_arrays"]
+def collada_as_buffers(vis: Any, visual_model: pin.GeometryModel, nodes: list[str]) -> int:
+    """Replace each Collada mesh at ``nodes`` by binary triangles with per-vertex colours.
+
+    The geometry is the file's (trimesh, scene transforms applied, the URDF's mesh scale
+    left to the node's transform as for the Collada file); the colours are its materials'.
+    A file trimesh cannot read keeps Pinocchio's Collada node. Returns how many changed.
+    """
+    import meshcat.geometry as mg
+    import trimesh
+
+    changed = 0
+    for obj, node in zip(visual_model.geometryObjects, nodes, strict=True):
+        if not str(obj.meshPath).lower().endswith(".dae"):
+            continue
+        try:
+            scene: Any = trimesh.load(obj.meshPath, force="scene")
+            mesh = scene.dump(concatenate=True)
+            mesh.merge_vertices()
+            colours = np.asarray(mesh.visual.to_color().vertex_colors, dtype=float)
+        except Exception:  # trimesh only lightens; Pinocchio's node stays
+            continue
+        rgb = np.broadcast_to(colours.reshape(-1, colours.shape[-1])[:, :3], mesh.vertices.shape)
+        geometry = mg.TriangularMeshGeometry(mesh.vertices, mesh.faces, color=rgb / 255.0)
+        vis[node].set_object(geometry, mg.MeshLambertMaterial(vertexColors=True))
+        changed += 1
+    return changed
+
+
+__all__ = [
+    "DETAILS",
+    "LOW_CELLS",
+    "check_detail",
+    "cluster_vertices",
+    "collada_as_buffers",
+    "low_detail",
+    "mesh_arrays",
+]

@@ -206,7 +206,7 @@ class Viewer:
             ) from None
         self.visual_model = full if self.detail == "full" else low_detail(full)
         self.visual_data = self.visual_model.createData()
-        load_links(self.vis, self.model, self.visual_model, ROBOT)
+        load_links(self.vis, self.model, self.visual_model, ROBOT, self.detail)
         self.visual_nodes = [f"{ROBOT}/visuals/{o.name}" for o in self.visual_model.geometryObjects]
         self.ghost_nodes = [f"{GHOST}/visuals/{o.name}" for o in self.visual_model.geometryObjects]
         load_ghost(self.vis, self.model, self.visual_model, self.ghost_nodes, self.visual_nodes)
