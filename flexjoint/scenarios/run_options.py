@@ -46,6 +46,13 @@ def add_run_arguments(parser: argparse.ArgumentParser, *, required: bool = True)
         "--order", type=int, choices=(5, 9), default=None, help="IRIS reference polynomial order"
     )
     parser.add_argument(
+        "--estimator",
+        choices=("none", "kalman", "savgol"),
+        default=None,
+        help="scenarios with sensors: the estimation stage (default: the scenario's; "
+        "docs/estimation.md)",
+    )
+    parser.add_argument(
         "--base-parameters",
         action="store_true",
         help="adaptive IRIS scenarios: adapt the identifiable base parameters only",
@@ -93,6 +100,8 @@ def built_from_args(args: argparse.Namespace) -> Built:
         options["derivatives"] = args.derivatives
     if args.order is not None:
         options["order"] = args.order
+    if args.estimator is not None:
+        options["estimator"] = args.estimator
     if args.base_parameters:
         options["base"] = True
     if args.backend != "auto":
