@@ -289,26 +289,12 @@ def files(tmp_path_factory):
         main(["simulate", "--scenario", "iris-known", "--duration", "0.05", "--out", str(log)]) == 0
     )
     db = fake_db(tmp / "results.db")
-    names = {
-        "{missing}": str(tmp / "missing"),
-        "{folder}": str(tmp / "folder"),
-        "{text}": str(tmp / "text"),
-        "{latin1}": str(tmp / "latin1"),
-        "{binary}": str(tmp / "binary"),
-        "{empty}": str(tmp / "empty"),
-        "{sqlite}": str(tmp / "other.db"),
-        "{urdf}": str(tmp / "arm.urdf"),
-        "{spec}": str(spec),
-        "{log}": str(log),
-        "{db}": str(db),
-        "{newdb}": str(tmp / "new.db"),
-        "{html}": str(tmp / "r.html"),
-        "{figs}": str(tmp / "figs"),
-        "{rep}": str(tmp / "rep"),
-        "{csv}": str(tmp / "r.csv"),
-        "{arms}": str(tmp / "arms.md"),
-    }
-    return names
+    made = {"spec": spec.name, "log": log.name, "db": db.name, "sqlite": "other.db"}
+    made |= {"urdf": "arm.urdf", "newdb": "new.db", "html": "r.html", "csv": "r.csv"}
+    made |= {"arms": "arms.md", "figs": "figs", "rep": "rep"}
+    bad = ("missing", "folder", "text", "latin1", "binary", "empty")
+    made |= {name: name for name in bad}
+    return {f"{{{key}}}": str(tmp / name) for key, name in made.items()}
 
 
 def _fill(argv: list[str], names: dict[str, str]) -> list[str]:
