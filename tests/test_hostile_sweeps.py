@@ -57,6 +57,14 @@ def test_not_a_scheduler_fails_within_the_timeout(servers, kind):
     assert elapsed < 1.5 + 0.5, elapsed
 
 
+@pytest.mark.parametrize("kind", ["http", "silent"])
+def test_a_tls_address_has_a_deadline_too(servers, kind):
+    address = servers[kind].address.replace("tcp://", "tls://")
+    start = time.monotonic()
+    check(lambda: connect(None, address, timeout=1.5), SchedulerError, address)
+    assert time.monotonic() - start < 1.5 + 0.5
+
+
 def test_probe_names_the_other_protocol(servers):
     err = check(lambda: probe_scheduler(servers["ssh"].address, 2.0), SchedulerError, "SSH-2.0")
     assert "not a Dask scheduler" in str(err)

@@ -120,6 +120,11 @@ def connect(workers: int | None, scheduler: str | None, timeout: float = CONNECT
     if scheduler:
         try:
             return _client_within(Client, scheduler, left), None
+        except TypeError as exc:  # tls:// without a TLS configuration, among others
+            raise SchedulerError(
+                f"cannot connect to the Dask scheduler {scheduler!r}: {exc} (a tls:// address "
+                "needs Dask's TLS settings, docs/scaling.md); nothing was written"
+            ) from None
         except (OSError, TimeoutError, ValueError) as exc:
             raise SchedulerError(
                 f"cannot reach the Dask scheduler {scheduler!r} within {timeout:g} s "
@@ -150,7 +155,7 @@ def _client_within(Client: Any, address: str, timeout: float) -> Any:
 
     thread = threading.Thread(target=make, daemon=True, name="flexjoint-connect")
     thread.start()
-    thread.join(timeout + 1.0)
+    thread.join(timeout)
     if "error" in box:
         raise box["error"]
     if "client" not in box:
