@@ -31,6 +31,7 @@ from ..measurement import Measurement
 from ..metrics import run_metrics
 from ..scenarios.any_arm import DURATION, arm_scenario
 from ..scenarios.arm_start import MOTION, WELL_CONDITIONED
+from ..scenarios.link_geometry import TABLE_HALF_WIDTH, TOUCHING
 from ..sources import data_path
 from ..status import SettleTolerances
 from .timing import summary, timed
@@ -114,6 +115,8 @@ def arm_row(
         "start_reason": meta["start_reason"],
         "starts_rejected": meta["starts_rejected"],
         "surface": meta["surface_kind"],
+        "normal": meta["surface_normal"],
+        "clearance": meta.get("surface_clearance") or {},
         "status": metrics.status,
         "reason": metrics.reason,
         "settle": metrics.settle,
@@ -131,6 +134,15 @@ def arm_row(
 
 def _f(x: Any, fmt: str = ".2e") -> str:
     return "n/a" if x is None or (isinstance(x, float) and not math.isfinite(x)) else f"{x:{fmt}}"
+
+
+def _normal(n: Any) -> str:
+    return "[" + ", ".join(f"{v:.2g}" for v in n) + "]"
+
+
+def _clear(c: dict) -> str:
+    d = c.get("distance")
+    return "no geometry" if d is None else f"{1e3 * d:.3g} ({c['link']})"
 
 
 def _span(pair: tuple[float, float]) -> str:
@@ -172,7 +184,12 @@ def markdown(rows: Sequence[dict[str, Any]], command: str, duration: float) -> s
         "`flexjoint simulate --robot ARM` runs it: the arm with its default locks and drives "
         "(a URDF's sidecar, else `flexjoint.robot.default_drive`), the tool frame and the start "
         "chosen by the scenario (columns tool, start; docs/arms_loading.md, any arm), a table "
-        "through the tool at the start (a wall for an arm that moves in a horizontal plane), "
+        "through the tool at the start (a wall for an arm that moves in a horizontal plane; "
+        "column normal, world frame) that no link but the tool's touches at the start or along "
+        "the run (a start is taken only if every other link stays "
+        f"{1e3 * TOUCHING:g} mm clear of the table box, {TABLE_HALF_WIDTH:g} m each way around "
+        "the tool and down to the floor, by the links' collision geometry and coal: column "
+        "closest link, `flexjoint.scenarios.link_geometry`), "
         f"gains designed for the arm and 1 ms (`design_gains`; no gain set by hand), the force "
         f"ramped to 10 N over 0.5 s, every free joint moving by {MOTION['revolute']:g} rad "
         f"({MOTION['prismatic']:g} m for a prismatic joint) over the whole {duration:g} s run. "
@@ -184,18 +201,21 @@ def markdown(rows: Sequence[dict[str, Any]], command: str, duration: float) -> s
         "",
         f"**{stable} of {len(rows)} arms stable.**",
         "",
-        "| arm | joints (free) | tool | surface | start | status "
+        "| arm | joints (free) | tool | surface | normal | closest link to surface [mm] "
+        "| start | status "
         "| max abs(q - q_d) after settle [rad] "
         "| max abs(lambda - lambda_d) after settle [% of force] | max abs(u) [N m] "
         "| Lambda_l [1/s] | Lambda_t [1/s] | step median [us] | backend |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- "
+        "| --- |",
     ]
     for r in rows:
         if "n" not in r:
-            lines.append(f"| {r['arm']} | | | | | {r['status'].split(':')[0]} | | | | | | | |")
+            lines.append(f"| {r['arm']} | | | | | | | {r['status'].split(':')[0]} | | | | | | | |")
             continue
         lines.append(
-            f"| {r['arm']} | {r['n']} ({r['free']}) | {r['tool']} | {r['surface']} | {r['start']} "
+            f"| {r['arm']} | {r['n']} ({r['free']}) | {r['tool']} | {r['surface']} "
+            f"| {_normal(r['normal'])} | {_clear(r['clearance'])} | {r['start']} "
             f"| {r['status']} "
             f"| {_f(r['tracking'])} | {_f(r['force_percent'], '.2g')} | {_f(r['max_u'], '.3g')} "
             f"| {_span(r['Lambda_l'])} | {_span(r['Lambda_t'])} "

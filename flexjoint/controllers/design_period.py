@@ -40,4 +40,30 @@ def period_with_gains(
     return None
 
 
-__all__ = ["PERIOD_FRACTIONS", "period_with_gains"]
+def no_gains_at(
+    name: str,
+    system: Any,
+    reference: Any,
+    period: float,
+    margin: float,
+    derivatives: str,
+    exc: NoGainsError,
+) -> NoGainsError:
+    """``exc`` for arm ``name``'s scenario, with a shorter period at which gains exist if found."""
+    shorter = period_with_gains(
+        system, period, exc, margin=margin, reference=reference, derivatives=derivatives
+    )
+    if shorter is None:
+        tail = "no period down to 1/4 of it has gains either"
+    else:
+        tail = f"gains exist at T = {shorter:g} s (--period {shorter:g})"
+    return NoGainsError(
+        f"{name!r} has no gains at T = {period:g} s: {exc}; {tail}",
+        exc.joint,
+        exc.loop,
+        exc.causes,
+        exc.below,
+    )
+
+
+__all__ = ["PERIOD_FRACTIONS", "no_gains_at", "period_with_gains"]

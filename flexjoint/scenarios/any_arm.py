@@ -20,7 +20,7 @@ import numpy as np
 
 from ..constraints import Sphere
 from ..controllers.design import design_gains
-from ..controllers.design_period import period_with_gains
+from ..controllers.design_period import no_gains_at
 from ..controllers.recipe import two_stage
 from ..controllers.reference import ConstrainedReference
 from ..exceptions import (
@@ -39,6 +39,7 @@ from .arm_cache import cached_arm, cached_start, keep_start, source_key, start_k
 from .arm_start import SPHERE_RADIUS, starts, surface_normal
 from .arm_tool import ToolChoice, pick_tool
 from .base import Built
+from .link_geometry import run_clearance
 
 #: The surfaces a tool can press on.
 SURFACES: tuple[str, ...] = ("plane", "sphere")
@@ -219,7 +220,7 @@ def arm_scenario(
     NoGainsError
         No start has designed gains: the joint, the loop and the physical cause named, and
         a shorter period at which gains exist if one of two tried has
-        (:func:`~flexjoint.controllers.design_period.period_with_gains`). A start whose
+        (:func:`~flexjoint.controllers.design_period.no_gains_at`). A start whose
         failure has a physical cause (a spring mode above the Nyquist rate, ...) ends the
         search: the other starts share the arm's physics.
 
@@ -231,7 +232,10 @@ def arm_scenario(
         a plane's ``point`` and unit ``normal`` in the world frame, a sphere's ``center``
         and ``radius``: :func:`surface_record`), ``force``,
         ``starts_rejected`` (starts whose gains could not be designed, with why),
-        ``surface_normal``, ``surface_kind`` (``"table"`` or ``"wall"``), ``free_joints``,
+        ``surface_normal``, ``surface_kind`` (``"table"`` or ``"wall"``),
+        ``surface_clearance`` (``distance`` [m] of the closest link but the tool's to the
+        table over the run and that ``link``; None without geometry or on a sphere),
+        ``free_joints``,
         ``motion`` (the free joints' move), ``rigid``, ``gains`` (the five gains used),
         ``gains_source`` and ``settle`` (the suggested start of the settle window,
         :data:`SETTLE_FRACTION` of the run [s]).
@@ -285,11 +289,14 @@ def arm_scenario(
             if isinstance(exc, NoGainsError) and exc.causes:  # the arm's physics: stop here
                 _say(progress, f"no gains at T = {period:g} s ({exc.causes[0].split(':')[0]}); "
                                "trying shorter periods (a few seconds each)")  # fmt: skip
-                raise _no_gains(arm, system, reference, period, margin, derivatives, exc) from None
+                raise no_gains_at(
+                    arm.name, system, reference, period, margin, derivatives, exc
+                ) from None
             _say(progress, f"start {start.name}: no gains ({exc.__class__.__name__}); next start")
     else:
         raise ScenarioError(f"no start of {arm.name!r} has designed gains: {'; '.join(rejected)}")
-    keep_start(key, start, system.constraints[0], motion, rejected)
+    clearance = run_clearance(arm, choice.frame, system, reference, T) if kept is None else kept[4]
+    keep_start(key, start, system.constraints[0], motion, rejected, clearance)
     plant = Plant(system, backend=backend)
     mg, tg = controller.motion.gains, controller.torque.gains
     meta: dict[str, Any] = {
@@ -311,6 +318,7 @@ def arm_scenario(
         ),
         "surface_normal": surface_normal(arm, choice.frame, start.q)[0].tolist(),
         "surface_kind": surface_normal(arm, choice.frame, start.q)[1],
+        "surface_clearance": dict(clearance),
         "force": F,
         "free_joints": [arm.joint_names[i] for i in system.independent],
         "motion": (np.asarray(motion.goal) - np.asarray(motion.start)).tolist(),
@@ -331,32 +339,6 @@ def arm_scenario(
 def _say(progress: Callable[[str], None] | None, line: str) -> None:
     if progress is not None:
         progress(line)
-
-
-def _no_gains(
-    arm: FlexibleJointRobot,
-    system: ConstrainedRobot,
-    reference: ConstrainedReference,
-    period: float,
-    margin: float,
-    derivatives: str,
-    exc: NoGainsError,
-) -> NoGainsError:
-    """``exc`` for the scenario, with a shorter period at which gains exist if one is found."""
-    shorter = period_with_gains(
-        system, period, exc, margin=margin, reference=reference, derivatives=derivatives
-    )
-    if shorter is None:
-        tail = "no period down to 1/4 of it has gains either"
-    else:
-        tail = f"gains exist at T = {shorter:g} s (--period {shorter:g})"
-    return NoGainsError(
-        f"{arm.name!r} has no gains at T = {period:g} s: {exc}; {tail}",
-        exc.joint,
-        exc.loop,
-        exc.causes,
-        exc.below,
-    )
 
 
 def surface_record(constraint: Any, kind: str) -> dict[str, Any]:

@@ -71,16 +71,18 @@ def start_key(robot: FlexibleJointRobot, *options: Any) -> str:
 
 
 def cached_start(key: str) -> tuple[Any, ...] | None:
-    """The start kept for ``key``: ``(start, surface, motion, rejected)``, or None."""
+    """The start kept for ``key``: ``(start, surface, motion, rejected, clearance)``, or None."""
     item = _starts.get(key)
     if item is not None:
         _starts.move_to_end(key)
     return item
 
 
-def keep_start(key: str, start: Any, surface: Any, motion: Any, rejected: list[str]) -> None:
-    """Keep the start chosen for ``key`` (all immutable but ``rejected``, copied)."""
-    _keep(_starts, key, (start, surface, motion, tuple(rejected)))
+def keep_start(
+    key: str, start: Any, surface: Any, motion: Any, rejected: list[str], clearance: Any
+) -> None:
+    """Keep the start chosen for ``key`` (immutable: ``rejected`` and ``clearance`` copied)."""
+    _keep(_starts, key, (start, surface, motion, tuple(rejected), dict(clearance)))
 
 
 def clear() -> None:

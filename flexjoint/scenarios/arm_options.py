@@ -136,6 +136,12 @@ def choices(built: Built) -> list[str]:
         f"surface: {kind} through the tool at the start, normal "
         f"[{', '.join(f'{v:.3g}' for v in m['surface_normal'])}]; force {m['force']:g} N"
     )
+    clear = m.get("surface_clearance") or {}
+    if clear.get("distance") is not None:
+        lines.append(
+            f"  closest link to the table over the run (not the tool's): {clear['link']}, "
+            f"{1e3 * clear['distance']:.3g} mm (collision geometry)"
+        )
     lines += drive_lines(drives_record(built.plant.robot))
     g = m["gains"]
     lines.append(

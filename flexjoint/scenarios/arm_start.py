@@ -24,24 +24,21 @@ from ..exceptions import ConstraintError, RobotModelError, ScenarioError, Trajec
 from ..reduced import ConstrainedRobot
 from ..robot import FlexibleJointRobot
 from ..trajectories import Polynomial
+from .arm_postures import (
+    POSTURES,
+    SAMPLED,
+    joint_limits,
+    joint_ranges,
+    postures,
+    sampled_postures,
+)
+from .link_geometry import TOUCHING, table_clearance
 from .table import frame_position
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 #: Smallest :attr:`Conditioning.normal` and :attr:`Conditioning.tangent` of a start [-].
 WELL_CONDITIONED = 0.2
-#: Bent postures tried after the neutral one: (name, amplitude [rad], sign of joint i is
-#: ``(-1)**(i // period)``) applied from the middle of each joint's range.
-POSTURES: tuple[tuple[str, float, int], ...] = (
-    ("bent 0.5 rad, alternating", 0.5, 1),
-    ("bent 1.0 rad, alternating", 1.0, 1),
-    ("bent 0.5 rad, in pairs", 0.5, 2),
-    ("bent 1.0 rad, in pairs", 1.0, 2),
-    ("bent -0.5 rad, alternating", -0.5, 1),
-    ("bent -1.0 rad, alternating", -1.0, 1),
-    ("bent 1.5 rad, alternating", 1.5, 1),
-    ("bent -1.5 rad, alternating", -1.5, 1),
-)
 #: Size of the free joints' move: [rad] for a revolute joint, [m] for a prismatic one.
 MOTION: dict[str, float] = {"revolute": 0.1, "prismatic": 0.01}
 #: Radius [m] of the sphere under the tool (``surface="sphere"``).
@@ -173,45 +170,6 @@ def conditioning(
     return Conditioning(float(np.linalg.norm(normal @ J) / s[0]), tangent)
 
 
-def joint_limits(robot: FlexibleJointRobot) -> tuple[np.ndarray, np.ndarray]:
-    """Lower and upper position limits (n,) [rad or m]; -inf, inf for a joint without one.
-
-    A URDF joint without a ``<limit>`` (or with lower = upper, as in some example-robot-data
-    files) has none; Pinocchio stores 0, 0 for it.
-    """
-    lo = np.array(robot.model.lowerPositionLimit, dtype=float)
-    hi = np.array(robot.model.upperPositionLimit, dtype=float)
-    none = (np.abs(lo) > 1e300) | (np.abs(hi) > 1e300) | ~np.isfinite(lo + hi) | (hi <= lo)
-    lo[none], hi[none] = -np.inf, np.inf
-    return lo, hi
-
-
-def joint_ranges(robot: FlexibleJointRobot, margin: float = 0.1) -> tuple[np.ndarray, np.ndarray]:
-    """Lower and upper bounds (n,) a start keeps to: the limits less ``margin`` of the range.
-
-    Joints without a limit (:func:`joint_limits`; continuous ones) get +-pi around 0.
-    """
-    lo, hi = joint_limits(robot)
-    free = ~np.isfinite(lo)
-    lo[free], hi[free] = -np.pi, np.pi
-    pad = margin * (hi - lo)
-    return lo + pad, hi - pad
-
-
-def postures(robot: FlexibleJointRobot) -> list[tuple[str, np.ndarray]]:
-    """The neutral configuration and the bent :data:`POSTURES`, each inside the ranges."""
-    lo, hi = joint_ranges(robot)
-    neutral = np.clip(robot.neutral(), lo, hi)
-    mid = np.where(np.isfinite(lo + hi), 0.5 * (lo + hi), 0.0)
-    mid = np.where((lo <= 0.0) & (hi >= 0.0), neutral, mid)  # bend from neutral where inside
-    clipped = not np.array_equal(neutral, robot.neutral())
-    out = [("neutral, clipped into the limits" if clipped else "neutral", neutral)]
-    i = np.arange(robot.n)
-    for name, amp, period in POSTURES:
-        out.append((name, np.clip(mid + amp * (-1.0) ** (i // period), lo, hi)))
-    return out
-
-
 def check_q0(robot: FlexibleJointRobot, q0: Any) -> np.ndarray:
     """A given start ``q0``: text ``"v1,v2,..."`` or numbers, n of them, finite, in the limits.
 
@@ -264,11 +222,12 @@ def _moves(robot: FlexibleJointRobot) -> np.ndarray:
 
 def _try(
     robot: FlexibleJointRobot, tool: str, kind: str, q: np.ndarray, duration: float, sign: float
-) -> tuple[ConstrainedRobot, Polynomial, Conditioning]:
-    """The system with the surface through the tool at ``q``, its motion, and its conditioning."""
+) -> tuple[ConstrainedRobot, Polynomial, Conditioning, float | None]:
+    """The system, its motion, its conditioning and the links' clearance to a table [m] or None."""
     normal, _ = surface_normal(robot, tool, q)
     rank = tangent_rank(robot, tool, normal)
-    surface = _surface(kind, tool, frame_position(robot, tool, q), normal)
+    point = frame_position(robot, tool, q)
+    surface = _surface(kind, tool, point, normal)
     system = ConstrainedRobot(robot, surface, q_ref=q)
     free = system.independent
     q1 = q[free]
@@ -277,9 +236,14 @@ def _try(
     Q = ref.full_configurations(np.linspace(0.0, duration, PATH_SAMPLES))
     lo, hi = joint_limits(robot)
     if np.any(Q < lo) or np.any(Q > hi):
-        return system, motion, Conditioning(0.0, 0.0)
+        return system, motion, Conditioning(0.0, 0.0), None
     worst = min((conditioning(robot, tool, x, normal, rank) for x in Q), key=lambda c: c.worst)
-    return system, motion, worst
+    clear = None
+    if kind == "plane":
+        joint = robot.model.frames[robot.frame_id(tool)].parentJoint
+        found = table_clearance(robot, joint, point, normal, Q)
+        clear = None if found is None else found[0]
+    return system, motion, worst, clear
 
 
 def starts(
@@ -300,16 +264,28 @@ def starts(
     """
     if q0 is not None:
         q = check_q0(robot, q0)
-        system, motion, cond = _try(robot, tool, surface, q, duration, 1.0)
-        yield Start("given", q, cond, f"given ({_says(cond)})"), system, motion
+        system, motion, cond, clear = _try(robot, tool, surface, q, duration, 1.0)
+        says = _says(cond) + (
+            "" if clear is None else f"; links {clear * 1e3:.3g} mm from the table"
+        )
+        yield Start("given", q, cond, f"given ({says})"), system, motion
         return
     rest: list[tuple[float, tuple[Start, ConstrainedRobot, Polynomial]]] = []
+    crossing: list[tuple[float, tuple[Start, ConstrainedRobot, Polynomial]]] = []
     tried = 0  # starts handed out (the caller says why each was left)
-    for name, q in postures(robot):
+    for name, q in [*postures(robot), *sampled_postures(robot)]:
+        if name.startswith("sampled") and tried:
+            break  # sampled starts only when no named one is clear of the table
         for sign in (1.0, -1.0):
             try:
-                system, motion, cond = _try(robot, tool, surface, q, duration, sign)
+                system, motion, cond, clear = _try(robot, tool, surface, q, duration, sign)
             except (ConstraintError, TrajectoryError):  # singular, or leaves the surface
+                continue
+            says = _says(cond) + ("" if clear is None else f"; links {clear * 1e3:.3g} mm clear")
+            if clear is not None and clear < TOUCHING:
+                why = "a link other than the tool touches or crosses the table"
+                item = (Start(name, q, cond, f"{name}: {why} ({says})"), system, motion)
+                crossing.append((clear, item))
                 continue
             if cond.worst >= WELL_CONDITIONED:
                 why = (
@@ -317,24 +293,25 @@ def starts(
                     if name.startswith("neutral")
                     else "the first well-conditioned one"
                 )
+                if clear is not None:
+                    why += ", clear of the table"
                 tried += 1
-                yield Start(name, q, cond, f"{name}: {why} ({_says(cond)})"), system, motion
+                yield Start(name, q, cond, f"{name}: {why} ({says})"), system, motion
                 break
             why = f"conditioned below {WELL_CONDITIONED:g}, the best left"
             rest.append(
-                (
-                    cond.worst,
-                    (Start(name, q, cond, f"{name}: {why} ({_says(cond)})"), system, motion),
-                )
+                (cond.worst, (Start(name, q, cond, f"{name}: {why} ({says})"), system, motion))
             )
-    if not rest and tried:
+    if not rest and not crossing and tried:
         return
-    if not rest:
+    if not rest and not crossing:
         raise ScenarioError(
             f"no start of {robot.name!r} puts {tool!r} on a {surface} with a regular "
             f"constraint; give one with q0= (ranges {np.round(joint_ranges(robot), 3).tolist()})"
         )
     for _, item in sorted(rest, key=lambda r: -r[0]):
+        yield item
+    for _, item in sorted(crossing, key=lambda r: -r[0]):  # the last resort: least crossing
         yield item
 
 
@@ -353,6 +330,7 @@ __all__ = [
     "MOTION",
     "PATH_SAMPLES",
     "POSTURES",
+    "SAMPLED",
     "SPHERE_RADIUS",
     "WELL_CONDITIONED",
     "Conditioning",
@@ -363,6 +341,7 @@ __all__ = [
     "joint_limits",
     "joint_ranges",
     "postures",
+    "sampled_postures",
     "starts",
     "surface_normal",
     "tangent_rank",

@@ -14,12 +14,13 @@ import pinocchio as pin
 
 from ..exceptions import RobotModelError, UnknownNameError
 from ..robot import FlexibleJointRobot
+from .link_geometry import flange
 
 #: Frame-name parts that mark a tool point, most telling first (case-insensitive).
 TOOL_WORDS: tuple[str, ...] = ("tcp", "tool", "end_effector", "eef", "grasp", "contact", "tip")
 #: A frame this close [m] to its joint's origin does not move with that joint's angle.
 ON_AXIS = 1e-3
-#: Name of the frame added at the last link's centre of mass when no frame lies off the joint.
+#: Name of the frame added at the last link's flange when no frame lies off the joint.
 ADDED_TOOL = "arm_tool"
 
 
@@ -35,7 +36,7 @@ class ToolChoice:
     reason
         One line: how it was chosen (given, a tool-like name, the farthest frame, added).
     added
-        The frame was added to the robot's model (at the last link's centre of mass).
+        The frame was added to the robot's model (at the last link's flange).
     """
 
     frame: str
@@ -95,8 +96,9 @@ def pick_tool(robot: FlexibleJointRobot, tool: str | None = None) -> ToolChoice:
     :func:`tool_frames`), the first whose name contains a word of :data:`TOOL_WORDS` (in
     that order), else the farthest from the joint. If the last link has no such frame
     (only its own, on the joint's origin), an operational frame :data:`ADDED_TOOL` is
-    added to ``robot.model`` at the last link's centre of mass (the run log records it,
-    so a replay re-adds it).
+    added to ``robot.model`` at the last link's flange (:func:`~.link_geometry.flange`:
+    the end of its geometry along the joint's axis; its centre of mass if it has no
+    geometry), and the reason says where (the run log records it, so a replay re-adds it).
 
     Raises
     ------
@@ -125,8 +127,10 @@ def pick_tool(robot: FlexibleJointRobot, tool: str | None = None) -> ToolChoice:
             f"{spec!r}: the frame beyond the last joint {joint!r} farthest from it "
             f"({_distance(model, i):.3g} m)",
         )
+    found = flange(robot, j)
     com = np.array(model.inertias[j].lever)
-    if np.linalg.norm(com) <= ON_AXIS:
+    point = com if found is None else found[0]
+    if np.linalg.norm(point) <= ON_AXIS:
         raise RobotModelError(
             f"no frame lies beyond the last joint {joint!r} and its link's centre of mass is on "
             "the joint: name a tool frame on a moving link (tool=...)"
@@ -134,12 +138,17 @@ def pick_tool(robot: FlexibleJointRobot, tool: str | None = None) -> ToolChoice:
     parent = next((i for i, f in enumerate(model.frames) if f.parentJoint == j), 0)
     if not model.existFrame(ADDED_TOOL):
         model.addFrame(
-            pin.Frame(ADDED_TOOL, j, parent, pin.SE3(np.eye(3), com), pin.FrameType.OP_FRAME)
+            pin.Frame(ADDED_TOOL, j, parent, pin.SE3(np.eye(3), point), pin.FrameType.OP_FRAME)
         )
+    where = (
+        "at the centre of mass of the last link (it has no geometry to find its flange)"
+        if found is None
+        else f"at the flange of the last link (the end of its geometry {found[1]})"
+    )
     return ToolChoice(
         ADDED_TOOL,
-        f"{ADDED_TOOL!r}: added at the centre of mass of the last link ({np.round(com, 4).tolist()}"
-        f" m in joint {joint!r}; no frame lies beyond that joint)",
+        f"{ADDED_TOOL!r}: added {where}, {np.round(point, 4).tolist()} m in joint {joint!r}; "
+        "no frame lies beyond that joint",
         added=True,
     )
 
