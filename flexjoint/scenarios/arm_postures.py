@@ -8,9 +8,13 @@ fixed seed, tried when none of those keeps the links off the table
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
+import pinocchio as pin
 
 from ..robot import FlexibleJointRobot
+from .link_geometry import link_centre
 
 #: Bent postures tried after the neutral one: (name, amplitude [rad], sign of joint i is
 #: ``(-1)**(i // period)``) applied from the middle of each joint's range.
@@ -26,6 +30,8 @@ POSTURES: tuple[tuple[str, float, int], ...] = (
 )
 #: Configurations sampled (a fixed seed) when no named posture keeps the links off the table.
 SAMPLED = 48
+#: Configurations drawn to pick the sampled ones from (those where the tool points down first).
+DRAWS = 2000
 
 
 def joint_limits(robot: FlexibleJointRobot) -> tuple[np.ndarray, np.ndarray]:
@@ -68,16 +74,39 @@ def postures(robot: FlexibleJointRobot) -> list[tuple[str, np.ndarray]]:
 
 
 def sampled_postures(
-    robot: FlexibleJointRobot, count: int = SAMPLED
-) -> list[tuple[str, np.ndarray]]:
-    """``count`` configurations drawn inside the ranges (a fixed seed: the same every time)."""
+    robot: FlexibleJointRobot, tool: str | None = None, count: int = SAMPLED
+) -> list[tuple[str, Any]]:
+    """``count`` configurations inside the ranges, drawn with a fixed seed (the same every time).
+
+    With ``tool``: drawn from :data:`DRAWS` configurations, those where the tool points down
+    (the direction from the middle of its link's geometry, or its centre of mass, to the
+    tool frame within 60 deg of world -z) come first, so that the links stay above a
+    table under the tool.
+    """
     lo, hi = joint_ranges(robot)
     rng = np.random.default_rng(19)
-    return [(f"sampled #{k + 1}", rng.uniform(lo, hi)) for k in range(count)]
+    draws = rng.uniform(lo, hi, (DRAWS if tool is not None else count, robot.n))
+    if tool is not None:
+        model, data = robot.model, robot.model.createData()
+        fid = robot.frame_id(tool)
+        joint = model.frames[fid].parentJoint
+        down = np.zeros(len(draws), dtype=bool)
+        centre = link_centre(robot, joint)  # the tool points from its link's middle to it
+        if centre is None:
+            centre = np.array(model.inertias[joint].lever)
+        offset = np.array(model.frames[fid].placement.translation) - centre
+        if np.linalg.norm(offset) > 1e-3:
+            for k, q in enumerate(draws):
+                pin.forwardKinematics(model, data, q)
+                d = np.array(data.oMi[joint].rotation) @ offset
+                down[k] = d[2] < -0.5 * np.linalg.norm(d)
+        draws = np.concatenate([draws[down], draws[~down]])[:count]
+    return [(f"sampled #{k + 1}", q) for k, q in enumerate(draws)]
 
 
 __all__ = [
     "POSTURES",
+    "DRAWS",
     "SAMPLED",
     "joint_limits",
     "joint_ranges",

@@ -273,7 +273,7 @@ def starts(
     rest: list[tuple[float, tuple[Start, ConstrainedRobot, Polynomial]]] = []
     crossing: list[tuple[float, tuple[Start, ConstrainedRobot, Polynomial]]] = []
     tried = 0  # starts handed out (the caller says why each was left)
-    for name, q in [*postures(robot), *sampled_postures(robot)]:
+    for name, q in [*postures(robot), *sampled_postures(robot, tool)]:
         if name.startswith("sampled") and tried:
             break  # sampled starts only when no named one is clear of the table
         for sign in (1.0, -1.0):

@@ -100,6 +100,16 @@ def flange(robot: FlexibleJointRobot, joint: int) -> tuple[np.ndarray, str] | No
     return (reach * d, how) if reach > 0 else None
 
 
+def link_centre(robot: FlexibleJointRobot, joint: int) -> np.ndarray | None:
+    """The middle (3,) of joint ``joint``'s link geometry (its bounding boxes) in its frame [m]."""
+    geom = link_geometry(robot)
+    objs = [] if geom is None else [o for o in geom.geometryObjects if o.parentJoint == joint]
+    if not objs:
+        return None
+    corners = np.concatenate([_corners(o) for o in objs])
+    return 0.5 * (corners.min(axis=0) + corners.max(axis=0))
+
+
 def table_box(point: np.ndarray, normal: np.ndarray) -> tuple[coal.Box, pin.SE3]:
     """The table under the tool: a box whose top face is the plane through ``point``.
 
@@ -175,6 +185,7 @@ __all__ = [
     "TABLE_THICKNESS",
     "TOUCHING",
     "flange",
+    "link_centre",
     "link_geometry",
     "run_clearance",
     "table_box",
