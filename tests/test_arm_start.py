@@ -14,6 +14,7 @@ from flexjoint.scenarios.arm_start import (
     choose_start,
     conditioning,
     joint_limits,
+    postures,
     surface_normal,
     tangent_rank,
 )
@@ -55,17 +56,21 @@ def test_a_stretched_neutral_pose_is_left_for_a_bent_one() -> None:
     np.testing.assert_allclose(np.asarray(motion.goal) - np.asarray(motion.start), 0.1)
 
 
-def test_a_well_conditioned_neutral_pose_is_kept() -> None:
+def test_a_well_conditioned_neutral_pose_is_kept_if_clear_of_the_table() -> None:
     panda = fj.load_example_robot("panda")
-    start, _, _ = choose_start(panda, "panda_hand_tcp", "plane", 3.0)
-    # Panda's neutral (all zeros) is outside the limits of joints 4 and 6: clipped into them
-    assert start.name == "neutral, clipped into the limits"
+    # Panda's neutral (all zeros) is outside the limits of joints 4 and 6: clipped into them;
+    # well conditioned, but link5 dips into a table through the tool there: passed over
+    (neutral, q), *_ = postures(panda)
+    assert neutral == "neutral, clipped into the limits"
     lo, hi = joint_limits(panda)
     expected = np.clip(np.zeros(7), lo + 0.1 * (hi - lo), hi - 0.1 * (hi - lo))
-    np.testing.assert_allclose(start.q, expected, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(q, expected, rtol=0, atol=1e-15)
     assert expected[3] < 0 < expected[5] and np.count_nonzero(expected) == 2
-    ur3 = fj.load_example_robot("ur3_limited")  # its neutral lies in its limits
-    assert choose_start(ur3, "tool0", "plane", 3.0)[0].name == "neutral"
+    start, _, _ = choose_start(panda, "panda_hand_tcp", "plane", 3.0)
+    assert start.name == "bent 0.5 rad, alternating" and "clear of the table" in start.reason
+    ur3 = fj.load_example_robot("ur3_limited")  # its neutral lies in its limits, but its wrist
+    start = choose_start(ur3, "tool0", "plane", 3.0)[0]  # crosses the table: a sampled start
+    assert start.name.startswith("sampled") and "clear of the table" in start.reason
 
 
 def test_conditioning_against_the_jacobian() -> None:

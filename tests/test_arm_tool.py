@@ -18,15 +18,26 @@ def test_tool_like_names_beyond_the_last_joint_are_chosen() -> None:
         assert tool in choice.reason and robot.model.names[last_joint(robot.model)] in choice.reason
 
 
-def test_without_a_frame_beyond_the_last_joint_one_is_added_at_its_centre_of_mass() -> None:
+def test_without_a_frame_beyond_the_last_joint_one_is_added_at_its_flange() -> None:
     robot = fj.load_example_robot("double_pendulum")  # link2's only frame sits on joint2
     choice = pick_tool(robot)
-    assert choice.frame == ADDED_TOOL and choice.added and "centre of mass" in choice.reason
+    assert choice.frame == ADDED_TOOL and choice.added and "flange" in choice.reason
     fid = robot.frame_id(ADDED_TOOL)
     frame = robot.model.frames[fid]
     assert robot.model.names[frame.parentJoint] == "joint2"
     com = np.array(robot.model.inertias[frame.parentJoint].lever)
-    np.testing.assert_allclose(frame.placement.translation, com, rtol=0, atol=0)
+    assert robot.model.joints[frame.parentJoint].shortname() == "JointModelRX"
+    axis = np.array([1.0, 0.0, 0.0])  # joint2 swings about x
+    across = com - (com @ axis) * axis  # about x: its link's tip, past the centre of mass
+    tip = np.array(frame.placement.translation)
+    assert np.linalg.norm(np.cross(tip, across)) < 1e-9 and tip @ across > across @ across
+    # without geometry (no source): at the centre of mass, and said
+    bare = fj.FlexibleJointRobot(pin.Model(fj.load_example_robot("double_pendulum").model),
+                                 robot.drives)  # fmt: skip
+    choice = pick_tool(bare)
+    assert "centre of mass" in choice.reason and "no geometry" in choice.reason
+    placed = bare.model.frames[bare.frame_id(ADDED_TOOL)].placement.translation
+    np.testing.assert_allclose(placed, com, rtol=0, atol=0)
     # the tool moves with the last joint (the elbow frame did not)
     data = robot.model.createData()
     pin.computeJointJacobians(robot.model, data, np.array([0.3, 0.2]))
