@@ -31,6 +31,11 @@ from flexjoint.scenarios.link_geometry import TOUCHING, table_box
 from flexjoint.sources import build_visual_model
 
 ARMS = [*all_arms(), str(IIWA), str(XARM6)]
+#: Arms no start of which keeps every link clear (docs/arms_loading.md, any arm): the
+#: xArm6-shaped URDF (its link5 mesh reaches past its tool, below), and ur3_gripper (none of
+#: its 9 named postures and 48 sampled starts keeps wrist_1 clear; the least crossing,
+#: -1.9 mm, is taken).
+CROSSING = ("xarm6.urdf", "ur3_gripper")
 
 
 def _load(arm: str) -> fj.FlexibleJointRobot:
@@ -84,7 +89,7 @@ def test_the_start_is_above_a_table_its_links_keep_clear_of(arm) -> None:
     joint = robot.model.frames[fid].parentJoint
     assert robot.source is not None and len(geometry(robot).geometryObjects)
     clearance = pinocchio_clearance(robot, joint, plane.point, normal, Q)
-    if arm == str(XARM6):  # its link5 mesh reaches past the tool: no start can keep it clear
+    if label(arm) in CROSSING:  # the last resort, and its reason says so
         assert "a link other than the tool touches or crosses the table" in start.reason
         assert -0.02 < clearance < TOUCHING
         return
