@@ -54,7 +54,7 @@ def no_gains_at(
         system, period, exc, margin=margin, reference=reference, derivatives=derivatives
     )
     if shorter is None:
-        tail = "no period down to 1/4 of it has gains either"
+        tail = "the shorter periods tried have no gains either (see the causes)"
     else:
         tail = f"gains exist at T = {shorter:g} s (--period {shorter:g})"
     return NoGainsError(
