@@ -17,14 +17,21 @@ from .exceptions import (
     SimulationError,
     SimulationInterrupted,
 )
-from .integrators import INTEGRATORS
+from .integrators import DOPRI5_MAX_STEPS
 from .native_loop import NativeLoop, choose
 from .plant import Plant
 from .progress import Progress
+from .resources import check_memory
 from .runlog import RunLog
 from .saturation import check_start_limits, losses_metadata, saturation_summary
 from .sensors import Sensors, sensor_stage
-from .simulation_checks import START_TOLERANCE, check_output_shapes, checked_start, number
+from .simulation_checks import (
+    START_TOLERANCE,
+    check_output_shapes,
+    check_settings,
+    checked_start,
+    number,
+)
 from .sources import added_frames
 
 #: Default divergence bounds (max absolute value) per signal.
@@ -148,14 +155,13 @@ def simulate(
             f"duration {duration:g} s is shorter than one control period ({period:g} s) of "
             f"{type(controller).__name__}; simulate at least {period:g} s"
         )
-    max_step = number(max_step, "max_step")
-    start_tolerance = number(start_tolerance, "start_tolerance", "units of Phi")
-    if not (start_tolerance >= 0 and math.isfinite(start_tolerance)):
-        raise SimulationError(f"start_tolerance must be finite and >= 0, got {start_tolerance!r}")
-    if integrator not in INTEGRATORS:
-        raise SimulationError(f"unknown integrator {integrator!r}; use one of {INTEGRATORS}")
-    if not (max_step > 0 and math.isfinite(max_step)):
-        raise SimulationError(f"max_step must be finite and > 0 [s], got {max_step!r}")
+    max_step, start_tolerance = check_settings(integrator, max_step, start_tolerance)
+    if period / max_step > DOPRI5_MAX_STEPS:  # a run that would never end
+        raise SimulationError(
+            f"max_step {max_step:g} s makes {period / max_step:.3g} steps per control period "
+            f"({period:g} s), more than {DOPRI5_MAX_STEPS}; use max_step >= "
+            f"{period / DOPRI5_MAX_STEPS:g} s"
+        )
     if bounds is not None and not isinstance(bounds, Mapping):
         raise SimulationError(f"bounds must be a {{signal: max |value|}} mapping, got {bounds!r}")
     if metadata is not None and not isinstance(metadata, Mapping):
@@ -178,14 +184,14 @@ def simulate(
     n, k = plant.n, plant.kappa
     x, projected = checked_start(plant, x, start_tolerance, project_start)
     check_start_limits(plant.robot, x[:n])  # a torque limit below the gravity torque at x0
-    ticks = max(1, int(round(duration / period)))
+    ticks = check_run_size(duration, period, n, k)
     N = ticks + 1
     ran = ticks * period
     backend = "auto" if getattr(plant, "backend", "python") == "native" else "python"
-    sensing = sensor_stage(sensors, n, k, period, N, backend)
     # The bounded signals of each tick share one row of `table` (one write, one check).
     columns = _columns(n, k)
     width = columns["psi"][1]
+    sensing = sensor_stage(sensors, n, k, period, N, backend)
     table = np.zeros((N, width))
     limit_row = np.full(width, np.inf)
     for name, lim in limits.items():
@@ -421,6 +427,34 @@ def _with_log(exc: Exception, log: RunLog, t: float, done: int) -> Exception:
     return error
 
 
+def check_run_size(duration: float, period: float, n: int, k: int) -> int:
+    """The ticks of a run of ``duration`` [s] at ``period`` [s], if its log fits in memory.
+
+    The log holds, per tick, the bounded signals (``6 n + 2 k``), ``t``, ``q_des``,
+    ``tau_sd``, ``u_applied`` and ``lam_des`` (8 bytes each), more with extras.
+
+    Raises
+    ------
+    SimulationError
+        Too many ticks to count, or a log above :func:`flexjoint.resources.memory_limit`
+        (the message gives its size and the limit).
+    """
+    if not duration / period < 2.0**53:  # 1e308 s: no whole number of ticks
+        raise SimulationError(
+            f"duration {duration:g} s is {duration / period:.3g} control periods of {period:g} s, "
+            "too many to count; shorten the duration"
+        )
+    ticks = max(1, int(round(duration / period)))
+    per_row = 9 * n + 3 * k + 1
+    check_memory(
+        8.0 * (ticks + 1) * per_row,
+        f"the run log ({ticks + 1} ticks x {per_row} values x 8 B)",
+        f"shorten the duration ({duration:g} s at {1 / period:g} Hz)",
+        SimulationError,
+    )
+    return ticks
+
+
 def _columns(n: int, k: int) -> dict[str, tuple[int, int]]:
     """Column ranges of the bounded signals in a tick's row, in :data:`BOUND_SIGNALS` order."""
     sizes = {"q": n, "dq": n, "qm": n, "dqm": n, "tau_s": n, "lam": k, "u": n, "psi": k}
@@ -445,4 +479,4 @@ def _violation(
     raise AssertionError("no violation in a row that failed its bounds")  # pragma: no cover
 
 
-__all__ = ["DEFAULT_BOUNDS", "START_TOLERANCE", "simulate"]
+__all__ = ["DEFAULT_BOUNDS", "START_TOLERANCE", "check_run_size", "simulate"]

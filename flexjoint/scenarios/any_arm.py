@@ -28,12 +28,15 @@ from ..exceptions import (
     NoGainsError,
     RobotModelError,
     ScenarioError,
+    TorqueLimitError,
     UnknownNameError,
 )
 from ..loading import load_example_robot, load_urdf
 from ..plant import Plant
 from ..reduced import ConstrainedRobot
 from ..robot import FlexibleJointRobot
+from ..saturation import check_start_limits
+from ..simulation import check_run_size
 from ..trajectories import Polynomial
 from .arm_cache import cached_arm, cached_start, keep_start, source_key, start_key
 from .arm_start import SPHERE_RADIUS, starts, surface_normal
@@ -45,6 +48,10 @@ from .link_geometry import run_clearance
 SURFACES: tuple[str, ...] = ("plane", "sphere")
 #: The force ramps from 0 to its value over this time [s] (9th-order smoothstep).
 FORCE_RAMP = 0.5
+#: The largest force accepted [N] (beyond any drive; larger ones overflow the design).
+MAX_FORCE = 1e9
+#: The largest gain margin accepted (larger ones overflow the design's arithmetic).
+MAX_MARGIN = 1e6
 #: Default simulated time [s], and the settle window's start as a fraction of the run.
 DURATION = 3.0
 SETTLE_FRACTION = 5.0 / 6.0
@@ -116,8 +123,15 @@ def rigid_joints(robot: FlexibleJointRobot, rigid: str | Sequence[str]) -> tuple
     UnknownNameError
         A name that is not one of the robot's joints (the message lists them).
     """
-    names = [s.strip() for s in rigid.split(",")] if isinstance(rigid, str) else list(rigid)
-    names = [n for n in names if n]
+    if isinstance(rigid, str):
+        names = [s.strip() for s in rigid.split(",")] if rigid.strip() else []
+        if "" in names:
+            raise UnknownNameError(
+                f"rigid joints {rigid!r} has an empty name; give joint names separated by "
+                f"commas, from {list(robot.joint_names)}"
+            )
+    else:
+        names = list(rigid)
     for name in names:
         if not isinstance(name, str) or name not in robot.joint_names:
             raise UnknownNameError(
@@ -144,8 +158,11 @@ def _force(value: Any) -> float:
         f = float(value)
     except (TypeError, ValueError):
         raise ScenarioError(f"force must be a number >= 0 [N], got {value!r}") from None
-    if not (np.isfinite(f) and f >= 0):
-        raise ScenarioError(f"force must be finite and >= 0 [N] (it presses), got {value!r}")
+    if not (np.isfinite(f) and 0 <= f <= MAX_FORCE):
+        raise ScenarioError(
+            f"force must be finite and >= 0 [N] (it presses), at most {MAX_FORCE:g} N, got "
+            f"{value!r}"
+        )
     return f
 
 
@@ -248,6 +265,11 @@ def arm_scenario(
     T = float(duration) if isinstance(duration, (int, float)) else float("nan")
     if not (np.isfinite(T) and T > 0):
         raise ScenarioError(f"duration must be finite and > 0 [s], got {duration!r}")
+    if period > T:
+        raise ScenarioError(f"the control period {period:g} s is longer than the run ({T:g} s)")
+    if margin > MAX_MARGIN:
+        raise ScenarioError(f"margin must be at most {MAX_MARGIN:g}, got {margin!r}")
+    check_run_size(T, period, 1, 1)  # a count of ticks that overflows: before anything loads
     options = {
         "drives": drives,
         "repair_inertia": repair_inertia,
@@ -259,6 +281,7 @@ def arm_scenario(
         arm = cached_arm(key, lambda: load_arm(robot, **options))
     else:
         arm = load_arm(robot, **options)
+    check_run_size(T, period, arm.n, 1)  # a run too long for memory: refused before the design
     rigid_names = rigid_joints(arm, rigid)
     arm = with_rigid(arm, rigid_names)
     choice: ToolChoice = pick_tool(arm, tool)
@@ -267,8 +290,17 @@ def arm_scenario(
     key = start_key(arm, choice.frame, surface, T, q0, gains, period, derivatives, margin)
     kept = cached_start(key)
     rejected: list[str] = [] if kept is None else list(kept[3])
+    over_limit: list[TorqueLimitError] = []
     tries = starts(arm, choice.frame, surface, T, q0) if kept is None else [_rebuilt(arm, kept)]
     for start, system, motion in tries:
+        try:  # a torque limit below gravity there: no gains to design (simulate refuses it)
+            check_start_limits(arm, start.q)
+        except TorqueLimitError as exc:
+            if start.name == "given":
+                raise
+            over_limit.append(exc)
+            rejected.append(f"{start.name}: {exc}")
+            continue
         reference = ConstrainedReference(system, motion, ramp, q_guess=start.q)
         try:
             chosen = gains
@@ -294,6 +326,8 @@ def arm_scenario(
                 ) from None
             _say(progress, f"start {start.name}: no gains ({exc.__class__.__name__}); next start")
     else:
+        if over_limit and len(over_limit) == len(rejected):
+            raise over_limit[0]
         raise ScenarioError(f"no start of {arm.name!r} has designed gains: {'; '.join(rejected)}")
     clearance = run_clearance(arm, choice.frame, system, reference, T) if kept is None else kept[4]
     keep_start(key, start, system.constraints[0], motion, rejected, clearance)

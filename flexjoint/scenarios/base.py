@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import inspect
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -65,6 +66,28 @@ class Built:
         )
 
 
+def _parts(name: str, result: Any) -> tuple[Plant, Controller, np.ndarray, dict[str, Any]]:
+    """A builder's ``(plant, controller, x0, metadata)``, or a :class:`ScenarioError`."""
+    if not isinstance(result, (tuple, list)) or len(result) != 4:
+        got = f"{len(result)} values" if isinstance(result, (tuple, list)) else repr(result)[:80]
+        raise ScenarioError(
+            f"the builder of scenario {name!r} returned {got}; a builder returns (plant, "
+            "controller, x0, metadata) (flexjoint.scenarios.base.Builder)"
+        )
+    plant, controller, x0, meta = result
+    if not isinstance(plant, Plant):
+        raise ScenarioError(
+            f"the builder of scenario {name!r} returned {type(plant).__name__} as its plant; "
+            "the first value must be a flexjoint Plant"
+        )
+    if not isinstance(meta, Mapping):
+        raise ScenarioError(
+            f"the builder of scenario {name!r} returned {type(meta).__name__} as its metadata; "
+            "the fourth value must be a dict"
+        )
+    return plant, controller, x0, dict(meta)
+
+
 #: ``derivatives`` of a scenario's controller with an estimator (docs/estimation.md).
 ESTIMATED_DERIVATIVES = "model-backward"
 
@@ -94,6 +117,11 @@ class Scenario:
     estimator_options
         ``(field, value)`` pairs of that estimator's settings (e.g. the process
         noise of a filter whose model is wrong on purpose).
+    options
+        The builder keywords this scenario uses (an option it would ignore is
+        refused); None: those of the builder's signature (any, if it takes ``**``).
+    gain_names
+        The gains its controller uses (``gains`` entries); None: all five.
     """
 
     name: str
@@ -104,6 +132,32 @@ class Scenario:
     sensors: Callable[[int], Sensors] | None = None
     estimator: str = "none"
     estimator_options: tuple[tuple[str, Any], ...] = ()
+    options: tuple[str, ...] | None = None
+    gain_names: tuple[str, ...] | None = None
+
+    def accepted_options(self) -> tuple[str, ...] | None:
+        """The options :meth:`build` takes (``seed``, ``estimator`` with sensors); None: any."""
+        seed = ("seed", "estimator") if self.sensors is not None else ()
+        if self.options is not None:
+            return (*self.options, *seed)
+        try:
+            params = list(inspect.signature(self.builder).parameters.values())
+        except (TypeError, ValueError):  # no signature to read: anything goes to the builder
+            return None
+        if any(p.kind is p.VAR_KEYWORD for p in params):
+            return None
+        kinds = (inspect.Parameter.KEYWORD_ONLY, inspect.Parameter.POSITIONAL_OR_KEYWORD)
+        return (*(p.name for p in params if p.kind in kinds), *seed)
+
+    def check_options(self, options: Any) -> None:
+        """Refuse options this scenario does not take or would ignore, listing those it takes."""
+        accepted = self.accepted_options()
+        unknown = sorted(set(options) - set(accepted)) if accepted is not None else []
+        if unknown:
+            raise ScenarioError(
+                f"scenario {self.name!r} does not take option(s) {unknown} (it would ignore "
+                f"them); it takes {list(accepted or ())}"
+            )
 
     def build(self, duration: float | None = None, **options: Any) -> Built:
         """Build fresh objects (``duration`` overrides the default).
@@ -123,19 +177,21 @@ class Scenario:
             raise ScenarioError(f"scenario {self.name!r} has no sensors: it takes no seed")
         sensors = None if self.sensors is None else self.sensors(seed)
         name = options.pop("estimator", self.estimator)
+        self.check_options(options)
         own = dict(self.estimator_options) if name == self.estimator else {}
         chosen = settings_for(name, sensors, **own)
         if chosen is not None:  # tau_sd', tau_sd'' by the chain rule along the estimates
             options["estimator"] = chosen
             options.setdefault("derivatives", ESTIMATED_DERIVATIVES)
         try:
-            plant, controller, x0, meta = self.builder(**options)
+            result = self.builder(**options)
         except TypeError as exc:
             if "unexpected keyword argument" not in str(exc):
                 raise
             raise ScenarioError(
                 f"scenario {self.name!r} does not take option(s) {sorted(options)}: {exc}"
             ) from None
+        plant, controller, x0, meta = _parts(self.name, result)
         T = self.duration if duration is None else float(duration)
         if not T > 0:
             raise ScenarioError(f"duration must be > 0 [s], got {duration!r}")
