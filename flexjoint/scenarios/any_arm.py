@@ -18,7 +18,6 @@ from typing import Any
 
 import numpy as np
 
-from ..constraints import Sphere
 from ..controllers.design import design_gains
 from ..controllers.design_period import period_with_gains
 from ..controllers.recipe import two_stage
@@ -39,7 +38,7 @@ from ..saturation import check_start_limits
 from ..simulation import check_run_size
 from ..trajectories import Polynomial
 from .arm_cache import cached_arm, cached_start, keep_start, source_key, start_key
-from .arm_start import SPHERE_RADIUS, starts, surface_normal
+from .arm_start import SPHERE_RADIUS, starts, surface_normal, surface_record
 from .arm_tool import ToolChoice, pick_tool
 from .base import Built
 
@@ -393,22 +392,6 @@ def _no_gains(
     )
 
 
-def surface_record(constraint: Any, kind: str) -> dict[str, Any]:
-    """The surface in the world frame, JSON-ready.
-
-    ``kind`` (``"table"``, ``"wall"`` or ``"sphere"``), a plane's ``point`` [m] and unit
-    ``normal``, a sphere's ``center`` [m] and ``radius`` [m].
-    """
-    if isinstance(constraint, Sphere):
-        return {"kind": "sphere", "center": constraint.center.tolist(), "radius": constraint.radius}
-    normal = np.asarray(constraint.normal, dtype=float)
-    return {
-        "kind": kind,
-        "point": np.asarray(constraint.point, dtype=float).tolist(),
-        "normal": (normal / np.linalg.norm(normal)).tolist(),
-    }
-
-
 def _rebuilt(arm: FlexibleJointRobot, kept: tuple[Any, ...]) -> tuple[Any, ...]:
     """A kept start (:mod:`~.arm_cache`) with its system rebuilt on this copy of the arm."""
     start, surface, motion = kept[:3]
@@ -429,6 +412,5 @@ __all__ = [
     "is_arm_source",
     "load_arm",
     "rigid_joints",
-    "surface_record",
     "with_rigid",
 ]

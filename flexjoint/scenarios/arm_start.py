@@ -282,6 +282,22 @@ def _try(
     return system, motion, worst
 
 
+def surface_record(constraint: Any, kind: str) -> dict[str, Any]:
+    """The surface in the world frame, JSON-ready.
+
+    ``kind`` (``"table"``, ``"wall"`` or ``"sphere"``), a plane's ``point`` [m] and unit
+    ``normal``, a sphere's ``center`` [m] and ``radius`` [m].
+    """
+    if isinstance(constraint, Sphere):
+        return {"kind": "sphere", "center": constraint.center.tolist(), "radius": constraint.radius}
+    normal = np.asarray(constraint.normal, dtype=float)
+    return {
+        "kind": kind,
+        "point": np.asarray(constraint.point, dtype=float).tolist(),
+        "normal": (normal / np.linalg.norm(normal)).tolist(),
+    }
+
+
 def starts(
     robot: FlexibleJointRobot, tool: str, surface: str, duration: float, q0: Any = None
 ) -> Iterator[tuple[Start, ConstrainedRobot, Polynomial]]:
@@ -365,5 +381,6 @@ __all__ = [
     "postures",
     "starts",
     "surface_normal",
+    "surface_record",
     "tangent_rank",
 ]
