@@ -112,8 +112,14 @@ def test_a_shorter_period_allows_faster_gains(ur10) -> None:
 
 
 def xarm7_on_a_table(friction: bool) -> tuple[fj.ConstrainedRobot, np.ndarray]:
-    """xarm7 (URDF damping 2-10 N m s/rad, friction 1 N m), link_eef on a table."""
-    robot = fj.load_example_robot("xarm7").with_urdf_friction(friction)
+    """xarm7 (URDF damping 2-10 N m s/rad, friction 1 N m), link_eef on a table.
+
+    On the generic drive of docs/gain_design.md on every joint (I_m 0.05 kg m^2, B_m 0.5
+    N m s/rad, K_s 5000 N m/rad), not the one scaled to the arm that loading now gives.
+    """
+    names = fj.load_example_robot("xarm7").joint_names
+    drives = fj.Drives.uniform(names, fj.JointDrive(0.05, 0.5, 5000.0))
+    robot = fj.load_example_robot("xarm7", drives).with_urdf_friction(friction)
     q0 = np.array([0.0, 0.0, 0.0, 0.22, 0.0, 0.0, 0.0])  # neutral, clipped into the limits
     plane, _ = table_under(robot, "link_eef", q0)
     system = fj.ConstrainedRobot(robot, plane, q_ref=q0)
