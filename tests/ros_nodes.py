@@ -34,7 +34,7 @@ def require_ros() -> None:
         reason = f"the ROS 2 wheels are not installed ({exc}): pip install 'flexjoint[ros]'"
         if os.environ.get("CI", "").lower() == "true":
             pytest.fail(reason)
-        pytest.skip(reason)
+        pytest.skip(reason, allow_module_level=True)
 
 
 def new_domain() -> int:
