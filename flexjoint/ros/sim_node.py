@@ -73,7 +73,9 @@ class SimNode(Node):
         real_time_factor: float = 1.0,
         name: str = "flexjoint_sim",
     ) -> None:
-        check_settings(built, mode, hold_timeout, start_timeout, real_time_factor=real_time_factor)
+        check_settings(
+            built, mode, hold_timeout, start_timeout, max_step, real_time_factor=real_time_factor
+        )
         super().__init__(name)
         self.factor = real_time_factor
         self.start_timeout = start_timeout
