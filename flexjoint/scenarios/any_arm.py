@@ -18,9 +18,8 @@ from typing import Any
 
 import numpy as np
 
-from ..constraints import Sphere
 from ..controllers.design import design_gains
-from ..controllers.design_period import period_with_gains
+from ..controllers.design_period import no_gains_at
 from ..controllers.recipe import two_stage
 from ..controllers.reference import ConstrainedReference
 from ..exceptions import (
@@ -39,9 +38,11 @@ from ..saturation import check_start_limits
 from ..simulation import check_run_size
 from ..trajectories import Polynomial
 from .arm_cache import cached_arm, cached_start, keep_start, source_key, start_key
-from .arm_start import SPHERE_RADIUS, starts, surface_normal
+from .arm_rigid import rigid_joints, with_rigid
+from .arm_start import SPHERE_RADIUS, starts, surface_normal, surface_record
 from .arm_tool import ToolChoice, pick_tool
 from .base import Built
+from .link_geometry import run_clearance
 
 #: The surfaces a tool can press on.
 SURFACES: tuple[str, ...] = ("plane", "sphere")
@@ -112,44 +113,6 @@ def load_arm(
             f"robot {text!r} is neither a .urdf file nor an example-robot-data name ({exc}); "
             "flexjoint.example_robots.SERIAL_ARMS lists the serial arms"
         ) from None
-
-
-def rigid_joints(robot: FlexibleJointRobot, rigid: str | Sequence[str]) -> tuple[str, ...]:
-    """The ``--rigid`` joint names, parsed (``"a,b"`` or a list) and checked against the robot.
-
-    Raises
-    ------
-    UnknownNameError
-        A name that is not one of the robot's joints (the message lists them).
-    """
-    if isinstance(rigid, str):
-        names = [s.strip() for s in rigid.split(",")] if rigid.strip() else []
-        if "" in names:
-            raise UnknownNameError(
-                f"rigid joints {rigid!r} has an empty name; give joint names separated by "
-                f"commas, from {list(robot.joint_names)}"
-            )
-    else:
-        names = list(rigid)
-    for name in names:
-        if not isinstance(name, str) or name not in robot.joint_names:
-            raise UnknownNameError(
-                f"rigid joint {name!r} is not a joint of {robot.name!r}; its joints are "
-                f"{list(robot.joint_names)}"
-            )
-    if len(set(names)) != len(names):
-        raise UnknownNameError(f"rigid joints {names} name a joint twice")
-    return tuple(names)
-
-
-def with_rigid(robot: FlexibleJointRobot, names: Sequence[str]) -> FlexibleJointRobot:
-    """``robot`` with the joints ``names`` rigid (no spring): ``Drives.with_rigid``.
-
-    docs/rigid_joints.md; ``robot`` itself when ``names`` is empty.
-    """
-    if not names:
-        return robot
-    return robot.with_drives(robot.drives.with_rigid(list(names)))
 
 
 def _force(value: Any) -> float:
@@ -236,7 +199,7 @@ def arm_scenario(
     NoGainsError
         No start has designed gains: the joint, the loop and the physical cause named, and
         a shorter period at which gains exist if one of two tried has
-        (:func:`~flexjoint.controllers.design_period.period_with_gains`). A start whose
+        (:func:`~flexjoint.controllers.design_period.no_gains_at`). A start whose
         failure has a physical cause (a spring mode above the Nyquist rate, ...) ends the
         search: the other starts share the arm's physics.
 
@@ -248,7 +211,10 @@ def arm_scenario(
         a plane's ``point`` and unit ``normal`` in the world frame, a sphere's ``center``
         and ``radius``: :func:`surface_record`), ``force``,
         ``starts_rejected`` (starts whose gains could not be designed, with why),
-        ``surface_normal``, ``surface_kind`` (``"table"`` or ``"wall"``), ``free_joints``,
+        ``surface_normal``, ``surface_kind`` (``"table"`` or ``"wall"``),
+        ``surface_clearance`` (``distance`` [m] of the closest link but the tool's to the
+        table over the run and that ``link``; None without geometry or on a sphere),
+        ``free_joints``,
         ``motion`` (the free joints' move), ``rigid``, ``gains`` (the five gains used),
         ``gains_source`` and ``settle`` (the suggested start of the settle window,
         :data:`SETTLE_FRACTION` of the run [s]).
@@ -317,13 +283,16 @@ def arm_scenario(
             if isinstance(exc, NoGainsError) and exc.causes:  # the arm's physics: stop here
                 _say(progress, f"no gains at T = {period:g} s ({exc.causes[0].split(':')[0]}); "
                                "trying shorter periods (a few seconds each)")  # fmt: skip
-                raise _no_gains(arm, system, reference, period, margin, derivatives, exc) from None
+                raise no_gains_at(
+                    arm.name, system, reference, period, margin, derivatives, exc
+                ) from None
             _say(progress, f"start {start.name}: no gains ({exc.__class__.__name__}); next start")
     else:
         if over_limit and len(over_limit) == len(rejected):
             raise over_limit[0]
         raise ScenarioError(f"no start of {arm.name!r} has designed gains: {'; '.join(rejected)}")
-    keep_start(key, start, system.constraints[0], motion, rejected)
+    clearance = run_clearance(arm, choice.frame, system, reference, T) if kept is None else kept[4]
+    keep_start(key, start, system.constraints[0], motion, rejected, clearance)
     plant = Plant(system, backend=backend)
     mg, tg = controller.motion.gains, controller.torque.gains
     meta: dict[str, Any] = {
@@ -345,6 +314,7 @@ def arm_scenario(
         ),
         "surface_normal": surface_normal(arm, choice.frame, start.q)[0].tolist(),
         "surface_kind": surface_normal(arm, choice.frame, start.q)[1],
+        "surface_clearance": dict(clearance),
         "force": F,
         "free_joints": [arm.joint_names[i] for i in system.independent],
         "motion": (np.asarray(motion.goal) - np.asarray(motion.start)).tolist(),
@@ -367,48 +337,6 @@ def _say(progress: Callable[[str], None] | None, line: str) -> None:
         progress(line)
 
 
-def _no_gains(
-    arm: FlexibleJointRobot,
-    system: ConstrainedRobot,
-    reference: ConstrainedReference,
-    period: float,
-    margin: float,
-    derivatives: str,
-    exc: NoGainsError,
-) -> NoGainsError:
-    """``exc`` for the scenario, with a shorter period at which gains exist if one is found."""
-    shorter = period_with_gains(
-        system, period, exc, margin=margin, reference=reference, derivatives=derivatives
-    )
-    if shorter is None:
-        tail = "no period down to 1/4 of it has gains either"
-    else:
-        tail = f"gains exist at T = {shorter:g} s (--period {shorter:g})"
-    return NoGainsError(
-        f"{arm.name!r} has no gains at T = {period:g} s: {exc}; {tail}",
-        exc.joint,
-        exc.loop,
-        exc.causes,
-        exc.below,
-    )
-
-
-def surface_record(constraint: Any, kind: str) -> dict[str, Any]:
-    """The surface in the world frame, JSON-ready.
-
-    ``kind`` (``"table"``, ``"wall"`` or ``"sphere"``), a plane's ``point`` [m] and unit
-    ``normal``, a sphere's ``center`` [m] and ``radius`` [m].
-    """
-    if isinstance(constraint, Sphere):
-        return {"kind": "sphere", "center": constraint.center.tolist(), "radius": constraint.radius}
-    normal = np.asarray(constraint.normal, dtype=float)
-    return {
-        "kind": kind,
-        "point": np.asarray(constraint.point, dtype=float).tolist(),
-        "normal": (normal / np.linalg.norm(normal)).tolist(),
-    }
-
-
 def _rebuilt(arm: FlexibleJointRobot, kept: tuple[Any, ...]) -> tuple[Any, ...]:
     """A kept start (:mod:`~.arm_cache`) with its system rebuilt on this copy of the arm."""
     start, surface, motion = kept[:3]
@@ -429,6 +357,5 @@ __all__ = [
     "is_arm_source",
     "load_arm",
     "rigid_joints",
-    "surface_record",
     "with_rigid",
 ]
