@@ -118,6 +118,12 @@ def generic_drives(
     omega_max = SPRING_FRACTION * math.pi / T
     notes, joints = [], []
     for i, name in enumerate(model.names[1:]):
+        if not M[i] > 0:
+            raise DriveError(
+                f"joint {str(name)!r} moves no inertia about its axis (M_ii = {M[i]:.3g} "
+                "kg m^2 at the reference pose), so no spring keeps its mode below the Nyquist "
+                "rate: give its links mass and inertia, lock the joint, or give drives for it"
+            )
         compliance = 1.0 / M[i] + 1.0 / GENERIC.inertia
         assert GENERIC.stiffness is not None
         k = min(GENERIC.stiffness, omega_max**2 / compliance)

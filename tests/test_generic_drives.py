@@ -53,3 +53,16 @@ def test_bad_period():
     robot = fj.load_example_robot("ur5")
     with pytest.raises(fj.DriveError, match="period must be finite and > 0.*-1"):
         generic_drives(robot.model, -1)
+
+
+def test_a_joint_that_moves_no_inertia_is_named():
+    # a link with no mass on the last joint: its spring mode has no bound (M_ii = 0)
+    model = pin.Model()
+    j1 = model.addJoint(0, pin.JointModelRZ(), pin.SE3.Identity(), "shoulder")
+    body = pin.Inertia(1.0, np.array([0.2, 0.0, 0.0]), np.eye(3) * 1e-2)
+    model.appendBodyToJoint(j1, body, pin.SE3.Identity())
+    offset = pin.SE3(np.eye(3), np.array([0.4, 0.0, 0.0]))
+    j2 = model.addJoint(j1, pin.JointModelRZ(), offset, "wrist")
+    model.appendBodyToJoint(j2, pin.Inertia.Zero(), pin.SE3.Identity())
+    with pytest.raises(fj.DriveError, match=r"joint 'wrist' moves no inertia.*lock the joint"):
+        generic_drives(model, 1e-3)

@@ -10,6 +10,7 @@ import zipfile
 from pathlib import Path
 
 import numpy as np
+import psutil
 import pytest
 from hostile_fixtures import small_log
 
@@ -332,7 +333,14 @@ def test_cli_ctrl_c_saves_the_partial_log(tmp_path):
         text=True,
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
-    time.sleep(8.0)  # imports, scenario build (~2 s), then ticks: a 500 s run is far from done
+    # Interrupt once the child has spent 8 s of CPU (imports and the scenario build take
+    # about 3 s of it), not after 8 s of wall time: on a loaded machine the imports alone
+    # can take that long. A 500 s run is far from done either way.
+    child = psutil.Process(proc.pid)
+    deadline = time.monotonic() + 120.0
+    while sum(child.cpu_times()[:2]) < 8.0 and time.monotonic() < deadline:
+        assert proc.poll() is None, proc.communicate()[1]
+        time.sleep(0.2)
     proc.send_signal(signal.SIGINT)
     stdout, stderr = proc.communicate(timeout=60)
     assert proc.returncode == 130, stderr

@@ -137,7 +137,7 @@ def collada_as_buffers(vis: Any, visual_model: pin.GeometryModel, nodes: list[st
             continue
         try:
             scene: Any = trimesh.load(obj.meshPath, force="scene")
-            mesh = scene.dump(concatenate=True)
+            mesh = scene.to_geometry()
             mesh.merge_vertices()
             colours = np.asarray(mesh.visual.to_color().vertex_colors, dtype=float)
         except Exception:  # trimesh only lightens; Pinocchio's node stays
