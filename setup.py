@@ -42,20 +42,20 @@ def _extensions() -> list[Extension]:
     # gives the bits of its Python reference (flexjoint/sensors/pipeline.py).
     sensors = Extension(
         "flexjoint._native_sensors",
-        ["flexjoint/_native/sensors.cpp"],
-        include_dirs=[pybind11.get_include(), "flexjoint/_native"],
+        ["cpp/bindings/sensors.cpp"],
+        include_dirs=[pybind11.get_include(), "cpp/include/flexjoint", "cpp/bindings"],
         extra_compile_args=["-std=c++17", "-O2", "-g0", "-fvisibility=hidden", "-ffp-contract=off"],
         extra_link_args=["-s"],
         language="c++",
         optional=True,
-        depends=["flexjoint/_native/sensors.hpp"],
+        depends=["cpp/include/flexjoint/sensors.hpp"],
     )
     include = _cmeel_include()
     if not include:
         print("flexjoint: Pinocchio/Eigen headers not found; building without native kernels")
         return [sensors]
     common = dict(
-        include_dirs=[pybind11.get_include(), *include, "flexjoint/_native"],
+        include_dirs=[pybind11.get_include(), *include, "cpp/include/flexjoint", "cpp/bindings"],
         define_macros=[
             ("BOOST_MPL_LIMIT_LIST_SIZE", "30"),
             ("BOOST_MPL_LIMIT_VECTOR_SIZE", "30"),
@@ -77,23 +77,23 @@ def _extensions() -> list[Extension]:
         language="c++",
         optional=True,
         depends=[
-            "flexjoint/_native/system.hpp",
-            "flexjoint/_native/bind_system.hpp",
-            "flexjoint/_native/control_laws.hpp",
-            "flexjoint/_native/description.hpp",
-            "flexjoint/_native/py_arrays.hpp",
-            "flexjoint/_native/friction.hpp",
-            "flexjoint/_native/plant.hpp",
-            "flexjoint/_native/control.hpp",
-            "flexjoint/_native/run.hpp",
-            "flexjoint/_native/sensors.hpp",
-            "flexjoint/_native/small_cholesky.hpp",
+            "cpp/include/flexjoint/system.hpp",
+            "cpp/bindings/bind_system.hpp",
+            "cpp/include/flexjoint/control_laws.hpp",
+            "cpp/include/flexjoint/description.hpp",
+            "cpp/bindings/py_arrays.hpp",
+            "cpp/include/flexjoint/friction.hpp",
+            "cpp/bindings/plant.hpp",
+            "cpp/bindings/control.hpp",
+            "cpp/bindings/run.hpp",
+            "cpp/include/flexjoint/sensors.hpp",
+            "cpp/include/flexjoint/small_cholesky.hpp",
         ],
     )
     # One module, one translation unit: the plant, the controller step and the whole-run loop
     # share the Pinocchio template instances of system.hpp, so this compiles in about the time
     # of one of them (three modules took 80-90 s each on one core).
-    kernels = Extension("flexjoint._native_kernels", ["flexjoint/_native/kernels.cpp"], **common)
+    kernels = Extension("flexjoint._native_kernels", ["cpp/bindings/kernels.cpp"], **common)
     return [
         kernels,
         sensors,

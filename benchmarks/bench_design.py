@@ -5,7 +5,7 @@ of tests/design_cases.py: the tool on a table through it at a fixed start, the f
 moving 0.1 rad over 3 s, 10 N): the first design (``design_gains(system, 1e-3,
 reference=ref, cache=False)``: the rate search and the whole-loop check, nothing kept),
 and ``arm_scenario(ARM)`` built again after a first build (the arm, the start and the
-gains kept: :mod:`flexjoint.scenarios.arm_cache`, :mod:`flexjoint.controllers.design_cache`).
+gains kept: :mod:`flexjoint.scenarios.arm_cache`, :mod:`flexjoint.controllers.tuning.cache`).
 Medians over the repeats, one run; the machine may be loaded by other work (say so when
 quoting).
 """
@@ -22,7 +22,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 from design_cases import CASES, design_case  # noqa: E402
 
-from flexjoint.controllers.design import design_gains  # noqa: E402
+from flexjoint.controllers.tuning.design import design_gains  # noqa: E402
 from flexjoint.scenarios.any_arm import arm_scenario  # noqa: E402
 
 

@@ -18,7 +18,7 @@ import time
 
 import numpy as np
 
-from flexjoint.measurement import Measurement
+from flexjoint.plant.measurement import Measurement
 from flexjoint.scenarios import build, get_scenario
 
 

@@ -5,10 +5,10 @@ Panda and UR5 on a table (``flexjoint.benchmarking.cases.arm_case``) it times, i
 one run and interleaved pass by pass, the known-model two-stage controller
 (``backend="native"``, ``ARM_GAINS``) on the same recorded measurements with
 
-- ``polynomial``: the case's :class:`~flexjoint.trajectories.Polynomial`
+- ``polynomial``: the case's :class:`~flexjoint.controllers.trajectories.Polynomial`
   reference (the kernel evaluates it),
 - ``task-space``: :func:`flexjoint.task_space_reference` of a 2 cm line on the
-  table in 2 s (a 9th-order :class:`~flexjoint.trajectories.Spline` of 401
+  table in 2 s (a 9th-order :class:`~flexjoint.controllers.trajectories.Spline` of 401
   samples, which the kernel now evaluates from its Taylor pieces),
 - ``spline in Python``: the same spline through a ``Spline`` subclass, which
   the kernel does not take (``reference.motion(t)`` in Python each tick: the
@@ -28,9 +28,9 @@ import flexjoint as fj
 from flexjoint.benchmarking.cases import arm_case
 from flexjoint.benchmarking.timing import record, summary, timed
 from flexjoint.controllers.recipe import two_stage
+from flexjoint.controllers.trajectories import Spline
 from flexjoint.scenarios.constants import ARM_GAINS
 from flexjoint.scenarios.table import frame_position
-from flexjoint.trajectories import Spline
 
 
 class PythonSpline(Spline):

@@ -8,7 +8,7 @@ scenario's choice, docs/estimation.md), with sensor seeds 0 and 1, once with the
 presets' delay and once with 3 more ticks of delay on every signal (the estimator
 told about it), plus the ideal-sensor run of each (``iris-known``,
 ``iris-adaptive-robust``, ``panda-table``: its max |u| is the reference of the
-input target). Records, from the plant's truth: the status (flexjoint.status),
+input target). Records, from the plant's truth: the status (flexjoint.analysis.status),
 max |q - q_d| and the force error (IRIS: after 3 s, in % of lambda_d), the tool
 path error (Panda: after 1 s, mm), max |u| and its ratio to the ideal run's.
 Writes ``estimator_targets.json`` and ``estimator_targets.md`` atomically under
@@ -25,12 +25,12 @@ from pathlib import Path
 from typing import Any
 
 from flexjoint import simulate
+from flexjoint.analysis.metrics import run_metrics
+from flexjoint.analysis.taskspace_metrics import relative_force_error, tool_path_error
 from flexjoint.estimation import settings_for
 from flexjoint.files import write_text
-from flexjoint.metrics import run_metrics
 from flexjoint.scenarios import build, get_scenario
 from flexjoint.scenarios.base import ESTIMATED_DERIVATIVES
-from flexjoint.taskspace_metrics import relative_force_error, tool_path_error
 
 #: (scenario with sensors, its ideal twin, the settle time of its targets [s]).
 CASES = (

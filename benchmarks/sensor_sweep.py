@@ -12,7 +12,7 @@ rigid baseline on link angles) on its scenario with
   read 0 ... 5 control ticks late, and the realistic sensors with that delay.
 
 and records the paper's error measures after the settle time (max |q - q_d|,
-max |lambda - lambda_d|), max |u| and the run status (flexjoint.status). Writes,
+max |lambda - lambda_d|), max |u| and the run status (flexjoint.analysis.status). Writes,
 atomically, ``sensors_noise.png``, ``sensors_delay.png`` and ``sensors_sweep.json``
 under ``--out`` and prints a Markdown table. Nothing is tuned: the levels are fixed
 in flexjoint/sensors/presets.py before any run.
@@ -32,12 +32,12 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from flexjoint.analysis.metrics import run_metrics  # noqa: E402
+from flexjoint.analysis.status import DEFAULT_SETTLE  # noqa: E402
 from flexjoint.files import write_bytes, write_text  # noqa: E402
-from flexjoint.metrics import run_metrics  # noqa: E402
 from flexjoint.scenarios import build  # noqa: E402
 from flexjoint.scenarios.sensing import iris_sensors, panda_sensors  # noqa: E402
 from flexjoint.sensors import Sensors  # noqa: E402
-from flexjoint.status import DEFAULT_SETTLE  # noqa: E402
 
 CONTROLLERS = {
     "two-stage, known": "iris-known",

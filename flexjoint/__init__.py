@@ -7,8 +7,9 @@ motion/force controllers of Lin & Goldenberg in a closed loop.
 The top level holds what a user needs for that: robots and systems, the plant,
 constraints, trajectories, the controllers (their stages, gains, references and
 the recipe functions that compose them), the simulator, run logs and the errors.
-Plumbing lives in its submodule (:mod:`flexjoint.integrators`,
-:mod:`flexjoint.drives`, :mod:`flexjoint.robot`, :mod:`flexjoint.reduced`); the
+Plumbing lives in its submodule (:mod:`flexjoint.plant.integrators`,
+:mod:`flexjoint.model.drives`, :mod:`flexjoint.model.robot`,
+:mod:`flexjoint.system.constrained_robot`); the
 old top-level names of that plumbing still work for one release, with a
 :class:`DeprecationWarning` naming the new place.
 """
@@ -19,9 +20,10 @@ import importlib
 import warnings
 from typing import Any
 
-from ._version import __version__
-from .constraints import Constraint, Line, Plane, Sphere, UserConstraint
-from .controllers import (
+from flexjoint._version import __version__
+from flexjoint.analysis.summary import RunSummary, summarize
+from flexjoint.analysis.taskspace_metrics import relative_force_error, tool_path_error
+from flexjoint.controllers import (
     AdaptiveMotionStage,
     ConstantTorque,
     ConstrainedMotionStage,
@@ -45,10 +47,10 @@ from .controllers import (
     design_gains,
     sampled_margin,
 )
-from .controllers.gains import Gains
-from .controllers.recipe import Adaptation, Robust, own_model, rigid_baseline, two_stage
-from .drives import Drives, JointDrive
-from .exceptions import (
+from flexjoint.controllers.gains import Gains
+from flexjoint.controllers.recipe import Adaptation, Robust, own_model, rigid_baseline, two_stage
+from flexjoint.controllers.trajectories import Polynomial, Spline, Trajectory
+from flexjoint.exceptions import (
     AmbiguousNameError,
     AssumptionWarning,
     ConstraintError,
@@ -81,17 +83,18 @@ from .exceptions import (
     UnreachableConstraintError,
     ViewerError,
 )
-from .friction import Friction
-from .loading import load_example_robot, load_iris, load_robot, load_urdf
-from .measurement import Measurement, RotorMeasurement
-from .plant import Plant
-from .reduced import ConstrainedRobot
-from .robot import FlexibleJointRobot
-from .run_summary import RunSummary, summarize
-from .runlog import RunLog
-from .scenarios.table import table_under
-from .simulation import simulate
-from .taskspace import (
+from flexjoint.loop.runlog import RunLog
+from flexjoint.loop.simulation import simulate
+from flexjoint.model.drives import Drives, JointDrive
+from flexjoint.model.friction import Friction
+from flexjoint.model.loading import load_example_robot, load_iris, load_robot, load_urdf
+from flexjoint.model.robot import FlexibleJointRobot
+from flexjoint.plant.measurement import Measurement, RotorMeasurement
+from flexjoint.plant.plant import Plant
+from flexjoint.scenarios.table import table_under
+from flexjoint.system import Constraint, Line, Plane, Sphere, UserConstraint
+from flexjoint.system.constrained_robot import ConstrainedRobot
+from flexjoint.taskspace import (
     CirclePath,
     ForceProfile,
     LinePath,
@@ -99,17 +102,15 @@ from .taskspace import (
     WaypointPath,
     task_space_reference,
 )
-from .taskspace_metrics import relative_force_error, tool_path_error
-from .trajectories import Polynomial, Spline, Trajectory
 
 #: Names that left the top level: name -> the module that has it now.
 _MOVED: dict[str, str] = {
-    "rk4_step": "flexjoint.integrators",
-    "integrate_interval": "flexjoint.integrators",
-    "reflect": "flexjoint.drives",
-    "default_drive": "flexjoint.robot",
-    "RobotSource": "flexjoint.robot",
-    "ConstraintKinematics": "flexjoint.reduced",
+    "rk4_step": "flexjoint.plant.integrators",
+    "integrate_interval": "flexjoint.plant.integrators",
+    "reflect": "flexjoint.model.drives",
+    "default_drive": "flexjoint.model.robot",
+    "RobotSource": "flexjoint.model.robot",
+    "ConstraintKinematics": "flexjoint.system.constrained_robot",
 }
 
 

@@ -17,14 +17,14 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from ._version import __version__
-from .assumptions import said_assumptions
-from .exceptions import FileWriteError, FlexJointError, SimulationInterrupted
-from .files import check_output
+from flexjoint._version import __version__
+from flexjoint.exceptions import FileWriteError, FlexJointError, SimulationInterrupted
+from flexjoint.files import check_output
+from flexjoint.model.assumptions import said_assumptions
 
 
 def _cmd_scenarios(args: argparse.Namespace) -> int:
-    from .scenarios import SCENARIOS
+    from flexjoint.scenarios import SCENARIOS
 
     width = max(len(n) for n in SCENARIOS)
     for name, s in SCENARIOS.items():
@@ -44,8 +44,8 @@ def _run(
     builder_options=None,
     built=None,
 ):
-    from .scenarios import build
-    from .simulation import simulate
+    from flexjoint.loop.simulation import simulate
+    from flexjoint.scenarios import build
 
     if built is None:
         built = build(name, duration, **(builder_options or {}))
@@ -69,19 +69,19 @@ def _run(
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
-    from .metrics import markdown_table, run_metrics
-    from .status import DEFAULT_SETTLE, check_settle
+    from flexjoint.analysis.metrics import markdown_table, run_metrics
+    from flexjoint.analysis.status import DEFAULT_SETTLE, check_settle
 
     if args.settle is not None:
         check_settle(args.settle)  # before the run
-    from .scenarios.run_options import built_from_args
+    from flexjoint.scenarios.run_options import built_from_args
 
     built = built_from_args(args)  # bad input: a FlexJointError before the run (exit 2)
 
     live = None
     views: list = []
     if getattr(args, "viz", False):
-        from .viewer.cli import make_live_callback
+        from flexjoint.viewer.cli import make_live_callback
 
         def live(plant: Any) -> Any:
             views.append(make_live_callback(args, plant))
@@ -109,7 +109,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     if args.out:
         print(f"run log: {log.save(args.out)}")
     if args.plot:
-        from .plots import plot_parameters, plot_response
+        from flexjoint.analysis.plots import plot_parameters, plot_response
 
         folder = Path(args.plot)
         stem = args.scenario or str(log.metadata["scenario"]).replace(":", "-")
@@ -121,7 +121,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     print(f"status: {metrics.status} ({metrics.reason})")
     print(f"wall time {log.metadata['wall_time']:.2f} s for {log.t[-1]:.2f} s simulated")
     if views:
-        from .viewer.cli import finish_live
+        from flexjoint.viewer.cli import finish_live
 
         finish_live(views[-1])
     return 0
@@ -138,10 +138,10 @@ FIGURE_FILES = {
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from .metrics import run_metrics, write_metrics
-    from .plots import plot_parameters, plot_response
-    from .scenarios import IRIS_SCENARIOS
-    from .status import check_settle
+    from flexjoint.analysis.metrics import run_metrics, write_metrics
+    from flexjoint.analysis.plots import plot_parameters, plot_response
+    from flexjoint.analysis.status import check_settle
+    from flexjoint.scenarios import IRIS_SCENARIOS
 
     check_settle(args.settle)  # before the runs
 
@@ -167,7 +167,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
             plot_parameters(log, out / f"{stem}_parameters.png")
         if not args.no_html:
             try:
-                from .viewer import write_replay_html
+                from flexjoint.viewer import write_replay_html
 
                 write_replay_html(log, out / f"{name}.html")
             except FlexJointError as exc:
@@ -186,7 +186,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def _cmd_plot(args: argparse.Namespace) -> int:
-    from .plots import plot_runs
+    from flexjoint.analysis.plots import plot_runs
 
     # every run log is loaded (bad paths refused) before any figure is drawn
     for path in plot_runs(args.runs, args.labels, args.out):
@@ -249,7 +249,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_scenarios)
 
     p = sub.add_parser("simulate", help="run one scenario, or any arm's tool on a surface")
-    from .scenarios.run_options import add_run_arguments
+    from flexjoint.scenarios.run_options import add_run_arguments
 
     add_run_arguments(p)
     p.add_argument("--out", default=None, help="save the run log (.npz)")
@@ -262,7 +262,7 @@ def build_parser() -> argparse.ArgumentParser:
         "with --robot 5/6 of the run)",
     )
     try:
-        from .viewer.cli import add_viz_arguments
+        from flexjoint.viewer.cli import add_viz_arguments
 
         add_viz_arguments(p)
     except ImportError:  # the viewer is optional at import time
@@ -283,7 +283,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_reproduce)
 
     try:
-        from .viewer.cli import add_replay_parser
+        from flexjoint.viewer.cli import add_replay_parser
 
         add_replay_parser(sub)
     except ImportError:
@@ -297,22 +297,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_plot)
 
     try:
-        from .benchmarking.command import add_bench_parser
+        from flexjoint.benchmarking.command import add_bench_parser
 
         add_bench_parser(sub)
     except ImportError:
         pass
-    from .benchmarking.arms import add_arms_parser
+    from flexjoint.benchmarking.arms import add_arms_parser
 
     add_arms_parser(sub)
 
-    from .sweeps.command import OUTPUTS as SWEEP_OUTPUTS
-    from .sweeps.command import add_sweep_parsers
+    from flexjoint.sweeps.command import OUTPUTS as SWEEP_OUTPUTS
+    from flexjoint.sweeps.command import add_sweep_parsers
 
     add_sweep_parsers(sub)
     OUTPUTS.update(SWEEP_OUTPUTS)
-    from .ros.command import OUTPUTS as ROS_OUTPUTS
-    from .ros.command import add_ros_parsers
+    from flexjoint.ros.command import OUTPUTS as ROS_OUTPUTS
+    from flexjoint.ros.command import add_ros_parsers
 
     add_ros_parsers(sub)  # the nodes import rclpy only when they run
     OUTPUTS.update(ROS_OUTPUTS)

@@ -15,7 +15,7 @@ class FlexJointError(Exception):
     Attributes
     ----------
     log
-        When the error stopped a simulation: the :class:`~flexjoint.runlog.RunLog`
+        When the error stopped a simulation: the :class:`~flexjoint.loop.runlog.RunLog`
         of every tick computed before it (status ``"failed"``); else None.
     time
         Simulated time [s] at which that simulation stopped; else None.
@@ -91,7 +91,7 @@ class SimulationInterrupted(KeyboardInterrupt):
     Attributes
     ----------
     log
-        The :class:`~flexjoint.runlog.RunLog` of every tick computed before the
+        The :class:`~flexjoint.loop.runlog.RunLog` of every tick computed before the
         interrupt (``metadata["status"] == "interrupted"``).
     time
         Simulated time [s] reached.

@@ -17,7 +17,7 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import IO, Any
 
-from .exceptions import FileWriteError
+from flexjoint.exceptions import FileWriteError
 
 
 def _prepare_folder(path: Path) -> None:

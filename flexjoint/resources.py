@@ -16,7 +16,7 @@ from __future__ import annotations
 import os
 import re
 
-from .exceptions import FlexJointError
+from flexjoint.exceptions import FlexJointError
 
 #: The environment variable that sets the memory limit.
 MEMORY_LIMIT_ENV = "FLEXJOINT_MEMORY_LIMIT"

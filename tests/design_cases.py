@@ -12,8 +12,8 @@ import numpy as np
 
 import flexjoint as fj
 from flexjoint.controllers.reference import ConstrainedReference
+from flexjoint.controllers.trajectories import Polynomial
 from flexjoint.scenarios.table import table_under
-from flexjoint.trajectories import Polynomial
 
 #: The drive of every joint (the generic drive of deec800).
 DRIVE = fj.JointDrive(0.05, 0.5, 5000.0)

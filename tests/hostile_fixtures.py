@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 import flexjoint as fj
-from flexjoint.drives import Drives, JointDrive
-from flexjoint.runlog import SIGNALS
+from flexjoint.loop.runlog import SIGNALS
+from flexjoint.model.drives import Drives, JointDrive
 
 
 def two_link_urdf(

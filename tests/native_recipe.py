@@ -45,11 +45,11 @@ from flexjoint.benchmarking.timing import record
 from flexjoint.controllers.base import Controller, ControlOutput
 from flexjoint.controllers.recipe import Adaptation, Robust, rigid_baseline, two_stage
 from flexjoint.controllers.reference import ConstrainedReference
+from flexjoint.controllers.trajectories import Polynomial
 from flexjoint.controllers.two_stage import TwoStageController
-from flexjoint.measurement import RotorMeasurement
+from flexjoint.plant.measurement import RotorMeasurement
 from flexjoint.scenarios.constants import FIXED_ARM_GAINS, REPLAY_ADAPTATION_GAIN
 from flexjoint.scenarios.table import frame_position
-from flexjoint.trajectories import Polynomial
 
 TOL = 1e-12
 TICKS = 120

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 
 import flexjoint as fj
+from flexjoint.analysis.metrics import run_metrics
+from flexjoint.analysis.status import run_status
 from flexjoint.benchmarking.arms import urdf_file
-from flexjoint.metrics import run_metrics
 from flexjoint.scenarios.any_arm import FORCE_RAMP, arm_scenario, load_arm, rigid_joints
 from flexjoint.scenarios.arm_start import SPHERE_RADIUS
-from flexjoint.status import run_status
 
 FIXED_ONLY = """<robot name="statue"><link name="base"/><link name="top"><inertial><mass value="1"/>
 <inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial></link>

@@ -1,4 +1,4 @@
-"""The package's import graph: no circles, and the core never reaches the tools.
+"""The package's import graph: the layers, no circles, and the core never reaches the tools.
 
 The graph is read from the source with :mod:`ast` (nothing is imported): every
 ``import`` and ``from ... import`` of a flexjoint module, at module level and
@@ -17,17 +17,35 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "flexjoint"
 
-#: Tools (the command line, benchmarking, the viewer, figures): they may import the core;
-#: the core never imports them, not even through another module.
-TOOLS = (
-    "flexjoint.cli",
-    "flexjoint.benchmarking",
-    "flexjoint.bench",
-    "flexjoint.viewer",
-    "flexjoint.plots",
-    "flexjoint.sweeps",
-    "flexjoint.ros",
+#: The layers of docs/architecture.md, bottom first: a module imports only modules of its
+#: own layer or of the layers below it. Each entry is a module or a package of flexjoint.
+LAYERS: tuple[tuple[str, ...], ...] = (
+    ("flexjoint._version", "flexjoint.exceptions", "flexjoint.files", "flexjoint.resources"),
+    ("flexjoint.native",),  # the Python side of the Python/C++ seam
+    ("flexjoint.model",),  # pin.Model + drives
+    ("flexjoint.system",),  # the robot under its constraints
+    ("flexjoint.plant", "flexjoint.sensors"),  # the truth and what sensors read of it
+    ("flexjoint.estimation",),  # readings -> A1 signals, with the controller's model
+    ("flexjoint.controllers",),  # stages, composed controllers, references, tuning
+    ("flexjoint.taskspace",),  # references from tool paths on the surface
+    ("flexjoint.loop",),  # the closed loop and its run log
+    ("flexjoint.analysis",),  # verdicts, metrics, figures
+    ("flexjoint.scenarios",),  # named setups
+    (
+        "flexjoint.cli",
+        "flexjoint.benchmarking",
+        "flexjoint.viewer",
+        "flexjoint.sweeps",
+        "flexjoint.ros",
+    ),  # the tools
 )
+
+#: The package's own ``__init__``: the public facade, above every layer.
+FACADE = "flexjoint"
+
+#: Tools (the command line, benchmarking, the viewer, sweeps, ROS 2): they may import the
+#: core; the core never imports them, not even through another module.
+TOOLS = LAYERS[-1]
 
 Graph = dict[str, set[str]]
 
@@ -163,6 +181,25 @@ def is_tool(name: str) -> bool:
     return any(name == t or name.startswith(t + ".") for t in TOOLS)
 
 
+def layer_of(name: str, layers: tuple[tuple[str, ...], ...] = LAYERS) -> int:
+    """The index of the layer that holds module ``name`` (-1: none does)."""
+    for index, members in enumerate(layers):
+        if any(name == m or name.startswith(m + ".") for m in members):
+            return index
+    return -1
+
+
+def climbs(graph: Graph, layers: tuple[tuple[str, ...], ...] = LAYERS) -> list[str]:
+    """Every import ``a -> b`` whose target sits in a higher layer than its source."""
+    return sorted(
+        f"{a} (layer {layer_of(a, layers)}) -> {b} (layer {layer_of(b, layers)})"
+        for a, targets in graph.items()
+        if a != FACADE
+        for b in targets
+        if layer_of(b, layers) > layer_of(a, layers)
+    )
+
+
 @pytest.fixture(scope="module")
 def graph() -> Graph:
     return import_graph(PACKAGE)
@@ -196,12 +233,21 @@ def test_the_reader_counts_imports_in_functions_but_not_type_checking(tmp_path) 
     assert cycles({"x": {"y"}, "y": set()}) == []
 
 
+def test_a_climbing_import_is_found() -> None:
+    layers = (("p.low",), ("p.high",))
+    assert climbs({"p.low.a": {"p.high.b"}, "p.high.b": set()}, layers) == [
+        "p.low.a (layer 0) -> p.high.b (layer 1)"
+    ]
+    assert climbs({"p.high.b": {"p.low.a"}, "p.low.a": set()}, layers) == []
+    assert layer_of("p.lower", layers) == -1  # a prefix of a name is not its package
+
+
 def test_the_graph_of_flexjoint_is_read(graph: Graph) -> None:
     # a few imports that are certainly there: the reader sees the real package
-    assert "flexjoint.native" in graph["flexjoint.plant"]
-    assert "flexjoint.sources" in graph["flexjoint.robot"]
-    assert "flexjoint.robot" in graph["flexjoint.loading"]
-    assert "flexjoint.simulation" in graph["flexjoint"]
+    assert "flexjoint.native" in graph["flexjoint.plant.plant"]
+    assert "flexjoint.model.sources" in graph["flexjoint.model.robot"]
+    assert "flexjoint.model.robot" in graph["flexjoint.model.loading"]
+    assert "flexjoint.loop.simulation" in graph["flexjoint"]
     assert len(graph) > 30
 
 
@@ -213,10 +259,31 @@ def test_no_import_circles(graph: Graph) -> None:
 
 def test_the_core_never_imports_the_tools(graph: Graph) -> None:
     core = [name for name in graph if not is_tool(name)]
-    assert {"flexjoint.plant", "flexjoint.simulation"} <= set(core)
+    assert {"flexjoint.plant.plant", "flexjoint.loop.simulation"} <= set(core)
     bad = []
     for name in core:
         for target, chain in reachable(graph, name).items():
             if is_tool(target):
                 bad.append(" -> ".join(chain))
     assert not bad, "core modules that reach a tool:\n" + "\n".join(sorted(bad))
+
+
+def test_every_module_sits_in_one_layer(graph: Graph) -> None:
+    homeless = sorted(name for name in graph if name != FACADE and layer_of(name) < 0)
+    assert not homeless, f"modules in no layer of LAYERS (add them or move them): {homeless}"
+    for index, members in enumerate(LAYERS):
+        for member in members:
+            assert member in graph, f"layer {index} names {member}, which does not exist"
+
+
+def test_no_import_climbs_the_layers(graph: Graph) -> None:
+    found = climbs(graph)
+    assert not found, "imports that climb the layers of LAYERS:\n" + "\n".join(found)
+
+
+def test_the_top_of_the_package_holds_only_the_base() -> None:
+    # the layers are folders: the top of flexjoint/ holds the facade, the base layer's
+    # modules and the command line's entry point, nothing else
+    top = {p.stem for p in PACKAGE.glob("*.py")} - {"__init__"}
+    allowed = {m.split(".")[1] for m in LAYERS[0]} | {"cli"}
+    assert top <= allowed, f"loose modules at the top of flexjoint/: {sorted(top - allowed)}"

@@ -7,7 +7,7 @@ import shutil
 import numpy as np
 
 from flexjoint.benchmarking.arms import urdf_file
-from flexjoint.controllers import design_cache
+from flexjoint.controllers.tuning import cache as design_cache
 from flexjoint.scenarios import arm_cache
 from flexjoint.scenarios.any_arm import arm_scenario
 

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from flexjoint.analysis.metrics import run_metrics
 from flexjoint.benchmarking.arms import URDF_ARMS, all_arms, arms_table, label, urdf_file
 from flexjoint.cli import main
-from flexjoint.example_robots import NOT_SERIAL, SERIAL_ARMS
-from flexjoint.metrics import run_metrics
+from flexjoint.model.example_robots import NOT_SERIAL, SERIAL_ARMS
 from flexjoint.scenarios.any_arm import arm_scenario
 
 ARMS = ["double_pendulum", str(urdf_file("planar3_continuous.urdf"))]

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import flexjoint as fj
-from flexjoint.constraints import Constraint
+from flexjoint.system import Constraint
 
 
 def ellipsoid(with_hessian: bool) -> fj.UserConstraint:

@@ -14,8 +14,8 @@ import pinocchio as pin
 import pytest
 
 import flexjoint as fj
-from flexjoint.joints import continuous_joints, revolute_model
-from flexjoint.loading import load_example_robot, load_urdf
+from flexjoint.model.joints import continuous_joints, revolute_model
+from flexjoint.model.loading import load_example_robot, load_urdf
 
 DRIVE = fj.JointDrive(inertia=0.02, damping=0.0, stiffness=800.0)
 
@@ -73,7 +73,7 @@ def test_dynamics_equal_the_revolute_twin_and_pinocchios_unbounded_joint(name) -
     assert cont.n == rev.n and cont.joint_names == rev.joint_names
     assert cont.model.nq == cont.n  # one coordinate per joint: the angle
     assert not continuous_joints(cont.model)
-    source = fj.loading.example_robot_urdf("double_pendulum_continuous")[0].read_text()
+    source = fj.model.loading.example_robot_urdf("double_pendulum_continuous")[0].read_text()
     original = pin.buildModelFromXML(source if name == "double_pendulum" else three_link_urdf(True))
     assert len(continuous_joints(original)) == 2 and original.nq == cont.n + 2
     data = original.createData()
@@ -196,7 +196,7 @@ def kinova_runs() -> dict[str, object]:
 
 
 def test_kinova_tracks_on_a_plane_alike_on_both_backends(kinova_runs, backend) -> None:
-    from flexjoint.metrics import run_metrics
+    from flexjoint.analysis.metrics import run_metrics
 
     plant_backend, controller_backend, log = kinova_runs[backend]
     assert plant_backend == controller_backend == backend

@@ -18,11 +18,11 @@ from flexjoint.controllers.gains import MotionGains, TorqueGains, check_gains
 from flexjoint.controllers.motion import ConstrainedMotionStage
 from flexjoint.controllers.reference import ConstrainedReference
 from flexjoint.controllers.torque import JointTorqueStage
+from flexjoint.controllers.trajectories import Polynomial
 from flexjoint.controllers.two_stage import TwoStageController
 from flexjoint.exceptions import ControllerError, GainError, TrajectoryError
-from flexjoint.measurement import A1_FIELDS, Measurement
+from flexjoint.plant.measurement import A1_FIELDS, Measurement
 from flexjoint.scenarios import IRIS_GAINS, IRIS_Q0, build, iris_reference, iris_system
-from flexjoint.trajectories import Polynomial
 
 
 def _build(name: str, duration: float, backend: str, **options):

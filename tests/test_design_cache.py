@@ -1,4 +1,4 @@
-"""The cache of designed gains (flexjoint.controllers.design_cache).
+"""The cache of designed gains (flexjoint.controllers.tuning.cache).
 
 A second design of the same case is a hit and gives the same gains; anything the design
 reads changed (a drive, the URDF's text, the start, the period, the margin) is a miss;
@@ -17,8 +17,8 @@ from design_cases import design_case
 from third_party import IIWA
 
 import flexjoint as fj
-from flexjoint.controllers import design_cache
-from flexjoint.controllers.design import design_gains
+from flexjoint.controllers.tuning import cache as design_cache
+from flexjoint.controllers.tuning.design import design_gains
 from flexjoint.exceptions import GainError
 from flexjoint.scenarios.table import table_under
 

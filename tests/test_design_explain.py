@@ -1,4 +1,4 @@
-"""When no gains exist (flexjoint.controllers.design_explain): the joint, the loop, the cause.
+"""When no gains exist (flexjoint.controllers.tuning.explain): the joint, the loop, the cause.
 
 The case built to have no gains at 1 ms: a three-link arm whose drives have a light rotor
 (I_m = 1e-3 kg m^2) on a stiff spring (K_s = 5e4 N m/rad): the last link's spring mode
@@ -16,7 +16,7 @@ import pytest
 import flexjoint as fj
 from flexjoint.benchmarking.arms import urdf_file
 from flexjoint.cli import main
-from flexjoint.controllers.design_explain import causes, no_gains
+from flexjoint.controllers.tuning.explain import causes, no_gains
 
 JOINTS = ("joint1", "joint2", "joint3")
 

@@ -5,7 +5,7 @@ tests/data/design_pinned.json holds the gains ``design_gains`` gave at commit de
 tests/design_cases.py: with a reference (verified), at the start only (not verified), and
 at another period and margin. The design of this tree must give them to rounding: the rate
 search exactly, but the whole-loop check differences its map another way
-(flexjoint.controllers.sampled_split), and where two of its tries lower the radius equally
+(flexjoint.controllers.tuning.sampled_split), and where two of its tries lower the radius equally
 it may take them in the other order (the same factors, multiplied in another order: a
 relative difference of about 1e-15).
 """
@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 from design_cases import CASES, design_case
 
-from flexjoint.controllers.design import design_gains
+from flexjoint.controllers.tuning.design import design_gains
 
 PINNED = json.loads((Path(__file__).parent / "data" / "design_pinned.json").read_text())
 

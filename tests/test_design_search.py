@@ -1,4 +1,4 @@
-"""The rate search of the gain design (flexjoint.controllers.design_search).
+"""The rate search of the gain design (flexjoint.controllers.tuning.search).
 
 The batched search must reach exactly the rate the one-at-a-time search of the design
 before it reached (grid to the first unstable rate, then 16 bisections), here written
@@ -10,14 +10,19 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from flexjoint.controllers.design_search import (
+from flexjoint.controllers.tuning.loops import (
+    LoopJoint,
+    joint_loop_matrix,
+    radius,
+    torque_loop_radius,
+)
+from flexjoint.controllers.tuning.search import (
     GRID,
     joint_stable,
     largest,
     motion_rates,
     torque_rate,
 )
-from flexjoint.controllers.loops import LoopJoint, joint_loop_matrix, radius, torque_loop_radius
 
 
 def sequential(stable, T: float) -> float:

@@ -121,10 +121,11 @@ def test_every_name_a_page_cites_exists(page: Path) -> None:
                 _resolve(path)
             except (ImportError, AttributeError, DeprecationWarning) as exc:
                 raise AssertionError(f"{where} names {path}, which fails: {exc}") from None
-    # every `file.cpp: name` is a function defined in flexjoint/_native/file.cpp
+    # every `file.hpp: name` is a function defined in that file under cpp/
     for file, name in natives:
-        source = ROOT / "flexjoint" / "_native" / file
-        assert source.is_file(), f"{where} names {file}, not in flexjoint/_native/"
+        found = [p for p in (ROOT / "cpp").rglob(file) if p.is_file()]
+        assert len(found) == 1, f"{where} names {file}, not one file under cpp/: {found}"
+        source = found[0]
         assert _cpp_defines(source.read_text(encoding="utf-8"), name), f"{file}: no {name}()"
     # every tests/...::name is a test function of that file
     for file, name in tests:
@@ -137,7 +138,7 @@ def test_every_name_a_page_cites_exists(page: Path) -> None:
 def test_table_checker_rejects_what_does_not_exist() -> None:
     # guards the checks above against matching anything
     with pytest.raises(AttributeError):
-        _resolve("flexjoint.plant.Plant.no_such_method")
+        _resolve("flexjoint.plant.plant.Plant.no_such_method")
     with pytest.raises(ImportError):
         _resolve("no_such_package.x")
     assert _cpp_defines("void control() {\n", "control")

@@ -1,11 +1,11 @@
-"""One joint's table of a drive sidecar (flexjoint.drive_sidecar.entry_drive)."""
+"""One joint's table of a drive sidecar (flexjoint.model.drive_sidecar.entry_drive)."""
 
 from __future__ import annotations
 
 import pytest
 
 import flexjoint as fj
-from flexjoint.drive_sidecar import KNOWN_KEYS, entry_drive
+from flexjoint.model.drive_sidecar import KNOWN_KEYS, entry_drive
 
 
 def _drive(entry: dict) -> fj.JointDrive:  # type: ignore[type-arg]

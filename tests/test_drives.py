@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import flexjoint as fj
-from flexjoint.drives import Drives, JointDrive, reflect
+from flexjoint.model.drives import Drives, JointDrive, reflect
 
 # paper Table 1
 J_M = (9.0e-6, 8.0e-6)

@@ -16,8 +16,8 @@ from conftest import IRIS_RADIUS, L1, L2, Q2_STAR
 import flexjoint as fj
 from flexjoint.controllers.recipe import Adaptation, Robust, two_stage
 from flexjoint.controllers.reference import ConstrainedReference
-from flexjoint.measurement import Measurement
-from flexjoint.trajectories import Polynomial
+from flexjoint.controllers.trajectories import Polynomial
+from flexjoint.plant.measurement import Measurement
 
 A1, A2, A3, A4, A5, G = 0.1499, 0.0311, 0.0235, 0.6762, 0.1288, 9.81  # Table 1
 GAMMA, J_M, B_M, K_S = (

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from flexjoint.estimation import SavitzkyGolay, SavitzkyGolayEstimator, savgol_weights
-from flexjoint.measurement import Measurement
+from flexjoint.plant.measurement import Measurement
 from flexjoint.sensors import Channel, Sensors
 
 T = 1e-3

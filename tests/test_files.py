@@ -111,8 +111,8 @@ def test_file_size_limit_keeps_the_old_log(tmp_path):
 
 
 def test_figure_and_metrics_writes_are_atomic(tmp_path, monkeypatch):
-    from flexjoint.metrics import run_metrics, write_metrics
-    from flexjoint.plots import plot_response
+    from flexjoint.analysis.metrics import run_metrics, write_metrics
+    from flexjoint.analysis.plots import plot_response
 
     log = small_log(N=5)
     png = plot_response(log, tmp_path / "fig.png")
@@ -134,7 +134,7 @@ def test_figure_and_metrics_writes_are_atomic(tmp_path, monkeypatch):
 
 
 def test_unknown_figure_format(tmp_path):
-    from flexjoint.plots import plot_response
+    from flexjoint.analysis.plots import plot_response
 
     with pytest.raises(fj.FileWriteError, match="fig.xyz"):
         plot_response(small_log(), tmp_path / "fig.xyz")

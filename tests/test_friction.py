@@ -1,4 +1,4 @@
-"""Joint friction (flexjoint.friction, docs/friction.md): the smooth functions, the drive
+"""Joint friction (flexjoint.model.friction, docs/friction.md): the smooth functions, the drive
 field and sidecar, the URDF switch, the plant's equations, the energy it dissipates,
 both backends, and the motion stage's compensation."""
 
@@ -10,7 +10,7 @@ import pytest
 
 import flexjoint as fj
 from flexjoint.exceptions import DriveError
-from flexjoint.friction import (
+from flexjoint.model.friction import (
     LINK_WIDTH,
     Friction,
     link_friction_torque,
@@ -78,7 +78,7 @@ def test_bad_friction_is_refused_naming_the_value(kwargs: dict, words: str) -> N
 
 
 def test_a_drive_needs_a_friction_object() -> None:
-    with pytest.raises(DriveError, match="must be a flexjoint.friction.Friction, got 0.5"):
+    with pytest.raises(DriveError, match="must be a flexjoint.model.friction.Friction, got 0.5"):
         fj.JointDrive(1.0, 0.0, 10.0, friction=0.5)  # type: ignore[arg-type]
 
 
@@ -240,7 +240,7 @@ def test_the_motion_stage_compensates_the_models_link_friction(backend: str) -> 
     q0 = np.array([-np.pi / 2, np.pi / 3])
     system = fj.ConstrainedRobot(robot, sphere, q_ref=q0)
     clean = fj.ConstrainedRobot(robot.with_urdf_friction(False), sphere, q_ref=q0)
-    from flexjoint.trajectories import Polynomial
+    from flexjoint.controllers.trajectories import Polynomial
 
     def reference(s: fj.ConstrainedRobot) -> fj.ConstrainedReference:
         return fj.ConstrainedReference(s, Polynomial(q0[:1], q0[:1] + 0.2, 2.0), 1.0)
@@ -267,8 +267,8 @@ def friction_closed_loop(
     two-stage controller has the paper's IRIS gains; the joints in ``rigid`` have no spring.
     Also used by tests/test_native_loop.py.
     """
+    from flexjoint.controllers.trajectories import Polynomial
     from flexjoint.scenarios.constants import IRIS_GAINS
-    from flexjoint.trajectories import Polynomial
 
     robot = friction_arm(coulomb=0.1, damping=0.05).with_torque_limits({"joint1": 2.0})
     if rigid:
@@ -297,7 +297,7 @@ def test_a_closed_loop_with_friction_and_limits_is_the_same_on_both_backends() -
 
 def test_a_run_log_saves_drives_with_friction_in_its_metadata(tmp_path) -> None:
     """Scenarios record their drives (vars of a JointDrive, whose friction is a dataclass)."""
-    from flexjoint.runlog import SIGNALS, RunLog
+    from flexjoint.loop.runlog import SIGNALS, RunLog
 
     drive = fj.JointDrive(0.1, 0.2, 100.0, friction=FRICTION, torque_limit=5.0)
     signals = {name: np.zeros((2, 1)) for name in SIGNALS}

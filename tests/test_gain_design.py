@@ -1,4 +1,4 @@
-"""Gains designed for the arm and the period (flexjoint.controllers.design, docs/gain_design.md).
+"""Gains designed for the arm and the period (controllers.tuning.design, docs/gain_design.md).
 
 The arm of issue 10: UR10 with notebook 02's drives, tool0 on a plane at 10 N.
 The expected values are independent of the code: the sampled stability limits
@@ -12,16 +12,16 @@ import numpy as np
 import pytest
 
 import flexjoint as fj
-from flexjoint.controllers.design import design_gains
+from flexjoint.analysis.metrics import run_metrics
 from flexjoint.controllers.gains import Gains
-from flexjoint.controllers.loops import LoopJoint, motion_loop_radius, torque_loop_radius
 from flexjoint.controllers.recipe import own_model, two_stage
 from flexjoint.controllers.reference import ConstrainedReference
-from flexjoint.controllers.sampled import sampled_margin
+from flexjoint.controllers.trajectories import Polynomial
+from flexjoint.controllers.tuning.design import design_gains
+from flexjoint.controllers.tuning.loops import LoopJoint, motion_loop_radius, torque_loop_radius
+from flexjoint.controllers.tuning.sampled import sampled_margin
 from flexjoint.exceptions import DivergenceError, GainError
-from flexjoint.metrics import run_metrics
 from flexjoint.scenarios.table import table_under
-from flexjoint.trajectories import Polynomial
 
 UR_Q0 = np.array([0.3, -1.2, 1.4, -1.6, -1.4, 0.4])
 #: Notebook 02's gains before issue 10 (the ones that diverge on UR10).

@@ -1,4 +1,4 @@
-"""flexjoint.generic_drives: the one rule for an arm without drives."""
+"""flexjoint.model.generic_drives: the one rule for an arm without drives."""
 
 from __future__ import annotations
 
@@ -9,8 +9,8 @@ import pinocchio as pin
 import pytest
 
 import flexjoint as fj
-from flexjoint.generic_drives import GENERIC, SPRING_FRACTION, generic_drives, reference_pose
-from flexjoint.robot import default_drive
+from flexjoint.model.generic_drives import GENERIC, SPRING_FRACTION, generic_drives, reference_pose
+from flexjoint.model.robot import default_drive
 
 
 def _spring_omega(drive: fj.JointDrive, link_inertia: float) -> float:

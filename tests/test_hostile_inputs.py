@@ -267,7 +267,7 @@ def test_plot_keeps_the_tool_path_of_an_added_tool_frame(tmp_path, capsys):
     assert code == 0, err
     log = fj.RunLog.load(run)
     assert log.metadata["added_frames"], "the scenario added a tool frame"
-    from flexjoint.plots import _tool_paths
+    from flexjoint.analysis.plots import _tool_paths
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")

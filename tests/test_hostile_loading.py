@@ -6,7 +6,7 @@ import pytest
 from hostile_fixtures import ARM_URDF, DRIVES, element, mutated, set_attr
 
 import flexjoint as fj
-from flexjoint.drives import Drives, JointDrive, reflect
+from flexjoint.model.drives import Drives, JointDrive, reflect
 
 
 def _remove(parent_path: str, child_path: str):

@@ -277,7 +277,7 @@ def test_cli_bad_input_is_one_line_exit_2(tmp_path, capsys, argv, part):
 
 
 def test_cli_error_mid_run_saves_the_partial_log(tmp_path, capsys, monkeypatch):
-    import flexjoint.simulation as simulation
+    import flexjoint.loop.simulation as simulation
 
     real = simulation.Plant.advance if hasattr(simulation, "Plant") else None
     assert real is not None
@@ -302,7 +302,7 @@ def test_cli_error_mid_run_saves_the_partial_log(tmp_path, capsys, monkeypatch):
 
 
 def test_cli_ctrl_c_at_a_known_tick_saves_exactly_the_ticks_before(tmp_path, capsys, monkeypatch):
-    import flexjoint.simulation as simulation
+    import flexjoint.loop.simulation as simulation
 
     real = simulation.Plant.advance
     calls = []

@@ -96,7 +96,7 @@ def test_plant_needs_a_constrained_robot(iris):
     ids=["negative", "max-step", "text"],
 )
 def test_bad_integrate_interval(args, part):
-    from flexjoint.integrators import integrate_interval
+    from flexjoint.plant.integrators import integrate_interval
 
     duration, *rest = args
     kwargs = {"max_step": rest[0]} if rest else {}

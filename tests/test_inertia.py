@@ -1,4 +1,4 @@
-"""flexjoint.inertia: every violation in one error, and the nearest physical tensor."""
+"""flexjoint.model.inertia: every violation in one error, and the nearest physical tensor."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from scipy.optimize import minimize
 from third_party import XARM6, XARM6_BAD_LINKS
 
 import flexjoint as fj
-from flexjoint.inertia import check_inertias, inertia_problem, nearest_physical_inertia
+from flexjoint.model.inertia import check_inertias, inertia_problem, nearest_physical_inertia
 
 CONE = np.array([[1, 0, 0], [0, 1, 0], [0, 0, 1], [-1, 1, 1], [1, -1, 1], [1, 1, -1]], float)
 

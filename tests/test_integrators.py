@@ -1,4 +1,4 @@
-"""The integrators between ticks (flexjoint.integrators): RK4 and the order-8 formula of DOP853."""
+"""The integrators between ticks (flexjoint.plant.integrators): RK4 and DOP853's order-8 formula."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import pytest
 from scipy.integrate._ivp import dop853_coefficients
 
 from flexjoint.exceptions import SimulationError
-from flexjoint.integrators import RK8_A, RK8_B, integrate_interval
+from flexjoint.plant.integrators import RK8_A, RK8_B, integrate_interval
 
 OMEGA = 40.0  # [rad/s] a stiff-ish oscillator: omega * h near 1 at the coarsest step below
 

@@ -24,11 +24,11 @@ import flexjoint as fj
 from flexjoint.benchmarking.arms import all_arms, label
 from flexjoint.cli import main
 from flexjoint.controllers.reference import ConstrainedReference
+from flexjoint.model.sources import build_visual_model
 from flexjoint.scenarios.any_arm import load_arm
 from flexjoint.scenarios.arm_start import PATH_SAMPLES, starts
 from flexjoint.scenarios.arm_tool import ADDED_TOOL, pick_tool
 from flexjoint.scenarios.link_geometry import TOUCHING, table_box
-from flexjoint.sources import build_visual_model
 
 ARMS = [*all_arms(), str(IIWA), str(XARM6)]
 #: Arms no start of which keeps every link clear (docs/arms_loading.md, any arm): the

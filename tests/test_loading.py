@@ -5,9 +5,9 @@ import pytest
 from hostile_fixtures import two_link_urdf
 
 import flexjoint as fj
-from flexjoint.drives import Drives, JointDrive
-from flexjoint.loading import data_path
-from flexjoint.robot import RobotSource, default_drive
+from flexjoint.model.drives import Drives, JointDrive
+from flexjoint.model.loading import data_path
+from flexjoint.model.robot import RobotSource, default_drive
 
 DRIVES = Drives.uniform(["j1", "j2"], JointDrive(0.1, 0.2, 50.0))
 

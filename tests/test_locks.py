@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 import flexjoint as fj
-from flexjoint.example_robots import DEFAULT_LOCKS, NOT_SERIAL, SERIAL_ARMS
-from flexjoint.loading import load_example_robot, load_urdf
-from flexjoint.robot import default_drive
+from flexjoint.model.example_robots import DEFAULT_LOCKS, NOT_SERIAL, SERIAL_ARMS
+from flexjoint.model.loading import load_example_robot, load_urdf
+from flexjoint.model.robot import default_drive
 
 #: Moving joints of each serial arm once its gripper is locked.
 ARM_JOINTS = {
@@ -146,6 +146,6 @@ def test_drives_of_the_wrong_kind_say_how_to_pass_them() -> None:
     text = str(info.value)
     assert "drives=3000.0 is a float" in text and "JointDrive(inertia=" in text
     assert ".drives.toml" in text and "looked for" not in text
-    urdf = fj.loading.example_robot_urdf("ur5")[0]
+    urdf = fj.model.loading.example_robot_urdf("ur5")[0]
     with pytest.raises(fj.DriveError, match="no drives given for joints.*pass drives=Drives"):
         load_urdf(urdf, default_drives=False)

@@ -1,12 +1,12 @@
-"""The batched joint loops (flexjoint.controllers.loop_batch) against the one-at-a-time ones."""
+"""The batched joint loops (flexjoint.controllers.tuning.loop_batch) against the one-joint ones."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from flexjoint.controllers.loop_batch import loop_matrices, loop_radii, torque_radii
-from flexjoint.controllers.loops import (
+from flexjoint.controllers.tuning.loop_batch import loop_matrices, loop_radii, torque_radii
+from flexjoint.controllers.tuning.loops import (
     LoopJoint,
     joint_loop_matrix,
     radius,

@@ -1,10 +1,10 @@
-"""Each joint's sampled loop with its link friction (flexjoint.controllers.loops).
+"""Each joint's sampled loop with its link friction (flexjoint.controllers.tuning.loops).
 
 The reference for :func:`joint_loop_matrix` is the real closed loop: a carriage on a
 prismatic joint held by a wall carries a disc spinning about the carriage's axis,
 with its centre of mass on that axis. Its inertia matrix is diagonal and gravity does
 no work, so the spin joint's loop decouples exactly, and the tick-map Jacobian of the
-real plant and controller (:func:`~flexjoint.controllers.sampled.tick_jacobian`,
+real plant and controller (:func:`~flexjoint.controllers.tuning.sampled.tick_jacobian`,
 central differences) restricted to the spin joint's six states must equal the 6 x 6
 matrix, with the link damping ``d + f_c / w_l`` of the URDF (the slope of
 ``tau_fl`` at rest) in the plant and in the controller's compensation.
@@ -17,7 +17,10 @@ import pytest
 
 import flexjoint as fj
 from flexjoint.controllers.gains import Gains
-from flexjoint.controllers.loops import (
+from flexjoint.controllers.recipe import two_stage
+from flexjoint.controllers.reference import ConstrainedReference
+from flexjoint.controllers.trajectories import Polynomial
+from flexjoint.controllers.tuning.loops import (
     LoopJoint,
     joint_loop_matrix,
     joint_loops,
@@ -25,16 +28,17 @@ from flexjoint.controllers.loops import (
     loop_joints,
     radius,
 )
-from flexjoint.controllers.recipe import two_stage
-from flexjoint.controllers.reference import ConstrainedReference
-from flexjoint.controllers.sampled import tick_jacobian
-from flexjoint.plant import Plant
-from flexjoint.trajectories import Polynomial
+from flexjoint.controllers.tuning.sampled import tick_jacobian
+from flexjoint.plant.plant import Plant
 
 #: The disc: inertia about its axis [kg m^2] (xarm7's link 7 along the constraint: 1.37e-4),
 #: URDF damping [N m s/rad] and friction [N m] (xarm7's joint 7).
 DISC_INERTIA, DAMPING, COULOMB = 1.4e-4, 2.0, 1.0
-DRIVE = {"inertia": 0.05, "damping": 0.5, "stiffness": 5000.0}  # flexjoint.robot.default_drive
+DRIVE = {
+    "inertia": 0.05,
+    "damping": 0.5,
+    "stiffness": 5000.0,
+}  # flexjoint.model.robot.default_drive
 T = 1e-3
 SPIN_GAINS = (0.35, 200.0, 8e-4, 85.0)  # K_lD, Lambda_l, K_tD, Lambda_t of the spin joint
 

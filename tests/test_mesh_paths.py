@@ -1,4 +1,4 @@
-"""flexjoint.mesh_paths: one resolver for every drawing, and a missing mesh drawn as a box."""
+"""flexjoint.model.mesh_paths: one resolver for every drawing, and a missing mesh drawn as a box."""
 
 from __future__ import annotations
 
@@ -10,8 +10,13 @@ import pytest
 from third_party import IIWA, XARM6, XARM6_PACKAGE
 
 import flexjoint as fj
-from flexjoint.mesh_paths import check_package_dirs, package_roots, resolve_mesh, resolve_meshes
-from flexjoint.sources import build_visual_model
+from flexjoint.model.mesh_paths import (
+    check_package_dirs,
+    package_roots,
+    resolve_mesh,
+    resolve_meshes,
+)
+from flexjoint.model.sources import build_visual_model
 
 
 def _robot(path, **kwargs):

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 import flexjoint as fj
-from flexjoint.metrics import markdown_table, run_metrics, write_metrics
-from flexjoint.runlog import SIGNALS, RunLog
-from flexjoint.status import SettleTolerances
+from flexjoint.analysis.metrics import markdown_table, run_metrics, write_metrics
+from flexjoint.analysis.status import SettleTolerances
+from flexjoint.loop.runlog import SIGNALS, RunLog
 
 
 def _log(N: int = 11, diverged_at: float | None = None) -> RunLog:

@@ -23,8 +23,8 @@ from native_recipe import (
 
 import flexjoint as fj
 from flexjoint.controllers.reference import ConstrainedReference
+from flexjoint.controllers.trajectories import Polynomial, Spline
 from flexjoint.controllers.two_stage import TwoStageController
-from flexjoint.trajectories import Polynomial, Spline
 
 
 @pytest.mark.parametrize("spec", ["known+single", "rigid-rotor", "adaptive-base+robust"])

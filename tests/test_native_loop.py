@@ -1,4 +1,4 @@
-"""The whole-run native loop (flexjoint.native_loop) against the Python loop of simulate.
+"""The whole-run native loop (flexjoint.loop.native_loop) against the Python loop of simulate.
 
 Each case runs the same scenario twice, from fresh objects, with the compiled plant and
 controller: once with ``loop="native"`` (every tick in flexjoint._native_kernels) and once
@@ -20,7 +20,7 @@ from conftest import require_native
 
 import flexjoint as fj
 from flexjoint.exceptions import DivergenceError, NativeUnavailableError, SimulationInterrupted
-from flexjoint.native_loop import CHECK_EVERY, loop_reason, run_module
+from flexjoint.loop.native_loop import CHECK_EVERY, loop_reason, run_module
 from flexjoint.scenarios import SCENARIOS
 from flexjoint.sensors import Sensors
 
@@ -330,8 +330,8 @@ def test_a_force_trajectory_runs_in_the_native_loop_as_in_python() -> None:
 
 
 def test_a_force_function_keeps_the_python_loop_and_says_so() -> None:
+    from flexjoint.controllers.trajectories import Polynomial
     from flexjoint.scenarios.constants import IRIS_GAINS
-    from flexjoint.trajectories import Polynomial
 
     iris = fj.load_iris()
     q0 = np.array([-np.pi / 2, np.pi / 3])

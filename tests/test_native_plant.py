@@ -10,9 +10,9 @@ from reference.plant import derivative_reference
 import flexjoint as fj
 from flexjoint import native
 from flexjoint.controllers.reference import ConstrainedReference
-from flexjoint.integrators import integrate_interval
-from flexjoint.sigma import sigma_python
-from flexjoint.trajectories import Polynomial
+from flexjoint.controllers.trajectories import Polynomial
+from flexjoint.plant.integrators import integrate_interval
+from flexjoint.system.sigma import sigma_python
 
 RNG = np.random.default_rng(7)
 

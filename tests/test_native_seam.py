@@ -142,9 +142,12 @@ def _runtime_imports(path: Path) -> set[str]:
 def test_no_import_circle_between_native_reduced_and_sigma() -> None:
     for path in sorted((ROOT / "native").glob("*.py")):
         imports = _runtime_imports(path)
-        assert not {"flexjoint.reduced", "flexjoint.sigma"} & imports, (path.name, imports)
+        assert not {"flexjoint.system.constrained_robot", "flexjoint.system.sigma"} & imports, (
+            path.name,
+            imports,
+        )
     # sigma needs only the codes of the native package; nothing imports the controllers
-    assert {i for i in _runtime_imports(ROOT / "sigma.py") if "native" in i} <= {
+    assert {i for i in _runtime_imports(ROOT / "system" / "sigma.py") if "native" in i} <= {
         "flexjoint.native.codes",
         "flexjoint.native.codes.code",
     }

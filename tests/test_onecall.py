@@ -21,9 +21,9 @@ import pinocchio as pin
 import pytest
 
 import flexjoint as fj
+from flexjoint.analysis.taskspace_metrics import relative_force_error
 from flexjoint.controllers.recipe import rebind
 from flexjoint.exceptions import RobotModelError, UnknownNameError
-from flexjoint.taskspace_metrics import relative_force_error
 
 # IRIS on its circle and the Section 4 move (docs/iris.md, docs/scenario.md), stated here
 RADIUS = 0.3313305483867716
@@ -197,7 +197,7 @@ def test_rebind_keeps_the_reference_and_shares_no_array() -> None:
 
 
 def test_gains_auto_designs_for_the_controllers_model_and_reference() -> None:
-    from flexjoint.controllers.design import design_gains
+    from flexjoint.controllers.tuning.design import design_gains
 
     system = iris_system()
     c = fj.two_stage(system, iris_reference, period=1e-3, backend="python")
@@ -210,7 +210,7 @@ def test_gains_auto_designs_for_the_controllers_model_and_reference() -> None:
 
 
 def test_gains_auto_without_the_design_module_names_it(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setitem(sys.modules, "flexjoint.controllers.design", None)  # import fails
+    monkeypatch.setitem(sys.modules, "flexjoint.controllers.tuning.design", None)  # import fails
     with pytest.raises(fj.GainError, match=r"flexjoint\.controllers\.design.*Gains\.make"):
         fj.two_stage(iris_system(), iris_reference, backend="python")
 
@@ -280,7 +280,7 @@ def test_table_under_refuses_bad_input_by_name(panda: fj.FlexibleJointRobot) -> 
 # ------------------------------------------------------------ tool-path error
 def _log(t: np.ndarray, q: np.ndarray, lam: np.ndarray, lam_d: np.ndarray) -> fj.RunLog:
     N, n = q.shape
-    signals = {name: np.zeros((N, n)) for name in fj.runlog.SIGNALS}
+    signals = {name: np.zeros((N, n)) for name in fj.loop.runlog.SIGNALS}
     signals.update(t=t, q=q, lam=lam, lam_des=lam_d, psi=np.zeros((N, lam.shape[1])))
     return fj.RunLog(signals)
 

@@ -12,12 +12,12 @@ from flexjoint import exceptions
 
 #: Plumbing that left the top level, and where it lives now (kept working for one release).
 MOVED = {
-    "rk4_step": "flexjoint.integrators",
-    "integrate_interval": "flexjoint.integrators",
-    "reflect": "flexjoint.drives",
-    "default_drive": "flexjoint.robot",
-    "RobotSource": "flexjoint.robot",
-    "ConstraintKinematics": "flexjoint.reduced",
+    "rk4_step": "flexjoint.plant.integrators",
+    "integrate_interval": "flexjoint.plant.integrators",
+    "reflect": "flexjoint.model.drives",
+    "default_drive": "flexjoint.model.robot",
+    "RobotSource": "flexjoint.model.robot",
+    "ConstraintKinematics": "flexjoint.system.constrained_robot",
 }
 
 
@@ -46,9 +46,9 @@ def test_moved_names_warn_and_are_the_same_object(name):
 
 
 def test_from_import_of_a_moved_name_warns_too():
-    with pytest.warns(DeprecationWarning, match="use flexjoint.integrators.rk4_step"):
+    with pytest.warns(DeprecationWarning, match="use flexjoint.plant.integrators.rk4_step"):
         from flexjoint import rk4_step
-    from flexjoint.integrators import rk4_step as new
+    from flexjoint.plant.integrators import rk4_step as new
 
     assert rk4_step is new
 

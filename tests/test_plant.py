@@ -11,7 +11,7 @@ from reference.plant import derivative_reference, link_dynamics_reference
 from scipy.integrate import cumulative_simpson
 
 import flexjoint as fj
-from flexjoint.integrators import rk4_step
+from flexjoint.plant.integrators import rk4_step
 
 Q_START = np.array([-np.pi / 2, Q2_STAR])  # docs/scenario.md: the start on the circle
 

@@ -1,4 +1,4 @@
-"""Runs side by side (issue 12 item 4): ``flexjoint plot`` and :func:`flexjoint.plots.plot_runs`.
+"""Runs side by side (issue 12 item 4): ``flexjoint plot`` and `plots.plot_runs`.
 
 Two real short runs (IRIS on its circle, Panda on its table) written by
 ``flexjoint simulate``; the figures' drawn data are read back and compared with
@@ -18,9 +18,9 @@ import pinocchio as pin
 import pytest
 
 import flexjoint as fj
-from flexjoint import plots
+from flexjoint.analysis import plots
+from flexjoint.analysis.plots import RUN_FIGURES, plot_runs
 from flexjoint.cli import main
-from flexjoint.plots import RUN_FIGURES, plot_runs
 
 PNG = b"\x89PNG\r\n\x1a\n"
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import io
 
-from flexjoint.progress import Progress
+from flexjoint.loop.progress import Progress
 
 
 def test_progress_writes_when_enabled() -> None:

@@ -17,7 +17,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import flexjoint as fj
-from flexjoint.drives import Drives
+from flexjoint.model.drives import Drives
 
 #: Under CI the examples are fixed (reproducible runs); elsewhere they vary run to run.
 CI = os.environ.get("CI", "").lower() == "true"

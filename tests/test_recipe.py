@@ -30,11 +30,11 @@ from flexjoint.controllers.recipe import Adaptation, Robust, own_model, rigid_ba
 from flexjoint.controllers.reference import ConstrainedReference
 from flexjoint.controllers.rigid import RigidBaselineController
 from flexjoint.controllers.torque import JointTorqueStage, RobustTorqueStage
+from flexjoint.controllers.trajectories import Polynomial
 from flexjoint.controllers.two_stage import TwoStageController
 from flexjoint.exceptions import ControllerError, GainError
 from flexjoint.scenarios import build
 from flexjoint.scenarios.constants import IRIS_GAINS
-from flexjoint.trajectories import Polynomial
 
 TICKS = 25
 ROOT = Path(__file__).resolve().parents[1]
@@ -347,7 +347,7 @@ CLASS_TESTS = {
 
 def test_only_the_recipe_builds_the_wrappers_from_stages() -> None:
     allowed = ROOT / "flexjoint" / "controllers" / "recipe.py"
-    design = ROOT / "flexjoint" / "controllers" / "design.py"  # (17)+(20) to check its gains
+    design = ROOT / "flexjoint" / "controllers" / "tuning" / "design.py"  # (17)+(20) to check its gains
     found = []
     for folder in ("flexjoint", "benchmarks", "tests"):
         for path in sorted((ROOT / folder).rglob("*.py")):

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 import flexjoint as fj
-from flexjoint.regressors import (
+from flexjoint.scenarios import IRIS_Q0, iris_system, panda_table
+from flexjoint.system.regressors import (
     base_parameters,
     constrained_regressor,
     slotine_li_regressor,
@@ -14,7 +15,6 @@ from flexjoint.regressors import (
     torque_regressor,
     torque_regressor_transpose_times,
 )
-from flexjoint.scenarios import IRIS_Q0, iris_system, panda_table
 
 
 def _state(system: fj.ConstrainedRobot, q_ref: np.ndarray, rng: np.random.Generator):

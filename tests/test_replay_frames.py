@@ -11,7 +11,7 @@ import pytest
 import flexjoint as fj
 from flexjoint.cli import main
 from flexjoint.exceptions import RobotModelError
-from flexjoint.sources import add_frames, added_frames
+from flexjoint.model.sources import add_frames, added_frames
 from flexjoint.viewer import viewer_for_log
 
 pytest.importorskip("meshcat")

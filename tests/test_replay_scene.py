@@ -132,7 +132,7 @@ def test_the_table_is_drawn_under_the_tool_at_the_start_clear_of_the_base(
 ) -> None:
     viewer = viewer_for_log(panda_run, server=False, detail="low")
     animate(viewer, panda_run)
-    T, size = _box(viewer.window, "/meshcat/flexjoint/constraints/0")
+    T, size = _box(viewer.window, "/meshcat/flexjoint/system/0")
     robot = viewer.robot
     model, data = robot.model, robot.model.createData()
     pin.framesForwardKinematics(model, data, panda_run.q[0])
@@ -174,7 +174,7 @@ def test_a_line_is_drawn_through_the_foot_of_the_start_point() -> None:
     viewer.draw_surfaces(q1)
     pin.framesForwardKinematics(robot.model, data, q1)
     X1 = data.oMf[robot.frame_id("tool")].translation
-    T = np.array(viewer.window.decoded("/meshcat/flexjoint/constraints/0")["matrix"]).reshape(4, 4)
+    T = np.array(viewer.window.decoded("/meshcat/flexjoint/system/0")["matrix"]).reshape(4, 4)
     foot = X + (X1 - X)[0] * np.array([1.0, 0.0, 0.0])
     assert np.allclose(T.T[:3, 3], foot, atol=1e-12)
 

@@ -7,12 +7,12 @@ import pytest
 from conftest import IRIS_RADIUS
 
 import flexjoint as fj
-from flexjoint.controllers.design import design_gains
 from flexjoint.controllers.gains import MotionGains, TorqueGains, check_gains
-from flexjoint.controllers.loops import motion_loop_radius, rigid_rate
 from flexjoint.controllers.motion import AdaptiveMotionStage, ConstrainedMotionStage
 from flexjoint.controllers.recipe import rigid_baseline, two_stage
 from flexjoint.controllers.torque import JointTorqueStage
+from flexjoint.controllers.tuning.design import design_gains
+from flexjoint.controllers.tuning.loops import motion_loop_radius, rigid_rate
 from flexjoint.scenarios.constants import IRIS_GAINS, IRIS_Q0
 from flexjoint.scenarios.iris import iris_reference
 

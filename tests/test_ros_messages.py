@@ -7,7 +7,7 @@ import pytest
 from ros_nodes import require_ros
 
 from flexjoint.exceptions import RosError
-from flexjoint.measurement import Measurement, RotorMeasurement
+from flexjoint.plant.measurement import Measurement, RotorMeasurement
 
 require_ros()
 from flexjoint.ros import messages as m  # noqa: E402

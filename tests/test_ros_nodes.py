@@ -12,9 +12,9 @@ from conftest import require_native
 from ros_nodes import ROOT, new_domain, nodes, peer, require_ros  # noqa: F401
 
 import flexjoint as fj
+from flexjoint.model.sources import urdf_text
 from flexjoint.scenarios import build
 from flexjoint.scenarios.any_arm import arm_scenario
-from flexjoint.sources import urdf_text
 
 
 @pytest.fixture(autouse=True)

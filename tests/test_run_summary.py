@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 import flexjoint as fj
-from flexjoint.metrics import run_metrics
-from flexjoint.taskspace_metrics import relative_force_error
+from flexjoint.analysis.metrics import run_metrics
+from flexjoint.analysis.taskspace_metrics import relative_force_error
 
 Q_CIRCLE = np.array([-np.pi / 2, np.pi / 3])
 

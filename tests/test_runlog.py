@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import flexjoint as fj
-from flexjoint.runlog import FORMAT_VERSION, SIGNALS
+from flexjoint.loop.runlog import FORMAT_VERSION, SIGNALS
 
 
 def make_log(N=5, n=2, k=1):

@@ -1,4 +1,4 @@
-"""The sampled-data check (flexjoint.controllers.sampled, flexjoint.controllers.loops).
+"""The sampled-data check (controllers.tuning.sampled and .loops).
 
 As the period shrinks, the spectral radius of one period's map tends to
 ``exp(-alpha T)``, where ``alpha`` is the slowest decay rate of the continuous-time
@@ -16,11 +16,11 @@ import numpy as np
 import pytest
 
 from flexjoint.controllers.gains import Gains, check_gains
-from flexjoint.controllers.loops import effective_inertia
 from flexjoint.controllers.recipe import two_stage
-from flexjoint.controllers.sampled import sampled_margin, tick_jacobian
+from flexjoint.controllers.tuning.loops import effective_inertia
+from flexjoint.controllers.tuning.sampled import sampled_margin, tick_jacobian
 from flexjoint.exceptions import ControllerError
-from flexjoint.plant import Plant
+from flexjoint.plant.plant import Plant
 from flexjoint.scenarios import IRIS_GAINS
 from flexjoint.scenarios.iris import iris_reference, iris_system
 

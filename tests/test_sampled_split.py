@@ -1,7 +1,7 @@
-"""The tick-map Jacobian by the chain rule (flexjoint.controllers.sampled_split).
+"""The tick-map Jacobian by the chain rule (flexjoint.controllers.tuning.sampled_split).
 
 Against the reference: the whole period's map differenced in every direction
-(flexjoint.controllers.sampled.tick_jacobian), for two gain sets at one plant part,
+(flexjoint.controllers.tuning.sampled.tick_jacobian), for two gain sets at one plant part,
 on both backends.
 """
 
@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 from design_cases import design_case
 
-from flexjoint.controllers.design import _controller, _lowered, design_gains
-from flexjoint.controllers.sampled import sampled_margin, tick_jacobian
-from flexjoint.controllers.sampled_split import PlantPart, split_jacobian, split_margin
-from flexjoint.plant import Plant
+from flexjoint.controllers.tuning.design import _controller, _lowered, design_gains
+from flexjoint.controllers.tuning.sampled import sampled_margin, tick_jacobian
+from flexjoint.controllers.tuning.sampled_split import PlantPart, split_jacobian, split_margin
+from flexjoint.plant.plant import Plant
 
 
 @pytest.mark.parametrize("backend", ["python", "native"])

@@ -16,7 +16,7 @@ import pytest
 from scipy import signal, stats
 
 from flexjoint.exceptions import ScenarioError, SensorError
-from flexjoint.runlog import RunLog
+from flexjoint.loop.runlog import RunLog
 from flexjoint.scenarios import build
 from flexjoint.sensors import (
     LOGGED,
@@ -289,8 +289,8 @@ def test_the_cli_runs_a_sensor_scenario_and_logs_the_readings(tmp_path) -> None:
 
 
 def test_gear_ratios_from_the_sidecar_and_from_urdf_transmissions(tmp_path) -> None:
+    from flexjoint.model.sources import data_path
     from flexjoint.sensors import sidecar_gear_ratios, urdf_gear_ratios
-    from flexjoint.sources import data_path
 
     # urdf/iris.drives.toml: gear_ratio = 100 (joint1) and 50 (joint2)
     assert sidecar_gear_ratios(data_path("iris.drives.toml"), ("joint1", "joint2")) == (100.0, 50.0)

@@ -10,7 +10,7 @@ from conftest import IRIS_RADIUS, Q2_STAR
 
 import flexjoint as fj
 from flexjoint.controllers.base import Controller, ControlOutput
-from flexjoint.integrators import integrate_interval, rk4_step
+from flexjoint.plant.integrators import integrate_interval, rk4_step
 
 Q_START = np.array([-np.pi / 2, Q2_STAR])
 
@@ -78,7 +78,7 @@ def test_log_of_a_run(plant, backend):
         "package_dirs": [],
         "lock_configuration": [],
         "repair_inertia": False,
-        "drives_origin": f"table:{fj.loading.data_path('iris.drives.toml')}",
+        "drives_origin": f"table:{fj.model.loading.data_path('iris.drives.toml')}",
         "drives_period": 0.001,
     }
     assert meta["drives"]["origin"] == meta["robot"]["drives_origin"]

@@ -19,7 +19,7 @@ from flexjoint.controllers import (
     TorqueStage,
     TwoStageController,
 )
-from flexjoint.measurement import Measurement
+from flexjoint.plant.measurement import Measurement
 from flexjoint.scenarios import build
 
 

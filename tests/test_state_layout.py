@@ -1,4 +1,4 @@
-"""The plant state's layout with rigid joints (flexjoint.state_layout)."""
+"""The plant state's layout with rigid joints (flexjoint.plant.state_layout)."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import flexjoint as fj
-from flexjoint.state_layout import StateLayout
+from flexjoint.plant.state_layout import StateLayout
 
 
 def _layout(iris: fj.FlexibleJointRobot, rigid: list[str]) -> StateLayout:

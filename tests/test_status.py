@@ -15,11 +15,11 @@ import numpy as np
 import pytest
 
 import flexjoint as fj
+from flexjoint.analysis.metrics import run_metrics
+from flexjoint.analysis.status import STATUSES, SettleTolerances, run_status
 from flexjoint.cli import main
-from flexjoint.metrics import run_metrics
-from flexjoint.runlog import SIGNALS, RunLog
+from flexjoint.loop.runlog import SIGNALS, RunLog
 from flexjoint.scenarios import SCENARIOS, build
-from flexjoint.status import STATUSES, SettleTolerances, run_status
 
 #: The IRIS run whose robust term chatters: the variant kept from before the amendment
 #: (named ...-v1 once the amendment is the default), else the default law of today.

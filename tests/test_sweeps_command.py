@@ -8,7 +8,7 @@ import importlib.util
 import numpy as np
 
 from flexjoint.cli import main
-from flexjoint.runlog import RunLog
+from flexjoint.loop.runlog import RunLog
 from flexjoint.sweeps import read_runs, spec_from_text
 from flexjoint.sweeps.execute import execute
 from flexjoint.sweeps.store import SweepStore

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
+from flexjoint.analysis.metrics import run_metrics
 from flexjoint.exceptions import ScenarioError
-from flexjoint.metrics import run_metrics
 from flexjoint.scenarios import build
 from flexjoint.scenarios.model_error import ModelError
 from flexjoint.sweeps.execute import execute, scenario_of, simulate_run

@@ -22,8 +22,8 @@ from pathlib import Path
 
 import pytest
 
+from flexjoint.analysis.metrics import run_metrics
 from flexjoint.exceptions import SchedulerError, SweepSpecError
-from flexjoint.metrics import run_metrics
 from flexjoint.sweeps import pending, run_sweep, simulate_run, spec_from_text
 
 ROOT = Path(__file__).resolve().parents[1]

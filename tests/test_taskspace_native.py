@@ -13,9 +13,9 @@ import pytest
 from native_recipe import assert_close, case, measurements, pair, replay
 
 import flexjoint as fj
+from flexjoint.controllers.trajectories import Spline
 from flexjoint.scenarios.table import frame_position
 from flexjoint.taskspace import ForceProfile, LinePath, TaskSpaceReference, task_space_reference
-from flexjoint.trajectories import Spline
 
 
 def _reference(arm: str, force: object = 10.0):  # noqa: ANN202

@@ -10,7 +10,7 @@ from third_party import IIWA, XARM6, XARM6_BAD_LINKS, XARM6_PACKAGE
 
 import flexjoint as fj
 from flexjoint.cli import build_parser, main
-from flexjoint.runlog import RunLog
+from flexjoint.loop.runlog import RunLog
 
 
 def _principal(link: ET.Element) -> np.ndarray:

@@ -1,4 +1,4 @@
-"""Motor torque limits (flexjoint.saturation, docs/friction.md): where they come from,
+"""Motor torque limits (flexjoint.model.saturation, docs/friction.md): where they come from,
 exact clipping and counts in the run log, the "saturated" status, bad input, and the
 zero setting equal to today's run on both backends."""
 
@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 import flexjoint as fj
+from flexjoint.analysis.status import SettleTolerances, run_status
 from flexjoint.exceptions import DriveError, TorqueLimitError
-from flexjoint.runlog import RunLog
-from flexjoint.saturation import applied_torque
-from flexjoint.status import SettleTolerances, run_status
+from flexjoint.loop.runlog import RunLog
+from flexjoint.model.saturation import applied_torque
 
 Q0 = np.array([-np.pi / 2, np.pi / 3])
 RADIUS = 0.3313305483867716

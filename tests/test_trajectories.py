@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from reference.trajectories import polynomial_reference, spline_reference
 
+from flexjoint.controllers.trajectories import Polynomial, Spline
 from flexjoint.exceptions import TrajectoryError
-from flexjoint.trajectories import Polynomial, Spline
 
 
 @pytest.mark.parametrize("order", [5, 9])
@@ -70,7 +70,7 @@ def test_fast_spline_matches_scipy_bspline() -> None:
 
 
 def test_positions_match_evaluate_row_zero():
-    from flexjoint.trajectories import Trajectory
+    from flexjoint.controllers.trajectories import Trajectory
 
     times = np.array([-0.5, 0.0, 0.3, 1.0, 1.7, 2.0, 3.0])
     for traj in (

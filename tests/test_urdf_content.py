@@ -1,4 +1,4 @@
-"""flexjoint.urdf_content: transmissions as written, and what a load does not use."""
+"""flexjoint.model.urdf_content: transmissions as written, and what a load does not use."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import pytest
 from third_party import XARM6
 
 import flexjoint as fj
-from flexjoint.urdf_content import transmission_ratios, unused_content
+from flexjoint.model.urdf_content import transmission_ratios, unused_content
 
 
 def test_transmission_values_as_written():

@@ -2,8 +2,8 @@
 
 Each row is :func:`~flexjoint.scenarios.any_arm.arm_scenario` with its defaults
 (designed gains, the tool on a plane at 10 N, the free joints moving, 3 s), run to the
-end; its status comes from :func:`~flexjoint.status.run_status` (through
-:func:`~flexjoint.metrics.run_metrics`) over the settle window, its step time from
+end; its status comes from :func:`~flexjoint.analysis.status.run_status` (through
+:func:`~flexjoint.analysis.metrics.run_metrics`) over the settle window, its step time from
 replaying the run's own measurements through a reset controller (:func:`step_time`).
 The page says which command made it, when, on which commit and backend; it is written
 atomically (:func:`flexjoint.files.write_text`).
@@ -23,18 +23,18 @@ from typing import Any
 
 import numpy as np
 
-from .._version import __version__
-from ..example_robots import NOT_SERIAL, SERIAL_ARMS
-from ..exceptions import FlexJointError
-from ..files import write_text
-from ..measurement import Measurement
-from ..metrics import run_metrics
-from ..scenarios.any_arm import DURATION, arm_scenario
-from ..scenarios.arm_start import MOTION, WELL_CONDITIONED
-from ..scenarios.link_geometry import TABLE_HALF_WIDTH, TOUCHING
-from ..sources import data_path
-from ..status import SettleTolerances
-from .timing import summary, timed
+from flexjoint._version import __version__
+from flexjoint.analysis.metrics import run_metrics
+from flexjoint.analysis.status import SettleTolerances
+from flexjoint.benchmarking.timing import summary, timed
+from flexjoint.exceptions import FlexJointError
+from flexjoint.files import write_text
+from flexjoint.model.example_robots import NOT_SERIAL, SERIAL_ARMS
+from flexjoint.model.sources import data_path
+from flexjoint.plant.measurement import Measurement
+from flexjoint.scenarios.any_arm import DURATION, arm_scenario
+from flexjoint.scenarios.arm_start import MOTION, WELL_CONDITIONED
+from flexjoint.scenarios.link_geometry import TABLE_HALF_WIDTH, TOUCHING
 
 #: The hand-written URDFs of the table (files of ``urdf/``, shipped as flexjoint.data).
 URDF_ARMS: tuple[str, ...] = ("planar3_continuous.urdf", "prismatic_arm.urdf")
@@ -55,7 +55,7 @@ def urdf_file(name: str) -> Path:
 
 
 def all_arms() -> list[str]:
-    """Every row of the table: :data:`~flexjoint.example_robots.SERIAL_ARMS`, then the URDFs."""
+    """Every row of the table: the serial arms of example-robot-data, then the URDFs."""
     return [*SERIAL_ARMS, *(str(urdf_file(u)) for u in URDF_ARMS)]
 
 
@@ -182,7 +182,8 @@ def markdown(rows: Sequence[dict[str, Any]], command: str, duration: float) -> s
         "",
         "Each row is `flexjoint.scenarios.any_arm.arm_scenario(arm)` with its defaults, as "
         "`flexjoint simulate --robot ARM` runs it: the arm with its default locks and drives "
-        "(a URDF's sidecar, else `flexjoint.robot.default_drive`), the tool frame and the start "
+        "(a URDF's sidecar, else `flexjoint.model.robot.default_drive`), "
+        "the tool frame and the start "
         "chosen by the scenario (columns tool, start; docs/arms_loading.md, any arm), a table "
         "through the tool at the start (a wall for an arm that moves in a horizontal plane; "
         "column normal, world frame) that no link but the tool's touches at the start or along "
@@ -193,7 +194,8 @@ def markdown(rows: Sequence[dict[str, Any]], command: str, duration: float) -> s
         f"gains designed for the arm and 1 ms (`design_gains`; no gain set by hand), the force "
         f"ramped to 10 N over 0.5 s, every free joint moving by {MOTION['revolute']:g} rad "
         f"({MOTION['prismatic']:g} m for a prismatic joint) over the whole {duration:g} s run. "
-        "The status is `flexjoint.status.run_status` over the settle window (the last sixth "
+        "The status is `flexjoint.analysis.status.run_status` over the settle window "
+        "(the last sixth "
         f"of the run): `stable` means every abs(q - q_d) <= {tol.tracking:g} rad and every "
         f"abs(lambda - lambda_d) <= {100 * tol.force:g} % of the force. The step time is the "
         "median of the controller's step replayed on the run's own measurements "
@@ -242,7 +244,7 @@ def markdown(rows: Sequence[dict[str, Any]], command: str, duration: float) -> s
         "",
         "## Left out: not serial arms",
         "",
-        "`flexjoint.example_robots.NOT_SERIAL`; the legged and humanoid robots of "
+        "`flexjoint.model.example_robots.NOT_SERIAL`; the legged and humanoid robots of "
         "example-robot-data are out of scope.",
         "",
     ]

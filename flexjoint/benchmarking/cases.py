@@ -15,17 +15,17 @@ from typing import Any
 
 import numpy as np
 
-from ..controllers.base import Controller
-from ..controllers.design import design_gains
-from ..controllers.recipe import Adaptation, Robust, rigid_baseline, two_stage
-from ..controllers.reference import ConstrainedReference
-from ..drives import Drives, JointDrive
-from ..exceptions import ControllerError
-from ..loading import load_example_robot, load_iris, load_urdf
-from ..plant import Plant
-from ..reduced import ConstrainedRobot
-from ..robot import FlexibleJointRobot
-from ..scenarios.constants import (
+from flexjoint.controllers.base import Controller
+from flexjoint.controllers.recipe import Adaptation, Robust, rigid_baseline, two_stage
+from flexjoint.controllers.reference import ConstrainedReference
+from flexjoint.controllers.trajectories import Polynomial, Trajectory
+from flexjoint.controllers.tuning.design import design_gains
+from flexjoint.exceptions import ControllerError
+from flexjoint.model.drives import Drives, JointDrive
+from flexjoint.model.loading import load_example_robot, load_iris, load_urdf
+from flexjoint.model.robot import FlexibleJointRobot
+from flexjoint.plant.plant import Plant
+from flexjoint.scenarios.constants import (
     FIXED_ARM_GAINS,
     IRIS_ADAPTATION_GAIN,
     IRIS_FORCE,
@@ -35,9 +35,9 @@ from ..scenarios.constants import (
     REPLAY_ADAPTATION_GAIN,
     arm_wrong,
 )
-from ..scenarios.iris import iris_system, iris_trajectory
-from ..scenarios.table import table_under
-from ..trajectories import Polynomial, Trajectory
+from flexjoint.scenarios.iris import iris_system, iris_trajectory
+from flexjoint.scenarios.table import table_under
+from flexjoint.system.constrained_robot import ConstrainedRobot
 
 CONTROLLERS: tuple[str, ...] = ("two-stage", "adaptive-robust", "rigid")
 ROBOTS: tuple[str, ...] = ("iris", "ur5", "panda")
@@ -65,7 +65,7 @@ class Case:
     gains
         Mapping ``K_lD, Lambda_l, k_I, K_tD, Lambda_t`` (see :class:`~flexjoint.controllers.Gains`),
         or ``"auto"``: designed once for the true arm, its reference and a 1 ms period
-        (:func:`~flexjoint.controllers.design.design_gains`); :attr:`gains` then holds them.
+        (:func:`~flexjoint.controllers.tuning.design.design_gains`); :attr:`gains` then holds them.
     wrong
         ``robot.scaled`` keywords of the wrong (adaptive) model.
     adaptation_gain
@@ -210,8 +210,8 @@ def any_arm_case(arm: str, repair_inertia: bool = False) -> Case:
     """
     from pathlib import Path
 
-    from ..scenarios.any_arm import arm_scenario, load_arm
-    from ..scenarios.arm_tool import pick_tool
+    from flexjoint.scenarios.any_arm import arm_scenario, load_arm
+    from flexjoint.scenarios.arm_tool import pick_tool
 
     built = arm_scenario(arm, repair_inertia=repair_inertia)
     meta, truth = built.metadata, built.plant.system

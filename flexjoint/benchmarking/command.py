@@ -12,13 +12,13 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from ..files import write_text
-from ..scenarios.any_arm import load_arm
-from .cases import ARMS, ROBOTS, any_arm_case, arm_case, chain_case, iris_case
-from .loop import bench_native_loop
-from .report import markdown, plot_scaling
-from .sensing import bench_sensors
-from .timing import bench_case, bench_simulation
+from flexjoint.benchmarking.cases import ARMS, ROBOTS, any_arm_case, arm_case, chain_case, iris_case
+from flexjoint.benchmarking.loop import bench_native_loop
+from flexjoint.benchmarking.report import markdown, plot_scaling
+from flexjoint.benchmarking.sensing import bench_sensors
+from flexjoint.benchmarking.timing import bench_case, bench_simulation
+from flexjoint.files import write_text
+from flexjoint.scenarios.any_arm import load_arm
 
 #: Settings per mode: recorded ticks, timing passes, simulated seconds, chain sizes.
 MODES: dict[str, dict[str, Any]] = {

@@ -1,4 +1,4 @@
-"""Rows of ``flexjoint bench`` for the whole-run native loop (:mod:`flexjoint.native_loop`).
+"""Rows of ``flexjoint bench`` for the whole-run native loop (:mod:`flexjoint.loop.native_loop`).
 
 :func:`bench_native_loop` times whole runs of the IRIS scenarios with ``loop="native"``
 (every tick in compiled code), next to the Python-loop rows of
@@ -14,8 +14,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..native_loop import loop_reason
-from ..scenarios import IRIS_SCENARIOS, build
+from flexjoint.loop.native_loop import loop_reason
+from flexjoint.scenarios import IRIS_SCENARIOS, build
 
 #: The scenarios timed by default: the adaptive + robust one is the issue's target.
 LOOP_SCENARIOS: tuple[str, ...] = ("iris-known", "iris-adaptive-robust")

@@ -6,8 +6,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from ..files import write_with
-from .cases import CONTROLLERS
+from flexjoint.benchmarking.cases import CONTROLLERS
+from flexjoint.files import write_with
 
 
 def markdown(result: dict[str, Any]) -> str:

@@ -14,8 +14,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..scenarios import build
-from ..scenarios.sensing import iris_sensors
+from flexjoint.scenarios import build
+from flexjoint.scenarios.sensing import iris_sensors
 
 #: The scenarios timed: the two IRIS controllers of the ``*-sensors`` scenarios.
 SENSOR_CASES: tuple[str, ...] = ("iris-known", "iris-adaptive-robust")

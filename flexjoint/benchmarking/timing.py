@@ -16,12 +16,12 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from ..controllers.base import ControlOutput
-from ..measurement import Measurement
-from ..reduced import ConstrainedRobot
-from ..scenarios import IRIS_SCENARIOS, build
-from ..simulation import simulate
-from .cases import CONTROLLERS, Case
+from flexjoint.benchmarking.cases import CONTROLLERS, Case
+from flexjoint.controllers.base import ControlOutput
+from flexjoint.loop.simulation import simulate
+from flexjoint.plant.measurement import Measurement
+from flexjoint.scenarios import IRIS_SCENARIOS, build
+from flexjoint.system.constrained_robot import ConstrainedRobot
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 

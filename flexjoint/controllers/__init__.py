@@ -15,21 +15,31 @@
 
 from typing import Any
 
-from . import motion as _motion
-from . import torque as _torque
-from .base import ConstantTorque, Controller, ControlOutput
-from .design import design_gains
-from .gains import GainCheck, Gains, MotionGains, TorqueGains, check_gains
-from .motion import AdaptiveMotionStage, ConstrainedMotionStage, RigidMotionStage
-from .options import Adaptation, Robust
-from .recipe import own_model, rigid_baseline, two_stage
-from .reference import ConstrainedReference
-from .rigid import RigidBaselineController
-from .sampled import SampledMargin, sampled_margin
-from .stages import MotionStage, MotionTerms, NativeSpec, TorqueStage
-from .state import ControllerState
-from .torque import JointTorqueStage, RobustTorqueStage
-from .two_stage import TwoStageController
+from flexjoint.controllers import motion as _motion
+from flexjoint.controllers import torque as _torque
+from flexjoint.controllers.base import ConstantTorque, Controller, ControlOutput
+from flexjoint.controllers.gains import (
+    GainCheck,
+    Gains,
+    MotionGains,
+    TorqueGains,
+    check_gains,
+)
+from flexjoint.controllers.motion import (
+    AdaptiveMotionStage,
+    ConstrainedMotionStage,
+    RigidMotionStage,
+)
+from flexjoint.controllers.options import Adaptation, Robust
+from flexjoint.controllers.recipe import own_model, rigid_baseline, two_stage
+from flexjoint.controllers.reference import ConstrainedReference
+from flexjoint.controllers.rigid import RigidBaselineController
+from flexjoint.controllers.stages import MotionStage, MotionTerms, NativeSpec, TorqueStage
+from flexjoint.controllers.state import ControllerState
+from flexjoint.controllers.torque import JointTorqueStage, RobustTorqueStage
+from flexjoint.controllers.tuning.design import design_gains
+from flexjoint.controllers.tuning.sampled import SampledMargin, sampled_margin
+from flexjoint.controllers.two_stage import TwoStageController
 
 
 def __getattr__(name: str) -> Any:

@@ -8,8 +8,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..exceptions import ControllerError
-from ..measurement import Measurement
+from flexjoint.exceptions import ControllerError
+from flexjoint.plant.measurement import Measurement
 
 
 @dataclass(frozen=True, slots=True)
@@ -41,10 +41,10 @@ class ControlOutput:
 class Controller(ABC):
     """A digital controller run every ``period`` seconds.
 
-    It sees only :class:`~flexjoint.measurement.Measurement` objects (A1), its
+    It sees only :class:`~flexjoint.plant.measurement.Measurement` objects (A1), its
     references and its own model. Subclasses that need rotor angles set
     ``uses_rotor_angles = True`` and receive a
-    :class:`~flexjoint.measurement.RotorMeasurement`.
+    :class:`~flexjoint.plant.measurement.RotorMeasurement`.
     """
 
     uses_rotor_angles: bool = False

@@ -14,11 +14,11 @@ from abc import abstractmethod
 
 import numpy as np
 
-from ..measurement import Measurement
-from .base import Controller, ControlOutput
-from .native_step import NativeStep
-from .stages import MotionStage
-from .state import ControllerState
+from flexjoint.controllers.base import Controller, ControlOutput
+from flexjoint.controllers.native_step import NativeStep
+from flexjoint.controllers.stages import MotionStage
+from flexjoint.controllers.state import ControllerState
+from flexjoint.plant.measurement import Measurement
 
 
 class ComposedController(Controller):

@@ -8,8 +8,13 @@ from typing import Any
 
 import numpy as np
 
-from ..exceptions import GainError
-from .loops import effective_inertia, joint_loops, limiting_gain, link_friction_slopes
+from flexjoint.controllers.tuning.loops import (
+    effective_inertia,
+    joint_loops,
+    limiting_gain,
+    link_friction_slopes,
+)
+from flexjoint.exceptions import GainError
 
 
 def diagonal(value: Any, size: int, name: str, *, allow_zero: bool = False) -> np.ndarray:
@@ -256,7 +261,7 @@ class GainCheck:
         Smallest eigenvalue of Q of eq. (24) (> 0 iff Lemma 1 passes).
     sampled
         Spectral radius of each joint's sampled loop (n,) under the zero-order hold
-        (:func:`~flexjoint.controllers.loops.joint_loops`; < 1 is stable), or None
+        (:func:`~flexjoint.controllers.tuning.loops.joint_loops`; < 1 is stable), or None
         when no system and period were given.
     period
         The control period [s] of ``sampled`` (None without it).
@@ -296,7 +301,7 @@ class GainCheck:
                     f"lower {gain} of joint {joint!r} below {best:.4g} (it is {value:.4g})"
                     for joint, gain, value, best in self.limits
                 )
-                + " (or design the gains: flexjoint.controllers.design.design_gains)"
+                + " (or design the gains: flexjoint.controllers.tuning.design.design_gains)"
             )
         return "raise Lambda_t or K_tD or K_lD"
 
@@ -334,12 +339,13 @@ def check_gains(
     Sampled: each joint's loop (link of effective inertia along the constraint at
     ``configurations`` with its URDF friction, spring, rotor, the laws (17) and (20), the
     differencing of ``tau_sd``) under the zero-order hold of ``period`` [s]
-    (:func:`~flexjoint.controllers.loops.joint_loops`, docs/gain_design.md).
+    (:func:`~flexjoint.controllers.tuning.loops.joint_loops`, docs/gain_design.md).
 
     Parameters
     ----------
     system
-        The controller's :class:`~flexjoint.reduced.ConstrainedRobot` (None: Lemma 1 only).
+        The controller's :class:`~flexjoint.system.constrained_robot.ConstrainedRobot` (None: Lemma
+        1 only).
     period
         Control period [s] (needed with ``system``).
     configurations

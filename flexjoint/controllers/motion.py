@@ -22,14 +22,14 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from ..exceptions import ControllerError
-from ..native.losses import link_friction_arrays
-from ..reduced import ConstrainedRobot
-from ..regressors import BaseParameters, base_parameters, slotine_li_regressor
-from .gains import MotionGains, diagonal
-from .reference import ConstrainedReference
-from .renamed import renamed
-from .stages import MotionStage, MotionTerms, NativeSpec
+from flexjoint.controllers.gains import MotionGains, diagonal
+from flexjoint.controllers.reference import ConstrainedReference
+from flexjoint.controllers.renamed import renamed
+from flexjoint.controllers.stages import MotionStage, MotionTerms, NativeSpec
+from flexjoint.exceptions import ControllerError
+from flexjoint.native.losses import link_friction_arrays
+from flexjoint.system.constrained_robot import ConstrainedRobot
+from flexjoint.system.regressors import BaseParameters, base_parameters, slotine_li_regressor
 
 
 class ConstrainedMotionStage(MotionStage):
@@ -190,7 +190,7 @@ class AdaptiveMotionStage(ConstrainedMotionStage):
         ``Gamma^-1`` as a scalar or (r,) diagonal [parameter units^2 / (N m rad)].
     base
         Adapt the identifiable base parameters only (see
-        :func:`~flexjoint.regressors.base_parameters`); needs ``q_ref``.
+        :func:`~flexjoint.system.regressors.base_parameters`); needs ``q_ref``.
     q_ref
         A configuration on the constraint, around which the base parameters are found.
     """

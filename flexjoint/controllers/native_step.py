@@ -12,11 +12,11 @@ The Python step stays the reference; the tests pin the two together.
 
 The copy is taken at ``reset()``: change a stage's model, gains or drives, then
 call ``reset()``. The kernel evaluates ``q_d^1(t)`` itself, by the same formula, for a
-plain :class:`~flexjoint.trajectories.Polynomial` or
-:class:`~flexjoint.trajectories.Spline` (its Taylor pieces) under a reference whose
+plain :class:`~flexjoint.controllers.trajectories.Polynomial` or
+:class:`~flexjoint.controllers.trajectories.Spline` (its Taylor pieces) under a reference whose
 ``motion`` is :meth:`ConstrainedReference.motion` (a ConstrainedReference or a
 :class:`~flexjoint.taskspace.TaskSpaceReference`); any other
-:class:`~flexjoint.trajectories.Trajectory` is evaluated in Python each tick.
+:class:`~flexjoint.controllers.trajectories.Trajectory` is evaluated in Python each tick.
 ``lambda_d(t)`` is always the reference's ``force(t)``, in Python.
 """
 
@@ -24,15 +24,15 @@ from __future__ import annotations
 
 from typing import Any
 
-from .. import native
-from ..exceptions import ControllerError
-from ..measurement import Measurement, RotorMeasurement
-from ..native.codes import member
-from ..trajectories import Polynomial, Spline
-from .base import ControlOutput
-from .reference import ConstrainedReference
-from .stages import MotionStage, TorqueStage
-from .state import ControllerState
+from flexjoint import native
+from flexjoint.controllers.base import ControlOutput
+from flexjoint.controllers.reference import ConstrainedReference
+from flexjoint.controllers.stages import MotionStage, TorqueStage
+from flexjoint.controllers.state import ControllerState
+from flexjoint.controllers.trajectories import Polynomial, Spline
+from flexjoint.exceptions import ControllerError
+from flexjoint.native.codes import member
+from flexjoint.plant.measurement import Measurement, RotorMeasurement
 
 
 def native_reason(

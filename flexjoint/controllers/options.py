@@ -11,9 +11,9 @@ from typing import Any
 
 import numpy as np
 
-from ..exceptions import ControllerError, GainError
-from .gains import diagonal, frozen_vector
-from .torque import LAWS
+from flexjoint.controllers.gains import diagonal, frozen_vector
+from flexjoint.controllers.torque import LAWS
+from flexjoint.exceptions import ControllerError, GainError
 
 
 def _numbers(value: Any, name: str, error: type[ControllerError]) -> np.ndarray:
@@ -47,7 +47,7 @@ class Adaptation:
         parameters with ``base``.
     base
         Adapt the identifiable base parameters only
-        (:func:`~flexjoint.regressors.base_parameters`).
+        (:func:`~flexjoint.system.regressors.base_parameters`).
     q_ref
         A configuration (n,) [rad] on the constraint around which the base
         parameters are found; needed with ``base``.

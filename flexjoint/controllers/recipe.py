@@ -12,10 +12,10 @@ their order and their options are written down once:
   :class:`~flexjoint.controllers.rigid.RigidBaselineController`.
 
 The ``system`` given to either may be the plant's own
-:class:`~flexjoint.reduced.ConstrainedRobot`: the controller never uses it
+:class:`~flexjoint.system.constrained_robot.ConstrainedRobot`: the controller never uses it
 directly. It builds **the controller's model**, its own copy of the system
 (:func:`own_model`: the same constraints and partition on a separate
-:class:`~flexjoint.robot.FlexibleJointRobot` object with its own ``pin.Model``),
+:class:`~flexjoint.model.robot.FlexibleJointRobot` object with its own ``pin.Model``),
 optionally on a deliberately wrong robot (``model=robot.scaled(...)``, see
 docs/scenario.md, parameter uncertainty), and rebinds the reference to that
 copy. The plant is the truth; the controller only ever reads its model and the
@@ -24,7 +24,7 @@ since its estimate rewrites the Pinocchio inertias.
 
 Gains are :class:`~flexjoint.controllers.gains.Gains` (or a mapping of the five
 gain names), or ``"auto"``: designed for the controller's model and period by
-:func:`flexjoint.controllers.design.design_gains`. The options
+:func:`flexjoint.controllers.tuning.design.design_gains`. The options
 :class:`~flexjoint.controllers.options.Adaptation` and
 :class:`~flexjoint.controllers.options.Robust` are small frozen dataclasses,
 validated when made.
@@ -38,17 +38,21 @@ from typing import Any
 
 import numpy as np
 
-from ..estimation.binding import bind
-from ..exceptions import ControllerError, GainError
-from ..reduced import ConstrainedRobot
-from ..robot import FlexibleJointRobot
-from .gains import GAIN_KEYS, Gains, MotionGains
-from .motion import AdaptiveMotionStage, ConstrainedMotionStage, RigidMotionStage
-from .options import Adaptation, Robust
-from .reference import ConstrainedReference
-from .rigid import FEEDBACKS, RigidBaselineController
-from .torque import JointTorqueStage, RobustTorqueStage
-from .two_stage import DERIVATIVES, TwoStageController
+from flexjoint.controllers.gains import GAIN_KEYS, Gains, MotionGains
+from flexjoint.controllers.motion import (
+    AdaptiveMotionStage,
+    ConstrainedMotionStage,
+    RigidMotionStage,
+)
+from flexjoint.controllers.options import Adaptation, Robust
+from flexjoint.controllers.reference import ConstrainedReference
+from flexjoint.controllers.rigid import FEEDBACKS, RigidBaselineController
+from flexjoint.controllers.torque import JointTorqueStage, RobustTorqueStage
+from flexjoint.controllers.two_stage import DERIVATIVES, TwoStageController
+from flexjoint.estimation.binding import bind
+from flexjoint.exceptions import ControllerError, GainError
+from flexjoint.model.robot import FlexibleJointRobot
+from flexjoint.system.constrained_robot import ConstrainedRobot
 
 #: A reference, or a function that builds one on the controller's system.
 ReferenceLike = ConstrainedReference | Callable[[ConstrainedRobot], ConstrainedReference]
@@ -177,7 +181,7 @@ def _designed(gains: Any, ref: ConstrainedReference, period: float, derivatives:
             f"gains must be Gains, a mapping of {list(GAIN_KEYS)} or 'auto', got {gains!r}"
         )
     try:
-        from .design import design_gains
+        from flexjoint.controllers.tuning.design import design_gains
     except ModuleNotFoundError as exc:
         if exc.name != f"{__package__}.design":
             raise
@@ -256,7 +260,7 @@ def two_stage(
     gains
         :class:`~flexjoint.controllers.gains.Gains`, a mapping with the keys
         ``K_lD, Lambda_l, k_I, K_tD, Lambda_t`` (scalars broadcast), or
-        ``"auto"``: :func:`flexjoint.controllers.design.design_gains` for the
+        ``"auto"``: :func:`flexjoint.controllers.tuning.design.design_gains` for the
         controller's model, the reference's motion, ``period`` and ``derivatives``.
     adaptive
         :class:`~flexjoint.controllers.options.Adaptation`: the adaptive motion

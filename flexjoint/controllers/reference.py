@@ -6,9 +6,9 @@ from typing import Any
 
 import numpy as np
 
-from ..exceptions import ConstraintError, TrajectoryError
-from ..reduced import ConstrainedRobot
-from ..trajectories import Trajectory
+from flexjoint.controllers.trajectories import Trajectory
+from flexjoint.exceptions import ConstraintError, TrajectoryError
+from flexjoint.system.constrained_robot import ConstrainedRobot
 
 
 class ConstrainedReference:

@@ -6,14 +6,14 @@ angles (Fig. 8: stable, oscillating) as "q".
 
 from __future__ import annotations
 
-from .. import native
-from ..exceptions import ControllerError
-from ..measurement import Measurement, RotorMeasurement
-from .base import ControlOutput
-from .composed import ComposedController
-from .motion import RigidMotionStage
-from .native_step import NativeStep, native_reason
-from .state import ControllerState
+from flexjoint import native
+from flexjoint.controllers.base import ControlOutput
+from flexjoint.controllers.composed import ComposedController
+from flexjoint.controllers.motion import RigidMotionStage
+from flexjoint.controllers.native_step import NativeStep, native_reason
+from flexjoint.controllers.state import ControllerState
+from flexjoint.exceptions import ControllerError
+from flexjoint.plant.measurement import Measurement, RotorMeasurement
 
 FEEDBACKS: tuple[str, ...] = ("link", "rotor")
 

@@ -24,15 +24,15 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..exceptions import ControllerError
-from .gains import MotionGains, TorqueGains
-from .reference import ConstrainedReference
-from .state import ControllerState
+from flexjoint.controllers.gains import MotionGains, TorqueGains
+from flexjoint.controllers.reference import ConstrainedReference
+from flexjoint.controllers.state import ControllerState
+from flexjoint.exceptions import ControllerError
 
 if TYPE_CHECKING:
-    from ..measurement import Measurement
-    from ..reduced import ConstrainedRobot
-    from ..robot import FlexibleJointRobot
+    from flexjoint.model.robot import FlexibleJointRobot
+    from flexjoint.plant.measurement import Measurement
+    from flexjoint.system.constrained_robot import ConstrainedRobot
 
 
 @dataclass(frozen=True)
@@ -107,7 +107,7 @@ class MotionStage(ABC):
     ----------
     system
         The controller's model of the constrained robot (a
-        :class:`~flexjoint.reduced.ConstrainedRobot`, never the plant's object).
+        :class:`~flexjoint.system.constrained_robot.ConstrainedRobot`, never the plant's object).
     reference
         ``q_d^1(t)`` and ``lambda_d(t)`` on that system.
     gains
@@ -219,7 +219,7 @@ class TorqueStage(ABC):
     ----------
     robot
         The controller's model of the robot (a
-        :class:`~flexjoint.robot.FlexibleJointRobot`; its drives give the parameters).
+        :class:`~flexjoint.model.robot.FlexibleJointRobot`; its drives give the parameters).
         The stage acts on its n_f flexible joints only (docs/rigid_joints.md).
     gains
         :class:`~flexjoint.controllers.gains.TorqueGains` (K_tD, Lambda_t), (n_f,), or

@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..estimation.base import EstimatorState
-from ..exceptions import ControllerError
+from flexjoint.estimation.base import EstimatorState
+from flexjoint.exceptions import ControllerError
 
 
 def _frozen(value: np.ndarray, name: str) -> np.ndarray:

@@ -17,13 +17,13 @@ from typing import Any
 
 import numpy as np
 
-from ..exceptions import ControllerError
-from ..measurement import Measurement
-from ..regressors import torque_parameters, torque_regressor_transpose_times
-from ..robot import FlexibleJointRobot
-from .gains import TorqueGains, diagonal
-from .renamed import renamed
-from .stages import NativeSpec, TorqueStage
+from flexjoint.controllers.gains import TorqueGains, diagonal
+from flexjoint.controllers.renamed import renamed
+from flexjoint.controllers.stages import NativeSpec, TorqueStage
+from flexjoint.exceptions import ControllerError
+from flexjoint.model.robot import FlexibleJointRobot
+from flexjoint.plant.measurement import Measurement
+from flexjoint.system.regressors import torque_parameters, torque_regressor_transpose_times
 
 LAWS: tuple[str, ...] = ("per-parameter", "single")
 #: The versions of the default robust bounds (docs/scenario.md, parameter uncertainty).

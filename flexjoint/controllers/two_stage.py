@@ -34,17 +34,17 @@ from typing import Any
 
 import numpy as np
 
-from .. import native
-from ..estimation.base import Estimator
-from ..exceptions import ControllerError, EstimatorError, GainError
-from ..measurement import Measurement
-from .base import ControlOutput
-from .composed import ComposedController
-from .gains import GainCheck, check_gains
-from .native_step import NativeStep, native_reason
-from .sampled import reference_configurations
-from .stages import MotionStage, TorqueStage
-from .state import ControllerState
+from flexjoint import native
+from flexjoint.controllers.base import ControlOutput
+from flexjoint.controllers.composed import ComposedController
+from flexjoint.controllers.gains import GainCheck, check_gains
+from flexjoint.controllers.native_step import NativeStep, native_reason
+from flexjoint.controllers.stages import MotionStage, TorqueStage
+from flexjoint.controllers.state import ControllerState
+from flexjoint.controllers.tuning.sampled import reference_configurations
+from flexjoint.estimation.base import Estimator
+from flexjoint.exceptions import ControllerError, EstimatorError, GainError
+from flexjoint.plant.measurement import Measurement
 
 DERIVATIVES: tuple[str, ...] = ("model", "difference", "model-backward")
 #: The estimated signals a controller with an estimator logs, as ``est_<name>``.

@@ -12,12 +12,18 @@ The readings of :mod:`flexjoint.sensors` go in, estimates of the A1 signals
 
 from __future__ import annotations
 
-from .base import Estimator, EstimatorState
-from .binding import bind
-from .kalman import KalmanEstimator
-from .linear import LinearBlocks, force_blocks, joint_blocks
-from .savgol import SavitzkyGolayEstimator, savgol_weights
-from .settings import ESTIMATORS, KalmanFilter, SavitzkyGolay, sensor_delay, settings_for
+from flexjoint.estimation.base import Estimator, EstimatorState
+from flexjoint.estimation.binding import bind
+from flexjoint.estimation.kalman import KalmanEstimator
+from flexjoint.estimation.linear import LinearBlocks, force_blocks, joint_blocks
+from flexjoint.estimation.savgol import SavitzkyGolayEstimator, savgol_weights
+from flexjoint.estimation.settings import (
+    ESTIMATORS,
+    KalmanFilter,
+    SavitzkyGolay,
+    sensor_delay,
+    settings_for,
+)
 
 __all__ = [
     "ESTIMATORS",

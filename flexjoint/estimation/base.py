@@ -18,10 +18,10 @@ from typing import Any
 
 import numpy as np
 
-from ..exceptions import EstimatorError
-from ..measurement import Measurement
-from ..sensors import Sensors
-from .settings import READ, Settings, sensor_delay
+from flexjoint.estimation.settings import READ, Settings, sensor_delay
+from flexjoint.exceptions import EstimatorError
+from flexjoint.plant.measurement import Measurement
+from flexjoint.sensors import Sensors
 
 
 def _read_only(value: np.ndarray) -> np.ndarray:

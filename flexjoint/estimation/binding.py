@@ -4,14 +4,14 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from ..exceptions import EstimatorError
-from .base import Estimator
-from .kalman import KalmanEstimator
-from .savgol import SavitzkyGolayEstimator
-from .settings import ESTIMATORS, KalmanFilter, SavitzkyGolay
+from flexjoint.estimation.base import Estimator
+from flexjoint.estimation.kalman import KalmanEstimator
+from flexjoint.estimation.savgol import SavitzkyGolayEstimator
+from flexjoint.estimation.settings import ESTIMATORS, KalmanFilter, SavitzkyGolay
+from flexjoint.exceptions import EstimatorError
 
 if TYPE_CHECKING:
-    from ..reduced import ConstrainedRobot
+    from flexjoint.system.constrained_robot import ConstrainedRobot
 
 
 def bind(settings: Any, system: ConstrainedRobot, period: float) -> Estimator | None:

@@ -5,7 +5,7 @@ Per flexible joint the state is ``(q_l, q_l', tau_s, tau_s')`` (so also the roto
 the model's multiplier (:mod:`.linear`). One period of the prediction integrates
 the controller's model under the torque ``u`` sent (one Runge-Kutta step):
 ``q_l''`` from the KKT system of (1), (8) at the estimate, which is (15)'s
-(:func:`~flexjoint.projected.model_dynamics`, Remark 2), and ``tau_s''`` from the
+(:func:`~flexjoint.system.projected.model_dynamics`, Remark 2), and ``tau_s''`` from the
 rotor equation (16). The update adds each joint's steady-state gain (of its linear
 block, where ``q_l''`` is an input) times the innovation of the encoder and the
 torque sensor, and the rows' gain times that of the force sensor. The estimated
@@ -29,16 +29,16 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..exceptions import EstimatorError
-from ..measurement import Measurement
-from ..projected import model_dynamics
-from ..sensors import lanes
-from .base import Estimator, EstimatorState
-from .linear import force_blocks, joint_blocks
-from .settings import KalmanFilter
+from flexjoint.estimation.base import Estimator, EstimatorState
+from flexjoint.estimation.linear import force_blocks, joint_blocks
+from flexjoint.estimation.settings import KalmanFilter
+from flexjoint.exceptions import EstimatorError
+from flexjoint.plant.measurement import Measurement
+from flexjoint.sensors import lanes
+from flexjoint.system.projected import model_dynamics
 
 if TYPE_CHECKING:
-    from ..reduced import ConstrainedRobot
+    from flexjoint.system.constrained_robot import ConstrainedRobot
 
 
 def _variances(settings: KalmanFilter, n: int, kappa: int, period: float) -> dict[str, np.ndarray]:

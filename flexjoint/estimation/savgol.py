@@ -21,9 +21,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..measurement import Measurement
-from .base import Estimator, EstimatorState
-from .settings import SavitzkyGolay
+from flexjoint.estimation.base import Estimator, EstimatorState
+from flexjoint.estimation.settings import SavitzkyGolay
+from flexjoint.plant.measurement import Measurement
 
 
 def savgol_weights(window: int, order: int, at: float) -> tuple[np.ndarray, np.ndarray]:

@@ -15,8 +15,8 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from ..exceptions import EstimatorError
-from ..sensors import Sensors
+from flexjoint.exceptions import EstimatorError
+from flexjoint.sensors import Sensors
 
 #: Names of :func:`settings_for` (and of ``two_stage(..., estimator=...)``).
 ESTIMATORS: tuple[str, ...] = ("none", "kalman", "savgol")

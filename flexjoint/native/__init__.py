@@ -1,14 +1,14 @@
 """The optional compiled kernels: the plant, its integrator and the controller steps in C++.
 
 ``pip install`` builds the extension module ``flexjoint._native_kernels`` against
-Pinocchio's C++ headers (one translation unit, ``flexjoint/_native/kernels.cpp``, with the
-plant, the controller step and the whole-run loop; sources in ``flexjoint/_native/``). They
+Pinocchio's C++ headers (one translation unit, ``cpp/bindings/kernels.cpp``, with the
+plant, the controller step and the whole-run loop; sources in ``cpp/``). They
 rebuild the link model from a :class:`SystemDescription` (:func:`system_description`), so
 they use no Pinocchio library at run time. Each kernel mirrors a Python implementation,
 which stays the reference: the tests pin the two together on the same inputs (about 1e-12).
 
-The package has three layers, none of which imports :mod:`flexjoint.reduced` or
-:mod:`flexjoint.sigma` at run time: :mod:`.loader` (which modules import, the
+The package has three layers, none of which imports :mod:`flexjoint.system.constrained_robot` or
+:mod:`flexjoint.system.sigma` at run time: :mod:`.loader` (which modules import, the
 backend choice), :mod:`.codes` (the kernels' enums, read by name) and
 :mod:`.description` (the named arrays of a constrained robot).
 """
@@ -18,11 +18,11 @@ from __future__ import annotations
 import warnings
 from typing import TYPE_CHECKING, Any
 
-from ..exceptions import NativeUnavailableError
-from .aligned import aligned
-from .codes import JOINT_KINDS
-from .description import SystemDescription, system_description, unsupported_reason
-from .loader import (
+from flexjoint.exceptions import NativeUnavailableError
+from flexjoint.native.aligned import aligned
+from flexjoint.native.codes import JOINT_KINDS
+from flexjoint.native.description import SystemDescription, system_description, unsupported_reason
+from flexjoint.native.loader import (
     BACKENDS,
     available,
     control_module,
@@ -33,7 +33,7 @@ from .loader import (
 )
 
 if TYPE_CHECKING:
-    from ..reduced import ConstrainedRobot
+    from flexjoint.system.constrained_robot import ConstrainedRobot
 
 
 def native_system(system: ConstrainedRobot, *, align: bool = False) -> Any:
@@ -58,7 +58,7 @@ def native_system(system: ConstrainedRobot, *, align: bool = False) -> Any:
 def plant_rigid_args(robot: Any) -> tuple[list[int]]:
     """The native plant's last constructor argument: the flexible joints' indices (n_f,).
 
-    ``robot`` is a :class:`~flexjoint.robot.FlexibleJointRobot`; a rigid joint is
+    ``robot`` is a :class:`~flexjoint.model.robot.FlexibleJointRobot`; a rigid joint is
     one not listed (docs/rigid_joints.md).
     """
     return ([int(i) for i in robot.flexible_index],)

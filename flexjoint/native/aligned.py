@@ -10,7 +10,7 @@ turned frame (``R^T`` on the left). Joint coordinates, world placements of bodie
 frames, hence ``D``, ``C q'``, ``G``, ``Psi``, ``J_c`` and ``lambda`` are those of the
 original system to rounding (tests/test_native_aligned.py).
 
-The compiled plant uses it (:class:`~flexjoint.plant.Plant` outputs only such quantities);
+The compiled plant uses it (:class:`~flexjoint.plant.plant.Plant` outputs only such quantities);
 the controller kernels keep the original frames, whose inertial parameters their
 regressors (``Y``, ``P_hat``) are written in.
 """
@@ -22,8 +22,8 @@ import dataclasses
 import numpy as np
 import pinocchio as pin
 
-from .codes import code
-from .description import SystemDescription
+from flexjoint.native.codes import code
+from flexjoint.native.description import SystemDescription
 
 #: Each unaligned kind -> the z-axis kind that replaces it.
 _ALIGNED = {"RU": "RZ", "PU": "PZ"}

@@ -12,8 +12,8 @@ from __future__ import annotations
 import functools
 from typing import Any
 
-from ..exceptions import NativeUnavailableError
-from .loader import require_control_module, require_plant_module
+from flexjoint.exceptions import NativeUnavailableError
+from flexjoint.native.loader import require_control_module, require_plant_module
 
 #: Pinocchio joint shortnames the kernels rebuild -> their ``JointKind`` member names.
 JOINT_KINDS: dict[str, str] = {

@@ -1,4 +1,4 @@
-"""The seam between a :class:`~flexjoint.reduced.ConstrainedRobot` and the kernels.
+"""The seam between a :class:`~flexjoint.system.constrained_robot.ConstrainedRobot` and the kernels.
 
 :func:`system_description` turns a constrained robot into a
 :class:`SystemDescription`: named arrays of its link model (the robot of (1)),
@@ -7,9 +7,9 @@ their Pinocchio model from it (``SystemDescription`` in system.hpp has the same
 fields), so they use no Pinocchio library at run time.
 
 The kernels cover revolute and prismatic joints and the built-in constraints
-(:class:`~flexjoint.constraints.Sphere`, :class:`~flexjoint.constraints.Plane`,
-:class:`~flexjoint.constraints.Line`); :func:`unsupported_reason` says why anything
-else (a :class:`~flexjoint.constraints.UserConstraint`, say) runs in Python.
+(:class:`~flexjoint.system.Sphere`, :class:`~flexjoint.system.Plane`,
+:class:`~flexjoint.system.Line`); :func:`unsupported_reason` says why anything
+else (a :class:`~flexjoint.system.UserConstraint`, say) runs in Python.
 """
 
 from __future__ import annotations
@@ -21,12 +21,12 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..exceptions import FlexJointError, NativeUnavailableError
-from .codes import JOINT_KINDS, UNALIGNED, code
-from .loader import unavailable_reason
+from flexjoint.exceptions import FlexJointError, NativeUnavailableError
+from flexjoint.native.codes import JOINT_KINDS, UNALIGNED, code
+from flexjoint.native.loader import unavailable_reason
 
 if TYPE_CHECKING:
-    from ..reduced import ConstrainedRobot
+    from flexjoint.system.constrained_robot import ConstrainedRobot
 
 
 def _ints(value: Any) -> tuple[int, ...]:

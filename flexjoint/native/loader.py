@@ -1,7 +1,8 @@
 """The low-level loader of the compiled kernels: which modules import, and the backend choice.
 
 This module imports nothing of flexjoint but its exceptions, so any module
-(:mod:`flexjoint.reduced`, :mod:`flexjoint.sigma`, the plant, the controllers)
+(:mod:`flexjoint.system.constrained_robot`, :mod:`flexjoint.system.sigma`, the plant, the
+controllers)
 may use it without an import circle.
 """
 
@@ -10,9 +11,9 @@ from __future__ import annotations
 import importlib
 from types import ModuleType
 
-from ..exceptions import FlexJointError, NativeUnavailableError
+from flexjoint.exceptions import FlexJointError, NativeUnavailableError
 
-#: Values of the ``backend`` options of :class:`~flexjoint.plant.Plant` and the controllers.
+#: Values of the ``backend`` options of :class:`~flexjoint.plant.plant.Plant` and the controllers.
 BACKENDS: tuple[str, ...] = ("auto", "native", "python")
 
 _modules: dict[str, ModuleType | None] = {}

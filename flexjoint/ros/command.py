@@ -16,11 +16,11 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Any
 
-from ..exceptions import RosError
-from ..scenarios.run_options import add_run_arguments
-from .description import RunDescription, defaults
-from .environment import DOMAIN_MAX, check_domain, configure, require_rclpy
-from .sim_checks import check_settings
+from flexjoint.exceptions import RosError
+from flexjoint.ros.description import RunDescription, defaults
+from flexjoint.ros.environment import DOMAIN_MAX, check_domain, configure, require_rclpy
+from flexjoint.ros.sim_checks import check_settings
+from flexjoint.scenarios.run_options import add_run_arguments
 
 #: Output options checked before the commands run (``flexjoint.cli.OUTPUTS``).
 OUTPUTS: dict[str, tuple[tuple[str, bool], ...]] = {
@@ -171,7 +171,7 @@ def run_sim(args: argparse.Namespace) -> int:
         real_time_factor=args.real_time_factor,
     )
     with _ros(rclpy, args):
-        from .sim_node import SimNode
+        from flexjoint.ros.sim_node import SimNode
 
         node = SimNode(
             built,
@@ -218,7 +218,7 @@ def run_control(args: argparse.Namespace) -> int:
     if idle is not None and not (idle > 0 and math.isfinite(idle)):
         raise RosError(f"--idle-timeout must be finite and > 0 [s], got {idle!r}")
     with _ros(rclpy, args):
-        from .control_node import ControlNode
+        from flexjoint.ros.control_node import ControlNode
 
         node = ControlNode(description.parameters(), report_every=args.report_every)
         description = description.with_parameters(node.parameter_values)

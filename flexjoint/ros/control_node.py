@@ -3,7 +3,7 @@
 The node reads one tick's ``joint_states`` (``q``, ``q'``, ``tau_s`` as effort),
 ``flexjoint/a1`` (``t``, ``tau_s'``, ``lambda``, ``lambda'``) and, for a
 controller fed rotor angles, ``rotor_states``; it pairs them by their time
-stamp, runs one controller step on that :class:`~flexjoint.measurement.Measurement`
+stamp, runs one controller step on that :class:`~flexjoint.plant.measurement.Measurement`
 (nothing else: the A1 signals) and publishes the torque on
 ``effort_controller/commands``. Each stamp is stepped once. The step time is
 measured and reported (a log line every ``report_every`` seconds, and
@@ -21,9 +21,9 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
 
-from ..controllers.base import Controller
-from ..exceptions import FlexJointError
-from . import messages as m
+from flexjoint.controllers.base import Controller
+from flexjoint.exceptions import FlexJointError
+from flexjoint.ros import messages as m
 
 
 class ControlNode(Node):

@@ -18,10 +18,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..exceptions import RosError
-from ..files import write_text
-from ..scenarios.base import Built
-from ..scenarios.run_options import (
+from flexjoint.exceptions import RosError
+from flexjoint.files import write_text
+from flexjoint.scenarios.base import Built
+from flexjoint.scenarios.run_options import (
     RUN_OPTIONS,
     add_run_arguments,
     built_from_args,

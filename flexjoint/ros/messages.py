@@ -34,8 +34,8 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
-from ..exceptions import RosError
-from ..measurement import Measurement, RotorMeasurement
+from flexjoint.exceptions import RosError
+from flexjoint.plant.measurement import Measurement, RotorMeasurement
 
 JOINT_STATES = "joint_states"
 ROTOR_STATES = "rotor_states"

@@ -7,8 +7,8 @@ from __future__ import annotations
 
 import math
 
-from ..exceptions import RosError
-from ..scenarios.base import Built
+from flexjoint.exceptions import RosError
+from flexjoint.scenarios.base import Built
 
 #: The simulator's modes (docs/ros.md).
 MODES = ("lockstep", "realtime")

@@ -5,7 +5,7 @@ Two modes:
 * **lockstep**: the node publishes tick ``i`` and waits; each command received
   is applied for one control period, then tick ``i + 1`` is published. Nothing
   depends on wall time, so a run is deterministic: it equals
-  :func:`~flexjoint.simulation.simulate` of the same plant and controller.
+  :func:`~flexjoint.loop.simulation.simulate` of the same plant and controller.
   Without commands the simulation holds (a warning after ``hold_timeout``).
 * **realtime**: a wall-clock timer advances the plant one period per period,
   the last accepted command held (zero-order hold); a warning when the
@@ -25,14 +25,14 @@ import numpy as np
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray, String
 
-from ..exceptions import RosError
-from ..plant import Plant
-from ..runlog import RunLog
-from ..scenarios.base import Built
-from ..sources import urdf_text
-from . import messages as m
-from .sim_checks import check_settings
-from .tick_log import TickLog
+from flexjoint.exceptions import RosError
+from flexjoint.loop.runlog import RunLog
+from flexjoint.model.sources import urdf_text
+from flexjoint.plant.plant import Plant
+from flexjoint.ros import messages as m
+from flexjoint.ros.sim_checks import check_settings
+from flexjoint.ros.tick_log import TickLog
+from flexjoint.scenarios.base import Built
 
 #: Wall time [s] between a controller's topics matching and tick 0 (its other topics match too).
 START_GRACE = 0.25

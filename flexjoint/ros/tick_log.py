@@ -1,4 +1,4 @@
-"""What ``ros-sim`` keeps of its ticks: a :class:`~flexjoint.runlog.RunLog` of the plant's side.
+"""What ``ros-sim`` keeps of its ticks: a :class:`~flexjoint.loop.RunLog` of the plant's side.
 
 The simulator knows the truth and the commands it applied, not the controller's
 desired values: ``q_des``, ``lam_des`` and ``tau_sd`` are NaN in its log.
@@ -10,9 +10,9 @@ from typing import Any
 
 import numpy as np
 
-from ..measurement import Measurement
-from ..plant import Plant
-from ..runlog import RunLog
+from flexjoint.loop.runlog import RunLog
+from flexjoint.plant.measurement import Measurement
+from flexjoint.plant.plant import Plant
 
 
 class TickLog:
@@ -62,7 +62,7 @@ class TickLog:
         """Row ``i``: the state ``x``, its measurement and ``Psi``.
 
         With rigid joints the row's ``tau_s`` are the joint torques (n,) of the state
-        and the row's command (as :func:`~flexjoint.simulation.simulate` logs them), set
+        and the row's command (as :func:`~flexjoint.loop.simulation.simulate` logs them), set
         by :meth:`command`.
         """
         self._room(i)

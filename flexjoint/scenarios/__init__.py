@@ -17,9 +17,9 @@ from __future__ import annotations
 
 from typing import Any
 
-from ..exceptions import ScenarioError
-from .base import Built, Scenario
-from .constants import (
+from flexjoint.exceptions import ScenarioError
+from flexjoint.scenarios.base import Built, Scenario
+from flexjoint.scenarios.constants import (
     ARM_GAINS,
     IRIS_ADAPTATION_GAIN,
     IRIS_GAINS,
@@ -35,11 +35,11 @@ from .constants import (
     PANDA_FORCE,
     PANDA_Q_START,
 )
-from .iris import build_iris, iris_reference, iris_system, iris_trajectory
-from .panda import build_panda, panda_circle_reference, panda_robot, panda_table
-from .sensing import iris_sensors, panda_sensors
-from .table import frame_position, table_under
-from .ur5 import build_ur5_rigid_wrist
+from flexjoint.scenarios.iris import build_iris, iris_reference, iris_system, iris_trajectory
+from flexjoint.scenarios.panda import build_panda, panda_circle_reference, panda_robot, panda_table
+from flexjoint.scenarios.sensing import iris_sensors, panda_sensors
+from flexjoint.scenarios.table import frame_position, table_under
+from flexjoint.scenarios.ur5 import build_ur5_rigid_wrist
 
 #: The builder keywords each kind of scenario uses (:attr:`Scenario.options`).
 _TWO_STAGE = ("derivatives", "order", "backend", "model_error", "gains")

@@ -18,11 +18,12 @@ from typing import Any
 
 import numpy as np
 
-from ..controllers.design import design_gains
-from ..controllers.design_period import no_gains_at
-from ..controllers.recipe import two_stage
-from ..controllers.reference import ConstrainedReference
-from ..exceptions import (
+from flexjoint.controllers.recipe import two_stage
+from flexjoint.controllers.reference import ConstrainedReference
+from flexjoint.controllers.trajectories import Polynomial
+from flexjoint.controllers.tuning.design import design_gains
+from flexjoint.controllers.tuning.period import no_gains_at
+from flexjoint.exceptions import (
     ControllerError,
     NoGainsError,
     RobotModelError,
@@ -30,19 +31,24 @@ from ..exceptions import (
     TorqueLimitError,
     UnknownNameError,
 )
-from ..loading import load_example_robot, load_urdf
-from ..plant import Plant
-from ..reduced import ConstrainedRobot
-from ..robot import FlexibleJointRobot
-from ..saturation import check_start_limits
-from ..simulation import check_run_size
-from ..trajectories import Polynomial
-from .arm_cache import cached_arm, cached_start, keep_start, source_key, start_key
-from .arm_rigid import rigid_joints, with_rigid
-from .arm_start import SPHERE_RADIUS, starts, surface_normal, surface_record
-from .arm_tool import ToolChoice, pick_tool
-from .base import Built
-from .link_geometry import run_clearance
+from flexjoint.loop.simulation import check_run_size
+from flexjoint.model.loading import load_example_robot, load_urdf
+from flexjoint.model.robot import FlexibleJointRobot
+from flexjoint.model.saturation import check_start_limits
+from flexjoint.plant.plant import Plant
+from flexjoint.scenarios.arm_cache import (
+    cached_arm,
+    cached_start,
+    keep_start,
+    source_key,
+    start_key,
+)
+from flexjoint.scenarios.arm_rigid import rigid_joints, with_rigid
+from flexjoint.scenarios.arm_start import SPHERE_RADIUS, starts, surface_normal, surface_record
+from flexjoint.scenarios.arm_tool import ToolChoice, pick_tool
+from flexjoint.scenarios.base import Built
+from flexjoint.scenarios.link_geometry import run_clearance
+from flexjoint.system.constrained_robot import ConstrainedRobot
 
 #: The surfaces a tool can press on.
 SURFACES: tuple[str, ...] = ("plane", "sphere")
@@ -70,11 +76,11 @@ def load_arm(
     A given robot is copied (its own model copy), so a tool frame the scenario adds
     (:func:`~.arm_tool.pick_tool`) never changes the caller's robot.
 
-    Drives: ``drives`` (a drive table path, or as for :func:`~flexjoint.loading.load_urdf`),
+    Drives: ``drives`` (a drive table path, or as for :func:`~flexjoint.model.loading.load_urdf`),
     else a URDF's sidecar ``<stem>.drives.toml`` if there is one, else the generic drives
-    scaled to the arm for ``period`` (:mod:`flexjoint.generic_drives`; the run log's
+    scaled to the arm for ``period`` (:mod:`flexjoint.model.generic_drives`; the run log's
     metadata ``drives`` says which). ``repair_inertia`` and ``package_dirs`` are those of
-    :func:`~flexjoint.loading.load_urdf`.
+    :func:`~flexjoint.model.loading.load_urdf`.
 
     Raises
     ------
@@ -82,7 +88,7 @@ def load_arm(
         Not a robot, a known name or an existing ``.urdf`` file (the message says which
         names exist); or the robot has no moving joint.
     """
-    from ..mesh_paths import check_package_dirs
+    from flexjoint.model.mesh_paths import check_package_dirs
 
     dirs = check_package_dirs(package_dirs)
     if isinstance(robot, FlexibleJointRobot):
@@ -111,7 +117,7 @@ def load_arm(
             raise
         raise RobotModelError(
             f"robot {text!r} is neither a .urdf file nor an example-robot-data name ({exc}); "
-            "flexjoint.example_robots.SERIAL_ARMS lists the serial arms"
+            "flexjoint.model.example_robots.SERIAL_ARMS lists the serial arms"
         ) from None
 
 
@@ -199,7 +205,7 @@ def arm_scenario(
     NoGainsError
         No start has designed gains: the joint, the loop and the physical cause named, and
         a shorter period at which gains exist if one of two tried has
-        (:func:`~flexjoint.controllers.design_period.no_gains_at`). A start whose
+        (:func:`~flexjoint.controllers.tuning.period.no_gains_at`). A start whose
         failure has a physical cause (a spring mode above the Nyquist rate, ...) ends the
         search: the other starts share the arm's physics.
 

@@ -2,13 +2,13 @@
 
 Building :func:`~.any_arm.arm_scenario` twice for the same arm (a sweep's next run, a
 benchmark's repeat) used to load the URDF and try the starts again; the gain design is
-kept by :mod:`flexjoint.controllers.design_cache`. Here, in memory:
+kept by :mod:`flexjoint.controllers.tuning.cache`. Here, in memory:
 
 * the loaded robot per source: an example-robot-data name, or a URDF path with the
   SHA-256 of its text and of its drive sidecar (edit either and it is loaded again).
   Each build gets its own copy (its own ``pin.Model``), as for a robot given.
 * the chosen start per robot (the hash of its model and drives,
-  :func:`~flexjoint.controllers.design_cache.robot_fingerprint`), tool, surface,
+  :func:`~flexjoint.controllers.tuning.cache.robot_fingerprint`), tool, surface,
   duration, given start, gains, period, margin and derivatives: the start, its surface,
   the free joints' motion and the starts rejected on the way. The system is rebuilt on
   the new copy of the robot.
@@ -22,8 +22,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from ..controllers.design_cache import feed, robot_fingerprint
-from ..robot import FlexibleJointRobot
+from flexjoint.controllers.tuning.cache import feed, robot_fingerprint
+from flexjoint.model.robot import FlexibleJointRobot
 
 #: Entries kept in each cache (least recently used dropped first).
 ENTRIES = 64

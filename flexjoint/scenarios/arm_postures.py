@@ -13,8 +13,8 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from ..robot import FlexibleJointRobot
-from .link_geometry import link_centre
+from flexjoint.model.robot import FlexibleJointRobot
+from flexjoint.scenarios.link_geometry import link_centre
 
 #: Bent postures tried after the neutral one: (name, amplitude [rad], sign of joint i is
 #: ``(-1)**(i // period)``) applied from the middle of each joint's range.

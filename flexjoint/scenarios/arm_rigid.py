@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from ..exceptions import UnknownNameError
-from ..robot import FlexibleJointRobot
+from flexjoint.exceptions import UnknownNameError
+from flexjoint.model.robot import FlexibleJointRobot
 
 
 def rigid_joints(robot: FlexibleJointRobot, rigid: str | Sequence[str]) -> tuple[str, ...]:

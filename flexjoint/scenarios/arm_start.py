@@ -17,14 +17,11 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from ..constraints import Plane, Sphere
-from ..constraints.base import Constraint
-from ..controllers.reference import ConstrainedReference
-from ..exceptions import ConstraintError, RobotModelError, ScenarioError, TrajectoryError
-from ..reduced import ConstrainedRobot
-from ..robot import FlexibleJointRobot
-from ..trajectories import Polynomial
-from .arm_postures import (
+from flexjoint.controllers.reference import ConstrainedReference
+from flexjoint.controllers.trajectories import Polynomial
+from flexjoint.exceptions import ConstraintError, RobotModelError, ScenarioError, TrajectoryError
+from flexjoint.model.robot import FlexibleJointRobot
+from flexjoint.scenarios.arm_postures import (
     POSTURES,
     SAMPLED,
     joint_limits,
@@ -32,8 +29,11 @@ from .arm_postures import (
     postures,
     sampled_postures,
 )
-from .link_geometry import TOUCHING, table_clearance
-from .table import frame_position
+from flexjoint.scenarios.link_geometry import TOUCHING, table_clearance
+from flexjoint.scenarios.table import frame_position
+from flexjoint.system.constrained_robot import ConstrainedRobot
+from flexjoint.system.constraints import Constraint
+from flexjoint.system.shapes import Plane, Sphere
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 

@@ -12,9 +12,9 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from ..exceptions import RobotModelError, UnknownNameError
-from ..robot import FlexibleJointRobot
-from .link_geometry import flange
+from flexjoint.exceptions import RobotModelError, UnknownNameError
+from flexjoint.model.robot import FlexibleJointRobot
+from flexjoint.scenarios.link_geometry import flange
 
 #: Frame-name parts that mark a tool point, most telling first (case-insensitive).
 TOOL_WORDS: tuple[str, ...] = ("tcp", "tool", "end_effector", "eef", "grasp", "contact", "tip")

@@ -9,13 +9,13 @@ from typing import Any
 
 import numpy as np
 
-from ..controllers.base import Controller
-from ..estimation.settings import settings_for
-from ..exceptions import ScenarioError
-from ..plant import Plant
-from ..runlog import RunLog
-from ..sensors import Sensors
-from ..simulation import simulate
+from flexjoint.controllers.base import Controller
+from flexjoint.estimation.settings import settings_for
+from flexjoint.exceptions import ScenarioError
+from flexjoint.loop.runlog import RunLog
+from flexjoint.loop.simulation import simulate
+from flexjoint.plant.plant import Plant
+from flexjoint.sensors import Sensors
 
 #: ``builder(**options) -> (plant, controller, x0, metadata)``.
 Builder = Callable[..., tuple[Plant, Controller, np.ndarray, dict[str, Any]]]
@@ -49,7 +49,7 @@ class Built:
     sensors: Sensors | None = None
 
     def simulate(self, **options: Any) -> RunLog:
-        """Run it: :func:`~flexjoint.simulation.simulate` of plant, controller, x0, duration.
+        """Run it: :func:`~flexjoint.loop.simulation.simulate` of plant, controller, x0, duration.
 
         The log records :attr:`metadata`; ``options`` go to ``simulate``
         (``integrator``, ``max_step``, ``progress``, ``on_tick``, ...; ``sensors``

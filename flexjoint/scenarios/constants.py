@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from ..drives import JointDrive
+from flexjoint.model.drives import JointDrive
 
 # ------------------------------------------------------------------ IRIS (Section 4)
 IRIS_L1 = 0.0235 / 0.1288  # a3 / a5 [m] (docs/iris.md)
@@ -55,7 +55,7 @@ IRIS_WRONG: dict[str, Any] = {
 # ------------------------------------------------------------------------ the arms
 #: Gains of the arms (Panda, the benchmark arms and chains): ``"auto"``, i.e. designed
 #: for each arm, its reference and the control period by
-#: :func:`~flexjoint.controllers.design.design_gains` (docs/gain_design.md).
+#: :func:`~flexjoint.controllers.tuning.design.design_gains` (docs/gain_design.md).
 ARM_GAINS: str = "auto"
 #: The one fixed set the arms used before the gain design (notebook 02's). K_lD T / D is
 #: about 9 on UR10's wrist_3 at 1 kHz (it diverges in 0.1 s), and K_tD = 0.02 with the

@@ -11,19 +11,16 @@ from typing import Any
 
 import numpy as np
 
-from ..constraints import Sphere
-from ..controllers.base import Controller
-from ..controllers.recipe import Adaptation, Robust, rigid_baseline, two_stage
-from ..controllers.reference import ConstrainedReference
-from ..controllers.torque import default_rho
-from ..exceptions import ScenarioError
-from ..loading import load_iris
-from ..plant import Plant
-from ..reduced import ConstrainedRobot
-from ..regressors import torque_parameters
-from ..robot import FlexibleJointRobot
-from ..trajectories import Polynomial
-from .constants import (
+from flexjoint.controllers.base import Controller
+from flexjoint.controllers.recipe import Adaptation, Robust, rigid_baseline, two_stage
+from flexjoint.controllers.reference import ConstrainedReference
+from flexjoint.controllers.torque import default_rho
+from flexjoint.controllers.trajectories import Polynomial
+from flexjoint.exceptions import ScenarioError
+from flexjoint.model.loading import load_iris
+from flexjoint.model.robot import FlexibleJointRobot
+from flexjoint.plant.plant import Plant
+from flexjoint.scenarios.constants import (
     IRIS_ADAPTATION_GAIN,
     IRIS_FORCE,
     IRIS_GAINS,
@@ -34,7 +31,10 @@ from .constants import (
     IRIS_RADIUS,
     IRIS_WRONG,
 )
-from .model_error import ModelError
+from flexjoint.scenarios.model_error import ModelError
+from flexjoint.system.constrained_robot import ConstrainedRobot
+from flexjoint.system.regressors import torque_parameters
+from flexjoint.system.shapes import Sphere
 
 #: The IRIS scenario kinds (``iris-<kind>``) that :func:`build_iris` builds.
 IRIS_KINDS: tuple[str, ...] = (
@@ -65,7 +65,7 @@ ROBUST_BOUNDS: dict[str, str] = {
 def iris_system(robot: FlexibleJointRobot | None = None) -> ConstrainedRobot:
     """IRIS on its circle (docs/iris.md): a sphere of radius r about joint 1 on frame ``tool``.
 
-    ``robot`` defaults to a fresh :func:`~flexjoint.loading.load_iris`; pass a
+    ``robot`` defaults to a fresh :func:`~flexjoint.model.loading.load_iris`; pass a
     separate one (e.g. ``robot.scaled(**IRIS_WRONG)``) for a controller's model.
     """
     robot = load_iris() if robot is None else robot

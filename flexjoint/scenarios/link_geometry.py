@@ -5,7 +5,7 @@ start, its top the constraint's plane, down to the floor ``z = 0``). Every link 
 tool's own (the geometry on the tool frame's joint) must stay clear of it at the start
 and along the run: :func:`table_clearance` computes the smallest distance with
 Pinocchio's geometry model and coal (the robot's collision geometry, else its visual
-geometry; :func:`flexjoint.sources.build_visual_model`). :func:`flange` finds the end of
+geometry; :func:`flexjoint.model.sources.build_visual_model`). :func:`flange` finds the end of
 the last link's geometry along its joint's axis, where an automatic tool frame goes.
 """
 
@@ -18,9 +18,9 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-from ..constraints import Plane
-from ..exceptions import FlexJointError
-from ..robot import FlexibleJointRobot
+from flexjoint.exceptions import FlexJointError
+from flexjoint.model.robot import FlexibleJointRobot
+from flexjoint.system.shapes import Plane
 
 #: Half-width [m] of the table box around the tool's start (a square), and its thickness.
 TABLE_HALF_WIDTH = 0.1
@@ -31,7 +31,7 @@ TOUCHING = 1e-3
 
 @lru_cache(maxsize=64)
 def _geometry(source: Any) -> pin.GeometryModel | None:
-    from ..sources import build_visual_model
+    from flexjoint.model.sources import build_visual_model
 
     for kind in ("collision", "visual"):
         try:

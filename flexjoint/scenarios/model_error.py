@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from ..exceptions import ScenarioError
+from flexjoint.exceptions import ScenarioError
 
 #: The groups a :class:`ModelError` scales besides the links (``robot.scaled`` keywords).
 DRIVE_GROUPS: tuple[str, ...] = ("inertia", "damping", "stiffness")

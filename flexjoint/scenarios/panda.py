@@ -7,15 +7,13 @@ from typing import Any
 
 import numpy as np
 
-from ..controllers.base import Controller
-from ..controllers.recipe import Adaptation, Robust, two_stage
-from ..drives import Drives
-from ..loading import load_example_robot
-from ..plant import Plant
-from ..reduced import ConstrainedRobot
-from ..robot import FlexibleJointRobot
-from ..taskspace import CirclePath, TaskSpaceReference, task_space_reference
-from .constants import (
+from flexjoint.controllers.base import Controller
+from flexjoint.controllers.recipe import Adaptation, Robust, two_stage
+from flexjoint.model.drives import Drives
+from flexjoint.model.loading import load_example_robot
+from flexjoint.model.robot import FlexibleJointRobot
+from flexjoint.plant.plant import Plant
+from flexjoint.scenarios.constants import (
     ARM_GAINS,
     PANDA_ADAPTATION_GAIN,
     PANDA_CIRCLE_PERIOD,
@@ -25,8 +23,10 @@ from .constants import (
     PANDA_Q_START,
     arm_wrong,
 )
-from .model_error import ModelError
-from .table import table_under
+from flexjoint.scenarios.model_error import ModelError
+from flexjoint.scenarios.table import table_under
+from flexjoint.system.constrained_robot import ConstrainedRobot
+from flexjoint.taskspace import CirclePath, TaskSpaceReference, task_space_reference
 
 #: The constrained frame: the tool centre point between the (locked) fingers.
 PANDA_TOOL = "panda_hand_tcp"

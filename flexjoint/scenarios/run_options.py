@@ -12,9 +12,9 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ..integrators import INTEGRATORS
-from .arm_options import add_arm_arguments, arm_from_args
-from .base import Built
+from flexjoint.plant.integrators import INTEGRATORS
+from flexjoint.scenarios.arm_options import add_arm_arguments, arm_from_args
+from flexjoint.scenarios.base import Built
 
 
 def add_run_arguments(parser: argparse.ArgumentParser, *, required: bool = True) -> None:
@@ -93,7 +93,7 @@ def built_from_args(args: argparse.Namespace) -> Built:
     """
     if args.robot is not None or args.drives is not None or args.repair_inertia:
         return arm_from_args(args)  # the arm options without --robot: its error
-    from . import build
+    from flexjoint.scenarios import build
 
     options: dict[str, Any] = {}
     if args.derivatives is not None:

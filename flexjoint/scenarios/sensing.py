@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from ..sensors import Sensors, realistic, sidecar_gear_ratios
-from ..sensors.presets import FORCE_NOISE, PANDA_GEAR_RATIO
-from ..sources import data_path
-from .constants import IRIS_RADIUS
+from flexjoint.model.sources import data_path
+from flexjoint.scenarios.constants import IRIS_RADIUS
+from flexjoint.sensors import Sensors, realistic, sidecar_gear_ratios
+from flexjoint.sensors.presets import FORCE_NOISE, PANDA_GEAR_RATIO
 
 
 def iris_sensors(seed: int = 0) -> Sensors:

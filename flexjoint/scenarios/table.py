@@ -7,9 +7,9 @@ from collections.abc import Sequence
 import numpy as np
 import pinocchio as pin
 
-from ..constraints import Plane
-from ..exceptions import RobotModelError
-from ..robot import FlexibleJointRobot
+from flexjoint.exceptions import RobotModelError
+from flexjoint.model.robot import FlexibleJointRobot
+from flexjoint.system.shapes import Plane
 
 
 def frame_position(robot: FlexibleJointRobot, frame: str | int, q: np.ndarray) -> np.ndarray:
@@ -40,7 +40,7 @@ def table_under(
     q: np.ndarray,
     normal: Sequence[float] = (0.0, 0.0, 1.0),
 ) -> tuple[Plane, np.ndarray]:
-    """A table (a :class:`~flexjoint.constraints.Plane` on ``frame``) through the frame at ``q``.
+    """A table (a :class:`~flexjoint.system.Plane` on ``frame``) through the frame at ``q``.
 
     Parameters
     ----------

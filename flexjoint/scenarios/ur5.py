@@ -1,9 +1,9 @@
 """UR5 with a rigid wrist on a table: the tool presses 10 N while tracing a 5 cm circle.
 
 The shoulder and elbow joints are flexible (the default drives of
-:func:`~flexjoint.robot.default_drive`); ``wrist_1..3`` are rigid, their rotors
+:func:`~flexjoint.model.robot.default_drive`); ``wrist_1..3`` are rigid, their rotors
 riding on their joints (docs/rigid_joints.md). The gains are designed for the
-mixed arm (:func:`~flexjoint.controllers.design.design_gains`): the torque stage
+mixed arm (:func:`~flexjoint.controllers.tuning.design.design_gains`): the torque stage
 acts on the three flexible joints only.
 """
 
@@ -13,14 +13,12 @@ from typing import Any
 
 import numpy as np
 
-from ..controllers.base import Controller
-from ..controllers.recipe import two_stage
-from ..loading import load_example_robot
-from ..plant import Plant
-from ..reduced import ConstrainedRobot
-from ..robot import FlexibleJointRobot
-from ..taskspace import CirclePath, TaskSpaceReference, task_space_reference
-from .constants import (
+from flexjoint.controllers.base import Controller
+from flexjoint.controllers.recipe import two_stage
+from flexjoint.model.loading import load_example_robot
+from flexjoint.model.robot import FlexibleJointRobot
+from flexjoint.plant.plant import Plant
+from flexjoint.scenarios.constants import (
     ARM_GAINS,
     UR5_CIRCLE_PERIOD,
     UR5_CIRCLE_RADIUS,
@@ -28,7 +26,9 @@ from .constants import (
     UR5_Q_START,
     UR5_RIGID_JOINTS,
 )
-from .table import table_under
+from flexjoint.scenarios.table import table_under
+from flexjoint.system.constrained_robot import ConstrainedRobot
+from flexjoint.taskspace import CirclePath, TaskSpaceReference, task_space_reference
 
 #: The constrained frame: UR5's tool flange.
 UR5_TOOL = "tool0"

@@ -1,6 +1,6 @@
 """Sensor models between the plant and the controller (docs/sensors.md).
 
-The controller still receives a :class:`~flexjoint.measurement.Measurement`; with
+The controller still receives a :class:`~flexjoint.plant.measurement.Measurement`; with
 ``simulate(..., sensors=Sensors(...))`` its values are what sensors read:
 encoder quantisation, white noise and bias, a first-order bandwidth, a delay of
 whole control ticks, and rates either measured or formed by differencing.
@@ -14,12 +14,12 @@ whole control ticks, and rates either measured or formed by differencing.
 
 from __future__ import annotations
 
-from .lanes import Lanes, lanes
-from .noise import normals
-from .pipeline import PythonPipeline
-from .presets import realistic, sidecar_gear_ratios, urdf_gear_ratios
-from .settings import SIGNALS, Channel, Difference, Sensors
-from .stage import LOGGED, SensorStage, pipeline, sensor_stage
+from flexjoint.sensors.lanes import Lanes, lanes
+from flexjoint.sensors.noise import normals
+from flexjoint.sensors.pipeline import PythonPipeline
+from flexjoint.sensors.presets import realistic, sidecar_gear_ratios, urdf_gear_ratios
+from flexjoint.sensors.settings import SIGNALS, Channel, Difference, Sensors
+from flexjoint.sensors.stage import LOGGED, SensorStage, pipeline, sensor_stage
 
 __all__ = [
     "LOGGED",

@@ -15,8 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from ..exceptions import SensorError
-from .settings import RATE_OF, SIGNALS, Channel, PerElement, Sensors
+from flexjoint.exceptions import SensorError
+from flexjoint.sensors.settings import RATE_OF, SIGNALS, Channel, PerElement, Sensors
 
 #: ``Lanes.source`` of a lane read by a sensor of its own.
 MEASURED = -1

@@ -11,8 +11,8 @@ on the order of the calls or on the backend:
 
 The hashing is exact integer arithmetic (vectorised uint64 numpy here); the
 logarithm and cosine are the C library's (:mod:`math` here, ``std::log`` and
-``std::cos`` in ``flexjoint/_native/sensors.hpp``), so both backends give the
-same bits. ``flexjoint/_native/sensors.hpp`` implements the same formulas.
+``std::cos`` in ``cpp/include/flexjoint/sensors.hpp``), so both backends give the
+same bits. ``cpp/include/flexjoint/sensors.hpp`` implements the same formulas.
 """
 
 from __future__ import annotations

@@ -16,8 +16,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .lanes import MEASURED, Lanes
-from .noise import normals
+from flexjoint.sensors.lanes import MEASURED, Lanes
+from flexjoint.sensors.noise import normals
 
 
 class PythonPipeline:

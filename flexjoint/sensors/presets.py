@@ -18,8 +18,8 @@ from __future__ import annotations
 import tomllib
 from pathlib import Path
 
-from ..exceptions import SensorError
-from .settings import Channel, Difference, Sensors
+from flexjoint.exceptions import SensorError
+from flexjoint.sensors.settings import Channel, Difference, Sensors
 
 #: Counts per revolution of the encoders (17 bits).
 ENCODER_COUNTS = 2**17
@@ -70,7 +70,7 @@ def urdf_gear_ratios(path: str | Path, joint_names: tuple[str, ...]) -> tuple[fl
     """
     import xml.etree.ElementTree as ET
 
-    from ..urdf_content import transmission_ratios
+    from flexjoint.model.urdf_content import transmission_ratios
 
     try:
         root = ET.fromstring(Path(path).read_text(encoding="utf-8"))

@@ -14,7 +14,7 @@ from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field, fields, replace
 from typing import Any
 
-from ..exceptions import SensorError
+from flexjoint.exceptions import SensorError
 
 #: A number, or one number per element of the signal (e.g. per joint).
 PerElement = float | tuple[float, ...]

@@ -1,4 +1,4 @@
-"""The sensors in the closed loop: truth in, a :class:`~flexjoint.measurement.Measurement` out.
+"""The sensors in the closed loop: truth in, a :class:`~flexjoint.plant.Measurement` out.
 
 :func:`sensor_stage` picks the backend (the compiled pipeline when the plant runs
 natively and ``flexjoint._native_sensors`` is built, else Python); the
@@ -12,13 +12,13 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from ..exceptions import SensorError
-from ..measurement import Measurement, RotorMeasurement
-from ..native.loader import resolve_backend, sensors_module
-from ..resources import check_memory
-from .lanes import Lanes, lanes
-from .pipeline import PythonPipeline
-from .settings import SIGNALS, Sensors
+from flexjoint.exceptions import SensorError
+from flexjoint.native.loader import resolve_backend, sensors_module
+from flexjoint.plant.measurement import Measurement, RotorMeasurement
+from flexjoint.resources import check_memory
+from flexjoint.sensors.lanes import Lanes, lanes
+from flexjoint.sensors.pipeline import PythonPipeline
+from flexjoint.sensors.settings import SIGNALS, Sensors
 
 #: Run-log names of the readings: ``meas_<signal>`` for each signal of :data:`SIGNALS`.
 LOGGED: tuple[str, ...] = tuple(f"meas_{s}" for s in SIGNALS)

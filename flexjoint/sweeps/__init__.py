@@ -13,10 +13,17 @@ sweep-report`` and ``flexjoint sweep-export`` summarise and export the results.
 
 from __future__ import annotations
 
-from .execute import simulate_run
-from .runner import pending, run_sweep
-from .spec import EXAMPLE_TOML, Run, SweepSpec, load_spec, parse_spec, spec_from_text
-from .store import read_meta, read_runs
+from flexjoint.sweeps.execute import simulate_run
+from flexjoint.sweeps.runner import pending, run_sweep
+from flexjoint.sweeps.spec import (
+    EXAMPLE_TOML,
+    Run,
+    SweepSpec,
+    load_spec,
+    parse_spec,
+    spec_from_text,
+)
+from flexjoint.sweeps.store import read_meta, read_runs
 
 __all__ = [
     "EXAMPLE_TOML",

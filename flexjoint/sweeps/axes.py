@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from ..exceptions import SweepSpecError
+from flexjoint.exceptions import SweepSpecError
 
 #: The random distributions and their two parameters.
 DISTRIBUTIONS: dict[str, tuple[str, str]] = {

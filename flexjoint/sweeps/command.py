@@ -16,17 +16,17 @@ import json
 from pathlib import Path
 from typing import Any
 
-from ..exceptions import SweepError, SweepStoreError
-from ..files import write_text
-from .spec import MAX_RUNS
+from flexjoint.exceptions import SweepError, SweepStoreError
+from flexjoint.files import write_text
+from flexjoint.sweeps.spec import MAX_RUNS
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from .probe import check_timeout
-    from .report import status_counts
-    from .runner import pending, run_sweep
-    from .spec import EXAMPLE_TOML, load_spec
-    from .validate import check_spec_parameters
+    from flexjoint.sweeps.probe import check_timeout
+    from flexjoint.sweeps.report import status_counts
+    from flexjoint.sweeps.runner import pending, run_sweep
+    from flexjoint.sweeps.spec import EXAMPLE_TOML, load_spec
+    from flexjoint.sweeps.validate import check_spec_parameters
 
     if args.example:
         print(EXAMPLE_TOML, end="")
@@ -78,7 +78,7 @@ def check_count(value: int, option: str, low: int) -> int:
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
-    from .report import write_report
+    from flexjoint.sweeps.report import write_report
 
     check_count(args.worst, "--worst", 0)
     heatmap = args.heatmap.split(",") if args.heatmap else None
@@ -88,7 +88,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
 
 def _cmd_export(args: argparse.Namespace) -> int:
-    from .store import read_runs
+    from flexjoint.sweeps.store import read_runs
 
     if not (args.csv or args.parquet):
         raise SweepError("give --csv OUT.csv and/or --parquet OUT.parquet")
@@ -102,7 +102,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
             raise SweepError(
                 "--parquet needs pyarrow (pip install pyarrow); --csv works without"
             ) from None
-        from ..files import write_with
+        from flexjoint.files import write_with
 
         print(f"wrote {write_with(args.parquet, lambda fh: df.to_parquet(fh, index=False))}")
     return 0
@@ -111,10 +111,10 @@ def _cmd_export(args: argparse.Namespace) -> int:
 def _cmd_rerun(args: argparse.Namespace) -> int:
     import sqlite3
 
-    from ..metrics import markdown_table, run_metrics
-    from .execute import simulate_run
-    from .spec import parse_spec_dict
-    from .store import connect_readonly, damaged, read_meta
+    from flexjoint.analysis.metrics import markdown_table, run_metrics
+    from flexjoint.sweeps.execute import simulate_run
+    from flexjoint.sweeps.spec import parse_spec_dict
+    from flexjoint.sweeps.store import connect_readonly, damaged, read_meta
 
     meta = read_meta(args.db)
     if meta is None:

@@ -14,11 +14,11 @@ import time
 from collections.abc import Mapping
 from typing import Any
 
-from ..exceptions import ScenarioError
-from ..metrics import run_metrics
-from ..runlog import RunLog
-from ..scenarios import Built, Scenario, get_scenario
-from .params import run_keywords
+from flexjoint.analysis.metrics import run_metrics
+from flexjoint.exceptions import ScenarioError
+from flexjoint.loop.runlog import RunLog
+from flexjoint.scenarios import Built, Scenario, get_scenario
+from flexjoint.sweeps.params import run_keywords
 
 
 def scenario_of(name: str, duration: float) -> Scenario:

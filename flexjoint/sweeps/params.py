@@ -14,7 +14,7 @@ A parameter is ``NAMESPACE.NAME``:
     a gain overriding the scenario's: ``K_lD``, ``Lambda_l``, ``k_I``, ``K_tD``,
     ``Lambda_t`` (the builder keyword ``gains``; scalars broadcast over joints).
 ``sim.NAME``
-    a keyword of :func:`~flexjoint.simulation.simulate` (``integrator``,
+    a keyword of :func:`~flexjoint.loop.simulation.simulate` (``integrator``,
     ``max_step``, ...).
 """
 
@@ -24,9 +24,9 @@ import inspect
 from collections.abc import Mapping
 from typing import Any
 
-from ..exceptions import SweepSpecError
-from ..scenarios.model_error import ModelError
-from ..simulation import simulate
+from flexjoint.exceptions import SweepSpecError
+from flexjoint.loop.simulation import simulate
+from flexjoint.scenarios.model_error import ModelError
 
 MODEL_FIELDS: tuple[str, ...] = ("size", "pattern", "links", "inertia", "damping", "stiffness")
 GAIN_NAMES: tuple[str, ...] = ("K_lD", "Lambda_l", "k_I", "K_tD", "Lambda_t")

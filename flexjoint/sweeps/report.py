@@ -1,6 +1,6 @@
 """The summary of a sweep: success rates, a heatmap, error histograms and the worst runs.
 
-A run *succeeds* when its status is ``"stable"`` (:func:`flexjoint.status.run_status`:
+A run *succeeds* when its status is ``"stable"`` (:func:`flexjoint.analysis.status.run_status`:
 its errors settled within the tolerances after the spec's settle time).
 :func:`write_report` writes into a folder, each file atomically:
 
@@ -23,10 +23,10 @@ from typing import Any
 
 import numpy as np
 
-from ..exceptions import SweepError
-from ..files import write_text, write_with
-from .spec import SweepSpec, parse_spec_dict
-from .store import read_meta, read_runs
+from flexjoint.exceptions import SweepError
+from flexjoint.files import write_text, write_with
+from flexjoint.sweeps.spec import SweepSpec, parse_spec_dict
+from flexjoint.sweeps.store import read_meta, read_runs
 
 #: Numeric axes with more distinct values than this are binned (quantiles).
 MAX_LEVELS = 12

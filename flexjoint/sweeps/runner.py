@@ -28,12 +28,12 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, TextIO
 
-from ..exceptions import FlexJointError, SchedulerError, SweepSpecError
-from .execute import build_run, execute
-from .probe import check_timeout, probe_scheduler
-from .spec import Run, SweepSpec, load_spec
-from .store import SweepStore, check_spec, read_runs
-from .validate import check_spec_parameters
+from flexjoint.exceptions import FlexJointError, SchedulerError, SweepSpecError
+from flexjoint.sweeps.execute import build_run, execute
+from flexjoint.sweeps.probe import check_timeout, probe_scheduler
+from flexjoint.sweeps.spec import Run, SweepSpec, load_spec
+from flexjoint.sweeps.store import SweepStore, check_spec, read_runs
+from flexjoint.sweeps.validate import check_spec_parameters
 
 #: Seconds to wait for a scheduler given by address.
 CONNECT_TIMEOUT = 10.0

@@ -36,9 +36,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..exceptions import SweepSpecError
-from .axes import AXIS_KEYS, Axis, Grid, check_samples, iter_points, parse_axis
-from .params import check_name
+from flexjoint.exceptions import SweepSpecError
+from flexjoint.sweeps.axes import AXIS_KEYS, Axis, Grid, check_samples, iter_points, parse_axis
+from flexjoint.sweeps.params import check_name
 
 #: The most runs a spec may name unless raised (``--max-runs``, ``max_runs=``).
 MAX_RUNS = 100_000

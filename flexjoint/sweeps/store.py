@@ -31,8 +31,8 @@ from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from .._version import __version__
-from ..exceptions import SweepStoreError
+from flexjoint._version import __version__
+from flexjoint.exceptions import SweepStoreError
 
 FORMAT = "flexjoint-sweep"
 FORMAT_VERSION = "1"

@@ -8,7 +8,7 @@ scenario (with the options that scenario takes):
   parameter for a scenario without a model error, a ``gains.NAME`` its
   controller does not use;
 * every value of a ``sim.*`` parameter that ``simulate`` would refuse (the same
-  checks, :func:`~flexjoint.simulation_checks.check_settings`), and every value
+  checks, :func:`~flexjoint.loop.checks.check_settings`), and every value
   of a ``model.*`` one that :class:`~flexjoint.scenarios.model_error.ModelError`
   would refuse; a gain that is not a finite number.
 
@@ -22,14 +22,14 @@ import math
 from collections.abc import Iterator
 from typing import Any
 
-from ..exceptions import FlexJointError, ScenarioError, SweepSpecError
-from ..native_loop import LOOPS
-from ..scenarios.model_error import ModelError
-from ..simulation_checks import check_settings
-from .axes import Distribution, Grid
-from .execute import scenario_of
-from .params import GAIN_NAMES
-from .spec import SweepSpec
+from flexjoint.exceptions import FlexJointError, ScenarioError, SweepSpecError
+from flexjoint.loop.checks import check_settings
+from flexjoint.loop.native_loop import LOOPS
+from flexjoint.scenarios.model_error import ModelError
+from flexjoint.sweeps.axes import Distribution, Grid
+from flexjoint.sweeps.execute import scenario_of
+from flexjoint.sweeps.params import GAIN_NAMES
+from flexjoint.sweeps.spec import SweepSpec
 
 #: ``sim.*`` keywords that take an object, not a TOML value.
 SIM_OBJECTS: tuple[str, ...] = ("bounds", "sensors")

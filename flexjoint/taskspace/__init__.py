@@ -6,9 +6,9 @@ inverse kinematics (pink + Pinocchio), smooths it to C^4 and checks it
 (``docs/taskspace.md``).
 """
 
-from .force import ForceProfile
-from .paths import CirclePath, LinePath, Path, WaypointPath
-from .reference import TaskSpaceReference, task_space_reference
+from flexjoint.taskspace.force import ForceProfile
+from flexjoint.taskspace.paths import CirclePath, LinePath, Path, WaypointPath
+from flexjoint.taskspace.reference import TaskSpaceReference, task_space_reference
 
 __all__ = [
     "CirclePath",

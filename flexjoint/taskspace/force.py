@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from ..exceptions import TrajectoryError
+from flexjoint.exceptions import TrajectoryError
 
 
 def _vector(value: Any, what: str) -> np.ndarray:
@@ -31,7 +31,7 @@ class ForceProfile:
     Build one with :meth:`constant`, :meth:`ramp` or :meth:`function`; call it
     with a time [s] to get ``lambda_d`` (k,). Units are those of the
     constraint's multiplier: newtons along the normal for a
-    :class:`~flexjoint.constraints.Plane`, [N/m] for a Sphere. Where a profile is
+    :class:`~flexjoint.system.Plane`, [N/m] for a Sphere. Where a profile is
     expected a plain number (constant) or a callable ``t -> lambda_d`` works too
     (:meth:`of`).
 

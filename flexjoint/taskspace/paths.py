@@ -1,7 +1,7 @@
 """Tool paths on a surface, in the world frame [m], timed rest to rest.
 
 Each path is a curve ``X(u)``, u in [0, 1], traversed as ``X(s(t / T))`` with
-``s`` the 9th-order smoothstep (:class:`~flexjoint.trajectories.Polynomial` of
+``s`` the 9th-order smoothstep (:class:`~flexjoint.controllers.trajectories.Polynomial` of
 order 9): velocity, acceleration, jerk and snap are zero where the path starts
 and stops, so the joint reference computed from it can be C^4 there too
 (assumption A2). Give the duration T [s], or ``speed`` [m/s], the *average*
@@ -17,8 +17,8 @@ from typing import Any
 import numpy as np
 from scipy.interpolate import make_interp_spline
 
-from ..exceptions import TrajectoryError
-from ..trajectories import Polynomial
+from flexjoint.controllers.trajectories import Polynomial
+from flexjoint.exceptions import TrajectoryError
 
 
 def _point(value: Any, what: str) -> np.ndarray:

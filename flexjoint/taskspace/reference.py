@@ -4,7 +4,7 @@
 inverse kinematics of the constraint's frame at every sample
 (:mod:`flexjoint.taskspace.ik`: pink's QP with a posture task towards
 ``q_start``, polished by Newton to 1e-12), and smooths the independent joints'
-samples ``q^1`` to a C^4 :class:`~flexjoint.trajectories.Spline` (9th order,
+samples ``q^1`` to a C^4 :class:`~flexjoint.controllers.trajectories.Spline` (9th order,
 derivatives 1..4 zero at both ends: assumption A2 holds also where the motion
 starts and stops). ``q_d^2 = sigma(q_d^1)`` as for any
 :class:`~flexjoint.controllers.reference.ConstrainedReference`. Between the
@@ -20,14 +20,14 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from ..constraints import Plane
-from ..controllers.reference import ConstrainedReference
-from ..exceptions import ConstraintError, TrajectoryError, UnreachableConstraintError
-from ..reduced import ConstrainedRobot
-from ..trajectories import Spline
-from .force import ForceProfile
-from .ik import FrameIK, IKFailure, IKOptions, solve_samples
-from .paths import Path
+from flexjoint.controllers.reference import ConstrainedReference
+from flexjoint.controllers.trajectories import Spline
+from flexjoint.exceptions import ConstraintError, TrajectoryError, UnreachableConstraintError
+from flexjoint.system.constrained_robot import ConstrainedRobot
+from flexjoint.system.shapes import Plane
+from flexjoint.taskspace.force import ForceProfile
+from flexjoint.taskspace.ik import FrameIK, IKFailure, IKOptions, solve_samples
+from flexjoint.taskspace.paths import Path
 
 Orientation = str | np.ndarray | Callable[[float], Any]
 
@@ -131,7 +131,7 @@ def _surface_rows(system: ConstrainedRobot, frame_id: int) -> list[Any]:
 
 
 def _check_pressing(profile: ForceProfile, surfaces: list[Any], times: np.ndarray) -> None:
-    """On a table (every constraint a :class:`~flexjoint.constraints.Plane`) lambda_d >= 0.
+    """On a table (every constraint a :class:`~flexjoint.system.Plane`) lambda_d >= 0.
 
     A plane's multiplier is the normal force [N] the surface exerts: a table pushes
     (the tool presses on it), it cannot pull. The profile is checked at the samples.

@@ -15,8 +15,8 @@ meshcat is imported only when a viewer is created, so ``import flexjoint``
 and ``import flexjoint.viewer`` work without it.
 """
 
-from .live import LiveView
-from .replay import animate, replay, viewer_for_log, write_replay_html
-from .viewer import Viewer
+from flexjoint.viewer.live import LiveView
+from flexjoint.viewer.replay import animate, replay, viewer_for_log, write_replay_html
+from flexjoint.viewer.viewer import Viewer
 
 __all__ = ["LiveView", "Viewer", "animate", "replay", "viewer_for_log", "write_replay_html"]

@@ -8,8 +8,9 @@ from typing import Any
 
 import numpy as np
 
-from ..constraints import Constraint, Line, Plane, Sphere
-from . import _geometry as geo
+from flexjoint.system.constraints import Constraint
+from flexjoint.system.shapes import Line, Plane, Sphere
+from flexjoint.viewer import _geometry as geo
 
 SURFACE_RGBA = (0.2, 0.7, 0.35, 0.2)
 RING_RGB = (0.15, 0.6, 0.3)

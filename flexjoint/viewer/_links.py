@@ -15,8 +15,8 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from ._drawing import GHOST_RGBA, ghost_mesh, hex_color
-from ._meshes import collada_as_buffers, mesh_arrays
+from flexjoint.viewer._drawing import GHOST_RGBA, ghost_mesh, hex_color
+from flexjoint.viewer._meshes import collada_as_buffers, mesh_arrays
 
 
 def load_links(

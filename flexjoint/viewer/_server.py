@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..exceptions import ViewerError
+from flexjoint.exceptions import ViewerError
 
 HOST = "127.0.0.1"
 #: First port tried when no port is given (meshcat's default).

@@ -16,8 +16,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from ..exceptions import ViewerError
-from ._server import ServerProcess
+from flexjoint.exceptions import ViewerError
+from flexjoint.viewer._server import ServerProcess
 
 #: meshcat's own page (``meshcat.servers.zmqserver``), byte for byte.
 _HTML = """

@@ -15,7 +15,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from ..exceptions import ViewerError
+from flexjoint.exceptions import ViewerError
 
 
 def _speed(text: str) -> float:
@@ -109,7 +109,7 @@ def make_live_callback(args: argparse.Namespace, plant: Any) -> Any:
     """
     if not getattr(args, "viz", False):
         return None
-    from .live import LiveView
+    from flexjoint.viewer.live import LiveView
 
     speed = getattr(args, "speed", 1.0)
     live = LiveView(
@@ -154,7 +154,7 @@ def add_replay_parser(subparsers: Any) -> argparse.ArgumentParser:
         "link (low: a much smaller --html file)",
     )
     add_force_scale(p)
-    from ..scenarios.arm_options import add_urdf_arguments
+    from flexjoint.scenarios.arm_options import add_urdf_arguments
 
     add_urdf_arguments(p)
     p.set_defaults(func=run_replay)
@@ -167,7 +167,7 @@ def run_replay(args: argparse.Namespace, *, wait: bool | None = None) -> int:
     With ``--html`` only the file is written (no server). Otherwise the run
     plays in the browser and the page stays served until Ctrl-C (on a terminal).
     """
-    from .replay import replay, write_replay_html
+    from flexjoint.viewer.replay import replay, write_replay_html
 
     speed = float(args.speed)
     if speed <= 0:

@@ -8,10 +8,10 @@ from typing import Any
 
 import numpy as np
 
-from ..exceptions import ViewerError
-from ..plant import Plant
-from ..reduced import ConstrainedRobot
-from .viewer import Viewer
+from flexjoint.exceptions import ViewerError
+from flexjoint.plant.plant import Plant
+from flexjoint.system.constrained_robot import ConstrainedRobot
+from flexjoint.viewer.viewer import Viewer
 
 
 class LiveView:

@@ -18,12 +18,12 @@ from typing import Any
 
 import numpy as np
 
-from ..exceptions import AssumptionWarning, FlexJointError, ViewerError
-from ..files import write_text
-from ..robot import FlexibleJointRobot
-from ..runlog import RunLog
-from . import _geometry as geo
-from .viewer import GHOST, ROOT, Viewer
+from flexjoint.exceptions import AssumptionWarning, FlexJointError, ViewerError
+from flexjoint.files import write_text
+from flexjoint.loop.runlog import RunLog
+from flexjoint.model.robot import FlexibleJointRobot
+from flexjoint.viewer import _geometry as geo
+from flexjoint.viewer.viewer import GHOST, ROOT, Viewer
 
 #: Scene node that holds the animation command (browsers ignore the path).
 ANIMATION_NODE = "/flexjoint_animation"
@@ -73,7 +73,7 @@ def viewer_for_log(
     ----------
     log
         The run (or its ``.npz`` path); its metadata must hold ``"robot"`` (a
-        :class:`~flexjoint.robot.RobotSource` dictionary) and ``"constraints"``.
+        :class:`~flexjoint.model.robot.RobotSource` dictionary) and ``"constraints"``.
         Frames the run's robot had beyond its source (``model.addFrame`` in code,
         metadata ``"added_frames"``) are added to the rebuilt robot.
     robot
@@ -81,7 +81,7 @@ def viewer_for_log(
         robot object); its joints must be the log's.
     repair_inertia
         Rebuild the robot with its unphysical inertias repaired even if the run did
-        not record it (a URDF changed since; :func:`~flexjoint.loading.load_urdf`).
+        not record it (a URDF changed since; :func:`~flexjoint.model.loading.load_urdf`).
     **viewer_kwargs
         Passed to :class:`Viewer` (``server``, ``port``, ``open_browser``,
         ``package_dirs``, ``force_scale`` ...).
@@ -92,8 +92,8 @@ def viewer_for_log(
         The log does not say which robot it ran, or that robot cannot be rebuilt,
         or ``robot`` has other joints than the log.
     """
-    from ..loading import load_robot
-    from ..sources import add_frames
+    from flexjoint.model.loading import load_robot
+    from flexjoint.model.sources import add_frames
 
     log = _as_log(log)
     meta = log.metadata

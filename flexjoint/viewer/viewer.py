@@ -4,7 +4,7 @@ Scene tree (under meshcat's ``/meshcat``)::
 
     flexjoint/robot/visuals/<geometry>   the links at q_l (URDF visuals)
     flexjoint/ghost/visuals/<geometry>   translucent "rotor ghost" at q_m
-    flexjoint/constraints/<i>            surface of constraint i
+    flexjoint/system/<i>            surface of constraint i
     flexjoint/force/<i>                  contact-force arrow of constraint i (the
                                          force on the surface, from the contact point)
     flexjoint/paths/actual_<k>, desired_<k>   end-effector paths of frame k
@@ -25,14 +25,15 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from ..constraints import Constraint, Sphere
-from ..exceptions import RobotModelError, ViewerError
-from ..mesh_paths import check_package_dirs
-from ..reduced import ConstrainedRobot
-from ..robot import FlexibleJointRobot
-from ..sources import build_visual_model
-from . import _geometry as geo
-from ._drawing import (
+from flexjoint.exceptions import RobotModelError, ViewerError
+from flexjoint.model.mesh_paths import check_package_dirs
+from flexjoint.model.robot import FlexibleJointRobot
+from flexjoint.model.sources import build_visual_model
+from flexjoint.system.constrained_robot import ConstrainedRobot
+from flexjoint.system.constraints import Constraint
+from flexjoint.system.shapes import Sphere
+from flexjoint.viewer import _geometry as geo
+from flexjoint.viewer._drawing import (
     ACTUAL_RGB,
     DESIRED_RGB,
     draw_arrow,
@@ -40,8 +41,8 @@ from ._drawing import (
     hex_color,
     translation,
 )
-from ._links import base_points, load_ghost, load_links
-from ._meshes import check_detail, low_detail
+from flexjoint.viewer._links import base_points, load_ghost, load_links
+from flexjoint.viewer._meshes import check_detail, low_detail
 
 ROOT = "flexjoint"
 ROBOT = f"{ROOT}/robot"
@@ -103,7 +104,7 @@ class Viewer:
         HTML replays.
     package_dirs
         More folders to search for ``package://`` meshes (after the URDF's folder and
-        its ancestors and ``ROS_PACKAGE_PATH``; :mod:`flexjoint.mesh_paths`).
+        its ancestors and ``ROS_PACKAGE_PATH``; :mod:`flexjoint.model.mesh_paths`).
     """
 
     def __init__(
@@ -156,12 +157,12 @@ class Viewer:
         self.path_ids = [robot.frame_id(f) for f in frames]
 
         if server:
-            from ._server import start_server
-            from ._window import server_window
+            from flexjoint.viewer._server import start_server
+            from flexjoint.viewer._window import server_window
 
             self.window: Any = server_window(start_server(port))
         else:
-            from ._window import RecordingWindow
+            from flexjoint.viewer._window import RecordingWindow
 
             self.window = RecordingWindow()
         self.vis = meshcat.Visualizer(window=self.window)

@@ -7,7 +7,7 @@ principles (numpy, SciPy), so a fast path that goes wrong disagrees with them:
   the plant's KKT system solved term by term (for :meth:`flexjoint.Plant.derivative`);
 - :func:`reference.trajectories.polynomial_reference`,
   :func:`reference.trajectories.spline_reference`: trajectory values and derivatives
-  (for :meth:`flexjoint.trajectories.Polynomial.evaluate` and ``Spline.evaluate``).
+  (for :meth:`flexjoint.controllers.trajectories.Polynomial.evaluate` and ``Spline.evaluate``).
 
 Import them as ``from reference.plant import derivative_reference`` (pytest puts
 ``tests/`` on ``sys.path``; scripts outside the tests add it themselves).

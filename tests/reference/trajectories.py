@@ -15,7 +15,7 @@ from math import factorial
 
 import numpy as np
 
-from flexjoint.trajectories import Polynomial, Spline
+from flexjoint.controllers.trajectories import Polynomial, Spline
 
 DERIVATIVES = 4  # besides the value: rows 1..4 of evaluate()
 

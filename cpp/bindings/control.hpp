@@ -1,0 +1,443 @@
+// The kernels' controller (module flexjoint._native_kernels, kernels.cpp): one control
+// tick of the two-stage controller (two_stage.py, "difference" derivatives) and of the
+// rigid baseline (rigid.py), with the motion stages of motion.py (known (17), rigid,
+// adaptive (25) with (31)) and the torque stages of torque.py ((20), robust (28) with law
+// (40) or (30), in control_laws.hpp).
+//
+// The kernel holds no run state: each step takes the controller state (z, P_hat, the
+// previous tau_sd and tau_sd') in and returns the next one in its output. The adaptive
+// stage's Pinocchio inertias are a cache of the last P_hat given (refreshed when it
+// differs). Each function names the paper's equation it computes and the Python method it
+// mirrors; the Python step stays the reference (tests/test_native_control.py pins the
+// two together). Every Pinocchio call takes plain Vec / Mat arguments: one template
+// instance each.
+#pragma once
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <pinocchio/algorithm/aba.hpp>
+
+#include <cstring>
+
+#include "py_arrays.hpp"
+#include "control_laws.hpp"
+#include "friction.hpp"
+#include "system.hpp"
+
+namespace py = pybind11;
+using namespace fj;
+
+
+class NativeRun;  // run.hpp: the whole-run loop reads the tick's members
+
+class NativeController {
+  friend class NativeRun;
+
+ public:
+  // The motion stage `kind` ((17), its rigid variant, or (25) with (31)) on the system, with
+  // its NativeSpec arrays: K_lD (n,), Lambda_l (n - kappa,), k_I (kappa,); RIGID: I_m, B_m
+  // (n,); ADAPTIVE: P0 (10 n,), gamma_inv (r,), independent, dependent, beta
+  // (BaseParameters, or empty ones). rotor_feedback: the rigid baseline's "q" is q_m;
+  // period T [s].
+  NativeController(const SystemDescription& system, MotionKind kind, bool rotor_feedback,
+                   double period, const py::dict& motion)
+      : sys_(make_system(system)),
+        n_(sys_.n()),
+        k_(sys_.kappa()),
+        n1_(sys_.n_free()),
+        kind_(kind),
+        rotor_(rotor_feedback),
+        T_(period),
+        q_(n_), dq_(n_), tau_s_(n_), dtau_s_(n_), lam_(k_), lamd_(k_), z_(k_),
+        ref0_(n1_), ref1_(n1_), ref2_(n1_),
+        q1_(n1_), dq1_(n1_), v1_(n1_), dv1_(n1_), r_(n1_),
+        w_(n_), dw_(n_), ff_(n_), b_(n_), tau_sd_(n_), Lr_(n_), gamma_(k_), ddq_(n_),
+        d1_(n_), d2_(n_), prev_tau_(n_), prev_d1_(n_), zero_(Vec::Zero(n_)),
+        C_(n_, n_), Y_(n_, 10 * n_), G_(n_) {
+    if (kind < KNOWN || kind > ADAPTIVE) throw std::invalid_argument("unknown motion kind");
+    KlD_ = named<Vec>(motion, "K_lD");
+    Lam_l_ = named<Vec>(motion, "Lambda_l");
+    kI_ = named<Vec>(motion, "k_I");
+    if (KlD_.size() != n_ || Lam_l_.size() != n1_ || kI_.size() != k_)
+      throw std::invalid_argument("motion gains do not fit the system");
+    if (kind == RIGID) {
+      Im_ = named<Vec>(motion, "I_m");
+      Bm_ = named<Vec>(motion, "B_m");
+      if (Im_.size() != n_ || Bm_.size() != n_)
+        throw std::invalid_argument("rotor arrays I_m, B_m do not fit the system");
+    }
+    if (kind == ADAPTIVE) set_adaptive(motion);
+    if (motion.contains("link_damping"))  // the model's URDF friction (MotionStage arrays)
+      lf_.set(named<Vec>(motion, "link_damping"), named<Vec>(motion, "link_coulomb"),
+              named<double>(motion, "link_width"), n_);
+    // rigid joints (docs/rigid_joints.md): their rotor inertia is the model's armature
+    mixed_ = (sys_.model().armature.array() != 0.0).any();
+    q_names_ = {py::str(rotor_ ? "qm" : "q"), py::str(rotor_ ? "dqm" : "dq"), py::str("tau_s"),
+                py::str("dtau_s"), py::str("lam"), py::str("t")};
+  }
+
+  // The torque stage (20), or (28) with (40) / (30): law and its NativeSpec arrays P_t
+  // (4 n_f + 1,), K_tD, Lambda_t (n_f,), and for PER_PARAMETER / SINGLE rho, epsilon; the
+  // n_f flexible joints `flexible` and the rotor damping B_m (n,) whose rigid entries give
+  // u = tau_sd + B_m q' on the rigid joints (TwoStageController._step_python).
+  void set_torque(TorqueLaw law, const py::dict& torque) {
+    flex_ = named<std::vector<int>>(torque, "flexible");
+    Bmr_ = named<Vec>(torque, "B_m_rigid");
+    nf_ = static_cast<int>(flex_.size());
+    if (Bmr_.size() != n_) throw std::invalid_argument("B_m_rigid must have n entries");
+    rigid_.assign(n_, true);
+    for (const int i : flex_) {
+      if (i < 0 || i >= n_ || !rigid_[i])
+        throw std::invalid_argument("flexible must list distinct joint indices in [0, n)");
+      rigid_[i] = false;
+    }
+    tau_s_.resize(nf_);
+    dtau_s_.resize(nf_);
+    tsd_f_.resize(nf_);
+    d1_f_.resize(nf_);
+    d2_f_.resize(nf_);
+    dq_f_.resize(nf_);
+    ddq_f_.resize(nf_);
+    tau_link_.resize(n_);
+    u_.resize(n_);
+    const int p = 4 * nf_ + 1;
+    if (law < PLAIN || law > SINGLE) throw std::invalid_argument("unknown torque law");
+    TorqueStageArrays a;
+    a.law = law;
+    a.P_t = named<Vec>(torque, "P_t");
+    a.K_tD = named<Vec>(torque, "K_tD");
+    a.Lambda_t = named<Vec>(torque, "Lambda_t");
+    if (law != PLAIN) {
+      a.rho = named<Vec>(torque, "rho");
+      a.epsilon = named<Vec>(torque, "epsilon");
+    }
+    const int m = law == SINGLE ? 1 : law == PER_PARAMETER ? p : 0;
+    if (a.P_t.size() != p || a.K_tD.size() != nf_ || a.Lambda_t.size() != nf_ ||
+        a.rho.size() != m || a.epsilon.size() != m)
+      throw std::invalid_argument("torque stage arrays do not fit the system");
+    ts_ = std::move(a);
+    tw_.resize(nf_, p, law != PLAIN);
+    o_.clear();
+  }
+
+  // The reference q_d^1 of (17) evaluated in here (Polynomial / Spline.evaluate, rows 0..2).
+  void set_polynomial(const RowMat& rows, Vec start, Vec goal, double duration) {
+    poly_.set(rows, std::move(start), std::move(goal), duration, n1_);
+    spline_.active = false;
+  }
+  void set_spline(const Vec& breaks, const RowMat& taylor, Vec first, Vec last, double t0,
+                  double t1) {
+    spline_.set(breaks, taylor, std::move(first), std::move(last), t0, t1, n1_);
+    poly_.active = false;
+  }
+
+  const Mat& jacobian() const { return sys_.J; }
+  int n() const { return n_; }
+  int kappa() const { return k_; }
+  int parameters() const { return r_par_; }
+
+  // Layout of step's output: offsets of the tick's output u, tau_sd, d1, d2, z (pre),
+  // delta_u, P_hat (pre), then of the next state z, P_hat, tau_sd, d1 (a block of its own,
+  // not shared with the output), and the end. Rigid baseline: u == tau_sd, no d1, d2,
+  // delta_u, no differences in the state.
+  std::vector<int> layout() const {
+    const bool two = ts_.law != NO_TORQUE;
+    const int nd = two ? n_ : 0;
+    std::vector<int> o(12);
+    o[0] = 0;                                        // u
+    o[1] = two ? n_ : 0;                             // tau_sd
+    o[2] = o[1] + n_;                                // d1
+    o[3] = o[2] + nd;                                // d2
+    o[4] = o[3] + nd;                                // z pre
+    o[5] = o[4] + k_;                                // delta_u
+    o[6] = o[5] + static_cast<int>(tw_.du.size());   // P pre
+    o[7] = o[6] + r_par_;                            // next state: z
+    o[8] = o[7] + k_;                                // next state: P_hat
+    o[9] = o[8] + r_par_;                            // next state: tau_sd
+    o[10] = o[9] + nd;                               // next state: d1
+    o[11] = o[10] + nd;                              // end
+    return o;
+  }
+
+  // One tick of (17)/(25), (15), (20)/(28), (31): TwoStageController._step_python (torque
+  // stage set) or RigidBaselineController._step_python. m: the Measurement; ref:
+  // reference.motion(t) (>= 3 rows of n1) or None for the native polynomial; lam_d:
+  // reference.force(t); the state z, P_hat (None if not adaptive), tau_sd_prev,
+  // tau_sd_dot_prev (None on the first tick). Returns the flat output of `layout` (the
+  // tick's output, then the next state), or None if dPsi/dq^2 is singular.
+  py::object step(const py::handle& m, const py::handle& ref, const py::handle& lam_d,
+                  const py::handle& z, const py::handle& P, const py::handle& tau_sd_prev,
+                  const py::handle& tau_sd_dot_prev) {
+    read_vec(m.attr(q_names_[0]), q_, "q");
+    read_vec(m.attr(q_names_[1]), dq_, "dq");
+    read_vec(m.attr(q_names_[4]), lam_, "lam");
+    read_vec(lam_d, lamd_, "lam_d");
+    read_vec(z, z_, "z");
+    if (kind_ == ADAPTIVE) read_vec(P, P_, "P_hat");
+    if (ref.is_none()) {
+      const double t = m.attr(q_names_[5]).cast<double>();
+      if (poly_.active) poly_.evaluate(t, ref0_, ref1_, ref2_);
+      else if (spline_.active) spline_.evaluate(t, ref0_, ref1_, ref2_);
+      else throw std::invalid_argument("no native reference: pass reference.motion(t)");
+    } else {
+      read_reference(ref, n1_, ref0_, ref1_, ref2_);
+    }
+    const bool two = ts_.law != NO_TORQUE;
+    const bool has_prev = two && !tau_sd_prev.is_none();
+    if (two) {
+      read_vec(m.attr(q_names_[2]), tau_s_, "tau_s");
+      read_vec(m.attr(q_names_[3]), dtau_s_, "dtau_s");
+      if (has_prev) {
+        read_vec(tau_sd_prev, prev_tau_, "tau_sd_prev");
+        read_vec(tau_sd_dot_prev, prev_d1_, "tau_sd_dot_prev");
+      }
+    }
+    const Vec* u = compute(has_prev);
+    if (u == nullptr) return py::none();
+    if (o_.empty()) o_ = layout();
+    const std::vector<int>& o = o_;
+    Array out(o[11]);
+    double* y = out.mutable_data();
+    auto put = [y](int at, const Vec& v) {
+      if (v.size()) std::memcpy(y + at, v.data(), sizeof(double) * v.size());
+    };
+    put(o[1], tau_sd_);
+    put(o[4], z_);
+    if (kind_ == ADAPTIVE) put(o[6], P_);
+    if (two) {
+      put(o[0], *u);
+      put(o[2], d1_);
+      put(o[3], d2_);
+      put(o[5], tw_.du);
+      put(o[9], tau_sd_);
+      put(o[10], d1_);
+    }
+    advance();
+    put(o[7], z_);
+    if (kind_ == ADAPTIVE) put(o[8], P_post_);
+    return std::move(out);
+  }
+
+  // One tick's arithmetic once its inputs are set (q_, dq_, lam_, lamd_, z_, P_, the
+  // reference rows and, with a torque stage, tau_s_, dtau_s_, prev_tau_, prev_d1_): tau_sd_
+  // of (17)/(25), the parameter rate of (31) and, with a torque stage, q''_hat of (15), the
+  // differences d1_, d2_ of tau_sd and u of (20)/(28). Returns u (tau_sd_ without a torque
+  // stage), or nullptr where dPsi/dq^2 is singular. step and the whole-run loop (run.hpp)
+  // both run it; each reads the outputs, then calls advance().
+  const Vec* compute(bool has_prev) {
+    if (desired_torque() != OK) return nullptr;
+    if (kind_ == ADAPTIVE) parameter_rate();
+    if (ts_.law == NO_TORQUE) return &tau_sd_;
+    link_acceleration();
+    backward_differences(tau_sd_, has_prev ? &prev_tau_ : nullptr, has_prev ? &prev_d1_ : nullptr,
+                         T_, d1_, d2_);
+    return &torque_stage_input();
+  }
+
+  // The input u (n,) of the torque stage (20) / (28), after link_acceleration and the
+  // differences d1_, d2_ of tau_sd: on every joint, or on the flexible ones with
+  // u = tau_sd + B_m q' on the rigid ones (docs/rigid_joints.md).
+  const Vec& torque_stage_input() {
+    if (nf_ == n_) {
+      torque_input(ts_, tau_s_, dtau_s_, dq_, ddq_, tau_sd_, d1_, d2_, tw_);
+      return tw_.u;
+    }
+    for (int k = 0; k < nf_; ++k) {
+      const int i = flex_[k];
+      tsd_f_[k] = tau_sd_[i];
+      d1_f_[k] = d1_[i];
+      d2_f_[k] = d2_[i];
+      dq_f_[k] = dq_[i];
+      ddq_f_[k] = ddq_[i];
+    }
+    torque_input(ts_, tau_s_, dtau_s_, dq_f_, ddq_f_, tsd_f_, d1_f_, d2_f_, tw_);
+    for (int i = 0; i < n_; ++i)
+      if (rigid_[i]) u_[i] = tau_sd_[i] + Bmr_[i] * dq_[i];
+    for (int k = 0; k < nf_; ++k) u_[flex_[k]] = tw_.u[k];
+    return u_;
+  }
+
+ private:
+  // The adaptive stage's arrays for (25), (31) (AdaptiveMotionStage: P0, Gamma^-1, basis).
+  void set_adaptive(const py::dict& motion) {
+    P0_ = named<Vec>(motion, "P0");
+    gamma_inv_ = named<Vec>(motion, "gamma_inv");
+    basis_.independent = named<std::vector<int>>(motion, "independent");
+    basis_.dependent = named<std::vector<int>>(motion, "dependent");
+    basis_.beta = Mat(named<RowMat>(motion, "beta"));
+    basis_.base = !basis_.independent.empty();
+    const auto& bind = basis_.independent;
+    const auto& bdep = basis_.dependent;
+    const int r = basis_.base ? static_cast<int>(bind.size()) : 10 * n_;
+    if (P0_.size() != 10 * n_ || gamma_inv_.size() != r ||
+        (basis_.base && (bind.size() + bdep.size() != std::size_t(10 * n_) ||
+                         basis_.beta.rows() != r ||
+                         basis_.beta.cols() != static_cast<int>(bdep.size()))))
+      throw std::invalid_argument("adaptive stage arrays do not fit the system");
+    basis_.P0_dep.resize(static_cast<int>(bdep.size()));
+    for (std::size_t j = 0; j < bdep.size(); ++j) basis_.P0_dep[j] = P0_[bdep[j]];
+    r_par_ = r;
+    P_.resize(r);
+    P_post_.resize(r);
+    rate_.resize(r);
+    Yb_.resize(n_, r);
+    P_full_.resize(10 * n_);
+  }
+
+  // eq. (17): tau_sd = D L v^1' + B v^1 + G - K_lD L r_l - F_c with B = D L' + C L (12),
+  // v^1 = q_d^1' - Lambda_l (q^1 - q_d^1), r_l = q^1' - v^1, F_c = J_c^T (lambda_d - k_I z);
+  // RIGID: on D + I_m, C + B_m; eq. (25): the bracket as Y^1 P_hat (ADAPTIVE)
+  // (ConstrainedMotionStage.desired_torque with each stage's feedforward).
+  int desired_torque() {
+    const int status = sys_.reduced_kinematics(q_, dq_);
+    if (status != OK) return status;
+    auto& model = sys_.model();
+    auto& data = sys_.data();
+    const Mat& L = sys_.L;
+    const Mat& Ld = sys_.Ld;
+    const auto& ind = sys_.independent();
+    for (int i = 0; i < n1_; ++i) {
+      q1_[i] = q_[ind[i]];
+      dq1_[i] = dq_[ind[i]];
+    }
+    v1_ = ref1_ - Lam_l_.cwiseProduct(q1_ - ref0_);
+    dv1_ = ref2_ - Lam_l_.cwiseProduct(dq1_ - ref1_);
+    r_ = dq1_ - v1_;
+    w_.noalias() = L * v1_;
+    dw_.noalias() = L * dv1_;
+    dw_.noalias() += Ld * v1_;
+    if (kind_ == ADAPTIVE) {
+      slotine_li_regressor();
+      const Mat& Y = basis_.base ? Yb_ : Y_;
+      ff_.noalias() = Y * P_;
+      if (mixed_) ff_ += model.armature.cwiseProduct(dw_);  // the rigid rotors: known
+    } else {
+      // feedforward: D w' + C w + G; crba last so that data.M is D for link_acceleration
+      C_ = pin::computeCoriolisMatrix(model, data, q_, dq_);
+      G_ = pin::computeGeneralizedGravity(model, data, q_);
+      pin::crba(model, data, q_);
+      data.M.triangularView<Eigen::StrictlyLower>() =
+          data.M.transpose().triangularView<Eigen::StrictlyLower>();
+      ff_.noalias() = data.M * dw_;
+      ff_.noalias() += C_ * w_;
+      ff_ += G_;
+      b_.noalias() = C_ * dq_;
+      b_ += G_;
+      if (kind_ == RIGID) ff_ = ff_ + Im_.cwiseProduct(dw_) + Bm_.cwiseProduct(w_);
+    }
+    Lr_.noalias() = L * r_;
+    tau_sd_ = ff_ - KlD_.cwiseProduct(Lr_);
+    if (lf_.active) lf_.add_to(dq_, tau_sd_);  // + d q' + f_c tanh(q'/w) (friction.hpp)
+    if (k_) tau_sd_.noalias() -= sys_.J.transpose() * (lamd_ - kI_.cwiseProduct(z_));
+    return OK;
+  }
+
+  // eq. (25)'s regressor Y^1 with Y P = D w' + C(q, q') w + G, by the exact 3-call
+  // polarization Y = [R(q' + w, 2 w') - R(q' - w, -2 w')] / 4 + R(0, 0) of Pinocchio's
+  // torque regressor R (flexjoint.system.regressors.slotine_li_regressor; Y_ (n, 10 n), Yb_ the
+  // base columns).
+  void slotine_li_regressor() {
+    auto& model = sys_.model();
+    auto& data = sys_.data();
+    va_ = dq_ + w_;
+    aa_ = 2.0 * dw_;
+    Y_ = 0.25 * pin::computeJointTorqueRegressor(model, data, q_, va_, aa_);
+    va_ = dq_ - w_;
+    aa_ = -2.0 * dw_;
+    Y_ -= 0.25 * pin::computeJointTorqueRegressor(model, data, q_, va_, aa_);
+    Y_ += pin::computeJointTorqueRegressor(model, data, q_, zero_, zero_);
+    if (basis_.base)
+      for (int c = 0; c < r_par_; ++c) Yb_.col(c) = Y_.col(basis_.independent[c]);
+  }
+
+  // eq. (31): P_hat' = -Gamma^-1 Y^T L r_l (AdaptiveMotionStage.parameter_rate).
+  void parameter_rate() {
+    const Mat& Y = basis_.base ? Yb_ : Y_;
+    rate_.noalias() = Y.transpose() * Lr_;
+    rate_ = -gamma_inv_.cwiseProduct(rate_);
+  }
+
+  // eq. (15) (Remark 2): the model's q_l'' as the KKT solution with J q'' = -gamma,
+  // gamma = -(J L' q1'); aba when kappa = 0 (ConstrainedMotionStage.link_acceleration).
+  void link_acceleration() {
+    auto& model = sys_.model();
+    auto& data = sys_.data();
+    if (kind_ == ADAPTIVE) sync_model(P_);  // the inertias of this tick's estimate
+    // the torque on each link: tau_s on flexible joints, tau_sd on rigid ones
+    const Vec* tau = &tau_s_;
+    if (nf_ != n_) {
+      tau_link_ = tau_sd_;
+      for (int k = 0; k < nf_; ++k) tau_link_[flex_[k]] = tau_s_[k];
+      tau = &tau_link_;
+    }
+    if (lf_.active) {  // less the model's link friction
+      lf_.subtract_from(dq_, *tau, tau_net_);
+      tau = &tau_net_;
+    }
+    if (k_ == 0) {
+      ddq_ = pin::aba(model, data, q_, dq_, *tau);
+      return;
+    }
+    gamma_.noalias() = -(sys_.J * (sys_.Ld * dq1_));
+    if (kind_ == ADAPTIVE) {  // the regressor left data.M and data.nle unset
+      pin::crba(model, data, q_);
+      pin::nonLinearEffects(model, data, q_, dq_);
+    } else {
+      data.nle = b_;  // C q' + G; data.M holds D (desired_torque)
+    }
+    ddq_ = pin::forwardDynamics(model, data, *tau, sys_.J, gamma_);
+  }
+
+  // The state one period on, rectangle rule: z + T (lambda - lambda_d) of (17) and
+  // P_hat + T P_hat' of (31) (MotionStage.advance).
+  void advance() {
+    z_ = z_ + T_ * (lam_ - lamd_);
+    if (kind_ == ADAPTIVE) P_post_ = P_ + T_ * rate_;
+  }
+
+  // The Pinocchio inertias of the estimate P_hat (AdaptiveMotionStage.sync_model); a cache:
+  // nothing to do when the model has them already.
+  void sync_model(const Vec& P_hat) {
+    if (synced_.size() == P_hat.size() && synced_ == P_hat) return;
+    basis_.expand(P_hat, P_full_);
+    auto& model = sys_.model();
+    for (int j = 1; j < model.njoints; ++j) {
+      const Eigen::Matrix<double, 10, 1> pi = P_full_.segment<10>(10 * (j - 1));
+      model.inertias[j] = pin::Inertia::FromDynamicParameters(pi);
+    }
+    synced_ = P_hat;
+  }
+
+  System sys_;
+  int n_, k_, n1_, kind_;
+  int nf_ = 0;
+  bool rotor_, mixed_ = false;
+  std::vector<int> flex_;
+  std::vector<bool> rigid_;
+  Vec Bmr_, tsd_f_, d1_f_, d2_f_, dq_f_, ddq_f_, tau_link_, u_;
+  Vec KlD_, Lam_l_, kI_;
+  double T_;
+  Vec Im_, Bm_;
+  // torque stage
+  TorqueStageArrays ts_;
+  TorqueWork tw_;
+  // adaptive stage
+  ParameterBasis basis_;
+  int r_par_ = 0;
+  Vec P0_, gamma_inv_, P_, P_post_, rate_, P_full_, synced_;
+  // native references (at most one active)
+  PolynomialReference poly_;
+  SplineReference spline_;
+  // inputs and work
+  std::vector<py::str> q_names_;
+  Vec q_, dq_, tau_s_, dtau_s_, lam_, lamd_, z_, ref0_, ref1_, ref2_;
+  Vec q1_, dq1_, v1_, dv1_, r_, w_, dw_, ff_, b_, tau_sd_, Lr_, gamma_, ddq_;
+  Vec d1_, d2_, prev_tau_, prev_d1_, zero_, va_, aa_;
+  Mat C_, Y_, Yb_;
+  Vec G_;
+  LinkFriction lf_;  // the model's link friction (inactive without one)
+  Vec tau_net_;
+  std::vector<int> o_;  // cached layout()
+};

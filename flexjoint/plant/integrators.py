@@ -1,0 +1,147 @@
+"""Integrate the plant between control ticks with the input held (zero-order hold).
+
+``"rk4"``: fixed-step classical Runge-Kutta, at most ``max_step`` [s] per step
+(the interval is split into equal steps). ``"rk8"``: the same with the fixed-step
+order-8 formula of Dormand-Prince DOP853 (12 stages a step; SciPy's tableau), for
+steps of a whole control period or so: at equal accuracy it takes a few times fewer
+derivative evaluations than RK4 on a stiffly sprung arm (benchmarks/README.md, native loop).
+``"adaptive"``: SciPy's DOP853 with
+``rtol``/``atol``, restarted at every tick because the input jumps there.
+``"dopri5"``: the Dormand-Prince 5(4) pair of SciPy's RK45 with ``rtol``/``atol``,
+first trying one step over the whole interval; :meth:`flexjoint.plant.plant.Plant.advance`
+runs it in the compiled kernel (same tableau, error norm and step control), and
+here it is SciPy's own RK45. Both adaptive methods are what docs/scenario.md
+(digital control) calls "an adaptive integrator between ticks".
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.integrate._ivp import dop853_coefficients
+
+from flexjoint.exceptions import SimulationError
+
+Derivative = Callable[[np.ndarray], np.ndarray]
+INTEGRATORS: tuple[str, ...] = ("rk4", "rk8", "adaptive", "dopri5")
+#: Tolerances of the adaptive methods.
+RTOL, ATOL = 1e-9, 1e-11
+#: The compiled dopri5's step limit over one interval (one control period).
+DOPRI5_MAX_STEPS = 100_000
+
+
+def dopri5_limit_error(duration: float) -> SimulationError:
+    """The error of a compiled dopri5 that hit :data:`DOPRI5_MAX_STEPS` over ``duration`` [s]."""
+    return SimulationError(
+        f"dopri5 took more than {DOPRI5_MAX_STEPS} steps over {duration:g} s; the plant is too "
+        "stiff for it: use integrator='rk4' with a small max_step"
+    )
+
+
+def fixed_steps(duration: float, max_step: float) -> int:
+    """How many equal steps of at most ``max_step`` [s] split ``duration`` [s] (at least 1)."""
+    return max(1, math.ceil(duration / max_step - 1e-9))
+
+
+def rk4_step(f: Derivative, x: np.ndarray, h: float) -> np.ndarray:
+    """One classical RK4 step of ``x' = f(x)`` with step ``h`` [s]."""
+    k1 = f(x)
+    k2 = f(x + (0.5 * h) * k1)
+    k3 = f(x + (0.5 * h) * k2)
+    k4 = f(x + h * k3)
+    return x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+
+#: The order-8 Runge-Kutta formula of DOP853 (Hairer, Norsett and Wanner, Solving Ordinary
+#: Differential Equations I, 2nd ed., section II.10): stage matrix A (12, 12), strictly lower
+#: triangular, and weights B (12,), as SciPy's DOP853 uses them (its 8th-order solution).
+RK8_A: np.ndarray = np.ascontiguousarray(
+    dop853_coefficients.A[: dop853_coefficients.N_STAGES, : dop853_coefficients.N_STAGES],
+    dtype=float,
+)
+RK8_B: np.ndarray = np.ascontiguousarray(dop853_coefficients.B, dtype=float)
+
+
+def rk8_step(f: Derivative, x: np.ndarray, h: float) -> np.ndarray:
+    """One step of the order-8 formula of DOP853 (:data:`RK8_A`, :data:`RK8_B`), step ``h`` [s]."""
+    K = np.empty((RK8_B.size, np.size(x)))
+    for i in range(RK8_B.size):
+        K[i] = f(x + h * (RK8_A[i, :i] @ K[:i]))
+    return x + h * (RK8_B @ K)
+
+
+def integrate_interval(
+    f: Derivative,
+    x: np.ndarray,
+    duration: float,
+    *,
+    method: str = "rk4",
+    max_step: float = 1e-4,
+    rtol: float = RTOL,
+    atol: float = ATOL,
+) -> np.ndarray:
+    """State after ``duration`` [s] of ``x' = f(x)``.
+
+    Parameters
+    ----------
+    method
+        ``"rk4"``, ``"rk8"``, ``"adaptive"`` or ``"dopri5"``.
+    max_step
+        Largest RK4 or RK8 step [s].
+    rtol, atol
+        Tolerances of the adaptive integrator.
+
+    Raises
+    ------
+    SimulationError
+        ``duration`` negative or not finite, ``max_step`` not > 0, or an unknown method.
+    """
+    try:
+        duration, max_step = float(duration), float(max_step)
+    except (TypeError, ValueError):
+        raise SimulationError(
+            f"duration and max_step must be numbers [s], got {duration!r} and {max_step!r}"
+        ) from None
+    if not (0.0 <= duration < math.inf and 0.0 < max_step < math.inf):
+        raise SimulationError(
+            f"need a finite duration >= 0 and a finite max_step > 0 [s], got {duration!r} and "
+            f"{max_step!r}"
+        )
+    if method in ("rk4", "rk8"):
+        steps = fixed_steps(duration, max_step)
+        h = duration / steps
+        step = rk4_step if method == "rk4" else rk8_step
+        for _ in range(steps):
+            x = step(f, x, h)
+        return x
+    if method in ("adaptive", "dopri5"):
+        sol = solve_ivp(
+            lambda _t, y: f(y),
+            (0.0, duration),
+            x,
+            method="DOP853" if method == "adaptive" else "RK45",
+            rtol=rtol,
+            atol=atol,
+            max_step=duration,
+            first_step=None if method == "adaptive" else duration,
+        )
+        if not sol.success:
+            raise SimulationError(f"adaptive integrator failed: {sol.message}")
+        return np.asarray(sol.y[:, -1])
+    raise SimulationError(f"unknown integrator {method!r}; use one of {INTEGRATORS}")
+
+
+__all__ = [
+    "DOPRI5_MAX_STEPS",
+    "INTEGRATORS",
+    "RK8_A",
+    "RK8_B",
+    "dopri5_limit_error",
+    "fixed_steps",
+    "integrate_interval",
+    "rk4_step",
+    "rk8_step",
+]

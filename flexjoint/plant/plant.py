@@ -1,0 +1,449 @@
+"""The true flexible-joint robot in constrained motion: eqs. (1)-(3) with (8).
+
+State ``x = (q_l, q_l', q_m, q_m')`` (2 n + 2 n_f,): ``q_m``, ``q_m'`` only for the
+n_f flexible joints (all n when no joint is rigid: the (4 n,) layout). Link
+accelerations and lambda solve the KKT system
+
+``D a - J_c^T lambda = tau - C q' - G``, ``J_c a = -J_c' q' - 2 w Psi' - w^2 Psi``
+
+(Baumgarte stabilisation at rate ``w`` [1/s]), with ``tau = tau_s`` on flexible
+joints and ``tau = u - B_m q_l'`` on rigid ones (whose rotor inertia is in ``D``
+as the model's armature, docs/rigid_joints.md); flexible rotors follow
+``I_m q_m'' + B_m q_m' + tau_s = u`` and ``tau_s = K_s (q_m - q_l)``. With friction
+and torque limits (docs/friction.md) the link side has ``tau - tau_fl(q')`` in
+place of ``tau``, ``u`` is ``clip(u, -u_max, u_max)`` less the motor friction
+``tau_fm`` at the rotor's velocity (``q_m'``, or ``q_l'`` on a rigid joint); without
+them the equations above hold exactly.
+
+:meth:`Plant.derivative` is the integrator's hot path. With ``backend="auto"``
+(the default) it, :meth:`Plant.advance` (RK4 or dopri5 steps between ticks),
+:meth:`Plant.measure` and :meth:`Plant.psi` run in the compiled kernel of
+:mod:`flexjoint.native` wherever it covers the robot and constraints. The
+Python path: one ``pin.computeAllTerms`` pass (D, C q' + G, joint Jacobians and
+the zero-acceleration drift ``J_c' q'``), the constraint rows from that data, and
+the KKT solve in C++ (``pin.forwardDynamics``, whose ``data.lambda_c`` is the
+lambda above). The tests solve the same system term by term in numpy
+(tests/reference/plant.py) and pin all three together to rounding.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+from scipy.integrate import RK45
+
+from flexjoint import native
+from flexjoint.exceptions import RobotModelError, SimulationError
+from flexjoint.model.saturation import applied_torque
+from flexjoint.native.losses import native_losses
+from flexjoint.plant.integrators import (
+    ATOL,
+    DOPRI5_MAX_STEPS,
+    RK8_A,
+    RK8_B,
+    RTOL,
+    dopri5_limit_error,
+    fixed_steps,
+    integrate_interval,
+)
+from flexjoint.plant.measurement import Measurement, RotorMeasurement
+from flexjoint.plant.state_layout import PlantState, StateLayout
+from flexjoint.system.constrained_robot import ConstrainedRobot
+
+#: The Dormand-Prince 5(4) tableau (A, B, E) of SciPy's RK45, for the compiled ``"dopri5"``.
+_RK45 = (
+    np.ascontiguousarray(RK45.A, dtype=float),
+    np.asarray(RK45.B, dtype=float),
+    np.asarray(RK45.E, dtype=float),
+)
+#: The step [s] of the central difference that gives lambda' (:meth:`Plant.measure`).
+FD_STEP = 1e-6
+
+
+class Plant:
+    """The truth: a constrained flexible-joint robot, integrated by the simulator.
+
+    Parameters
+    ----------
+    system
+        The robot and its constraints (the true parameters).
+    stabilization
+        Baumgarte rate w [1/s] that pulls drift of ``Psi`` back to zero.
+    backend
+        ``"auto"`` (the compiled kernel of :mod:`flexjoint.native` when it covers this
+        robot and constraint, else Python), ``"native"`` (that kernel or
+        :class:`~flexjoint.native.NativeUnavailableError`) or ``"python"``. The
+        kernel computes :meth:`derivative`, :meth:`measure`, :meth:`constraint_force`,
+        :meth:`psi` and :meth:`advance`; it copies the model when the plant is
+        built, so later edits of ``system.robot.model`` do not reach it.
+    """
+
+    def __init__(
+        self, system: ConstrainedRobot, *, stabilization: float = 100.0, backend: str = "auto"
+    ) -> None:
+        if not isinstance(system, ConstrainedRobot):
+            raise SimulationError(
+                f"Plant needs a ConstrainedRobot (a robot with its constraints), got {system!r}"
+            )
+        if not (np.isfinite(stabilization) and stabilization >= 0):
+            raise SimulationError(f"stabilization must be finite and >= 0, got {stabilization!r}")
+        self.system = system
+        self.robot = system.robot
+        self.stabilization = float(stabilization)
+        self._model = self.robot.model
+        self._data = self.robot.model.createData()
+        r = self.robot
+        self.n, self.kappa, self.layout = r.n, system.kappa, StateLayout(r)
+        self.n_flexible, self.size = r.n_flexible, r.state_size
+        self._f, self._r = r.flexible_index, r.rigid_index
+        self._mixed = r.has_rigid
+        self._K = r.stiffness
+        self._Bm = r.rotor_damping[self._f]
+        self._Bm_rigid = r.rotor_damping[self._r]
+        self._Im_inv = 1.0 / r.rotor_inertia[self._f]
+        self.torque_limit = r.torque_limit  # (n,) [N m], inf: none
+        self._limited = bool(np.any(np.isfinite(self.torque_limit)))
+        self._native: Any = None
+        if native.resolve_backend(backend, native.unsupported_reason(system), "this plant"):
+            self._native = native.plant_module().Plant(  # type: ignore[union-attr]
+                native.native_system(system, align=True),  # faster joints, same outputs
+                r.stiffness,
+                r.rotor_damping,
+                r.rotor_inertia,
+                self.stabilization,
+                *native.plant_rigid_args(r),
+            )
+            native_losses(self._native, r)
+
+    @property
+    def backend(self) -> str:
+        """``"native"`` or ``"python"``: what computes the dynamics."""
+        return "python" if self._native is None else "native"
+
+    def split(self, x: np.ndarray) -> PlantState:
+        """Views ``(q, q', q_m, q_m')`` of a state (2 n + 2 n_f,)."""
+        return self.layout.split(x)
+
+    def joint_torque(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """The torque on the links ``tau`` (n,) [N m] at state ``x`` with input ``u``.
+
+        ``tau_s = K_s (q_m - q_l)`` on flexible joints, ``u - B_m q_l'`` on rigid ones
+        (``u`` after the torque limits, less the motor friction: :meth:`_motor_torque`).
+        """
+        if not self._mixed:
+            s = self.split(x)
+            return self._K * (s.qm - s.q[self._f])
+        return self._joint_torque(x, self._motor_torque(x, u))
+
+    def _joint_torque(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """:meth:`joint_torque` for the motor torque ``u`` (n,) after limits and friction."""
+        s = self.split(x)
+        tau_s = self._K * (s.qm - s.q[self._f])
+        tau = np.empty(self.n)
+        tau[self._f] = tau_s
+        tau[self._r] = u[self._r] - self._Bm_rigid * s.v[self._r]
+        return tau
+
+    # --------------------------------------------------------------- dynamics
+    def link_dynamics(
+        self, q: np.ndarray, v: np.ndarray, tau_s: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Link accelerations q_l'' (n,) [rad/s^2] and lambda (kappa,) from the KKT system.
+
+        ``tau_s`` (n,) [N m] is the torque on every link (:meth:`joint_torque`).
+        """
+        a = np.array(self._accelerations(q, v, tau_s))
+        lam = self._data.lambda_c.copy() if self.kappa else np.zeros(0)  # a view into data
+        return a, lam
+
+    def _accelerations(self, q: np.ndarray, v: np.ndarray, tau_s: np.ndarray) -> np.ndarray:
+        """q_l'' (n,) (a view into Pinocchio's data); lambda is left in ``data.lambda_c``."""
+        model, data = self._model, self._data
+        if self.robot.has_link_friction:  # URDF <dynamics>: tau_s - d q' - f_c tanh(q'/w)
+            tau_s = tau_s - self.robot.link_friction(v)
+        if self.kappa == 0:  # no constraint: articulated-body algorithm
+            return pin.aba(model, data, q, v, tau_s)
+        # one pass for M, C q' + G, joint Jacobians and the zero-acceleration drift
+        pin.computeAllTerms(model, data, q, v)
+        J, gamma = self.system._stabilized_terms(data, v, self.stabilization)
+        # KKT in C++: D a - J^T lambda = tau_s - C q' - G, J a = -gamma
+        return pin.forwardDynamics(model, data, tau_s, J, gamma)
+
+    def derivative(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """State derivative ``x'`` (2 n + 2 n_f,) for input torque ``u`` (n,) [N m]."""
+        try:
+            if self._native is not None:
+                return self._native.derivative(x, u)
+            if np.shape(x) != (self.size,) or np.shape(u) != (self.n,):
+                raise ValueError("bad shapes")  # numpy would broadcast a (1,) u silently
+            return self._derivative_python(x, u)
+        except (ValueError, TypeError) as exc:
+            raise self._input_error(exc, x, u) from None
+
+    def _input_error(self, exc: Exception, x: Any, u: Any) -> SimulationError:
+        """A :class:`SimulationError` for bad ``x`` / ``u`` (the kernel's or numpy's error)."""
+        n = self.n
+        if np.shape(x) != (self.size,) or np.shape(u) != (n,):
+            return SimulationError(
+                f"the state must have shape ({self.size},) {self.layout.describe()} and u "
+                f"shape ({n},) [N m]; got {np.shape(x)} and {np.shape(u)}"
+            )
+        return SimulationError(f"cannot evaluate the plant at this state: {exc}")
+
+    def _derivative_python(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """:meth:`derivative` on the Python path (Pinocchio's KKT from Python)."""
+        n = self.n
+        if self._mixed:
+            return self._derivative_mixed(x, u)
+        q, v, qm, vm = x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n :]
+        tau_s = self._K * (qm - q)
+        a = self._accelerations(q, v, tau_s)
+        u = self._motor_torque(x, u)
+        am = self._Im_inv * (u - self._Bm * vm - tau_s)
+        return np.concatenate((v, a, vm, am))
+
+    def applied_torque(self, u: np.ndarray) -> np.ndarray:
+        """The torque the motors apply for a command ``u`` (n,): ``clip(u, -u_max, u_max)``."""
+        return applied_torque(u, self.torque_limit) if self._limited else np.array(u, float)
+
+    def _motor_torque(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """``clip(u)`` less the motor friction at each rotor's velocity (n,) [N m].
+
+        The rotor velocity is ``q_m'`` on a flexible joint and ``q_l'`` on a rigid one.
+        """
+        if self._limited:
+            u = applied_torque(u, self.torque_limit)
+        if self.robot.has_motor_friction:
+            n, nf = self.n, self.n_flexible
+            w = x[n : 2 * n].copy()
+            w[self._f] = x[2 * n + nf :]
+            u = u - self.robot.motor_friction(w)
+        return u
+
+    def _derivative_mixed(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """:meth:`derivative` with rigid joints (docs/rigid_joints.md)."""
+        n, nf, f = self.n, self.n_flexible, self._f
+        v, vm = x[n : 2 * n], x[2 * n + nf :]
+        u = self._motor_torque(x, u)
+        tau = self._joint_torque(x, u)
+        a = self._accelerations(x[:n], v, tau)
+        am = self._Im_inv * (u[f] - self._Bm * vm - tau[f])
+        return np.concatenate((v, a, vm, am))
+
+    def advance(
+        self,
+        x: np.ndarray,
+        u: np.ndarray,
+        duration: float,
+        *,
+        method: str = "rk4",
+        max_step: float = 1e-4,
+    ) -> np.ndarray:
+        """The state (2 n + 2 n_f,) after ``duration`` [s] with ``u`` (n,) [N m] held.
+
+        ``method`` and ``max_step`` [s] as in
+        :func:`~flexjoint.plant.integrators.integrate_interval`; the compiled kernel runs
+        ``"rk4"`` and ``"rk8"`` (the same steps, in the same order) and ``"dopri5"`` itself.
+
+        Raises
+        ------
+        SimulationError
+            ``duration`` is negative or not finite, ``max_step`` is not > 0, or the
+            shapes of ``x`` / ``u`` are wrong. A zero duration returns a copy of ``x``.
+        """
+        try:
+            duration, max_step = float(duration), float(max_step)
+        except (TypeError, ValueError):
+            raise SimulationError(
+                f"advance needs numbers for duration and max_step [s], got {duration!r} and "
+                f"{max_step!r}"
+            ) from None
+        if not 0.0 <= duration < math.inf:
+            raise SimulationError(
+                f"advance needs a finite duration >= 0 [s], got {duration!r} (the plant does "
+                "not integrate backwards)"
+            )
+        if not 0.0 < max_step < math.inf:
+            raise SimulationError(f"max_step must be finite and > 0 [s], got {max_step!r}")
+        if duration == 0.0:
+            if np.shape(x) != (self.size,) or np.shape(u) != (self.n,):
+                raise self._input_error(ValueError("bad shapes"), x, u)
+            return np.array(x, dtype=float)
+        if self._native is not None and method in ("rk4", "rk8"):
+            steps = fixed_steps(duration, max_step)
+            y = np.asarray(x).astype(float)  # a copy, advanced in place
+            try:
+                if method == "rk4":
+                    self._native.rk4(y, u, duration / steps, steps)
+                else:
+                    self._native.erk(y, u, duration / steps, steps, RK8_A, RK8_B)
+            except (ValueError, TypeError) as exc:
+                raise self._input_error(exc, x, u) from None
+            return y
+        if self._native is not None and method == "dopri5":
+            y = np.array(x, dtype=float)
+            try:
+                steps = self._native.dopri5(y, u, duration, *_RK45, RTOL, ATOL, DOPRI5_MAX_STEPS)
+            except (ValueError, TypeError) as exc:
+                raise self._input_error(exc, x, u) from None
+            if steps < 0 and np.all(np.isfinite(y)):
+                raise dopri5_limit_error(duration)
+            return y
+        held = np.array(u, dtype=float)
+        return integrate_interval(
+            lambda y: self.derivative(y, held), x, duration, method=method, max_step=max_step
+        )
+
+    def psi(self, q: np.ndarray) -> np.ndarray:
+        """``Psi(q)`` (kappa,) of the constraints."""
+        try:
+            if self._native is not None:
+                return self._native.psi(q)
+            return self.system.kinematics(q).psi
+        except (ValueError, TypeError, RobotModelError):
+            raise SimulationError(
+                f"q must have shape ({self.n},) [rad], got {np.shape(q)}"
+            ) from None
+
+    def constraint_force(self, x: np.ndarray, u: np.ndarray | None = None) -> np.ndarray:
+        """Lambda (kappa,) at state ``x``.
+
+        It does not depend on ``u`` unless a joint is rigid (its input acts on the
+        links directly); then ``u`` (n,) [N m] is needed.
+        """
+        if np.shape(x) != (self.size,):
+            raise self._input_error(ValueError("bad shape"), x, np.zeros(self.n))
+        if u is None:
+            if self._mixed:
+                raise SimulationError(
+                    f"constraint_force needs the input u ({self.n},) [N m]: the rigid joints "
+                    f"{list(self.robot.rigid_joints)} pass it to the links"
+                )
+            u = np.zeros(self.n)
+        elif np.shape(u) != (self.n,):
+            raise SimulationError(f"u must have shape ({self.n},) [N m], got {np.shape(u)}")
+        if self._native is not None:
+            return self._native.constraint_force(np.asarray(x, dtype=float), np.asarray(u, float))
+        s = self.split(x)
+        return self.link_dynamics(s.q, s.v, self.joint_torque(x, u))[1]
+
+    def measure(
+        self,
+        t: float,
+        x: np.ndarray,
+        u: np.ndarray,
+        *,
+        rotor: bool = False,
+        fd_step: float = FD_STEP,
+    ) -> Measurement:
+        """Sensor readings (A1) at state ``x`` with input ``u`` held.
+
+        ``lambda'`` is the derivative of lambda along the motion, by a central
+        difference of step ``fd_step`` [s] along ``x'``.
+        """
+        if self._native is not None:  # Psi comes with the kernel's measurement
+            return self._measure_and_psi(t, x, u, rotor, fd_step)[0]
+        return self._measure_python(t, x, u, rotor, fd_step)
+
+    def _measure_and_psi(
+        self, t: float, x: np.ndarray, u: np.ndarray, rotor: bool = False, fd_step: float = FD_STEP
+    ) -> tuple[Measurement, np.ndarray]:
+        """:meth:`measure` and ``Psi(q)`` (kappa,) at ``x`` (the simulator logs both)."""
+        n, nf = self.n, self.n_flexible
+        if self._native is not None:
+            k = self.kappa
+            try:
+                y = self._native.measure(x, u, fd_step)  # (tau_s, tau_s', lambda, lambda', Psi)
+            except (ValueError, TypeError) as exc:
+                raise self._input_error(exc, x, u) from None
+            a, b = 2 * nf + k, 2 * nf + 2 * k
+            head = (t, x[:n].copy(), x[n : 2 * n].copy(), y[:nf], y[nf : 2 * nf], y[2 * nf : a])
+            if rotor:
+                qm, vm = x[2 * n : 2 * n + nf].copy(), x[2 * n + nf :].copy()
+                return RotorMeasurement(*head, y[a:b], qm, vm), y[b:]
+            return Measurement(*head, y[a:b]), y[b:]
+        return self._measure_python(t, x, u, rotor, fd_step), self.psi(x[:n])
+
+    def _measure_python(
+        self, t: float, x: np.ndarray, u: np.ndarray, rotor: bool, fd_step: float
+    ) -> Measurement:
+        """:meth:`measure` on the Python path."""
+        n = self.n
+        if np.shape(x) != (self.size,) or np.shape(u) != (n,):
+            raise self._input_error(ValueError("bad shapes"), x, u)
+        s = self.split(x)
+        K, f = self.robot.stiffness, self._f
+        tau_s = K * (s.qm - s.q[f])
+        xd = self.derivative(x, u)
+        # the multiplier of the solve just done at x
+        lam = self._data.lambda_c.copy() if self.kappa else np.zeros(0)
+        dlam = (
+            self.constraint_force(x + fd_step * xd, u) - self.constraint_force(x - fd_step * xd, u)
+        ) / (2 * fd_step)
+        args = (t, s.q.copy(), s.v.copy(), tau_s, K * (s.vm - s.v[f]), lam, dlam)
+        if rotor:
+            return RotorMeasurement(*args, qm=s.qm.copy(), dqm=s.vm.copy())
+        return Measurement(*args)
+
+    # ------------------------------------------------------------------ setup
+    def energy(self, x: np.ndarray) -> float:
+        """Total mechanical energy [J]: links (kinetic + gravity), rotors, springs.
+
+        The rigid joints' rotors are in the links' kinetic energy (armature).
+        """
+        s = self.split(x)
+        r = self.robot
+        return (
+            r.kinetic_energy(s.q, s.v) + r.potential_energy(s.q) + r.drive_energy(s.q, s.qm, s.vm)
+        )
+
+    def state(
+        self,
+        q: np.ndarray,
+        v: np.ndarray | None = None,
+        qm: np.ndarray | None = None,
+        vm: np.ndarray | None = None,
+        *,
+        tol: float = 1e-8,
+    ) -> np.ndarray:
+        """A checked initial state (2 n + 2 n_f,).
+
+        ``q`` must lie on the constraint (see :meth:`ConstrainedRobot.project`).
+        Defaults: ``v = 0``; ``q_m = q + K_s^-1 G(q)`` (springs at static gravity
+        equilibrium, so lambda starts near 0); ``q_m' = v``. ``qm`` and ``vm`` are
+        (n_f,): the flexible joints' rotors.
+
+        Raises
+        ------
+        OffConstraintError
+            ``q`` is off the constraint or ``v`` leaves it.
+        SingularConstraintError
+            The constraint Jacobian has lost rank at ``q`` (e.g. elbow straight on a
+            circle of radius ``l1 + l2``).
+        """
+        r = self.robot
+        q = r.check_q(q, "q")
+        v = np.zeros(self.n) if v is None else r.check_q(v, "v")
+        self.system.check_on_constraint(q, v, tol=tol)
+        self.system.L(q)  # raises SingularConstraintError where the KKT system is singular
+        f = self._f
+        if qm is None:
+            qm = q[f] + r.gravity(q)[f] / r.stiffness
+        if vm is None:
+            vm = v[f].copy()
+        return np.concatenate([q, v, self.layout.rotor(qm, "qm"), self.layout.rotor(vm, "vm")])
+
+    def check_state(self, x: np.ndarray) -> np.ndarray:
+        """Return ``x`` as a (2 n + 2 n_f,) float array or raise."""
+        x = np.asarray(x, dtype=float)
+        if x.shape != (self.size,):
+            raise SimulationError(
+                f"state must have shape ({self.size},) {self.layout.describe()}, got {x.shape}"
+            )
+        return x
+
+
+__all__ = ["FD_STEP", "Plant", "PlantState"]
