@@ -72,7 +72,8 @@ def bench(arm: str, ticks: int, passes: int) -> dict[str, float]:
             if p == 0:
                 times[name] = []
     kernel = ctrls["task-space"]._native  # type: ignore[attr-defined]
-    assert kernel._spline and not ctrls["spline in Python"]._native._spline  # type: ignore[attr-defined]
+    assert kernel.reference_kind == "spline"
+    assert ctrls["spline in Python"]._native.reference_kind is None  # type: ignore[attr-defined]
     return {k: summary(v)["median_us"] for k, v in times.items()}
 
 

@@ -287,3 +287,77 @@ def test_the_top_of_the_package_holds_only_the_base() -> None:
     top = {p.stem for p in PACKAGE.glob("*.py")} - {"__init__"}
     allowed = {m.split(".")[1] for m in LAYERS[0]} | {"cli"}
     assert top <= allowed, f"loose modules at the top of flexjoint/: {sorted(top - allowed)}"
+
+
+# ------------------------------------------------- no private access across modules
+def private_reads(root: Path) -> list[str]:
+    """``file:line: expression`` of every use of another object's private attribute.
+
+    Read with :mod:`ast`: an attribute ``x._name`` (read, written or deleted) where ``x`` is
+    not ``self`` or ``cls``, ``_name`` is no dunder and ``x`` is not a private name of the
+    module itself (a module's own ``_CACHE.get`` is its business); and ``from m import
+    _name`` of a private name of another module (a package's private submodule, e.g.
+    ``from flexjoint.viewer import _geometry`` inside ``flexjoint.viewer``, is its own).
+    """
+    found = []
+    for path in sorted(root.rglob("*.py")):
+        tree = ast.parse(path.read_text(), filename=str(path))
+        own = _module_names(tree)
+        rel = path.relative_to(root.parent)
+        package = ".".join(rel.parent.parts)
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Attribute) and _is_private(node.attr):
+                base = node.value
+                if isinstance(base, ast.Name) and (base.id in ("self", "cls") or base.id in own):
+                    continue
+                found.append(f"{rel}:{node.lineno}: {ast.unparse(node)}")
+            elif isinstance(node, ast.ImportFrom) and not node.level:
+                for alias in node.names:
+                    submodule = (
+                        root.parent / Path(*f"{node.module}.{alias.name}".split("."))
+                    ).with_suffix(".py")
+                    if _is_private(alias.name) and not (
+                        node.module == package and submodule.exists()
+                    ):
+                        found.append(f"{rel}:{node.lineno}: from {node.module} import {alias.name}")
+    return found
+
+
+def _is_private(name: str) -> bool:
+    return name.startswith("_") and not (name.startswith("__") and name.endswith("__"))
+
+
+def _module_names(tree: ast.Module) -> set[str]:
+    """The private names a module defines at its top level (functions, classes, variables)."""
+    names: set[str] = set()
+    for node in tree.body:
+        if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef | ast.ClassDef):
+            names.add(node.name)
+        elif isinstance(node, ast.Assign):
+            names.update(t.id for t in node.targets if isinstance(t, ast.Name))
+        elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
+            names.add(node.target.id)
+    return {name for name in names if _is_private(name)}
+
+
+def test_the_private_access_reader_finds_reads_writes_and_imports(tmp_path) -> None:
+    pkg = tmp_path / "pkg"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    (pkg / "_helper.py").write_text("")
+    (pkg / "a.py").write_text(
+        "from pkg.b import _secret\nfrom pkg import _helper\n_CACHE = {}\n"
+        "class A:\n    def f(self, other):\n        self._x = other._y\n"
+        "        other._z = _CACHE.get(1)\n        return cls.__name__, A._hidden\n"
+    )
+    assert private_reads(pkg) == [
+        "pkg/a.py:1: from pkg.b import _secret",
+        "pkg/a.py:6: other._y",
+        "pkg/a.py:7: other._z",
+        "pkg/a.py:8: A._hidden",
+    ]
+
+
+def test_no_module_reads_a_private_attribute_of_another() -> None:
+    found = private_reads(PACKAGE)
+    assert not found, "private attributes used from outside their object:\n" + "\n".join(found)

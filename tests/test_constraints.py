@@ -64,8 +64,8 @@ def test_fast_terms_equal_the_generic_formula(shape):
     for _ in range(5):
         X, Xd, acc = rng.normal(size=(3, 3))
         Jp = rng.normal(size=(3, 4))
-        J, gamma = shape._stabilized_terms(X, Jp, Xd, acc, 37.0)
-        Jg, gamma_g = Constraint._stabilized_terms(shape, X, Jp, Xd, acc, 37.0)
+        J, gamma = shape.stabilized_terms(X, Jp, Xd, acc, 37.0)
+        Jg, gamma_g = Constraint.stabilized_terms(shape, X, Jp, Xd, acc, 37.0)
         g = shape.gradient(X)
         by_hand = (
             np.einsum("kij,i,j->k", shape.hessian(X), Xd, Xd)

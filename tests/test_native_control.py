@@ -85,7 +85,7 @@ def test_python_evaluated_references() -> None:
         for spec in ("known", "adaptive+single", "rigid-link"):
             nat, py = pair("iris", spec, reference=reference)
             assert_close(replay(nat, py, measurements("iris")))
-            assert nat._native._poly is False
+            assert nat._native.reference_kind != "polynomial"
     # a reference swapped in during a run is picked up (polynomial -> spline -> polynomial)
     nat, py = pair("iris", "known")
     meas = measurements("iris")

@@ -115,7 +115,7 @@ def test_native_kinematics_and_sigma_match_python(cases, name):
     for _ in range(3):
         qq = q + 0.05 * RNG.normal(size=system.n)
         v = RNG.normal(size=system.n)
-        psi, J, Jdot = system._kinematics_tuple(qq, v)
+        psi, J, Jdot = system.kinematics_tuple(qq, v)
         npsi, nJ, nJdot = kernel.kinematics(qq, v)
         assert rel(npsi, psi) < 1e-14 and rel(nJ, J) < 1e-13 and rel(nJdot, Jdot) < 1e-13
         status, J2, Jdot2, L, Ld = kernel.reduced_kinematics(qq, v)

@@ -38,7 +38,7 @@ def test_native_spline_reference_equals_python(arm: str, spec: str) -> None:
     assert type(nat.motion.reference.trajectory) is Spline
     assert nat.motion.reference.trajectory.rest
     worst = replay(nat, py, measurements(arm))
-    assert nat._native._spline is True and nat._native._poly is False
+    assert nat._native.reference_kind == "spline"
     assert_close(worst)
 
 
@@ -48,7 +48,7 @@ def test_native_spline_with_a_force_ramp_and_a_swap() -> None:
     nat, py = pair("ur5", "known", reference=_reference("ur5", ramp))
     meas = measurements("ur5")
     assert_close(replay(nat, py, meas[:60]))
-    assert nat._native._spline is True
+    assert nat._native.reference_kind == "spline"
     lam = [nat.motion.reference.force(m.t)[0] for m in meas[:60]]
     assert lam[0] == 0.0 and 0.0 < lam[30] < 10.0  # the ramp is what the kernel was given
     # a Polynomial reference swapped in mid-run goes back to the kernel's polynomial
@@ -56,7 +56,7 @@ def test_native_spline_with_a_force_ramp_and_a_swap() -> None:
     poly = fj.ConstrainedReference(nat.motion.system, c.trajectory, 10.0, q_guess=c.q0)
     nat.motion.reference = py.motion.reference = poly
     assert_close(replay(nat, py, meas[60:]))
-    assert nat._native._poly is True and nat._native._spline is False
+    assert nat._native.reference_kind == "polynomial"
 
 
 def test_spline_pieces_reproduce_evaluate() -> None:
@@ -96,5 +96,5 @@ def test_native_quintic_spline_equals_python() -> None:
 
     nat, py = pair("ur5", "known", reference=reference)
     worst = replay(nat, py, measurements("ur5"))
-    assert nat._native._spline is True and nat.motion.reference.trajectory.degree == 5
+    assert nat._native.reference_kind == "spline" and nat.motion.reference.trajectory.degree == 5
     assert_close(worst)

@@ -29,9 +29,9 @@ from flexjoint.controllers.base import ControlOutput
 from flexjoint.controllers.reference import ConstrainedReference
 from flexjoint.controllers.stages import MotionStage, TorqueStage
 from flexjoint.controllers.state import ControllerState
-from flexjoint.controllers.trajectories import Polynomial, Spline
 from flexjoint.exceptions import ControllerError
 from flexjoint.native.codes import member
+from flexjoint.native.schema import Dims
 from flexjoint.plant.measurement import Measurement, RotorMeasurement
 
 
@@ -119,33 +119,55 @@ class NativeStep:
         self.robust = o[6] > o[5]
         self.adaptive = kernel.parameters > 0
         self._kernel = kernel
+        self._r, self._ndu = int(kernel.parameters), o[6] - o[5]
         self._reference: ConstrainedReference | None = None
         self._trajectory: Any = None
-        self._poly = False
-        self._spline = False
+        self.reference_kind: str | None = None
+
+    @property
+    def kernel(self) -> Any:
+        """The compiled controller (``flexjoint._native_kernels.Controller``), its reference set.
+
+        The kernel evaluates ``q_d^1(t)`` itself where the reference declares a
+        :meth:`~flexjoint.controllers.reference.ConstrainedReference.kernel_motion`.
+        """
+        ref = self.motion.reference
+        if ref is not self._reference or ref.trajectory is not self._trajectory:
+            self._configure_reference()
+        return self._kernel
+
+    @property
+    def dims(self) -> Dims:
+        """The sizes of this step's schemas (:mod:`flexjoint.native.schema`)."""
+        system = self.motion.system
+        nf = system.robot.n_flexible if self.torque is not None else system.n
+        return Dims(system.n, nf, system.kappa, self._r, self._ndu, self.two_stage)
+
+    def loop_reason(self) -> str | None:
+        """Why the whole-run loop cannot run this step's reference in C++ (None: it can)."""
+        ref = self.motion.reference
+        if ref.kernel_motion() is None:
+            return (
+                f"the reference ({type(ref).__name__} of a {type(ref.trajectory).__name__}) is "
+                "evaluated in Python (the kernel has a plain Polynomial or Spline)"
+            )
+        if ref.kernel_force() is None:
+            return (
+                "lambda_d is a Python function of t (a force trajectory or constant runs natively)"
+            )
+        return None
 
     def _configure_reference(self) -> None:
         ref = self.motion.reference
-        traj = ref.trajectory
-        self._reference, self._trajectory = ref, traj
-        plain = type(ref).motion is ConstrainedReference.motion
-        self._poly = plain and type(traj) is Polynomial
-        # (a kernel built before set_spline existed evaluates the spline in Python)
-        self._spline = plain and type(traj) is Spline and hasattr(self._kernel, "set_spline")
-        if isinstance(traj, Polynomial) and self._poly:
-            self._kernel.set_polynomial(
-                traj._derivative_rows, traj.start, traj.goal, float(traj.duration)
-            )
-        elif isinstance(traj, Spline) and self._spline:
-            breaks, taylor = traj.pieces()
-            first, last = traj.evaluate(traj.times[0])[0], traj.evaluate(traj.times[-1])[0]
+        self._reference, self._trajectory = ref, ref.trajectory
+        form = ref.kernel_motion()
+        #: "polynomial" or "spline": the kernel evaluates q_d^1(t); None: Python does
+        self.reference_kind = None if form is None else str(form["kind"])
+        if form is not None and form["kind"] == "polynomial":
+            self._kernel.set_polynomial(form["rows"], form["start"], form["goal"], form["duration"])
+        elif form is not None:
             self._kernel.set_spline(
-                breaks,
-                taylor.reshape(-1, traj.dim),
-                first,
-                last,
-                float(traj.times[0]),
-                float(traj.times[-1]),
+                form["breaks"], form["taylor"], form["first"], form["last"], form["t0"], form["t1"]
             )
 
     def step(
@@ -160,15 +182,13 @@ class NativeStep:
         """
         if self.rotor_feedback and not isinstance(m, RotorMeasurement):
             raise ControllerError("rotor feedback needs a RotorMeasurement (q_m, q_m')")
-        ref = self.motion.reference
-        if ref is not self._reference or ref.trajectory is not self._trajectory:
-            self._configure_reference()
+        kernel, ref = self.kernel, self.motion.reference
         t = m.t
         lam_d = ref.force(t)
         try:
-            out = self._kernel.step(
+            out = kernel.step(
                 m,
-                None if self._poly or self._spline else ref.motion(t),
+                ref.motion(t) if self.reference_kind is None else None,
                 lam_d,
                 state.z,
                 state.P_hat,
@@ -188,16 +208,16 @@ class NativeStep:
         tau = out[self._tau]
         z0 = out[self._z0]
         if not self.two_stage:
-            new = ControllerState._of_kernel(nxt[self._z1], state.P_hat, None, None)
+            new = ControllerState.of_kernel(nxt[self._z1], state.P_hat, None, None)
             return ControlOutput(tau, tau, None, lam_d, {"z": z0}), new
         extras = {"z": z0, "tau_sd_dot": out[self._d1], "tau_sd_ddot": out[self._d2]}
         if self.robust:
-            extras = {"delta_u": out[self._du], **extras}
+            extras["delta_u"] = out[self._du]
         P_hat = None
         if self.adaptive:
             extras["P_hat"] = out[self._P0]
             P_hat = nxt[self._P1]
-        new = ControllerState._of_kernel(nxt[self._z1], P_hat, nxt[self._tau1], nxt[self._d11])
+        new = ControllerState.of_kernel(nxt[self._z1], P_hat, nxt[self._tau1], nxt[self._d11])
         return ControlOutput(out[self._u], tau, None, lam_d, extras), new
 
 

@@ -113,6 +113,27 @@ class ConstrainedReference:
             value, self.system.kappa, f"the force profile's value at t = {t:.6g} s"
         )
 
+    def kernel_motion(self) -> dict[str, Any] | None:
+        """The trajectory's kernel form when a kernel may stand in for :meth:`motion`.
+
+        :meth:`~flexjoint.controllers.trajectories.Trajectory.kernel_form`; None when Python
+        evaluates it (a trajectory without a kernel form, or ``motion`` replaced by a subclass).
+        """
+        if type(self).motion is not ConstrainedReference.motion:
+            return None
+        return self.trajectory.kernel_form()
+
+    def kernel_force(self) -> Trajectory | np.ndarray | None:
+        """``lambda_d`` as the kernels take it, or None where Python evaluates it.
+
+        The constant (kappa,) [N] or the force
+        :class:`~flexjoint.controllers.trajectories.Trajectory` (evaluated at the ticks
+        before a run); None for a Python function of t or a replaced :meth:`force`.
+        """
+        if self._lam_fn is not None or type(self).force is not ConstrainedReference.force:
+            return None
+        return self._lam_const if self._lam_traj is None else self._lam_traj
+
     def full_configuration(self, t: float) -> np.ndarray:
         """Desired ``q_d = [q_d^1; sigma(q_d^1)]`` (n,) at t (for logs and views)."""
         return self.full_configurations(np.array([t]))[0]

@@ -93,14 +93,18 @@ class ControllerState:
         return cls(np.zeros(int(kappa)), None if P_hat is None else np.array(P_hat, dtype=float))
 
     @classmethod
-    def _of_kernel(
+    def of_kernel(
         cls,
         z: np.ndarray,
         P_hat: np.ndarray | None,
         tau_sd_prev: np.ndarray | None,
         tau_sd_dot_prev: np.ndarray | None,
     ) -> ControllerState:
-        """A state of read-only views of the kernel's next-state block, unchecked (hot path)."""
+        """A state of read-only views of a kernel's memory block, unchecked (the hot path).
+
+        The arrays must be read-only float64 1-D views (the compiled step's next-state
+        block, :data:`flexjoint.native.schema.MEMORY`); no copy, no check.
+        """
         state = object.__new__(cls)
         put = object.__setattr__
         put(state, "z", z)

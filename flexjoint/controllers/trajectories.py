@@ -13,6 +13,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from math import comb
+from typing import Any
 
 import numpy as np
 from scipy.interpolate import BSpline, make_interp_spline
@@ -51,6 +52,14 @@ class Trajectory:
     """Base class: ``evaluate(t)`` gives an array (ORDER + 1, dim) of derivatives 0..4."""
 
     dim: int
+
+    def kernel_form(self) -> dict[str, Any] | None:
+        """The arrays by which the compiled controller evaluates this trajectory, or None.
+
+        None (the default, and for any subclass that does not declare its own): the
+        trajectory is evaluated in Python at each tick.
+        """
+        return None
 
     def evaluate(self, t: float) -> np.ndarray:
         """Value and derivatives 1..4 at time t [s], shape (5, dim)."""
@@ -134,6 +143,22 @@ class Polynomial(Trajectory):
         out[:] = np.outer(self._derivative_rows @ powers, self._delta)
         out[0] += self.start
         return out
+
+    def kernel_form(self) -> dict[str, Any] | None:
+        """``{"kind": "polynomial", rows, start, goal, duration}`` (exactly a Polynomial only).
+
+        ``rows[d, j]`` is the coefficient of ``(t/T)^j`` in ``d^d s / dt^d`` of the
+        smoothstep ``s``; ``q(t) = start + s(t) (goal - start)``.
+        """
+        if type(self) is not Polynomial:  # a subclass may evaluate otherwise
+            return None
+        return {
+            "kind": "polynomial",
+            "rows": self._derivative_rows,
+            "start": self.start,
+            "goal": self.goal,
+            "duration": float(self.duration),
+        }
 
     def positions(self, times: np.ndarray) -> np.ndarray:  # noqa: D102
         times = np.asarray(times, dtype=float).reshape(-1)
@@ -222,6 +247,26 @@ class Spline(Trajectory):
         ``sum_j taylor[i, j] (t - breaks[i])^j / j!`` on ``[breaks[i], breaks[i + 1])``.
         """
         return self._breaks.copy(), self._taylor.copy()
+
+    def kernel_form(self) -> dict[str, Any] | None:
+        """``{"kind": "spline", breaks, taylor (pieces x rows, dim), first, last, t0, t1}``.
+
+        Its Taylor pieces (:meth:`pieces`) and the values held outside ``[t0, t1]``
+        [s]; exactly a Spline only (None for a subclass).
+        """
+        if type(self) is not Spline:
+            return None
+        breaks, taylor = self.pieces()
+        t0, t1 = float(self.times[0]), float(self.times[-1])
+        return {
+            "kind": "spline",
+            "breaks": breaks,
+            "taylor": taylor.reshape(-1, self.dim),
+            "first": self.evaluate(t0)[0],
+            "last": self.evaluate(t1)[0],
+            "t0": t0,
+            "t1": t1,
+        }
 
     def evaluate(self, t: float) -> np.ndarray:  # noqa: D102
         if t <= self.times[0] or t >= self.times[-1]:

@@ -253,7 +253,8 @@ class TwoStageController(ComposedController):
             u[r] = terms.tau_sd[r] + robot.rotor_damping[r] * m.dq[r]  # tau_d + B_m q'
         else:
             u, extras = self.torque.control(m, terms.tau_sd, d1, d2, ddq)
-        extras = {**extras, "z": state.z.copy(), "tau_sd_dot": d1, "tau_sd_ddot": d2}
+        # in the order of flexjoint.native.schema.EXTRAS (the compiled step's)
+        extras = {"z": state.z.copy(), "tau_sd_dot": d1, "tau_sd_ddot": d2, **extras}
         if P is not None:
             extras["P_hat"] = P.copy()
         new = motion.advance(state, self.period, m.lam, terms, P_rate)

@@ -163,7 +163,7 @@ def unsupported_reason(system: ConstrainedRobot) -> str | None:
         if kind not in JOINT_KINDS:
             return f"joint {model.names[j]!r} is a {kind}, which the native kernels do not cover"
     for c in system.constraints:
-        if c._quadratic_form() is None:
+        if c.quadratic_form() is None:
             return f"constraint {type(c).__name__} has no closed form for the native kernels"
     return None
 
@@ -205,7 +205,7 @@ def system_description(system: ConstrainedRobot) -> SystemDescription:
         frame = model.frames[fid]
         frame_parents.append(int(frame.parentJoint))
         frame_placements[4 * i : 4 * i + 4] = frame.placement.homogeneous
-        form = c._quadratic_form()
+        form = c.quadratic_form()
         assert form is not None  # unsupported_reason checked it
         anchor, H, g, const = form
         anchors[i] = anchor

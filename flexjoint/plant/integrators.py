@@ -18,9 +18,10 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
+from scipy.integrate import RK45, solve_ivp
 from scipy.integrate._ivp import dop853_coefficients
 
 from flexjoint.exceptions import SimulationError
@@ -44,6 +45,67 @@ def dopri5_limit_error(duration: float) -> SimulationError:
 def fixed_steps(duration: float, max_step: float) -> int:
     """How many equal steps of at most ``max_step`` [s] split ``duration`` [s] (at least 1)."""
     return max(1, math.ceil(duration / max_step - 1e-9))
+
+
+#: The integrators the compiled kernel runs, and its code for each (``fj::Integrator``).
+KERNEL_METHODS: dict[str, int] = {"rk4": 0, "dopri5": 1, "rk8": 2}
+#: The Dormand-Prince 5(4) tableau (A, B, E) of SciPy's RK45, for the compiled ``"dopri5"``.
+RK45_TABLEAU = (
+    np.ascontiguousarray(RK45.A, dtype=float),
+    np.asarray(RK45.B, dtype=float),
+    np.asarray(RK45.E, dtype=float),
+)
+
+
+@dataclass(frozen=True, eq=False)
+class KernelIntegrator:
+    """How the compiled plant integrates one interval with the input held.
+
+    Built by :meth:`of` from ``(method, duration, max_step)``; both
+    :meth:`flexjoint.plant.plant.Plant.advance` and the whole-run native loop
+    (``fj::IntegratorSettings`` in C++) read it, so the dispatch exists once.
+
+    Attributes
+    ----------
+    method
+        ``"rk4"``, ``"rk8"`` or ``"dopri5"``; ``code`` is the kernel's number for it.
+    duration
+        The interval T [s].
+    steps, h
+        Fixed steps of the interval and their length ``duration / steps`` [s] (rk4, rk8).
+    A, B, E
+        The tableau: rk8's (A (12, 12), B (12,), no E) or dopri5's (RK45's); rk4 has none.
+    rtol, atol, max_steps
+        dopri5's tolerances and step limit over the interval.
+    """
+
+    method: str
+    code: int
+    duration: float
+    steps: int
+    h: float
+    A: np.ndarray
+    B: np.ndarray
+    E: np.ndarray
+    rtol: float = RTOL
+    atol: float = ATOL
+    max_steps: int = DOPRI5_MAX_STEPS
+
+    @classmethod
+    def of(cls, method: str, duration: float, max_step: float) -> KernelIntegrator:
+        """The settings of ``method`` over ``duration`` [s] with steps of <= ``max_step`` [s]."""
+        if method not in KERNEL_METHODS:
+            raise SimulationError(
+                f"the compiled plant integrates with {tuple(KERNEL_METHODS)}, not {method!r}"
+            )
+        steps = fixed_steps(duration, max_step)
+        A, B, E = RK45_TABLEAU
+        if method == "rk8":
+            A, B, E = RK8_A, RK8_B, np.zeros(0)
+        elif method == "rk4":
+            A, B, E = np.zeros((0, 0)), np.zeros(0), np.zeros(0)
+        code = KERNEL_METHODS[method]
+        return cls(method, code, float(duration), steps, duration / steps, A, B, E)
 
 
 def rk4_step(f: Derivative, x: np.ndarray, h: float) -> np.ndarray:

@@ -33,32 +33,22 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
-from scipy.integrate import RK45
 
 from flexjoint import native
 from flexjoint.exceptions import RobotModelError, SimulationError
 from flexjoint.model.saturation import applied_torque
 from flexjoint.native.losses import native_losses
+from flexjoint.native.schema import MEASUREMENT, Dims
 from flexjoint.plant.integrators import (
-    ATOL,
-    DOPRI5_MAX_STEPS,
-    RK8_A,
-    RK8_B,
-    RTOL,
+    KERNEL_METHODS,
+    KernelIntegrator,
     dopri5_limit_error,
-    fixed_steps,
     integrate_interval,
 )
 from flexjoint.plant.measurement import Measurement, RotorMeasurement
 from flexjoint.plant.state_layout import PlantState, StateLayout
 from flexjoint.system.constrained_robot import ConstrainedRobot
 
-#: The Dormand-Prince 5(4) tableau (A, B, E) of SciPy's RK45, for the compiled ``"dopri5"``.
-_RK45 = (
-    np.ascontiguousarray(RK45.A, dtype=float),
-    np.asarray(RK45.B, dtype=float),
-    np.asarray(RK45.E, dtype=float),
-)
 #: The step [s] of the central difference that gives lambda' (:meth:`Plant.measure`).
 FD_STEP = 1e-6
 
@@ -106,6 +96,8 @@ class Plant:
         self._Im_inv = 1.0 / r.rotor_inertia[self._f]
         self.torque_limit = r.torque_limit  # (n,) [N m], inf: none
         self._limited = bool(np.any(np.isfinite(self.torque_limit)))
+        #: the layout of the kernel's measurement (flexjoint.native.schema.MEASUREMENT)
+        self.measured = MEASUREMENT.layout(Dims(self.n, self.n_flexible, self.kappa))
         self._native: Any = None
         if native.resolve_backend(backend, native.unsupported_reason(system), "this plant"):
             self._native = native.plant_module().Plant(  # type: ignore[union-attr]
@@ -122,6 +114,27 @@ class Plant:
     def backend(self) -> str:
         """``"native"`` or ``"python"``: what computes the dynamics."""
         return "python" if self._native is None else "native"
+
+    @property
+    def kernel(self) -> Any:
+        """The compiled plant (``flexjoint._native_kernels.Plant``), or None on Python."""
+        return self._native
+
+    def native_loop_reason(self) -> str | None:
+        """Why the whole-run native loop cannot stand in for this plant (None: it can).
+
+        It runs the compiled plant's own :meth:`measure_and_psi`, :meth:`advance` and
+        :meth:`applied_torque`: a Python plant, a subclass (which declares its own
+        reason) or one of those methods set on the object keeps the Python loop.
+        """
+        if self._native is None or type(self) is not Plant:
+            return f"the plant runs in Python (backend {self.backend!r}, {type(self).__name__})"
+        patched = [
+            f"Plant.{m}"
+            for m in ("measure_and_psi", "advance", "applied_torque")
+            if m in vars(self)
+        ]
+        return f"{', '.join(patched)} is replaced (Python runs it)" if patched else None
 
     def split(self, x: np.ndarray) -> PlantState:
         """Views ``(q, q', q_m, q_m')`` of a state (2 n + 2 n_f,)."""
@@ -168,7 +181,7 @@ class Plant:
             return pin.aba(model, data, q, v, tau_s)
         # one pass for M, C q' + G, joint Jacobians and the zero-acceleration drift
         pin.computeAllTerms(model, data, q, v)
-        J, gamma = self.system._stabilized_terms(data, v, self.stabilization)
+        J, gamma = self.system.stabilized_terms(data, v, self.stabilization)
         # KKT in C++: D a - J^T lambda = tau_s - C q' - G, J a = -gamma
         return pin.forwardDynamics(model, data, tau_s, J, gamma)
 
@@ -272,21 +285,19 @@ class Plant:
             if np.shape(x) != (self.size,) or np.shape(u) != (self.n,):
                 raise self._input_error(ValueError("bad shapes"), x, u)
             return np.array(x, dtype=float)
-        if self._native is not None and method in ("rk4", "rk8"):
-            steps = fixed_steps(duration, max_step)
-            y = np.asarray(x).astype(float)  # a copy, advanced in place
+        if self._native is not None and method in KERNEL_METHODS:
+            k = KernelIntegrator.of(method, duration, max_step)
+            y = np.array(x, dtype=float)  # a copy, advanced in place
+            steps = 0
             try:
                 if method == "rk4":
-                    self._native.rk4(y, u, duration / steps, steps)
+                    self._native.rk4(y, u, k.h, k.steps)
+                elif method == "rk8":
+                    self._native.erk(y, u, k.h, k.steps, k.A, k.B)
                 else:
-                    self._native.erk(y, u, duration / steps, steps, RK8_A, RK8_B)
-            except (ValueError, TypeError) as exc:
-                raise self._input_error(exc, x, u) from None
-            return y
-        if self._native is not None and method == "dopri5":
-            y = np.array(x, dtype=float)
-            try:
-                steps = self._native.dopri5(y, u, duration, *_RK45, RTOL, ATOL, DOPRI5_MAX_STEPS)
+                    steps = self._native.dopri5(
+                        y, u, duration, k.A, k.B, k.E, k.rtol, k.atol, k.max_steps
+                    )
             except (ValueError, TypeError) as exc:
                 raise self._input_error(exc, x, u) from None
             if steps < 0 and np.all(np.isfinite(y)):
@@ -345,26 +356,25 @@ class Plant:
         difference of step ``fd_step`` [s] along ``x'``.
         """
         if self._native is not None:  # Psi comes with the kernel's measurement
-            return self._measure_and_psi(t, x, u, rotor, fd_step)[0]
+            return self.measure_and_psi(t, x, u, rotor, fd_step)[0]
         return self._measure_python(t, x, u, rotor, fd_step)
 
-    def _measure_and_psi(
+    def measure_and_psi(
         self, t: float, x: np.ndarray, u: np.ndarray, rotor: bool = False, fd_step: float = FD_STEP
     ) -> tuple[Measurement, np.ndarray]:
         """:meth:`measure` and ``Psi(q)`` (kappa,) at ``x`` (the simulator logs both)."""
         n, nf = self.n, self.n_flexible
         if self._native is not None:
-            k = self.kappa
             try:
-                y = self._native.measure(x, u, fd_step)  # (tau_s, tau_s', lambda, lambda', Psi)
+                y = self._native.measure(x, u, fd_step)  # the MEASUREMENT schema
             except (ValueError, TypeError) as exc:
                 raise self._input_error(exc, x, u) from None
-            a, b = 2 * nf + k, 2 * nf + 2 * k
-            head = (t, x[:n].copy(), x[n : 2 * n].copy(), y[:nf], y[nf : 2 * nf], y[2 * nf : a])
+            m = self.measured
+            head = (t, x[:n].copy(), x[n : 2 * n].copy(), y[m["tau_s"]], y[m["dtau_s"]])
             if rotor:
                 qm, vm = x[2 * n : 2 * n + nf].copy(), x[2 * n + nf :].copy()
-                return RotorMeasurement(*head, y[a:b], qm, vm), y[b:]
-            return Measurement(*head, y[a:b]), y[b:]
+                return RotorMeasurement(*head, y[m["lam"]], y[m["dlam"]], qm, vm), y[m["psi"]]
+            return Measurement(*head, y[m["lam"]], y[m["dlam"]]), y[m["psi"]]
         return self._measure_python(t, x, u, rotor, fd_step), self.psi(x[:n])
 
     def _measure_python(

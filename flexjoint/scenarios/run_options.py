@@ -60,16 +60,51 @@ def add_run_arguments(parser: argparse.ArgumentParser, *, required: bool = True)
     add_arm_arguments(parser)
 
 
+class _RecordingParser(argparse.ArgumentParser):
+    """An ``ArgumentParser`` that keeps every action added to it or to its groups."""
+
+    def __init__(self) -> None:
+        self.recorded: list[argparse.Action] = []
+        self._built = False  # argparse adds its own groups while it is built
+        super().__init__(add_help=False)
+        self._built = True
+
+    def add_argument(self, *args: Any, **kwargs: Any) -> argparse.Action:  # noqa: D102
+        action = super().add_argument(*args, **kwargs)
+        self.recorded.append(action)
+        return action
+
+    def add_argument_group(self, *args: Any, **kwargs: Any) -> Any:  # noqa: D102
+        group = super().add_argument_group(*args, **kwargs)
+        return _RecordingGroup(group, self.recorded) if self._built else group
+
+    def add_mutually_exclusive_group(self, **kwargs: Any) -> Any:  # noqa: D102
+        return _RecordingGroup(super().add_mutually_exclusive_group(**kwargs), self.recorded)
+
+
+class _RecordingGroup:
+    """An argument group whose ``add_argument`` also records the action."""
+
+    def __init__(self, group: Any, recorded: list[argparse.Action]) -> None:
+        self.group, self.recorded = group, recorded
+
+    def add_argument(self, *args: Any, **kwargs: Any) -> argparse.Action:
+        """The group's ``add_argument``, recorded."""
+        action = self.group.add_argument(*args, **kwargs)
+        self.recorded.append(action)
+        return action
+
+
 def run_option_types() -> dict[str, type]:
     """Every run option (argparse ``dest``) and the type of its value (str, int, float, bool).
 
     Read from :func:`add_run_arguments`, so an option added there is a run option
     everywhere (the ROS nodes' descriptions and parameters too).
     """
-    parser = argparse.ArgumentParser(add_help=False)
+    parser = _RecordingParser()
     add_run_arguments(parser, required=False)
     types: dict[str, type] = {}
-    for action in parser._actions:
+    for action in parser.recorded:
         if action.type in (int, float):
             types[action.dest] = action.type
         elif isinstance(action.default, (bool, int, float)):
@@ -79,7 +114,6 @@ def run_option_types() -> dict[str, type]:
     return types
 
 
-#: The option names (argparse ``dest``) that choose and build a run.
 RUN_OPTIONS: tuple[str, ...] = tuple(run_option_types())
 
 

@@ -52,6 +52,10 @@ class NativePipeline:
         """Forget the run: the next step is tick 0."""
         self._kernel.reset()
 
+    def set_state(self, state: Any) -> None:
+        """Carry on from a pipeline's run state (the native loop's copy, handed to Python)."""
+        self._kernel.set_state(state)
+
 
 def pipeline(lanes: Lanes, backend: str = "auto") -> Pipeline:
     """The pipeline of ``lanes`` on ``backend`` (``"auto"``: native when built)."""

@@ -221,10 +221,10 @@ class ConstrainedRobot:
 
     def kinematics(self, q: np.ndarray, v: np.ndarray | None = None) -> ConstraintKinematics:
         """``Psi``, ``J_c`` and (if ``v`` is given) ``J_c'`` at ``(q, v)``."""
-        return ConstraintKinematics(*self._kinematics_tuple(q, v))
+        return ConstraintKinematics(*self.kinematics_tuple(q, v))
 
     @joint_arrays(2, "the constraint kinematics")
-    def _kinematics_tuple(
+    def kinematics_tuple(
         self, q: np.ndarray, v: np.ndarray | None = None
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         """``(Psi (kappa,), J_c (kappa, n), J_c' (kappa, n) or None)``, no dataclass."""
@@ -251,7 +251,7 @@ class ConstrainedRobot:
             row += k
         return psi, J, Jdot
 
-    def _stabilized_terms(
+    def stabilized_terms(
         self, data: pin.Data, v: np.ndarray, rate: float
     ) -> tuple[np.ndarray, np.ndarray]:
         """``(J_c (kappa, n), gamma (kappa,))`` with ``gamma = J_c' q' + 2 w Psi' + w^2 Psi``.
@@ -265,13 +265,13 @@ class ConstrainedRobot:
             X = pin.updateFramePlacement(model, data, fid).translation
             Jp = pin.getFrameJacobian(model, data, fid, LWA)[:3]
             acc = pin.getFrameClassicalAcceleration(model, data, fid, LWA).linear
-            return c._stabilized_terms(X, Jp, Jp @ v, acc, rate)
+            return c.stabilized_terms(X, Jp, Jp @ v, acc, rate)
         Js, gammas = [], []
         for c, fid in self._pairs:
             X = pin.updateFramePlacement(model, data, fid).translation
             Jp = pin.getFrameJacobian(model, data, fid, LWA)[:3]
             acc = pin.getFrameClassicalAcceleration(model, data, fid, LWA).linear
-            Ji, gi = c._stabilized_terms(X, Jp, Jp @ v, acc, rate)
+            Ji, gi = c.stabilized_terms(X, Jp, Jp @ v, acc, rate)
             Js.append(Ji)
             gammas.append(gi)
         return np.vstack(Js), np.concatenate(gammas)
@@ -308,7 +308,7 @@ class ConstrainedRobot:
     ) -> tuple[np.ndarray, np.ndarray]:
         """``L(q)`` and ``L'(q, q')`` (n, n - kappa) each."""
         if kin is None or kin.Jdot is None:
-            _, J, Jdot = self._kinematics_tuple(q, v)
+            _, J, Jdot = self.kinematics_tuple(q, v)
         else:
             J, Jdot = kin.J, kin.Jdot
         assert Jdot is not None
@@ -318,12 +318,12 @@ class ConstrainedRobot:
         self, q: np.ndarray, v: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``(J_c, J_c', L, L')`` at ``(q, q')`` in one kinematics pass (controller hot path)."""
-        _, J, Jdot = self._kinematics_tuple(q, v)
+        _, J, Jdot = self.kinematics_tuple(q, v)
         assert Jdot is not None
         L, Ld = self._L_and_Ldot(q, J, Jdot)
         return J, Jdot, L, Ld
 
-    def _dependent_inverse(self, J: np.ndarray, q: np.ndarray) -> np.ndarray:
+    def dependent_inverse(self, J: np.ndarray, q: np.ndarray) -> np.ndarray:
         """``(dPsi/dq^2)^-1`` (kappa, kappa), with :meth:`_dependent_block`'s singularity test.
 
         The common, well-conditioned case needs no SVD: ``1/||A2^-1||_F`` bounds the smallest
@@ -351,7 +351,7 @@ class ConstrainedRobot:
     def _L_and_Ldot(
         self, q: np.ndarray, J: np.ndarray, Jdot: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
-        inv = self._dependent_inverse(J, q)
+        inv = self.dependent_inverse(J, q)
         L = self._L_template.copy()
         L[self.dependent] = -inv @ J[:, self.independent]
         Ld = np.zeros_like(L)

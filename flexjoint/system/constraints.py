@@ -92,7 +92,7 @@ class Constraint(ABC):
     def hessian(self, X: np.ndarray) -> np.ndarray:
         """``d^2 Phi/dX^2`` (dim, 3, 3), world frame."""
 
-    def _stabilized_terms(
+    def stabilized_terms(
         self, X: np.ndarray, Jp: np.ndarray, Xd: np.ndarray, acc: np.ndarray, rate: float
     ) -> tuple[np.ndarray, np.ndarray]:
         """Jacobian rows and Baumgarte-stabilised drift of this constraint (plant hot path).
@@ -123,7 +123,7 @@ class Constraint(ABC):
         jdv = np.einsum("kij,i,j->k", H, Xd, Xd) + g @ acc
         return g @ Jp, jdv + (2.0 * rate) * (g @ Xd) + (rate * rate) * self.residual(X)
 
-    def _quadratic_form(
+    def quadratic_form(
         self,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
         """``(anchor (3,), H (dim, 3, 3), g (dim, 3), c (dim,))`` or None.

@@ -56,7 +56,7 @@ class Sphere(Constraint):
     def hessian(self, X: np.ndarray) -> np.ndarray:  # noqa: D102
         return 2.0 * np.eye(3)[None, :, :]
 
-    def _stabilized_terms(
+    def stabilized_terms(  # noqa: D102
         self, X: np.ndarray, Jp: np.ndarray, Xd: np.ndarray, acc: np.ndarray, rate: float
     ) -> tuple[np.ndarray, np.ndarray]:
         # Phi = d.d - r^2, J = 2 d^T Jp, J' q' = 2 (Xd.Xd + d.acc), J q' = 2 d.Xd.
@@ -73,7 +73,7 @@ class Sphere(Constraint):
         )
         return np.dot((dx + dx, dy + dy, dz + dz), Jp)[None, :], np.array([gamma])
 
-    def _quadratic_form(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def quadratic_form(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # noqa: D102
         return self.center, 2.0 * np.eye(3)[None], np.zeros((1, 3)), np.array([-self._r2])
 
     def describe(self) -> dict[str, Any]:  # noqa: D102
@@ -125,7 +125,7 @@ class Plane(Constraint):
     def hessian(self, X: np.ndarray) -> np.ndarray:  # noqa: D102
         return np.zeros((1, 3, 3))
 
-    def _stabilized_terms(
+    def stabilized_terms(  # noqa: D102
         self, X: np.ndarray, Jp: np.ndarray, Xd: np.ndarray, acc: np.ndarray, rate: float
     ) -> tuple[np.ndarray, np.ndarray]:
         # linear Phi: J' q' = n.acc, no Hessian term; Python floats for 3-vectors
@@ -143,7 +143,7 @@ class Plane(Constraint):
         )
         return np.dot(self._normal_tuple, Jp)[None, :], np.array([gamma])
 
-    def _quadratic_form(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def quadratic_form(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # noqa: D102
         return self.point, np.zeros((1, 3, 3)), self.normal[None].copy(), np.zeros(1)
 
     def describe(self) -> dict[str, Any]:  # noqa: D102
@@ -196,13 +196,13 @@ class Line(Constraint):
     def hessian(self, X: np.ndarray) -> np.ndarray:  # noqa: D102
         return np.zeros((2, 3, 3))
 
-    def _stabilized_terms(
+    def stabilized_terms(  # noqa: D102
         self, X: np.ndarray, Jp: np.ndarray, Xd: np.ndarray, acc: np.ndarray, rate: float
     ) -> tuple[np.ndarray, np.ndarray]:
         drift = acc + (2.0 * rate) * Xd + (rate * rate) * (X - self.point)
         return self._basis @ Jp, self._basis @ drift
 
-    def _quadratic_form(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def quadratic_form(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # noqa: D102
         return self.point, np.zeros((2, 3, 3)), self._basis.copy(), np.zeros(2)
 
     def describe(self) -> dict[str, Any]:  # noqa: D102

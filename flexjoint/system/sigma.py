@@ -45,11 +45,11 @@ class Partitioned(Protocol):
 
     def full(self, q1: np.ndarray, q2: np.ndarray) -> np.ndarray: ...  # noqa: D102
 
-    def _kinematics_tuple(  # noqa: D102
+    def kinematics_tuple(  # noqa: D102
         self, q: np.ndarray, v: np.ndarray | None = None
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]: ...
 
-    def _dependent_inverse(self, J: np.ndarray, q: np.ndarray) -> np.ndarray: ...  # noqa: D102
+    def dependent_inverse(self, J: np.ndarray, q: np.ndarray) -> np.ndarray: ...  # noqa: D102
 
 
 def sigma(
@@ -169,12 +169,12 @@ def sigma_python(
     nudges = 0
     for _ in range(max_iter):
         q = system.full(q1, q2)
-        psi, J, _ = system._kinematics_tuple(q)
+        psi, J, _ = system.kinematics_tuple(q)
         res = float(np.max(np.abs(psi)))
         if res < tol:
             return q2, res, nudges
         try:
-            A2_inv = system._dependent_inverse(J, q)  # same singularity test, no SVD
+            A2_inv = system.dependent_inverse(J, q)  # same singularity test, no SVD
         except SingularConstraintError:
             # Newton cannot step from a singular pose (e.g. IRIS's neutral, elbow
             # straight): nudge q^2 off it; if it keeps coming back, the surface is

@@ -12,10 +12,14 @@ import argparse
 import atexit
 import sys
 import time
+import weakref
 from pathlib import Path
 from typing import Any
 
 from flexjoint.exceptions import ViewerError
+
+#: The live views :func:`finish_live` has finished (each is finished once).
+_FINISHED: weakref.WeakSet[Any] = weakref.WeakSet()
 
 
 def _speed(text: str) -> float:
@@ -92,9 +96,9 @@ def hold(url: str | None, *, enabled: bool | None = None) -> None:
 
 def finish_live(live: Any, *, wait: bool | None = None) -> None:
     """After a ``--viz`` run: draw the final state and paths, then :func:`hold` the page."""
-    if live is None or getattr(live, "_finished", False):
+    if live is None or live in _FINISHED:
         return
-    live._finished = True
+    _FINISHED.add(live)
     live.finish()
     hold(live.url, enabled=wait)
 

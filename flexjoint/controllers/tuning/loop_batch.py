@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from flexjoint.controllers.tuning.loops import LoopJoint, _joint_plant
+from flexjoint.controllers.tuning.loops import LoopJoint, joint_plant
 
 
 def loop_matrices(drive: LoopJoint, gains: np.ndarray, T: float, derivatives: str) -> np.ndarray:
@@ -26,7 +26,7 @@ def loop_matrices(drive: LoopJoint, gains: np.ndarray, T: float, derivatives: st
     a, I_m, B_m, K_s = drive.a, drive.I_m, drive.B_m, drive.K_s
     K_l, lam_l, K_t, lam_t = (G[..., i, None] for i in range(4))  # (..., 1) each
     c = 0.0 if np.isinf(a) else drive.c
-    Phi, Gam = _joint_plant(a, I_m, B_m, K_s, T, c)
+    Phi, Gam = joint_plant(a, I_m, B_m, K_s, T, c)
     I_ts, B_ts = I_m / K_s, B_m / K_s
     inv_a = 0.0 if np.isinf(a) else 1.0 / a
     zero = np.zeros_like(K_l)

@@ -45,7 +45,7 @@ def radius(M: np.ndarray) -> float:
 
 
 @functools.lru_cache(maxsize=4096)
-def _joint_plant(
+def joint_plant(
     a: float, I_m: float, B_m: float, K_s: float, T: float, c: float = 0.0
 ) -> tuple[Any, Any]:
     """``Phi``, ``Gamma`` of one joint's link, spring and rotor over ``T`` (cached)."""
@@ -95,7 +95,7 @@ def joint_loop_matrix(
     a, I_m, B_m, K_s = drive.a, drive.I_m, drive.B_m, drive.K_s
     K_l, lam_l, K_t, lam_t = gains
     c = 0.0 if np.isinf(a) else drive.c
-    Phi, Gam = _joint_plant(a, I_m, B_m, K_s, T, c)
+    Phi, Gam = joint_plant(a, I_m, B_m, K_s, T, c)
     I_ts, B_ts = I_m / K_s, B_m / K_s
     inv_a = 0.0 if np.isinf(a) else 1.0 / a
     c_v = 0.0 if np.isinf(a) else a * lam_l + K_l - c  # tau_sd = -c_v p' - c_p p

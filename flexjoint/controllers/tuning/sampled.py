@@ -75,7 +75,7 @@ class SampledMargin:
         return float(-np.log(self.radius) / period)
 
 
-class _TickMap:
+class TickMap:
     """One control period as a map of the loop's state ``xi`` at a fixed time t.
 
     ``xi = (q^1, q^1', q_m, q_m', z, tau_sd_prev, tau_sd'_prev, u_prev)``: the plant
@@ -130,7 +130,7 @@ def tick_jacobian(controller: Any, plant: Plant, t: float, step: float = 1e-6) -
     Central differences of relative step ``step``; the adaptive estimate ``P_hat`` is
     held at the controller's current one (a parameter, not a state).
     """
-    F = _TickMap(controller, plant, t)
+    F = TickMap(controller, plant, t)
     xi0 = F.xi0
     J = np.empty((xi0.size, xi0.size))
     for i in range(xi0.size):
@@ -141,7 +141,7 @@ def tick_jacobian(controller: Any, plant: Plant, t: float, step: float = 1e-6) -
     return J
 
 
-def _dominant_joint(J: np.ndarray, plant: Plant) -> int:
+def dominant_joint(J: np.ndarray, plant: Plant) -> int:
     w, V = np.linalg.eig(J)
     vec = np.abs(V[:, int(np.argmax(np.abs(w)))])
     n, f, nf = plant.n, plant.system.n_free, plant.n_flexible
@@ -198,7 +198,7 @@ def sampled_margin(
     for i, t in enumerate(ts):
         J = tick_jacobian(controller, plant, float(t), step)
         radii[i] = radius(J)
-        joints[i] = _dominant_joint(J, plant)
+        joints[i] = dominant_joint(J, plant)
     return SampledMargin(ts, radii, joints)
 
 

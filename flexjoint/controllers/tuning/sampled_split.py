@@ -25,7 +25,7 @@ import numpy as np
 
 from flexjoint.controllers.state import ControllerState
 from flexjoint.controllers.tuning.loops import radius
-from flexjoint.controllers.tuning.sampled import SampledMargin, _dominant_joint, _TickMap
+from flexjoint.controllers.tuning.sampled import SampledMargin, TickMap, dominant_joint
 from flexjoint.plant.measurement import Measurement, RotorMeasurement
 from flexjoint.plant.plant import Plant
 
@@ -62,7 +62,7 @@ class PlantPart:
     """
 
     def __init__(self, controller: Any, plant: Plant, t: float, step: float = 1e-6) -> None:
-        F = _TickMap(controller, plant, t)
+        F = TickMap(controller, plant, t)
         self.t, self.step, self.map = float(t), float(step), F
         self.rotor = bool(getattr(controller, "uses_rotor_angles", False))
         self.n, self.k, self.f, self.nf = F.n, F.k, F.f, F.nf
@@ -144,7 +144,7 @@ def split_margin(controller: Any, parts: list[PlantPart]) -> SampledMargin:
     for i, part in enumerate(parts):
         J = split_jacobian(controller, part)
         radii[i] = radius(J)
-        joints[i] = _dominant_joint(J, part.map.p)
+        joints[i] = dominant_joint(J, part.map.p)
     return SampledMargin(np.array([p.t for p in parts]), radii, joints)
 
 
