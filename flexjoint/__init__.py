@@ -9,16 +9,10 @@ constraints, trajectories, the controllers (their stages, gains, references and
 the recipe functions that compose them), the simulator, run logs and the errors.
 Plumbing lives in its submodule (:mod:`flexjoint.plant.integrators`,
 :mod:`flexjoint.model.drives`, :mod:`flexjoint.model.robot`,
-:mod:`flexjoint.system.constrained_robot`); the
-old top-level names of that plumbing still work for one release, with a
-:class:`DeprecationWarning` naming the new place.
+:mod:`flexjoint.system.constrained_robot`).
 """
 
 from __future__ import annotations
-
-import importlib
-import warnings
-from typing import Any
 
 from flexjoint._version import __version__
 from flexjoint.analysis.summary import RunSummary, summarize
@@ -102,31 +96,6 @@ from flexjoint.taskspace import (
     WaypointPath,
     task_space_reference,
 )
-
-#: Names that left the top level: name -> the module that has it now.
-_MOVED: dict[str, str] = {
-    "rk4_step": "flexjoint.plant.integrators",
-    "integrate_interval": "flexjoint.plant.integrators",
-    "reflect": "flexjoint.model.drives",
-    "default_drive": "flexjoint.model.robot",
-    "RobotSource": "flexjoint.model.robot",
-    "ConstraintKinematics": "flexjoint.system.constrained_robot",
-}
-
-
-def __getattr__(name: str) -> Any:
-    """The names that moved (``_MOVED``), with a :class:`DeprecationWarning`."""
-    if name in _MOVED:
-        module = _MOVED[name]
-        warnings.warn(
-            f"flexjoint.{name} is deprecated and goes in the next release; "
-            f"use {module}.{name} (from {module} import {name})",
-            DeprecationWarning,
-            stacklevel=2,
-        )
-        return getattr(importlib.import_module(module), name)
-    raise AttributeError(f"module 'flexjoint' has no attribute {name!r}")
-
 
 __all__ = [
     "Adaptation",

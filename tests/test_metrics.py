@@ -54,8 +54,6 @@ def test_the_table_header_shows_the_settle_time_used() -> None:
     mixed = markdown_table([rows[0], run_metrics(_log())])
     assert "after settle" in mixed and "hand-made (settle 2 s)" in mixed
     assert "hand-made (settle 3 s)" in mixed
-    with pytest.raises(fj.SimulationError, match=r"settle=3.0.*\[2.0\]"):
-        markdown_table(rows, settle=3.0)
     for bad in (-1.0, float("nan"), "soon"):
         with pytest.raises(fj.SimulationError, match="settle must be"):
             run_metrics(_log(), settle=bad)  # type: ignore[arg-type]

@@ -20,7 +20,7 @@ from flexjoint.controllers import (
     RobustTorqueStage,
 )
 from flexjoint.native import codes
-from flexjoint.native.description import SystemDescription, system_description
+from flexjoint.native.description import system_description
 from flexjoint.scenarios import build
 
 ROOT = Path(fj.__file__).parent
@@ -110,9 +110,6 @@ def test_the_description_names_the_arrays_and_checks_them() -> None:
     fields["gradients"] = np.zeros((2, 3))
     with pytest.raises(ValueError, match="gradients must be"):
         native.plant_module().SystemDescription(**fields)
-    with pytest.warns(DeprecationWarning, match="system_description"):
-        old = native.system_arrays(system)
-    assert isinstance(old, SystemDescription) and np.array_equal(old.placements, d.placements)
 
 
 def _runtime_imports(path: Path) -> set[str]:

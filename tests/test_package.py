@@ -2,23 +2,12 @@ import importlib
 import inspect
 import subprocess
 import sys
-import warnings
 
 import numpy as np
 import pytest
 
 import flexjoint as fj
 from flexjoint import exceptions
-
-#: Plumbing that left the top level, and where it lives now (kept working for one release).
-MOVED = {
-    "rk4_step": "flexjoint.plant.integrators",
-    "integrate_interval": "flexjoint.plant.integrators",
-    "reflect": "flexjoint.model.drives",
-    "default_drive": "flexjoint.model.robot",
-    "RobotSource": "flexjoint.model.robot",
-    "ConstraintKinematics": "flexjoint.system.constrained_robot",
-}
 
 
 def test_every_public_name_exists():
@@ -36,33 +25,7 @@ def test_every_exception_is_at_the_top_level():
         assert getattr(fj, name) is getattr(exceptions, name)
 
 
-@pytest.mark.parametrize("name", sorted(MOVED))
-def test_moved_names_warn_and_are_the_same_object(name):
-    module = MOVED[name]
-    assert name not in fj.__all__
-    with pytest.warns(DeprecationWarning, match=f"flexjoint.{name} is deprecated.*{module}.{name}"):
-        old = getattr(fj, name)
-    assert old is getattr(importlib.import_module(module), name)
-
-
-def test_from_import_of_a_moved_name_warns_too():
-    with pytest.warns(DeprecationWarning, match="use flexjoint.plant.integrators.rk4_step"):
-        from flexjoint import rk4_step
-    from flexjoint.plant.integrators import rk4_step as new
-
-    assert rk4_step is new
-
-
-def test_unknown_names_are_attribute_errors_without_a_warning():
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        with pytest.raises(AttributeError, match="no attribute 'rk5_step'"):
-            _ = fj.rk5_step  # type: ignore[attr-defined]
-        assert not hasattr(fj, "nothing_here")
-
-
 def test_importing_flexjoint_warns_about_nothing():
-    # the public names themselves never go through the deprecation path
     code = "import warnings; warnings.simplefilter('error', DeprecationWarning); "
     code += "import flexjoint as fj; "
     code += "[getattr(fj, n) for n in fj.__all__]"
@@ -173,3 +136,32 @@ def test_the_paper_controller_from_top_level_names_only(backend):
     log = fj.simulate(plant, controller, plant.state(q0), 0.02)
     assert log.metadata["plant_backend"] == log.metadata["controller_backend"] == backend
     assert len(log) == 21 and np.all(np.isfinite(log.u))
+
+
+#: The names of the deprecation shims (removed before any release): they are gone, not hidden.
+REMOVED = {
+    "flexjoint": [
+        "rk4_step",
+        "integrate_interval",
+        "reflect",
+        "default_drive",
+        "RobotSource",
+        "ConstraintKinematics",
+    ],
+    "flexjoint.controllers": [
+        "ConstrainedMotionController",
+        "AdaptiveMotionController",
+        "RigidMotionController",
+        "JointTorqueController",
+        "RobustTorqueController",
+    ],
+    "flexjoint.native": ["system_arrays"],
+}
+
+
+@pytest.mark.parametrize("module", sorted(REMOVED))
+def test_the_deprecated_names_are_gone(module):
+    mod = importlib.import_module(module)
+    for name in REMOVED[module]:
+        assert not hasattr(mod, name), f"{module}.{name}"
+    assert not hasattr(mod, "__getattr__")  # no module-level lookup hook is left

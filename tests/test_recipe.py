@@ -347,7 +347,9 @@ CLASS_TESTS = {
 
 def test_only_the_recipe_builds_the_wrappers_from_stages() -> None:
     allowed = ROOT / "flexjoint" / "controllers" / "recipe.py"
-    design = ROOT / "flexjoint" / "controllers" / "tuning" / "design.py"  # (17)+(20) to check its gains
+    design = (
+        ROOT / "flexjoint" / "controllers" / "tuning" / "design.py"
+    )  # (17)+(20) to check its gains
     found = []
     for folder in ("flexjoint", "benchmarks", "tests"):
         for path in sorted((ROOT / folder).rglob("*.py")):

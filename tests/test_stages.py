@@ -1,15 +1,12 @@
-"""The stage interfaces: user stages on the Python backend, deprecated names, the state value."""
+"""The stage interfaces: user stages on the Python backend and the state value."""
 
 from __future__ import annotations
-
-import importlib
-import warnings
 
 import numpy as np
 import pytest
 
 import flexjoint as fj
-from flexjoint import controllers, native
+from flexjoint import native
 from flexjoint.controllers import (
     ConstrainedMotionStage,
     ControllerState,
@@ -95,40 +92,6 @@ def test_a_stage_must_implement_the_interface() -> None:
         Half(ref.motion.system, ref.motion.reference, ref.motion.gains)  # type: ignore[abstract]
     with pytest.raises(fj.ControllerError, match="MotionStage and a TorqueStage"):
         TwoStageController(ref.torque, ref.torque)  # type: ignore[arg-type]
-
-
-OLD_NAMES = {
-    "motion": {
-        "ConstrainedMotionController": "ConstrainedMotionStage",
-        "AdaptiveMotionController": "AdaptiveMotionStage",
-        "RigidMotionController": "RigidMotionStage",
-    },
-    "torque": {
-        "JointTorqueController": "JointTorqueStage",
-        "RobustTorqueController": "RobustTorqueStage",
-    },
-}
-
-
-@pytest.mark.parametrize(
-    ("module", "old", "new"),
-    [(mod, old, new) for mod, names in OLD_NAMES.items() for old, new in names.items()],
-)
-def test_old_stage_names_warn_and_give_the_new_classes(module: str, old: str, new: str) -> None:
-    mod = importlib.import_module(f"flexjoint.controllers.{module}")
-    for where in (mod, controllers):
-        with pytest.warns(DeprecationWarning, match=f"{old} is now {new}"):
-            cls = getattr(where, old)
-        assert cls is getattr(controllers, new)
-    with pytest.raises(AttributeError):
-        mod.NoSuchStage  # noqa: B018
-
-
-def test_new_names_do_not_warn() -> None:
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        for name in controllers.__all__:
-            getattr(controllers, name)
 
 
 def test_controller_state_is_validated_and_read_only() -> None:

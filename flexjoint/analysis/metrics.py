@@ -23,7 +23,6 @@ from flexjoint.analysis.status import (
     run_status,
 )
 from flexjoint.analysis.taskspace_metrics import relative_force_error, tool_path_error
-from flexjoint.exceptions import SimulationError
 from flexjoint.files import write_text
 from flexjoint.loop.runlog import RunLog
 
@@ -106,20 +105,12 @@ def run_metrics(
     )
 
 
-def markdown_table(rows: Sequence[RunMetrics], settle: float | None = None) -> str:
+def markdown_table(rows: Sequence[RunMetrics]) -> str:
     """The metrics as a Markdown table; the header names the settle time the rows used.
 
-    ``settle`` [s] (deprecated, optional) must then equal the rows' own; rows judged
-    with different settle times name theirs in the scenario column.
+    Rows judged with different settle times name theirs in the scenario column.
     """
     used = sorted({r.settle for r in rows})
-    if settle is not None and used and used != [check_settle(settle)]:
-        raise SimulationError(
-            f"markdown_table(settle={settle!r}) but the rows were computed with settle "
-            f"{used} [s]: the header shows the rows' own value, pass settle=None"
-        )
-    if settle is not None and not used:
-        used = [check_settle(settle)]
     after = f"after {used[0]:g} s" if len(used) == 1 else "after settle"
     head = (
         f"| scenario | max abs(q - q_d) {after} [rad] | max abs(lambda - lambda_d) "
@@ -141,12 +132,10 @@ def markdown_table(rows: Sequence[RunMetrics], settle: float | None = None) -> s
     return head + body
 
 
-def write_metrics(
-    rows: Sequence[RunMetrics], folder: Path, settle: float | None = None
-) -> tuple[Path, Path]:
+def write_metrics(rows: Sequence[RunMetrics], folder: Path) -> tuple[Path, Path]:
     """Write ``metrics.md`` and ``metrics.json`` into ``folder`` (each atomically)."""
     folder = Path(folder)
-    md = write_text(folder / "metrics.md", markdown_table(rows, settle))
+    md = write_text(folder / "metrics.md", markdown_table(rows))
     js = folder / "metrics.json"
     data = [
         {

@@ -13,10 +13,6 @@
   :func:`own_model`, with :class:`Gains`, :class:`Adaptation`, :class:`Robust`.
 """
 
-from typing import Any
-
-from flexjoint.controllers import motion as _motion
-from flexjoint.controllers import torque as _torque
 from flexjoint.controllers.base import ConstantTorque, Controller, ControlOutput
 from flexjoint.controllers.gains import (
     GainCheck,
@@ -40,15 +36,6 @@ from flexjoint.controllers.torque import JointTorqueStage, RobustTorqueStage
 from flexjoint.controllers.tuning.design import design_gains
 from flexjoint.controllers.tuning.sampled import SampledMargin, sampled_margin
 from flexjoint.controllers.two_stage import TwoStageController
-
-
-def __getattr__(name: str) -> Any:
-    """The stages' names of the previous release (``*MotionController``, ``*TorqueController``)."""
-    for module in (_motion, _torque):
-        if name in module._DEPRECATED:
-            return getattr(module, name)  # warns
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
 
 __all__ = [
     "Adaptation",

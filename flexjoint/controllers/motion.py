@@ -11,8 +11,7 @@ All share ``v^1 = q_d^1' - Lambda_l (q^1 - q_d^1)``, ``r_l = q^1' - v^1``,
 ``tau_sd = [D L v^1' + B v^1 + G] - K_lD L r_l - F_c (+ tau_fl(q'))``,
 
 where ``tau_fl`` is the model's link friction from the URDF (docs/friction.md;
-zero without one) and the bracket (the *feedforward*) is what the variants change. The old
-``*MotionController`` names still import, with a DeprecationWarning.
+zero without one) and the bracket (the *feedforward*) is what the variants change.
 """
 
 from __future__ import annotations
@@ -24,7 +23,6 @@ import pinocchio as pin
 
 from flexjoint.controllers.gains import MotionGains, diagonal
 from flexjoint.controllers.reference import ConstrainedReference
-from flexjoint.controllers.renamed import renamed
 from flexjoint.controllers.stages import MotionStage, MotionTerms, NativeSpec
 from flexjoint.exceptions import ControllerError
 from flexjoint.native.losses import link_friction_arrays
@@ -305,18 +303,6 @@ class AdaptiveMotionStage(ConstrainedMotionStage):
             beta=np.zeros((0, 0)) if b is None else b.beta,
         )
         return NativeSpec("ADAPTIVE", arrays)
-
-
-#: Names of the previous release -> the stages that replace them.
-_DEPRECATED: dict[str, type] = {
-    "ConstrainedMotionController": ConstrainedMotionStage,
-    "RigidMotionController": RigidMotionStage,
-    "AdaptiveMotionController": AdaptiveMotionStage,
-}
-
-
-def __getattr__(name: str) -> type:
-    return renamed(__name__, _DEPRECATED, name)
 
 
 __all__ = [

@@ -7,7 +7,6 @@
 With ``e_t = tau_s - tau_sd``, ``v_t = tau_sd' - Lambda_t e_t``, ``r_t = tau_s' - v_t``:
 ``u = I_ts v_t' + B_ts v_t + h_ts - K_tD r_t`` with
 ``h_ts = I_m q_l'' + B_m q_l' + tau_s`` and ``q_l''`` the model estimate (Remark 2).
-The old ``*TorqueController`` names still import, with a DeprecationWarning.
 """
 
 from __future__ import annotations
@@ -18,7 +17,6 @@ from typing import Any
 import numpy as np
 
 from flexjoint.controllers.gains import TorqueGains, diagonal
-from flexjoint.controllers.renamed import renamed
 from flexjoint.controllers.stages import NativeSpec, TorqueStage
 from flexjoint.exceptions import ControllerError
 from flexjoint.model.robot import FlexibleJointRobot
@@ -217,17 +215,6 @@ class RobustTorqueStage(JointTorqueStage):
         arrays = self._arrays()
         arrays.update(rho=self.rho, epsilon=self.epsilon)
         return NativeSpec("SINGLE" if self.law == "single" else "PER_PARAMETER", arrays)
-
-
-#: Names of the previous release -> the stages that replace them.
-_DEPRECATED: dict[str, type] = {
-    "JointTorqueController": JointTorqueStage,
-    "RobustTorqueController": RobustTorqueStage,
-}
-
-
-def __getattr__(name: str) -> type:
-    return renamed(__name__, _DEPRECATED, name)
 
 
 __all__ = [

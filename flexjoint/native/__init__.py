@@ -15,7 +15,6 @@ backend choice), :mod:`.codes` (the kernels' enums, read by name) and
 
 from __future__ import annotations
 
-import warnings
 from typing import TYPE_CHECKING, Any
 
 from flexjoint.exceptions import NativeUnavailableError
@@ -64,17 +63,6 @@ def plant_rigid_args(robot: Any) -> tuple[list[int]]:
     return ([int(i) for i in robot.flexible_index],)
 
 
-def system_arrays(system: ConstrainedRobot) -> SystemDescription:
-    """Deprecated name of :func:`system_description` (it returned a positional tuple)."""
-    warnings.warn(
-        "flexjoint.native.system_arrays is now system_description (a SystemDescription "
-        "with named fields); the old name goes in the next release",
-        DeprecationWarning,
-        stacklevel=2,
-    )
-    return system_description(system)
-
-
 __all__ = [
     "BACKENDS",
     "JOINT_KINDS",
@@ -86,7 +74,6 @@ __all__ = [
     "plant_module",
     "plant_rigid_args",
     "resolve_backend",
-    "system_arrays",
     "system_description",
     "unavailable_reason",
     "unsupported_reason",
