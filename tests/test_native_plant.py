@@ -256,7 +256,7 @@ def test_constrained_robot_copies_and_pickles_without_its_kernel(cases):
 @pytest.mark.parametrize("name", ["iris-circle", "ur5-line", "panda-free"])
 def test_measure_and_psi_match_python(cases, name):
     system, q, fast, slow, x, u = plants(cases, name)
-    (mf, pf), (ms, ps) = fast._measure_and_psi(0.1, x, u), slow._measure_and_psi(0.1, x, u)
+    (mf, pf), (ms, ps) = fast.measure_and_psi(0.1, x, u), slow.measure_and_psi(0.1, x, u)
     assert pf.shape == (system.kappa,)
     assert rel(pf, ps) < 1e-14 and rel(pf, slow.psi(x[: slow.n])) < 1e-14
     assert rel(mf.lam, ms.lam) < 1e-11
