@@ -106,7 +106,7 @@ class Case:
     def model(self, wrong: bool = False) -> ConstrainedRobot:
         """A fresh controller's model: its own robot on the constraint, never the plant's object.
 
-        With ``wrong`` the robot is scaled by :attr:`wrong` (``robot.scaled`` keywords).
+        With ``wrong`` the robot is scaled by ``self.wrong`` (``robot.scaled`` keywords).
         """
         robot = self._load()
         return self._system(robot.scaled(**self.wrong) if wrong else robot)

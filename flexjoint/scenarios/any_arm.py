@@ -1,9 +1,9 @@
 """Any arm on a surface in one call: :func:`arm_scenario` (``flexjoint simulate --robot``).
 
 The arm (an example-robot-data name, a URDF path or a robot) gets a tool frame
-(:func:`~.arm_start.pick_tool`), a start where the tool on the surface is well
+(:func:`~.arm_tool.pick_tool`), a start where the tool on the surface is well
 conditioned (:func:`~.arm_start.starts`), a plane (a table) or a sphere under the tool
-there, a reference that moves every free joint smoothly by :data:`MOTION` while the
+there, a reference that moves every free joint smoothly by :data:`~.arm_start.MOTION` while the
 force ramps smoothly to its value, gains designed for the arm and the period
 (``gains="auto"``, docs/gain_design.md), the truth as the plant and the
 two-stage controller (17) + (20) on its own copy of the model. docs/arms.md has
@@ -173,7 +173,7 @@ def arm_scenario(
         An example-robot-data name (e.g. ``"ur5"``, its grippers locked), a ``.urdf``
         path (drives from its sidecar, else generic ones) or a robot.
     tool
-        The constrained frame; None: chosen (:func:`~.arm_start.pick_tool`, and said).
+        The constrained frame; None: chosen (:func:`~.arm_tool.pick_tool`, and said).
     surface
         ``"plane"`` (a table through the tool at the start, normal z up) or ``"sphere"``
         (a ball of radius :data:`~.arm_start.SPHERE_RADIUS` [m] under the tool).

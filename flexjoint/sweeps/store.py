@@ -166,7 +166,7 @@ def check_spec(path: str | Path, spec_json: str, fresh: bool = False) -> dict[st
     """Check, without writing, that ``path`` can hold a sweep of ``spec_json``.
 
     Returns its meta (None for a new database). A database of another spec is
-    refused unless ``fresh`` (then :func:`open_store` empties it).
+    refused unless ``fresh`` (then :class:`SweepStore` empties it).
     """
     p = Path(path)
     meta = read_meta(p)

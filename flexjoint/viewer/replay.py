@@ -288,14 +288,16 @@ def write_replay_html(
         Passed to :func:`viewer_for_log` (``robot``, ``repair_inertia``) and
         :class:`Viewer` (``ghost``, ``ghost_exaggeration``, ``force_scale``, ``package_dirs``).
 
-    Each mesh is stored once (the rotor ghost reuses the links' meshes) and
-    large parts are gzip-compressed; the page needs a browser with
-    ``DecompressionStream`` (Chrome/Edge 80, Firefox 113, Safari 16.4 or newer).
-
     Returns
     -------
     Path
         The written file.
+
+    Notes
+    -----
+    Each mesh is stored once (the rotor ghost reuses the links' meshes) and
+    large parts are gzip-compressed; the page needs a browser with
+    ``DecompressionStream`` (Chrome/Edge 80, Firefox 113, Safari 16.4 or newer).
     """
     viewer = viewer_for_log(log, server=False, open_browser=False, detail=detail, **viewer_kwargs)
     animate(viewer, log, fps=fps, speed=speed, loop=loop, play=False)  # RESTART_JS plays it
@@ -327,11 +329,11 @@ def replay(
     ----------
     speed
         Run seconds per playback second.
-    port, open_browser, detail
+    port, open_browser
         As for :class:`Viewer`.
     **viewer_kwargs
-        Passed to :func:`viewer_for_log` (``robot``: show this robot object) and
-        :class:`Viewer`.
+        Passed to :func:`viewer_for_log` (``robot``: show this robot object; ``detail``)
+        and :class:`Viewer`.
     """
     viewer = viewer_for_log(log, port=port, open_browser=False, **viewer_kwargs)
     try:

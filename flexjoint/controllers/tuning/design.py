@@ -121,8 +121,8 @@ def design_gains(
     cache
         Reuse the gains designed before for the same system, configurations, reference,
         period and options (in memory, and on disk in the folder of
-        :func:`~.design_cache.set_cache_folder` / ``FLEXJOINT_CACHE``; the key covers all
-        the design reads, :mod:`~.design_cache`), and keep these.
+        :func:`~.cache.set_cache_folder` / ``FLEXJOINT_CACHE``; the key covers all
+        the design reads, :mod:`~.cache`), and keep these.
 
     Returns
     -------

@@ -17,7 +17,7 @@ says which joint, which loop, and what in the arm's physics makes it hard at thi
   through the spring, and Lemma 1's floor on ``K_lD`` (``1 / (4 Lambda_t^2 K_tD)``) is
   large against the motion loop's own limit (about ``2 a / T``).
 
-:func:`~.design_period.period_with_gains` finds a shorter period with gains.
+:func:`~.period.period_with_gains` finds a shorter period with gains.
 """
 
 from __future__ import annotations
