@@ -247,3 +247,22 @@ def test_no_tracked_file_cites_the_external_design_notes() -> None:
             if NOTES.search(line):
                 found.append(f"{name}:{number}: {line.strip()}")
     assert not found, "cite the docs/ pages instead:\n" + "\n".join(found)
+
+
+#: A repository path in a code span: a top-level folder of the repository, then a file
+#: with an extension or a folder ending in "/" (`flexjoint/a1`, a ROS topic, is neither).
+REPO_PATH = re.compile(
+    r"`((?:flexjoint|tests|benchmarks|cpp|urdf|notebooks|docs)/[\w./-]*(?:\.\w+|/))`"
+)
+
+
+@pytest.mark.parametrize("page", [*PAGES, ROOT / "README.md"], ids=lambda p: p.name)
+def test_every_path_a_page_cites_exists(page: Path) -> None:
+    # the package moved into layer folders (issue 21): a page keeps naming real files
+    cited = sorted(set(REPO_PATH.findall(page.read_text(encoding="utf-8"))))
+    missing = [p for p in cited if not (ROOT / p).exists()]
+    assert not missing, f"{page.name} names paths that do not exist: {missing}"
+    assert REPO_PATH.findall("`flexjoint/plant/plant.py` `flexjoint/a1` `cpp/bindings/`") == [
+        "flexjoint/plant/plant.py",
+        "cpp/bindings/",
+    ]
