@@ -3,7 +3,7 @@
 A :class:`Recorder` holds, for the ``N`` ticks of a run, the bounded row of each tick
 (:data:`flexjoint.native.schema.ROW`), ``t``, ``q_des``, ``tau_sd``, ``lam_des``, the
 controller's extras and the sensors' readings. The Python loop and the native loop
-(:mod:`flexjoint.loop.ticks`) write into the same arrays and keep :attr:`Recorder.done`
+(:mod:`flexjoint.loop.ticks`) write into the same arrays and keep its ``done``
 current; every exit of a run (completed, diverged, interrupted, failed) asks the
 recorder for its log.
 """

@@ -1,7 +1,7 @@
 """The loops of :func:`~flexjoint.loop.simulation.simulate`: one protocol, two implementations.
 
-A :class:`TickLoop` runs the ticks of a run from :attr:`Recorder.done
-<flexjoint.loop.recorder.Recorder.done>` on, from the plant state and held input of a
+A :class:`TickLoop` runs the ticks of a run from the recorder's ``done``
+on, from the plant state and held input of a
 :class:`LoopState` (both advanced in place), writing each tick into the
 :class:`~flexjoint.loop.recorder.Recorder`, and returns an :class:`Outcome`. The
 :class:`PythonLoop` (here) is the reference; :class:`~flexjoint.loop.native_loop.NativeLoop`
