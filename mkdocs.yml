@@ -27,6 +27,9 @@ theme:
 hooks:
   - docs/hooks/pages.py
 
+extra_css:
+  - stylesheets/extra.css
+
 validation:
   omitted_files: warn
   absolute_links: warn

@@ -47,6 +47,9 @@ def test_mkdocs_build_strict_passes(tmp_path: Path) -> None:
     plant = (out / "api" / "flexjoint.plant" / "index.html").read_text(encoding="utf-8")
     assert 'href="#flexjoint.plant.plant.Plant"' in plant
     assert ":class:`" not in plant
+    # a code span of a page that names a flexjoint object links its API entry
+    equations = (out / "equations" / "index.html").read_text(encoding="utf-8")
+    assert 'href="../api/flexjoint.plant/#flexjoint.plant.plant.Plant.link_dynamics"' in equations
 
 
 @pytest.fixture(scope="module")

@@ -9,7 +9,9 @@
   defined; a package's page opens with a table of the names it re-exports, linked to
   where they live;
 * in every page, a code span that names a page of the site (```docs/signals.md```,
-  as README and the pages write them) becomes a link to it.
+  as README and the pages write them) becomes a link to it, and one that names a
+  module or an object of flexjoint (```flexjoint.plant.plant.Plant```) a link to its
+  entry in the API reference.
 
 The pages name no module by hand: a new module appears in its package's page, and a
 new package needs a nav entry (``mkdocs build --strict`` fails on a package that has
@@ -27,7 +29,7 @@ import griffe
 from mkdocs.structure.files import File, Files
 
 sys.path.insert(0, str(Path(__file__).parent))
-from roles import anchor, is_rendered  # noqa: E402
+from roles import External, anchor, is_rendered, resolve  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 PACKAGE = "flexjoint"
@@ -137,19 +139,31 @@ def api_page(dotted: str, own_pages: set[str]) -> str:
 
 
 def _code_links(markdown: str, page_uri: str, pages: set[str]) -> str:
-    """Code spans ```docs/x.md``` (or ```docs/x.md#part```) outside fenced blocks as links."""
-    depth = page_uri.count("/")
-    prefix = "../" * depth
+    """Code spans that name a page or an object of the API, outside fenced blocks, as links.
 
-    def link(match: re.Match[str]) -> str:
+    ```docs/x.md``` (or ```docs/x.md#part```) links the page; ```flexjoint.x.y``` the
+    object's entry in the API reference, when the reference renders one.
+    """
+    prefix = "../" * page_uri.count("/")
+
+    def page(match: re.Match[str]) -> str:
         name, part = match.group(1), match.group(2) or ""
         if name not in pages:
             return match.group(0)
         return f"[`docs/{name}{part}`]({prefix}{name}{part})"
 
-    pieces = re.split(r"(^```.*?^```)", markdown, flags=re.M | re.S)
+    def api(match: re.Match[str]) -> str:
+        name = match.group(1)
+        try:
+            obj = resolve(package(), name)
+        except External:
+            return match.group(0)
+        return match.group(0) if obj is None else f"[`{name}`][{anchor(obj)}]"
+
+    pieces = re.split(r"(^\s*```.*?^\s*```)", markdown, flags=re.M | re.S)
     for i in range(0, len(pieces), 2):
-        pieces[i] = re.sub(r"`docs/([\w-]+\.md)(#[\w-]+)?`", link, pieces[i])
+        text = re.sub(r"`docs/([\w-]+\.md)(#[\w-]+)?`", page, pieces[i])
+        pieces[i] = re.sub(rf"(?<!\[)`({PACKAGE}(?:\.\w+)+)`", api, text)
     return "".join(pieces)
 
 
