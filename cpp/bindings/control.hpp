@@ -24,17 +24,36 @@
 #include "py_arrays.hpp"
 #include "control_laws.hpp"
 #include "friction.hpp"
+#include "layout.hpp"
 #include "system.hpp"
 
 namespace py = pybind11;
 using namespace fj;
 
+// What one controller tick reads: the time t [s], what the controller feeds back (q, q':
+// link or rotor angles), the measured force lambda and spring torques tau_s, tau_s' (n_f,),
+// and lambda_d. reference_given: the reference rows were set (else the kernel evaluates
+// its Polynomial or Spline at t).
+struct TickInput {
+  double t = 0.0;
+  const Vec* q = nullptr;
+  const Vec* dq = nullptr;
+  const Vec* lam = nullptr;
+  const Vec* lam_d = nullptr;
+  const Vec* tau_s = nullptr;
+  const Vec* dtau_s = nullptr;
+  bool reference_given = false;
+};
 
-class NativeRun;  // run.hpp: the whole-run loop reads the tick's members
+// Where one tick writes (flexjoint.native.schema): its OUTPUT (u, tau_sd), its EXTRAS and
+// the next MEMORY (which may be the memory it read: every input is read first).
+struct TickOutput {
+  double* output = nullptr;
+  double* extras = nullptr;
+  double* memory = nullptr;
+};
 
 class NativeController {
-  friend class NativeRun;
-
  public:
   // The motion stage `kind` ((17), its rigid variant, or (25) with (31)) on the system, with
   // its NativeSpec arrays: K_lD (n,), Lambda_l (n - kappa,), k_I (kappa,); RIGID: I_m, B_m
@@ -57,6 +76,9 @@ class NativeController {
         d1_(n_), d2_(n_), prev_tau_(n_), prev_d1_(n_), zero_(Vec::Zero(n_)),
         C_(n_, n_), Y_(n_, 10 * n_), G_(n_) {
     if (kind < KNOWN || kind > ADAPTIVE) throw std::invalid_argument("unknown motion kind");
+    for (Vec* v : {&in_q_, &in_dq_, &in_ts_, &in_dts_}) v->resize(n_);
+    in_lam_.resize(k_);
+    in_lamd_.resize(k_);
     KlD_ = named<Vec>(motion, "K_lD");
     Lam_l_ = named<Vec>(motion, "Lambda_l");
     kI_ = named<Vec>(motion, "k_I");
@@ -95,6 +117,8 @@ class NativeController {
     }
     tau_s_.resize(nf_);
     dtau_s_.resize(nf_);
+    in_ts_.resize(nf_);
+    in_dts_.resize(nf_);
     tsd_f_.resize(nf_);
     d1_f_.resize(nf_);
     d2_f_.resize(nf_);
@@ -119,7 +143,6 @@ class NativeController {
       throw std::invalid_argument("torque stage arrays do not fit the system");
     ts_ = std::move(a);
     tw_.resize(nf_, p, law != PLAIN);
-    o_.clear();
   }
 
   // The reference q_d^1 of (17) evaluated in here (Polynomial / Spline.evaluate, rows 0..2).
@@ -137,95 +160,127 @@ class NativeController {
   int n() const { return n_; }
   int kappa() const { return k_; }
   int parameters() const { return r_par_; }
+  bool two_stage() const { return ts_.law != NO_TORQUE; }
+  int robust_terms() const { return static_cast<int>(tw_.du.size()); }
+  bool evaluates_reference() const { return poly_.active || spline_.active; }
 
-  // Layout of step's output: offsets of the tick's output u, tau_sd, d1, d2, z (pre),
-  // delta_u, P_hat (pre), then of the next state z, P_hat, tau_sd, d1 (a block of its own,
-  // not shared with the output), and the end. Rigid baseline: u == tau_sd, no d1, d2,
-  // delta_u, no differences in the state.
-  std::vector<int> layout() const {
-    const bool two = ts_.law != NO_TORQUE;
-    const int nd = two ? n_ : 0;
-    std::vector<int> o(12);
-    o[0] = 0;                                        // u
-    o[1] = two ? n_ : 0;                             // tau_sd
-    o[2] = o[1] + n_;                                // d1
-    o[3] = o[2] + nd;                                // d2
-    o[4] = o[3] + nd;                                // z pre
-    o[5] = o[4] + k_;                                // delta_u
-    o[6] = o[5] + static_cast<int>(tw_.du.size());   // P pre
-    o[7] = o[6] + r_par_;                            // next state: z
-    o[8] = o[7] + k_;                                // next state: P_hat
-    o[9] = o[8] + r_par_;                            // next state: tau_sd
-    o[10] = o[9] + nd;                               // next state: d1
-    o[11] = o[10] + nd;                              // end
-    return o;
+  // The layouts of a tick's output, extras and memory (flexjoint.native.schema OUTPUT,
+  // EXTRAS, MEMORY), their sizes checked against this controller; after set_torque.
+  void set_layouts(const Layout& output, const Layout& extras, const Layout& memory) {
+    const Dims d{n_, nf_ ? nf_ : n_, k_, r_par_, robust_terms(), two_stage()};
+    sf_ = StepFields::of(output, extras, memory, d);
+    has_layouts_ = true;
+  }
+  const StepFields& fields() const { return sf_; }
+
+  // One tick of (17)/(25), (15), (20)/(28), (31) (TwoStageController._step_python with a
+  // torque stage, else RigidBaselineController._step_python) from `in` and the memory
+  // (z, P_hat, and with has_prev the previous tau_sd, tau_sd'): writes the output, the
+  // extras and the next memory of `out`. Returns OK, or SINGULAR where dPsi/dq^2 is (then
+  // nothing is written).
+  int tick(const TickInput& in, const double* memory, bool has_prev, const TickOutput& out) {
+    if (!has_layouts_) throw std::invalid_argument("tick needs set_layouts(...) first");
+    const StepFields& f = sf_;
+    const bool two = two_stage();
+    q_ = *in.q;
+    dq_ = *in.dq;
+    lam_ = *in.lam;
+    lamd_ = *in.lam_d;
+    z_ = Eigen::Map<const Vec>(memory + f.mz.start, k_);
+    if (kind_ == ADAPTIVE) P_ = Eigen::Map<const Vec>(memory + f.mP.start, r_par_);
+    if (!in.reference_given) {
+      if (poly_.active) poly_.evaluate(in.t, ref0_, ref1_, ref2_);
+      else if (spline_.active) spline_.evaluate(in.t, ref0_, ref1_, ref2_);
+      else throw std::invalid_argument("no native reference: pass reference.motion(t)");
+    }
+    const bool prev = two && has_prev;
+    if (two) {
+      tau_s_ = *in.tau_s;
+      dtau_s_ = *in.dtau_s;
+      if (prev) {
+        prev_tau_ = Eigen::Map<const Vec>(memory + f.mprev.start, n_);
+        prev_d1_ = Eigen::Map<const Vec>(memory + f.mprev_d1.start, n_);
+      }
+    }
+    const Vec* u = compute(prev);
+    if (u == nullptr) return SINGULAR;
+    const auto put = [](double* base, const Slice& at, const Vec& v) {
+      if (at.size) Eigen::Map<Vec>(base + at.start, at.size) = v;
+    };
+    put(out.output, f.tau_sd, tau_sd_);
+    put(out.extras, f.z, z_);
+    if (kind_ == ADAPTIVE) put(out.extras, f.P, P_);
+    if (two) {
+      put(out.output, f.u, *u);
+      put(out.extras, f.d1, d1_);
+      put(out.extras, f.d2, d2_);
+      put(out.extras, f.du, tw_.du);
+    }
+    advance();
+    put(out.memory, f.mz, z_);
+    if (kind_ == ADAPTIVE) put(out.memory, f.mP, P_post_);
+    if (two) {
+      put(out.memory, f.mprev, tau_sd_);
+      put(out.memory, f.mprev_d1, d1_);
+    } else if (out.memory != memory) {  // the rigid baseline keeps no differences
+      Eigen::Map<Vec>(out.memory + f.mprev.start, n_) =
+          Eigen::Map<const Vec>(memory + f.mprev.start, n_);
+      Eigen::Map<Vec>(out.memory + f.mprev_d1.start, n_) =
+          Eigen::Map<const Vec>(memory + f.mprev_d1.start, n_);
+    }
+    return OK;
   }
 
-  // One tick of (17)/(25), (15), (20)/(28), (31): TwoStageController._step_python (torque
-  // stage set) or RigidBaselineController._step_python. m: the Measurement; ref:
-  // reference.motion(t) (>= 3 rows of n1) or None for the native polynomial; lam_d:
-  // reference.force(t); the state z, P_hat (None if not adaptive), tau_sd_prev,
-  // tau_sd_dot_prev (None on the first tick). Returns the flat output of `layout` (the
-  // tick's output, then the next state), or None if dPsi/dq^2 is singular.
+  // One tick for Python: m the Measurement; ref: reference.motion(t) (>= 3 rows of n1) or
+  // None for the native reference; lam_d: reference.force(t); the state's z, P_hat (None
+  // if not adaptive), tau_sd_prev, tau_sd_dot_prev (None before the first difference).
+  // Returns the OUTPUT, EXTRAS and next MEMORY blocks one after the other (one array), or
+  // None if dPsi/dq^2 is singular.
   py::object step(const py::handle& m, const py::handle& ref, const py::handle& lam_d,
                   const py::handle& z, const py::handle& P, const py::handle& tau_sd_prev,
                   const py::handle& tau_sd_dot_prev) {
-    read_vec(m.attr(q_names_[0]), q_, "q");
-    read_vec(m.attr(q_names_[1]), dq_, "dq");
-    read_vec(m.attr(q_names_[4]), lam_, "lam");
-    read_vec(lam_d, lamd_, "lam_d");
+    if (!has_layouts_) throw std::invalid_argument("step needs set_layouts(...) first");
+    const StepFields& f = sf_;
+    read_vec(m.attr(q_names_[0]), in_q_, "q");
+    read_vec(m.attr(q_names_[1]), in_dq_, "dq");
+    read_vec(m.attr(q_names_[4]), in_lam_, "lam");
+    read_vec(lam_d, in_lamd_, "lam_d");
+    memory_.setZero(f.memory);
     read_vec(z, z_, "z");
-    if (kind_ == ADAPTIVE) read_vec(P, P_, "P_hat");
-    if (ref.is_none()) {
-      const double t = m.attr(q_names_[5]).cast<double>();
-      if (poly_.active) poly_.evaluate(t, ref0_, ref1_, ref2_);
-      else if (spline_.active) spline_.evaluate(t, ref0_, ref1_, ref2_);
-      else throw std::invalid_argument("no native reference: pass reference.motion(t)");
-    } else {
-      read_reference(ref, n1_, ref0_, ref1_, ref2_);
+    memory_.segment(f.mz.start, k_) = z_;
+    if (kind_ == ADAPTIVE) {
+      read_vec(P, P_, "P_hat");
+      memory_.segment(f.mP.start, r_par_) = P_;
     }
-    const bool two = ts_.law != NO_TORQUE;
+    TickInput in{m.attr(q_names_[5]).cast<double>(), &in_q_, &in_dq_, &in_lam_, &in_lamd_,
+                 &in_ts_, &in_dts_, !ref.is_none()};
+    if (in.reference_given) read_reference(ref, n1_, ref0_, ref1_, ref2_);
+    const bool two = two_stage();
     const bool has_prev = two && !tau_sd_prev.is_none();
     if (two) {
-      read_vec(m.attr(q_names_[2]), tau_s_, "tau_s");
-      read_vec(m.attr(q_names_[3]), dtau_s_, "dtau_s");
+      read_vec(m.attr(q_names_[2]), in_ts_, "tau_s");
+      read_vec(m.attr(q_names_[3]), in_dts_, "dtau_s");
       if (has_prev) {
         read_vec(tau_sd_prev, prev_tau_, "tau_sd_prev");
         read_vec(tau_sd_dot_prev, prev_d1_, "tau_sd_dot_prev");
+        memory_.segment(f.mprev.start, n_) = prev_tau_;
+        memory_.segment(f.mprev_d1.start, n_) = prev_d1_;
       }
     }
-    const Vec* u = compute(has_prev);
-    if (u == nullptr) return py::none();
-    if (o_.empty()) o_ = layout();
-    const std::vector<int>& o = o_;
-    Array out(o[11]);
-    double* y = out.mutable_data();
-    auto put = [y](int at, const Vec& v) {
-      if (v.size()) std::memcpy(y + at, v.data(), sizeof(double) * v.size());
-    };
-    put(o[1], tau_sd_);
-    put(o[4], z_);
-    if (kind_ == ADAPTIVE) put(o[6], P_);
-    if (two) {
-      put(o[0], *u);
-      put(o[2], d1_);
-      put(o[3], d2_);
-      put(o[5], tw_.du);
-      put(o[9], tau_sd_);
-      put(o[10], d1_);
-    }
-    advance();
-    put(o[7], z_);
-    if (kind_ == ADAPTIVE) put(o[8], P_post_);
-    return std::move(out);
+    Array result(f.output + f.extras + f.memory);
+    double* y = result.mutable_data();
+    std::fill(y, y + result.size(), 0.0);
+    if (tick(in, memory_.data(), has_prev, {y, y + f.output, y + f.output + f.extras}) != OK)
+      return py::none();
+    return std::move(result);
   }
 
+ private:
   // One tick's arithmetic once its inputs are set (q_, dq_, lam_, lamd_, z_, P_, the
   // reference rows and, with a torque stage, tau_s_, dtau_s_, prev_tau_, prev_d1_): tau_sd_
   // of (17)/(25), the parameter rate of (31) and, with a torque stage, q''_hat of (15), the
   // differences d1_, d2_ of tau_sd and u of (20)/(28). Returns u (tau_sd_ without a torque
-  // stage), or nullptr where dPsi/dq^2 is singular. step and the whole-run loop (run.hpp)
-  // both run it; each reads the outputs, then calls advance().
+  // stage), or nullptr where dPsi/dq^2 is singular (tick() runs it, then advance()).
   const Vec* compute(bool has_prev) {
     if (desired_torque() != OK) return nullptr;
     if (kind_ == ADAPTIVE) parameter_rate();
@@ -259,7 +314,6 @@ class NativeController {
     return u_;
   }
 
- private:
   // The adaptive stage's arrays for (25), (31) (AdaptiveMotionStage: P0, Gamma^-1, basis).
   void set_adaptive(const py::dict& motion) {
     P0_ = named<Vec>(motion, "P0");
@@ -439,5 +493,7 @@ class NativeController {
   Vec G_;
   LinkFriction lf_;  // the model's link friction (inactive without one)
   Vec tau_net_;
-  std::vector<int> o_;  // cached layout()
+  StepFields sf_;  // set_layouts
+  bool has_layouts_ = false;
+  Vec in_q_, in_dq_, in_lam_, in_lamd_, in_ts_, in_dts_, memory_;  // step's inputs
 };

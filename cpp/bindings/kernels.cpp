@@ -3,6 +3,7 @@
 // Pinocchio instances of system.hpp, so one unit compiles in about the time of one of
 // them (three modules compiled the same templates three times: docs/architecture.md).
 #include "run.hpp"
+#include "bind_layout.hpp"
 #include "bind_system.hpp"
 
 namespace {
@@ -23,6 +24,7 @@ void bind_plant(py::module_& m) {
       .value("SINGULAR", SINGULAR)
       .value("UNREACHABLE", UNREACHABLE);
   bind_system_description(m);
+  bind_layouts(m);
   py::class_<System>(m, "System", "Constraint kinematics (5)-(11) and sigma (10) of a system")
       .def(py::init(&make_system), py::arg("description"),
            "The native model of a SystemDescription.")
@@ -102,18 +104,20 @@ void bind_plant(py::module_& m) {
            "Motor torque limits (n,) [N m] (inf: none): the plant applies clip(u).")
       .def("derivative", &NativePlant::derivative, py::arg("x"), py::arg("u"),
            "eqs. (1)-(3): x' (2 n + 2 n_f,) at state x and input u (n,).")
-      .def("rk4", &NativePlant::rk4, py::arg("x").noconvert(), py::arg("u"), py::arg("h"),
-           py::arg("steps"), "RK4 steps of (1)-(3) with u held; x advances in place.")
-      .def("erk", &NativePlant::erk, py::arg("x").noconvert(), py::arg("u"), py::arg("h"),
-           py::arg("steps"), py::arg("A"), py::arg("B"),
-           "Explicit Runge-Kutta steps (tableau A, weights B) with u held; x advances in place.")
-      .def("dopri5", &NativePlant::dopri5, py::arg("x").noconvert(), py::arg("u"), py::arg("T"),
-           py::arg("A"), py::arg("B"), py::arg("E"), py::arg("rtol"), py::arg("atol"),
-           py::arg("max_steps"), "Dormand-Prince 5(4) over T with u held; x advances in place.")
       .def("constraint_force", &NativePlant::constraint_force, py::arg("x"), py::arg("u"),
            "eq. (8): lambda (kappa,) at state x and input u (n,).")
+      .def("set_layout", &NativePlant::set_layout, py::arg("measurement"),
+           "The layout of measure()'s output (flexjoint.native.schema.MEASUREMENT).")
       .def("measure", &NativePlant::measure, py::arg("x"), py::arg("u"), py::arg("fd_step"),
-           "A1 measurements (tau_s, tau_s', lambda, lambda') and Psi, stacked.")
+           "A1 measurements (tau_s, tau_s', lambda, lambda') and Psi in the set layout.")
+      .def(
+          "advance",
+          [](NativePlant& p, Eigen::Ref<Vec> x, const CRef& u, const IntegratorSettings& s) {
+            return static_cast<int>(p.advance(x, u, s));
+          },
+          py::arg("x").noconvert(), py::arg("u"), py::arg("settings"),
+          "One interval with u held by the integrator of `settings`; x advances in place. "
+          "0: done, 1: the state is not finite, 2: dopri5 hit its step limit.")
       .def(
           "psi",
           [](NativePlant& p, const CRef& q) {
@@ -149,7 +153,11 @@ void bind_control(py::module_& m) {
            py::arg("first"), py::arg("last"), py::arg("t0"), py::arg("t1"),
            "Evaluate a Spline reference q_d^1(t) in the kernel (Spline.pieces()).")
       .def("jacobian", &NativeController::jacobian, "J_c (kappa, n) of the last step.")
-      .def("layout", &NativeController::layout, "Offsets of the entries of step's output.")
+      .def("set_layouts", &NativeController::set_layouts, py::arg("output"), py::arg("extras"),
+           py::arg("memory"),
+           "The layouts of a tick's OUTPUT, EXTRAS and MEMORY (flexjoint.native.schema).")
+      .def_property_readonly("robust_terms", &NativeController::robust_terms,
+                             "Entries of the robust term delta_u (0: none).")
       .def_property_readonly("n", &NativeController::n, "Number of joints n.")
       .def_property_readonly("kappa", &NativeController::kappa, "Constraint rows kappa.")
       .def_property_readonly("parameters", &NativeController::parameters,
@@ -157,38 +165,67 @@ void bind_control(py::module_& m) {
       .def("step", &NativeController::step, py::arg("measurement"), py::arg("reference"),
            py::arg("lam_d"), py::arg("z"), py::arg("P_hat"), py::arg("tau_sd_prev"),
            py::arg("tau_sd_dot_prev"),
-           "One tick from the given state: the flat output of layout(), or None if "
-           "dPsi/dq^2 is singular.");
+           "One tick from the given state: its OUTPUT, EXTRAS and next MEMORY blocks in one "
+           "array, or None if dPsi/dq^2 is singular.");
 }
 
 // The bindings of run.hpp.
 void bind_run(py::module_& m) {
+  py::class_<RunSettings>(m, "RunSettings", "The settings of a run (run.hpp), by name")
+      .def(py::init<>())
+      .def_readwrite("period", &RunSettings::period)
+      .def_readwrite("integrator", &RunSettings::integrator)
+      .def_readwrite("rotor", &RunSettings::rotor)
+      .def_readwrite("limits", &RunSettings::limits)
+      .def_readwrite("lam_d", &RunSettings::lam_d)
+      .def_readwrite("lam_profile", &RunSettings::lam_profile)
+      .def_readwrite("u_const", &RunSettings::u_const)
+      .def_readwrite("check_every", &RunSettings::check_every);
+  py::class_<RunLayouts>(m, "RunLayouts", "The layouts a run reads and writes, by name")
+      .def(py::init<>())
+      .def_readwrite("row", &RunLayouts::row)
+      .def_readwrite("extras", &RunLayouts::extras)
+      .def_readwrite("memory", &RunLayouts::memory)
+      .def_readwrite("counters", &RunLayouts::counters)
+      .def_readwrite("lanes", &RunLayouts::lanes);
+  py::class_<SensorSettings>(m, "SensorSettings", "A run's sensor lanes (Lanes.arrays), by name")
+      .def(py::init<>())
+      .def_readwrite("seed", &SensorSettings::seed)
+      .def_readwrite("noise", &SensorSettings::noise)
+      .def_readwrite("bias", &SensorSettings::bias)
+      .def_readwrite("step", &SensorSettings::step)
+      .def_readwrite("pole", &SensorSettings::pole)
+      .def_readwrite("delay", &SensorSettings::delay)
+      .def_readwrite("source", &SensorSettings::source)
+      .def_readwrite("rate_pole", &SensorSettings::rate_pole)
+      .def_readwrite("fd_step", &SensorSettings::fd_step);
   py::class_<NativeRun>(m, "Run", "The closed loop of simulate over many ticks")
-      .def(py::init<double, int, double, int, RowMat, Vec, Vec, double, double, int, bool, Vec,
-                    Vec, bool, Vec, int>(),
-           py::arg("period"), py::arg("method"), py::arg("h"), py::arg("steps"), py::arg("A"),
-           py::arg("B"), py::arg("E"), py::arg("rtol"), py::arg("atol"), py::arg("max_steps"),
-           py::arg("rotor"), py::arg("limits"), py::arg("lam_d"), py::arg("lam_profile"),
-           py::arg("u_const"),
-           py::arg("check_every"),
-           "The loop's settings: period T [s], integrator (0 RK4 with `steps` of h, 1 "
-           "dopri5, 2 explicit Runge-Kutta of tableau A, B with `steps` of h), rotor "
-           "feedback, row bounds, lambda_d (constant, or each tick's row of lam_des with "
-           "lam_profile), ConstantTorque's u.")
-      .def("set_sensors", &NativeRun::set_sensors, py::arg("seed"), py::arg("noise"),
-           py::arg("bias"), py::arg("step"), py::arg("pole"), py::arg("delay"),
-           py::arg("source"), py::arg("rate_pole"), py::arg("fd_step"),
+      .def(py::init<RunSettings, RunLayouts>(), py::arg("settings"), py::arg("layouts"),
+           "A run with these settings over arrays of these layouts.")
+      .def("set_sensors", &NativeRun::set_sensors, py::arg("sensors"),
            "Feed the controller the readings of this sensor pipeline (flexjoint.sensors.lanes).")
       .def("sensor_state", &NativeRun::sensor_state,
            "The sensor pipeline's run state (empty without sensors).")
-      .def("run", &NativeRun::run, py::arg("plant"), py::arg("controller"),
-           py::arg("x").noconvert(), py::arg("u").noconvert(), py::arg("state").noconvert(),
-           py::arg("counters").noconvert(), py::arg("table").noconvert(),
-           py::arg("tau_sd").noconvert(), py::arg("lam_des").noconvert(),
-           py::arg("q_des").noconvert(), py::arg("extras").noconvert(),
-           py::arg("readings").noconvert(), py::arg("start"),
-           py::arg("N"), py::arg("callback"),
-           "Ticks start .. N - 1 into the given arrays; counters = (done, has_prev, status).");
+      .def(
+          "run",
+          [](NativeRun& r, NativePlant& plant, NativeController* ctrl, const py::dict& arrays,
+             int start, int N, const py::object& callback) {
+            RunArrays a{vector_of(arrays, "x"),         vector_of(arrays, "u"),
+                        vector_of(arrays, "memory"),    counters_of(arrays, "counters"),
+                        table_of(arrays, "table"),      table_of(arrays, "tau_sd"),
+                        table_of(arrays, "lam_des"),    table_of(arrays, "q_des"),
+                        table_of(arrays, "extras"),     table_of(arrays, "readings")};
+            py::gil_scoped_release release;  // pure C++ between two checks
+            r.run(plant, ctrl, a, start, N, [&callback](double t) {
+              py::gil_scoped_acquire acquire;
+              if (!callback.is_none()) callback(t);
+              if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+            });
+          },
+          py::arg("plant"), py::arg("controller"), py::arg("arrays"), py::arg("start"),
+          py::arg("N"), py::arg("callback"),
+          "Ticks start .. N - 1 into the named arrays (x, u, memory, counters, table, tau_sd, "
+          "lam_des, q_des, extras, readings).");
   m.attr("COMPLETED") = static_cast<int>(RUN_COMPLETED);
   m.attr("SINGULAR") = static_cast<int>(RUN_SINGULAR);
   m.attr("DIVERGED") = static_cast<int>(RUN_DIVERGED);

@@ -31,7 +31,7 @@ from flexjoint.controllers.stages import MotionStage, TorqueStage
 from flexjoint.controllers.state import ControllerState
 from flexjoint.exceptions import ControllerError
 from flexjoint.native.codes import member
-from flexjoint.native.schema import Dims
+from flexjoint.native.schema import EXTRAS, MEMORY, OUTPUT, Dims
 from flexjoint.plant.measurement import Measurement, RotorMeasurement
 
 
@@ -108,18 +108,13 @@ class NativeStep:
             arrays.setdefault("flexible", [int(i) for i in torque.robot.flexible_index])
             arrays.setdefault("B_m_rigid", motion.robot.rotor_damping)
             kernel.set_torque(member("TorqueLaw", tspec.kind), arrays)
-        o = kernel.layout()
-        self._u, self._tau, self._d1, self._d2 = (slice(o[i], o[i] + kernel.n) for i in range(4))
-        self._z0, self._du, self._P0 = slice(o[4], o[5]), slice(o[5], o[6]), slice(o[6], o[7])
-        # the next state: a block of its own (made read-only), z, P_hat, tau_sd, tau_sd'
-        self._next = o[7]
-        self._z1, self._P1, self._tau1, self._d11 = (
-            slice(o[i] - o[7], o[i + 1] - o[7]) for i in range(7, 11)
-        )
-        self.robust = o[6] > o[5]
-        self.adaptive = kernel.parameters > 0
         self._kernel = kernel
-        self._r, self._ndu = int(kernel.parameters), o[6] - o[5]
+        self._r, self._ndu = int(kernel.parameters), int(kernel.robust_terms)
+        self.robust, self.adaptive = self._ndu > 0, self._r > 0
+        dims = self.dims
+        #: the blocks of the kernel's step: OUTPUT, EXTRAS, then the next MEMORY (schema.py)
+        self.layouts = (OUTPUT.layout(dims), EXTRAS.layout(dims), MEMORY.layout(dims))
+        kernel.set_layouts(*(layout.to_native(module) for layout in self.layouts))
         self._reference: ConstrainedReference | None = None
         self._trajectory: Any = None
         self.reference_kind: str | None = None
@@ -203,22 +198,19 @@ class NativeStep:
             ) from None
         if out is None:
             return None
-        nxt = out[self._next :]
+        output, extras, memory = self.layouts
+        a, b = output.width, output.width + extras.width
+        nxt = out[b:]
         nxt.setflags(write=False)  # the state's views are read-only; the output stays writable
-        tau = out[self._tau]
-        z0 = out[self._z0]
+        tau = out[output["tau_sd"]]
+        logged = extras.unpack(out[a:b])
         if not self.two_stage:
-            new = ControllerState.of_kernel(nxt[self._z1], state.P_hat, None, None)
-            return ControlOutput(tau, tau, None, lam_d, {"z": z0}), new
-        extras = {"z": z0, "tau_sd_dot": out[self._d1], "tau_sd_ddot": out[self._d2]}
-        if self.robust:
-            extras["delta_u"] = out[self._du]
-        P_hat = None
-        if self.adaptive:
-            extras["P_hat"] = out[self._P0]
-            P_hat = nxt[self._P1]
-        new = ControllerState.of_kernel(nxt[self._z1], P_hat, nxt[self._tau1], nxt[self._d11])
-        return ControlOutput(out[self._u], tau, None, lam_d, extras), new
+            new = ControllerState.of_kernel(nxt[memory["z"]], state.P_hat, None, None)
+            return ControlOutput(tau, tau, None, lam_d, logged), new
+        P_hat = nxt[memory["P_hat"]] if self.adaptive else None
+        prev, d1 = nxt[memory["tau_sd_prev"]], nxt[memory["tau_sd_dot_prev"]]
+        new = ControllerState.of_kernel(nxt[memory["z"]], P_hat, prev, d1)
+        return ControlOutput(out[output["u"]], tau, None, lam_d, logged), new
 
 
 __all__ = ["NativeStep", "native_reason"]

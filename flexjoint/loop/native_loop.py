@@ -29,7 +29,7 @@ from flexjoint.exceptions import NativeUnavailableError
 from flexjoint.loop.options import LOOPS, SimulationOptions
 from flexjoint.loop.recorder import Recorder
 from flexjoint.loop.ticks import LoopState, Outcome, nonfinite
-from flexjoint.native.schema import COUNTERS, EXTRAS, Dims, Layout
+from flexjoint.native.schema import COUNTERS, EXTRAS, MEMORY, SENSOR_LANES, Dims, Layout, bound
 from flexjoint.plant.integrators import KERNEL_METHODS, KernelIntegrator, dopri5_limit_error
 from flexjoint.plant.plant import FD_STEP, Plant
 from flexjoint.sensors.stage import NativePipeline, SensorStage
@@ -120,25 +120,35 @@ class NativeLoop:
         self.constant = self.handle.kernel is None
         # the compiled step's extras (a constant input has none)
         self.extras_layout = Layout("extras", {}, 0) if self.constant else EXTRAS.layout(dims)
+        module = run_module()
         integ = KernelIntegrator.of(options.integrator, period, options.max_step)
-        self._run = run_module().Run(
-            period,
-            integ.code,
-            integ.h,
-            integ.steps,
-            integ.A,
-            integ.B,
-            integ.E,
-            integ.rtol,
-            integ.atol,
-            integ.max_steps,
-            self.handle.rotor,
-            np.ascontiguousarray(record.limit_row, dtype=float),
-            np.array(self.handle.lam_d, dtype=float),
-            self.handle.lam_profile is not None,
-            self.handle.u_const,
-            CHECK_EVERY,
+        settings = bound(
+            module.RunSettings,
+            period=period,
+            integrator=integ.to_native(module),
+            rotor=self.handle.rotor,
+            limits=np.ascontiguousarray(record.limit_row, dtype=float),
+            lam_d=np.array(self.handle.lam_d, dtype=float),
+            lam_profile=self.handle.lam_profile is not None,
+            u_const=np.array(self.handle.u_const, dtype=float),
+            check_every=CHECK_EVERY,
         )
+        self.counted = COUNTERS.layout(Dims(0))
+        lanes_layout = SENSOR_LANES.layout(dims) if sensing is not None else Layout("lanes", {}, 0)
+        layouts = bound(
+            module.RunLayouts,
+            **{
+                name: layout.to_native(module)
+                for name, layout in (
+                    ("row", record.layout),
+                    ("extras", self.extras_layout),
+                    ("memory", MEMORY.layout(dims)),
+                    ("counters", self.counted),
+                    ("lanes", lanes_layout),
+                )
+            },
+        )
+        self._run = module.Run(settings, layouts)
         # with sensors: the stage's pipeline (it carries on after the run) and readings table
         self._pipeline: NativePipeline | None = None
         self._readings = np.zeros((1, 1))  # (a dummy without sensors)
@@ -146,13 +156,13 @@ class NativeLoop:
             assert isinstance(sensing.pipeline, NativePipeline)  # loop_reason checked it
             self._pipeline, self._readings = sensing.pipeline, sensing.table
             lanes = sensing.lanes
-            self._run.set_sensors(lanes.seed, **lanes.arrays(), fd_step=FD_STEP)
+            self._run.set_sensors(
+                bound(module.SensorSettings, seed=lanes.seed, **lanes.arrays(), fd_step=FD_STEP)
+            )
         self.extras = np.zeros((N, max(self.extras_layout.width, 1)))  # a column for none
         self.memory = np.array(self.handle.memory, dtype=float)
-        self.counted = COUNTERS.layout(Dims(0))
         self.counters = np.zeros(self.counted.width, dtype=np.int64)
         self.counters[self.counted["has_differences"]] = int(self.handle.has_differences)
-        module = run_module()
         self.statuses = {
             int(module.COMPLETED): "completed",
             int(module.SINGULAR): "singular",
@@ -186,23 +196,20 @@ class NativeLoop:
             record.lam_des[: self.N, : self.k] = self.handle.lam_profile
         bar = record.bar
         try:
-            self._run.run(
-                self.plant,
-                self.handle.kernel,
-                state.x,
-                state.u,
-                self.memory,
-                self.counters,
-                record.table,
-                record.tau_sd,
-                record.lam_des if self.k else np.zeros((self.N, 1)),
-                record.q_des,
-                self.extras,
-                self._readings,
-                record.done,
-                self.N,
-                bar.update if bar.enabled else None,
-            )
+            arrays = {
+                "x": state.x,
+                "u": state.u,
+                "memory": self.memory,
+                "counters": self.counters,
+                "table": record.table,
+                "tau_sd": record.tau_sd,
+                "lam_des": record.lam_des if self.k else np.zeros((self.N, 1)),
+                "q_des": record.q_des,
+                "extras": self.extras,
+                "readings": self._readings,
+            }
+            callback = bar.update if bar.enabled else None
+            self._run.run(self.plant, self.handle.kernel, arrays, record.done, self.N, callback)
         finally:
             self._hand_back(record)
         status, done = self.status, self.done

@@ -130,7 +130,8 @@ class Recorder:
         out["lam_des"] = self.lam_des[:rows]
         u = self.table[:rows, self.layout["u"]]
         out["u_applied"] = self.plant.applied_torque(u)  # clip(u) by the torque limits
-        out.update({name: self.table[:rows, s].copy() for name, s in self.layout.slices()})
+        for name, s in self.layout.slices():  # a scalar field is a column (N,)
+            out[name] = self.table[:rows, s.start if name in self.layout.scalars else s].copy()
         if self.sensing is not None:
             out.update(self.sensing.logged(rows))
         return out

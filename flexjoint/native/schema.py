@@ -116,6 +116,8 @@ class Layout:
     schema: str
     fields: Mapping[str, tuple[int, int]]
     width: int
+    #: the fields of size ``"one"``: a table logs each as a column (N,), not (N, 1)
+    scalars: frozenset[str] = frozenset()
 
     def __getitem__(self, name: str) -> slice:
         try:
@@ -183,7 +185,20 @@ class Schema:
             if size is not None:
                 out[f.name] = (at, at + size)
                 at += size
-        return Layout(self.name, out, at)
+        scalars = frozenset(f.name for f in self.fields if f.size == "one" and f.name in out)
+        return Layout(self.name, out, at, scalars)
+
+
+def bound(cls: Any, **fields: Any) -> Any:
+    """An instance of the kernels' struct ``cls`` with each field set by name.
+
+    A name the struct does not have raises (pybind11's AttributeError): the names are
+    checked at the boundary, as ``SystemDescription``'s are.
+    """
+    obj = cls()
+    for name, value in fields.items():
+        setattr(obj, name, value)
+    return obj
 
 
 MEASUREMENT = Schema(
@@ -279,6 +294,7 @@ __all__ = [
     "SENSOR_LANES",
     "SIZES",
     "Dims",
+    "bound",
     "Field",
     "Layout",
     "Schema",

@@ -19,12 +19,14 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy.integrate import RK45, solve_ivp
 from scipy.integrate._ivp import dop853_coefficients
 
 from flexjoint.exceptions import SimulationError
+from flexjoint.native.schema import bound
 
 Derivative = Callable[[np.ndarray], np.ndarray]
 INTEGRATORS: tuple[str, ...] = ("rk4", "rk8", "adaptive", "dopri5")
@@ -106,6 +108,22 @@ class KernelIntegrator:
             A, B, E = np.zeros((0, 0)), np.zeros(0), np.zeros(0)
         code = KERNEL_METHODS[method]
         return cls(method, code, float(duration), steps, duration / steps, A, B, E)
+
+    def to_native(self, module: Any) -> Any:
+        """The kernels' ``IntegratorSettings`` with these fields (by name)."""
+        return bound(
+            module.IntegratorSettings,
+            method=self.code,
+            duration=self.duration,
+            h=self.h,
+            steps=self.steps,
+            A=self.A,
+            B=self.B,
+            E=self.E,
+            rtol=self.rtol,
+            atol=self.atol,
+            max_steps=self.max_steps,
+        )
 
 
 def rk4_step(f: Derivative, x: np.ndarray, h: float) -> np.ndarray:

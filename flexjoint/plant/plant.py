@@ -109,6 +109,8 @@ class Plant:
                 *native.plant_rigid_args(r),
             )
             native_losses(self._native, r)
+            self._native.set_layout(self.measured.to_native(native.plant_module()))
+        self._integrators: dict[tuple[str, float, float], Any] = {}
 
     @property
     def backend(self) -> str:
@@ -286,21 +288,18 @@ class Plant:
                 raise self._input_error(ValueError("bad shapes"), x, u)
             return np.array(x, dtype=float)
         if self._native is not None and method in KERNEL_METHODS:
-            k = KernelIntegrator.of(method, duration, max_step)
+            key = (method, duration, max_step)
+            settings = self._integrators.get(key)
+            if settings is None:
+                module = native.plant_module()
+                settings = KernelIntegrator.of(method, duration, max_step).to_native(module)
+                self._integrators = {key: settings}  # the last one: a run uses one
             y = np.array(x, dtype=float)  # a copy, advanced in place
-            steps = 0
             try:
-                if method == "rk4":
-                    self._native.rk4(y, u, k.h, k.steps)
-                elif method == "rk8":
-                    self._native.erk(y, u, k.h, k.steps, k.A, k.B)
-                else:
-                    steps = self._native.dopri5(
-                        y, u, duration, k.A, k.B, k.E, k.rtol, k.atol, k.max_steps
-                    )
+                status = self._native.advance(y, u, settings)
             except (ValueError, TypeError) as exc:
                 raise self._input_error(exc, x, u) from None
-            if steps < 0 and np.all(np.isfinite(y)):
+            if status == 2:  # dopri5's step limit, the state still finite
                 raise dopri5_limit_error(duration)
             return y
         held = np.array(u, dtype=float)
