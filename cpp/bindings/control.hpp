@@ -497,3 +497,45 @@ class NativeController {
   bool has_layouts_ = false;
   Vec in_q_, in_dq_, in_lam_, in_lamd_, in_ts_, in_dts_, memory_;  // step's inputs
 };
+
+// bind_native_controller: the bindings of control.hpp.
+inline void bind_native_controller(py::module_& m) {
+  py::enum_<MotionKind>(m, "MotionKind", "Motion stages of the kernel (NativeSpec.kind)")
+      .value("KNOWN", KNOWN)
+      .value("RIGID", RIGID)
+      .value("ADAPTIVE", ADAPTIVE);
+  py::enum_<TorqueLaw>(m, "TorqueLaw", "Torque laws of the kernel (NativeSpec.kind)")
+      .value("NO_TORQUE", NO_TORQUE)
+      .value("PLAIN", PLAIN)
+      .value("PER_PARAMETER", PER_PARAMETER)
+      .value("SINGLE", SINGLE);
+  // SystemDescription: bound once, by bind_plant
+  py::class_<NativeController>(m, "Controller", "One control tick of a composed controller")
+      .def(py::init<const SystemDescription&, MotionKind, bool, double, const py::dict&>(),
+           py::arg("system"), py::arg("kind"), py::arg("rotor_feedback"), py::arg("period"),
+           py::arg("motion"),
+           "The motion stage `kind` on `system` with its NativeSpec arrays `motion`.")
+      .def("set_torque", &NativeController::set_torque, py::arg("law"), py::arg("torque"),
+           "Add the torque stage `law` with its NativeSpec arrays (a two-stage controller).")
+      .def("set_polynomial", &NativeController::set_polynomial, py::arg("rows"),
+           py::arg("start"), py::arg("goal"), py::arg("duration"),
+           "Evaluate a Polynomial reference q_d^1(t) in the kernel.")
+      .def("set_spline", &NativeController::set_spline, py::arg("breaks"), py::arg("taylor"),
+           py::arg("first"), py::arg("last"), py::arg("t0"), py::arg("t1"),
+           "Evaluate a Spline reference q_d^1(t) in the kernel (Spline.pieces()).")
+      .def("jacobian", &NativeController::jacobian, "J_c (kappa, n) of the last step.")
+      .def("set_layouts", &NativeController::set_layouts, py::arg("output"), py::arg("extras"),
+           py::arg("memory"),
+           "The layouts of a tick's OUTPUT, EXTRAS and MEMORY (flexjoint.native.schema).")
+      .def_property_readonly("robust_terms", &NativeController::robust_terms,
+                             "Entries of the robust term delta_u (0: none).")
+      .def_property_readonly("n", &NativeController::n, "Number of joints n.")
+      .def_property_readonly("kappa", &NativeController::kappa, "Constraint rows kappa.")
+      .def_property_readonly("parameters", &NativeController::parameters,
+                             "Size r of the parameter estimate (0 if not adaptive).")
+      .def("step", &NativeController::step, py::arg("measurement"), py::arg("reference"),
+           py::arg("lam_d"), py::arg("z"), py::arg("P_hat"), py::arg("tau_sd_prev"),
+           py::arg("tau_sd_dot_prev"),
+           "One tick from the given state: its OUTPUT, EXTRAS and next MEMORY blocks in one "
+           "array, or None if dPsi/dq^2 is singular.");
+}

@@ -7,6 +7,7 @@
 // flexjoint/native/schema.py (layout.hpp). The Python loop stays the reference:
 // tests/test_native_loop.py pins the two together.
 #pragma once
+#include "bind_layout.hpp"
 #include "control.hpp"
 #include "plant.hpp"
 #include "sensors.hpp"
@@ -298,3 +299,67 @@ class NativeRun {
   std::vector<double> truth_;  // the pipeline's input z of a tick
   Vec out_, full_, tau_;       // a tick's OUTPUT, the logged state and link torques
 };
+
+// bind_native_run: the bindings of run.hpp.
+inline void bind_native_run(py::module_& m) {
+  py::class_<RunSettings>(m, "RunSettings", "The settings of a run (run.hpp), by name")
+      .def(py::init<>())
+      .def_readwrite("period", &RunSettings::period)
+      .def_readwrite("integrator", &RunSettings::integrator)
+      .def_readwrite("rotor", &RunSettings::rotor)
+      .def_readwrite("limits", &RunSettings::limits)
+      .def_readwrite("lam_d", &RunSettings::lam_d)
+      .def_readwrite("lam_profile", &RunSettings::lam_profile)
+      .def_readwrite("u_const", &RunSettings::u_const)
+      .def_readwrite("check_every", &RunSettings::check_every);
+  py::class_<RunLayouts>(m, "RunLayouts", "The layouts a run reads and writes, by name")
+      .def(py::init<>())
+      .def_readwrite("row", &RunLayouts::row)
+      .def_readwrite("extras", &RunLayouts::extras)
+      .def_readwrite("memory", &RunLayouts::memory)
+      .def_readwrite("counters", &RunLayouts::counters)
+      .def_readwrite("lanes", &RunLayouts::lanes);
+  py::class_<SensorSettings>(m, "SensorSettings", "A run's sensor lanes (Lanes.arrays), by name")
+      .def(py::init<>())
+      .def_readwrite("seed", &SensorSettings::seed)
+      .def_readwrite("noise", &SensorSettings::noise)
+      .def_readwrite("bias", &SensorSettings::bias)
+      .def_readwrite("step", &SensorSettings::step)
+      .def_readwrite("pole", &SensorSettings::pole)
+      .def_readwrite("delay", &SensorSettings::delay)
+      .def_readwrite("source", &SensorSettings::source)
+      .def_readwrite("rate_pole", &SensorSettings::rate_pole)
+      .def_readwrite("fd_step", &SensorSettings::fd_step);
+  py::class_<NativeRun>(m, "Run", "The closed loop of simulate over many ticks")
+      .def(py::init<RunSettings, RunLayouts>(), py::arg("settings"), py::arg("layouts"),
+           "A run with these settings over arrays of these layouts.")
+      .def("set_sensors", &NativeRun::set_sensors, py::arg("sensors"),
+           "Feed the controller the readings of this sensor pipeline (flexjoint.sensors.lanes).")
+      .def("sensor_state", &NativeRun::sensor_state,
+           "The sensor pipeline's run state (empty without sensors).")
+      .def(
+          "run",
+          [](NativeRun& r, NativePlant& plant, NativeController* ctrl, const py::dict& arrays,
+             int start, int N, const py::object& callback) {
+            RunArrays a{vector_of(arrays, "x"),         vector_of(arrays, "u"),
+                        vector_of(arrays, "memory"),    counters_of(arrays, "counters"),
+                        table_of(arrays, "table"),      table_of(arrays, "tau_sd"),
+                        table_of(arrays, "lam_des"),    table_of(arrays, "q_des"),
+                        table_of(arrays, "extras"),     table_of(arrays, "readings")};
+            py::gil_scoped_release release;  // pure C++ between two checks
+            r.run(plant, ctrl, a, start, N, [&callback](double t) {
+              py::gil_scoped_acquire acquire;
+              if (!callback.is_none()) callback(t);
+              if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+            });
+          },
+          py::arg("plant"), py::arg("controller"), py::arg("arrays"), py::arg("start"),
+          py::arg("N"), py::arg("callback"),
+          "Ticks start .. N - 1 into the named arrays (x, u, memory, counters, table, tau_sd, "
+          "lam_des, q_des, extras, readings).");
+  m.attr("COMPLETED") = static_cast<int>(RUN_COMPLETED);
+  m.attr("SINGULAR") = static_cast<int>(RUN_SINGULAR);
+  m.attr("DIVERGED") = static_cast<int>(RUN_DIVERGED);
+  m.attr("NONFINITE") = static_cast<int>(RUN_NONFINITE);
+  m.attr("DOPRI5") = static_cast<int>(RUN_DOPRI5);
+}
