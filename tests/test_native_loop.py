@@ -345,3 +345,23 @@ def test_a_force_function_keeps_the_python_loop_and_says_so() -> None:
     log = fj.simulate(plant, ctrl, plant.state(q0), 0.02, progress=False)
     assert log.metadata["loop"] == "python" and "lambda_d" in log.metadata["loop_reason"]
     assert log.lam_des[-1, 0] == pytest.approx(2.0 + 0.02)
+
+
+def test_the_constraint_drift_is_logged_equal_by_both_loops() -> None:
+    # drift = |Psi(q)|_inf per tick: one entry of flexjoint.native.schema.ROW and one write in
+    # each loop (ticks.PythonLoop, run.hpp); a bounded signal like the others
+    native, python = _pair("iris-adaptive-robust", 0.3)
+    _same(native, python)
+    for log in (native, python):
+        drift = log.signals["drift"]
+        assert drift.shape == (len(log),)
+        np.testing.assert_array_equal(drift, np.max(np.abs(log.signals["psi"]), axis=1))
+    assert np.max(native.signals["drift"]) > 0.0  # Baumgarte holds it small, not at zero
+    np.testing.assert_array_equal(native.signals["drift"], python.signals["drift"])
+    bound = float(np.quantile(native.signals["drift"], 0.5))
+    native, python = _pair(
+        "iris-adaptive-robust", 0.3, bounds={"drift": bound}, raise_on_divergence=False
+    )
+    assert native.metadata["diverged_signal"] == "drift" == python.metadata["diverged_signal"]
+    assert 0 < len(native) < 301
+    _same(native, python)

@@ -226,6 +226,7 @@ class NativeRun {
     put(row_.lam, lam, 0);
     put(row_.u, u, 0);
     put(row_.psi, psi, 0);
+    row[row_.drift.start] = k ? psi.cwiseAbs().maxCoeff() : 0.0;
     for (int j = 0; j < row.size(); ++j)
       if (!(std::abs(row[j]) <= s_.limits[j])) {
         done = i;

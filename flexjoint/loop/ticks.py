@@ -115,7 +115,7 @@ class PythonLoop:
             else:
                 xs, ts = x, meas.tau_s
             row = {"q": xs[:n], "dq": xs[n : 2 * n], "qm": xs[2 * n : 3 * n], "dqm": xs[3 * n :]}
-            row.update(tau_s=ts, lam=meas.lam, u=u, psi=psi)
+            row.update(tau_s=ts, lam=meas.lam, u=u, psi=psi, drift=np.max(np.abs(psi), initial=0))
             if not record.write(i, row, out):
                 return Outcome("diverged", i, t, *record.violation(i))
             if opts.on_tick is not None:

@@ -223,6 +223,7 @@ ROW = Schema(
         Field("lam", "kappa", "constraint force lambda [N]"),
         Field("u", "n", "motor command u [N m]"),
         Field("psi", "kappa", "constraint residual Psi(q) [units of Phi]"),
+        Field("drift", "one", "constraint drift |Psi(q)|_inf [units of Phi]"),
     ),
 )
 

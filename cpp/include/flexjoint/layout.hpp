@@ -69,7 +69,7 @@ struct Dims {
 
 // schema.ROW: the bounded row both loops log per tick.
 struct RowFields {
-  Slice q, dq, qm, dqm, tau_s, lam, u, psi;
+  Slice q, dq, qm, dqm, tau_s, lam, u, psi, drift;
   int width = 0;
   static RowFields of(const Layout& l, const Dims& d) {
     RowFields f;
@@ -81,6 +81,7 @@ struct RowFields {
     f.lam = l.at("lam", d.kappa);
     f.u = l.at("u", d.n);
     f.psi = l.at("psi", d.kappa);
+    f.drift = l.at("drift", 1);
     f.width = l.width();
     return f;
   }
