@@ -23,7 +23,7 @@ import flexjoint as fj
 from flexjoint.scenarios import build
 from flexjoint.scenarios.iris import iris_system
 
-FRICTION = fj.Friction(coulomb=0.05, static=0.08, stribeck_velocity=0.1, width=0.01)
+FRICTION = fj.model.Friction(coulomb=0.05, static=0.08, stribeck_velocity=0.1, width=0.01)
 
 
 def friction_robot(limit: float) -> fj.FlexibleJointRobot:

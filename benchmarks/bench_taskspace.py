@@ -37,10 +37,10 @@ class PythonSpline(Spline):
     """A Spline the kernel does not evaluate (any subclass runs ``evaluate`` in Python)."""
 
 
-def controllers(arm: str) -> dict[str, fj.Controller]:
+def controllers(arm: str) -> dict[str, fj.controllers.Controller]:
     """The three native controllers of one arm (each on its own model copy)."""
     case = arm_case(arm)
-    out: dict[str, fj.Controller] = {}
+    out: dict[str, fj.controllers.Controller] = {}
     for name in ("polynomial", "task-space", "spline in Python"):
         system = case.model()
         if name == "polynomial":

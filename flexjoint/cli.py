@@ -18,8 +18,8 @@ from pathlib import Path
 from typing import Any
 
 from flexjoint._version import __version__
-from flexjoint.exceptions import FileWriteError, FlexJointError, SimulationInterrupted
-from flexjoint.files import check_output
+from flexjoint.exceptions import FlexJointError, SimulationInterrupted
+from flexjoint.files import FileWriteError, check_output
 from flexjoint.model.assumptions import said_assumptions
 
 

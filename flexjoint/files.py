@@ -5,7 +5,7 @@ and ``fsync``-ed, then renamed over the destination (``os.replace``, atomic on
 POSIX and Windows). If anything fails on the way -- a full disk, a file-size
 limit, an exception in the code producing the content, Ctrl-C -- the temporary
 file is removed and the previous file (if any) is left intact; the error is a
-:class:`~flexjoint.exceptions.FileWriteError` naming the path and the cause.
+:class:`FileWriteError` naming the path and the cause.
 """
 
 from __future__ import annotations
@@ -17,7 +17,21 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import IO, Any
 
-from flexjoint.exceptions import FileWriteError
+from flexjoint.exceptions import FlexJointError
+
+
+class FileWriteError(FlexJointError):
+    """A file could not be written; the previous file at that path (if any) is intact.
+
+    Attributes
+    ----------
+    path
+        The file (or folder) that could not be written.
+    """
+
+    def __init__(self, message: str, *, path: Any = None):
+        super().__init__(message)
+        self.path = path
 
 
 def _prepare_folder(path: Path) -> None:
@@ -188,4 +202,11 @@ def check_output(path: str | Path, *, folder: bool = False, what: str = "output"
     return p
 
 
-__all__ = ["atomic_open", "check_output", "write_bytes", "write_text", "write_with"]
+__all__ = [
+    "FileWriteError",
+    "atomic_open",
+    "check_output",
+    "write_bytes",
+    "write_text",
+    "write_with",
+]

@@ -45,7 +45,7 @@ def test_the_constant_gets_no_bound_and_leaves_the_single_bound() -> None:
     v1 = default_rho(P, "per-parameter", "v1")
     assert np.array_equal(v1, 0.5 * np.abs(P)) and v1[-1] == 0.5
     assert default_rho(P, "single", "v1")[0] == pytest.approx(0.5 * np.linalg.norm(P))
-    stage = RobustTorqueStage(robot, fj.TorqueGains.make(2, 0.015, 20.0))
+    stage = RobustTorqueStage(robot, fj.controllers.TorqueGains.make(2, 0.015, 20.0))
     assert np.array_equal(stage.rho, per)  # the stage's default is the amended bound
     with pytest.raises(ControllerError, match="unknown robust bounds 'v2'"):
         default_rho(P, "single", "v2")

@@ -64,22 +64,27 @@ def test_the_prismatic_arm_moves_its_lift_by_centimetres() -> None:
 
 
 def test_bad_input_is_refused_naming_the_value(tmp_path) -> None:
-    with pytest.raises(fj.ScenarioError, match=r"force must be finite and >= 0 \[N\].*-1"):
+    with pytest.raises(
+        fj.scenarios.ScenarioError, match=r"force must be finite and >= 0 \[N\].*-1"
+    ):
         arm_scenario("ur5", force=-1)
-    with pytest.raises(fj.ScenarioError, match="unknown surface 'cube'"):
+    with pytest.raises(fj.scenarios.ScenarioError, match="unknown surface 'cube'"):
         arm_scenario("ur5", surface="cube")
     with pytest.raises(
-        fj.UnknownNameError, match="rigid joint 'knee' is not a joint of 'ur5'.*shoulder_pan_joint"
+        fj.model.UnknownNameError,
+        match="rigid joint 'knee' is not a joint of 'ur5'.*shoulder_pan_joint",
     ):
         arm_scenario("ur5", rigid="elbow_joint,knee")
-    with pytest.raises(fj.UnknownNameError, match="tool frame 'hand' does not exist"):
+    with pytest.raises(fj.model.UnknownNameError, match="tool frame 'hand' does not exist"):
         arm_scenario("ur5", tool="hand")
     with pytest.raises(fj.RobotModelError, match="'world' does not move"):
         arm_scenario("ur5", tool="world")
     with pytest.raises(fj.RobotModelError, match="q0 has 2 values"):
         arm_scenario("ur5", q0="1,2")
     gains = {"K_lD": -2.0, "Lambda_l": 10.0, "k_I": 5.0, "K_tD": 0.01, "Lambda_t": 30.0}
-    with pytest.raises(fj.GainError, match=r"K_lD entries must be finite and > 0, got \[-2.0"):
+    with pytest.raises(
+        fj.controllers.GainError, match=r"K_lD entries must be finite and > 0, got \[-2.0"
+    ):
         arm_scenario("double_pendulum", gains=gains)
     statue = tmp_path / "statue.urdf"
     statue.write_text(FIXED_ONLY)
@@ -97,7 +102,7 @@ def test_rigid_joint_names_are_parsed_and_checked() -> None:
     ur5 = fj.load_example_robot("ur5")
     assert rigid_joints(ur5, " wrist_3_joint, wrist_2_joint ") == ("wrist_3_joint", "wrist_2_joint")
     assert rigid_joints(ur5, "") == ()
-    with pytest.raises(fj.UnknownNameError, match="twice"):
+    with pytest.raises(fj.model.UnknownNameError, match="twice"):
         rigid_joints(ur5, ["elbow_joint", "elbow_joint"])
 
 

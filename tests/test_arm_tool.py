@@ -50,7 +50,9 @@ def test_without_a_frame_beyond_the_last_joint_one_is_added_at_its_flange() -> N
 def test_a_given_tool_is_checked() -> None:
     robot = fj.load_example_robot("ur5")
     assert pick_tool(robot, "wrist_3_link").frame == "wrist_3_link"
-    with pytest.raises(fj.UnknownNameError, match="'nope' does not exist; candidates: .*tool0"):
+    with pytest.raises(
+        fj.model.UnknownNameError, match="'nope' does not exist; candidates: .*tool0"
+    ):
         pick_tool(robot, "nope")
     with pytest.raises(fj.RobotModelError, match="'base_link' does not move.*first moving joint"):
         check_tool(robot, "base_link")

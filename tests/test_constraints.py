@@ -7,7 +7,7 @@ import flexjoint as fj
 from flexjoint.system import Constraint
 
 
-def ellipsoid(with_hessian: bool) -> fj.UserConstraint:
+def ellipsoid(with_hessian: bool) -> fj.system.UserConstraint:
     """(x/a)^2 + (y/b)^2 + (z/c)^2 - 1 around a centre, written out by hand."""
     c = np.array([0.4, -0.1, 0.3])
     w = 1.0 / np.array([0.3, 0.4, 0.5]) ** 2
@@ -22,7 +22,7 @@ def ellipsoid(with_hessian: bool) -> fj.UserConstraint:
     def hess(X):
         return [2.0 * np.diag(w)]
 
-    return fj.UserConstraint("tool", fun=fun, grad=grad, hess=hess if with_hessian else None)
+    return fj.system.UserConstraint("tool", fun=fun, grad=grad, hess=hess if with_hessian else None)
 
 
 SHAPES = {
@@ -124,8 +124,11 @@ def test_user_constraint_fd_hessian_is_accurate():
         (lambda: fj.Plane("tool", normal=(0, 0, 0)), "plane normal must be non-zero"),
         (lambda: fj.Plane("tool", point=(0, np.nan, 0)), "plane point must be 3 finite"),
         (lambda: fj.Line("tool", direction=(0, 0, 0)), "line direction must be non-zero"),
-        (lambda: fj.UserConstraint("tool", dimension=0), "dimension must be an int >= 1, got 0"),
-        (lambda: fj.UserConstraint("tool", fun=3), "needs callables"),  # type: ignore[arg-type]
+        (
+            lambda: fj.system.UserConstraint("tool", dimension=0),
+            "dimension must be an int >= 1, got 0",
+        ),
+        (lambda: fj.system.UserConstraint("tool", fun=3), "needs callables"),  # type: ignore[arg-type]
     ],
 )
 def test_bad_constraints(make, pattern):
@@ -134,10 +137,12 @@ def test_bad_constraints(make, pattern):
 
 
 def test_user_constraint_checks_what_the_user_returns():
-    bad_shape = fj.UserConstraint("tool", fun=lambda X: [1.0, 2.0], grad=lambda X: np.zeros((1, 3)))
+    bad_shape = fj.system.UserConstraint(
+        "tool", fun=lambda X: [1.0, 2.0], grad=lambda X: np.zeros((1, 3))
+    )
     with pytest.raises(fj.ConstraintError, match="fun\\(X\\) must have shape \\(1,\\), got 2"):
         bad_shape.residual(np.zeros(3))
-    nan_grad = fj.UserConstraint(
+    nan_grad = fj.system.UserConstraint(
         "tool", fun=lambda X: [0.0], grad=lambda X: np.full((1, 3), np.nan)
     )
     with pytest.raises(fj.ConstraintError, match="grad\\(X\\) returned non-finite"):

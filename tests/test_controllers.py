@@ -14,13 +14,14 @@ import pytest
 
 import flexjoint as fj
 from flexjoint import native
+from flexjoint.controllers.errors import GainError, TrajectoryError
 from flexjoint.controllers.gains import MotionGains, TorqueGains, check_gains
 from flexjoint.controllers.motion import ConstrainedMotionStage
 from flexjoint.controllers.reference import ConstrainedReference
 from flexjoint.controllers.torque import JointTorqueStage
 from flexjoint.controllers.trajectories import Polynomial
 from flexjoint.controllers.two_stage import TwoStageController
-from flexjoint.exceptions import ControllerError, GainError, TrajectoryError
+from flexjoint.exceptions import ControllerError
 from flexjoint.plant.measurement import A1_FIELDS, Measurement
 from flexjoint.scenarios import IRIS_GAINS, IRIS_Q0, build, iris_reference, iris_system
 
@@ -123,7 +124,7 @@ def test_controller_sees_measurements_and_its_own_model(backend: str) -> None:
     assert not np.allclose(c.torque.robot.stiffness, b.plant.robot.stiffness)
     seen = []
 
-    class Spy(fj.Controller):
+    class Spy(fj.controllers.Controller):
         def step(self, measurement):
             seen.append(measurement)
             return c.step(measurement)
@@ -151,7 +152,7 @@ def test_known_parameters_converge(backend: str) -> None:
 def test_model_derivatives_match_the_logged_torque_python_only() -> None:
     # the kernel differences tau_sd; derivatives="model" is refused natively, not replaced
     reason = "derivatives='model'" if native.available() else "cannot run natively"
-    with pytest.raises(fj.NativeUnavailableError, match=reason):
+    with pytest.raises(fj.native.NativeUnavailableError, match=reason):
         build("iris-known", 1.0, backend="native", derivatives="model")
     b, log = _run("iris-known", 1.0, "python", derivatives="model")
     assert log.status == "completed"

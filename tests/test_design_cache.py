@@ -17,9 +17,9 @@ from design_cases import design_case
 from third_party import IIWA
 
 import flexjoint as fj
+from flexjoint.controllers.errors import GainError
 from flexjoint.controllers.tuning import cache as design_cache
 from flexjoint.controllers.tuning.design import design_gains
-from flexjoint.exceptions import GainError
 from flexjoint.scenarios.table import table_under
 
 

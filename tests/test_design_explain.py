@@ -46,7 +46,11 @@ def test_the_causes_carry_their_numbers() -> None:
     found, _ = causes(heavy, a, 2, 1e-3)  # I_m / a = 1136: a light link on a heavy rotor
     assert [c.split(":")[0] for c in found] == ["rotor inertia ratio I_m / a = 1.14e+03"]
     err = no_gains(light, a, 2, 1e-3, 2.0, "torque", "no torque rate is stable")
-    assert isinstance(err, fj.NoGainsError) and err.joint == "joint3" and err.loop == "torque"
+    assert (
+        isinstance(err, fj.controllers.NoGainsError)
+        and err.joint == "joint3"
+        and err.loop == "torque"
+    )
     for option in ("--period", "--margin", "--drives", "--rigid joint3"):
         assert option in str(err)
 

@@ -10,7 +10,8 @@ import pytest
 import flexjoint as fj
 from flexjoint.controllers.state import ControllerState
 from flexjoint.estimation import KalmanFilter, SavitzkyGolay, bind, settings_for
-from flexjoint.exceptions import EstimatorError, NativeUnavailableError
+from flexjoint.estimation.errors import EstimatorError
+from flexjoint.native.errors import NativeUnavailableError
 from flexjoint.scenarios import build
 from flexjoint.scenarios.sensing import iris_sensors
 from flexjoint.sensors import Channel, Sensors
@@ -167,7 +168,7 @@ def test_the_filter_refuses_rigid_joints_and_another_arms_model() -> None:
     iris = build("iris-known", 0.01).controller
     other = bind(SavitzkyGolay(iris_sensors()), ur5, 1e-3)
     with pytest.raises(EstimatorError, match="joints"):
-        fj.TwoStageController(iris.motion, iris.torque, estimator=other)
+        fj.controllers.TwoStageController(iris.motion, iris.torque, estimator=other)
 
 
 def test_the_cli_picks_the_estimator_of_a_sensor_scenario(tmp_path, capsys) -> None:

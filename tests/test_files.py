@@ -65,7 +65,7 @@ def test_failing_rename_or_fsync_keeps_the_old_log(tmp_path, monkeypatch, failin
         raise OSError(28, "No space left on device")
 
     monkeypatch.setattr(files.os, failing, broken)
-    with pytest.raises(fj.FileWriteError) as info:
+    with pytest.raises(fj.files.FileWriteError) as info:
         small_log(N=50).save(path)
     monkeypatch.undo()
     msg = str(info.value)
@@ -94,7 +94,7 @@ def test_file_size_limit_keeps_the_old_log(tmp_path):
         resource.setrlimit(resource.RLIMIT_FSIZE, ({limit}, {limit}))
         try:
             big.save({str(path)!r})
-        except fj.FileWriteError as exc:
+        except fj.files.FileWriteError as exc:
             print("refused:", exc)
             sys.exit(3)
         sys.exit(0)
@@ -124,9 +124,9 @@ def test_figure_and_metrics_writes_are_atomic(tmp_path, monkeypatch):
         raise OSError(5, "Input/output error")
 
     monkeypatch.setattr(files.os, "replace", broken)
-    with pytest.raises(fj.FileWriteError, match="fig.png"):
+    with pytest.raises(fj.files.FileWriteError, match="fig.png"):
         plot_response(log, png)
-    with pytest.raises(fj.FileWriteError, match="metrics.md"):
+    with pytest.raises(fj.files.FileWriteError, match="metrics.md"):
         write_metrics([run_metrics(log)], tmp_path)
     monkeypatch.undo()
     assert (png.read_bytes(), md.read_text(), js.read_text()) == old
@@ -136,7 +136,7 @@ def test_figure_and_metrics_writes_are_atomic(tmp_path, monkeypatch):
 def test_unknown_figure_format(tmp_path):
     from flexjoint.analysis.plots import plot_response
 
-    with pytest.raises(fj.FileWriteError, match="fig.xyz"):
+    with pytest.raises(fj.files.FileWriteError, match="fig.xyz"):
         plot_response(small_log(), tmp_path / "fig.xyz")
     assert list(tmp_path.iterdir()) == []
 
@@ -167,7 +167,7 @@ def test_check_output_refuses(tmp_path, make, folder, part):
     path = make(tmp_path)
     if str(path).startswith("/proc") and not Path("/proc").is_dir():
         pytest.skip("no /proc")
-    with pytest.raises(fj.FileWriteError) as info:
+    with pytest.raises(fj.files.FileWriteError) as info:
         files.check_output(path, folder=folder, what="--out")
     assert part in str(info.value) and "--out" in str(info.value)
     assert str(path) in str(info.value)

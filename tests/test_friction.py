@@ -251,7 +251,7 @@ def test_the_motion_stage_compensates_the_models_link_friction(backend: str) -> 
     base = fj.two_stage(clean, reference(clean), IRIS_GAINS, backend="python")
     assert ctrl.native == (backend == "native")
     v = system.L(q0) @ np.array([0.4])
-    m = fj.Measurement(0.0, q0, v, robot.gravity(q0), np.zeros(2), np.zeros(1), np.zeros(1))
+    m = fj.plant.Measurement(0.0, q0, v, robot.gravity(q0), np.zeros(2), np.zeros(1), np.zeros(1))
     a, b = ctrl.step(m), base.step(m)
     expected = robot.link_friction(v)
     assert np.allclose(a.tau_sd - b.tau_sd, expected, rtol=1e-10, atol=1e-12)
@@ -305,4 +305,4 @@ def test_a_run_log_saves_drives_with_friction_in_its_metadata(tmp_path) -> None:
     log = RunLog(signals, {}, {"drives": {"a": vars(drive)}})
     saved = RunLog.load(log.save(tmp_path / "d.npz")).metadata["drives"]["a"]
     assert saved["friction"] == FRICTION.to_dict() and saved["torque_limit"] == 5.0
-    assert fj.Friction(**saved["friction"]) == FRICTION
+    assert fj.model.Friction(**saved["friction"]) == FRICTION

@@ -13,6 +13,7 @@ import pytest
 
 import flexjoint as fj
 from flexjoint.analysis.metrics import run_metrics
+from flexjoint.controllers.errors import GainError
 from flexjoint.controllers.gains import Gains
 from flexjoint.controllers.recipe import own_model, two_stage
 from flexjoint.controllers.reference import ConstrainedReference
@@ -20,7 +21,7 @@ from flexjoint.controllers.trajectories import Polynomial
 from flexjoint.controllers.tuning.design import design_gains
 from flexjoint.controllers.tuning.loops import LoopJoint, motion_loop_radius, torque_loop_radius
 from flexjoint.controllers.tuning.sampled import sampled_margin
-from flexjoint.exceptions import DivergenceError, GainError
+from flexjoint.exceptions import DivergenceError
 from flexjoint.scenarios.table import table_under
 
 UR_Q0 = np.array([0.3, -1.2, 1.4, -1.6, -1.4, 0.4])

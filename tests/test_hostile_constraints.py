@@ -46,13 +46,13 @@ CONSTRAINT_CASES = [
     ("frame-float", lambda: fj.Sphere(3.5, radius=1), "3.5"),
     ("frame-bool", lambda: fj.Plane(True), "True"),
     ("frame-negative", lambda: fj.Line(-2), "-2"),
-    ("user-fun", lambda: fj.UserConstraint("tool", fun=None), "None"),
-    ("user-grad", lambda: fj.UserConstraint("tool", grad="x"), "'x'"),
-    ("user-hess", lambda: fj.UserConstraint("tool", hess=5), "5"),
-    ("user-dim-zero", lambda: fj.UserConstraint("tool", dimension=0), "0"),
-    ("user-dim-float", lambda: fj.UserConstraint("tool", dimension=1.5), "1.5"),
-    ("user-fd-zero", lambda: fj.UserConstraint("tool", fd_step=0.0), "0.0"),
-    ("user-fd-text", lambda: fj.UserConstraint("tool", fd_step="small"), "'small'"),
+    ("user-fun", lambda: fj.system.UserConstraint("tool", fun=None), "None"),
+    ("user-grad", lambda: fj.system.UserConstraint("tool", grad="x"), "'x'"),
+    ("user-hess", lambda: fj.system.UserConstraint("tool", hess=5), "5"),
+    ("user-dim-zero", lambda: fj.system.UserConstraint("tool", dimension=0), "0"),
+    ("user-dim-float", lambda: fj.system.UserConstraint("tool", dimension=1.5), "1.5"),
+    ("user-fd-zero", lambda: fj.system.UserConstraint("tool", fd_step=0.0), "0.0"),
+    ("user-fd-text", lambda: fj.system.UserConstraint("tool", fd_step="small"), "'small'"),
 ]
 
 
@@ -68,7 +68,7 @@ def test_bad_constraint_values(make, part):
     [
         (
             lambda r: fj.ConstrainedRobot(r, fj.Sphere("nope", radius=1)),
-            fj.UnknownNameError,
+            fj.model.UnknownNameError,
             ["'nope'"],
         ),
         (
@@ -76,7 +76,11 @@ def test_bad_constraint_values(make, part):
             fj.ConstraintError,
             ["'base_link'", "never moves"],
         ),
-        (lambda r: fj.ConstrainedRobot(r, fj.Sphere(999, radius=1)), fj.UnknownNameError, ["999"]),
+        (
+            lambda r: fj.ConstrainedRobot(r, fj.Sphere(999, radius=1)),
+            fj.model.UnknownNameError,
+            ["999"],
+        ),
         (lambda r: fj.ConstrainedRobot(r, "circle"), fj.ConstraintError, ["'circle'"]),
         (
             lambda r: fj.ConstrainedRobot(r, [fj.Sphere("tool", radius=1), fj.Plane("tool")]),
@@ -85,7 +89,7 @@ def test_bad_constraint_values(make, part):
         ),
         (
             lambda r: fj.ConstrainedRobot(r, fj.Sphere("tool", radius=RADIUS), independent=["x"]),
-            fj.UnknownNameError,
+            fj.model.UnknownNameError,
             ["'x'"],
         ),
         (
@@ -105,7 +109,7 @@ def test_bad_constraint_values(make, part):
         ),
         (
             lambda r: fj.ConstrainedRobot(r, fj.Sphere("tool", radius=RADIUS)),
-            fj.SingularConstraintError,
+            fj.system.SingularConstraintError,
             ["q_ref"],
         ),
     ],
@@ -130,7 +134,7 @@ def test_duplicate_frame_name_lists_the_choices():
     z1 = fj.load_example_robot("z1")
     err = check(
         lambda: fj.ConstrainedRobot(z1, fj.Plane("gripperStator")),
-        fj.AmbiguousNameError,
+        fj.model.AmbiguousNameError,
         "'gripperStator'",
         "index 16",
         "index 17",
@@ -165,7 +169,7 @@ SIGMA_CASES = [
     (
         "unreachable",
         lambda s: s.sigma(np.array([0.0]), guess=[1.0], max_iter=1),
-        fj.UnreachableConstraintError,
+        fj.system.UnreachableConstraintError,
         ["|Psi|"],
     ),
 ]
@@ -217,7 +221,7 @@ GAIN_CASES = [
     ("make", "parts"), [c[1:] for c in GAIN_CASES], ids=[c[0] for c in GAIN_CASES]
 )
 def test_bad_gains(make, parts):
-    check(make, fj.GainError, *parts)
+    check(make, fj.controllers.GainError, *parts)
 
 
 def _reference(system, **kwargs):
@@ -231,24 +235,29 @@ def _reference(system, **kwargs):
 
 
 REFERENCE_CASES = [
-    ("lam-size", {"lam_d": [1.0, 2.0]}, fj.TrajectoryError, ["[1.0, 2.0]", "1 numbers"]),
-    ("lam-text", {"lam_d": "strong"}, fj.TrajectoryError, ["'strong'"]),
-    ("lam-nan", {"lam_d": math.nan}, fj.TrajectoryError, ["nan"]),
+    (
+        "lam-size",
+        {"lam_d": [1.0, 2.0]},
+        fj.controllers.TrajectoryError,
+        ["[1.0, 2.0]", "1 numbers"],
+    ),
+    ("lam-text", {"lam_d": "strong"}, fj.controllers.TrajectoryError, ["'strong'"]),
+    ("lam-nan", {"lam_d": math.nan}, fj.controllers.TrajectoryError, ["nan"]),
     (
         "lam-traj-dim",
         {"lam_d": fj.Polynomial([0, 0], [1, 1], 1.0)},
-        fj.TrajectoryError,
+        fj.controllers.TrajectoryError,
         ["dimension 1"],
     ),
     (
         "traj-dim",
         {"trajectory": fj.Polynomial([0, 0], [1, 1], 1.0)},
-        fj.TrajectoryError,
+        fj.controllers.TrajectoryError,
         ["dimension 2"],
     ),
-    ("traj-type", {"trajectory": [0.0, 1.0]}, fj.TrajectoryError, ["[0.0, 1.0]"]),
+    ("traj-type", {"trajectory": [0.0, 1.0]}, fj.controllers.TrajectoryError, ["[0.0, 1.0]"]),
     ("q-guess", {"q_guess": np.zeros(3)}, fj.RobotModelError, ["q_guess", "(3,)"]),
-    ("lam-none", {"lam_d": None}, fj.TrajectoryError, ["None"]),
+    ("lam-none", {"lam_d": None}, fj.controllers.TrajectoryError, ["None"]),
 ]
 
 
@@ -282,7 +291,7 @@ TRAJECTORY_CASES = [
     ("make", "parts"), [c[1:] for c in TRAJECTORY_CASES], ids=[c[0] for c in TRAJECTORY_CASES]
 )
 def test_bad_trajectories(make, parts):
-    check(make, fj.TrajectoryError, *parts)
+    check(make, fj.controllers.TrajectoryError, *parts)
 
 
 @pytest.mark.parametrize(

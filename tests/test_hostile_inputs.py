@@ -16,19 +16,15 @@ from hostile_fixtures import ARM_URDF, check, two_link_urdf
 
 import flexjoint as fj
 from flexjoint.cli import main
-from flexjoint.exceptions import (
-    FlexJointError,
-    ScenarioError,
-    SensorError,
-    SimulationError,
-    TorqueLimitError,
-    TrajectoryError,
-    UnknownNameError,
-)
+from flexjoint.controllers.errors import TrajectoryError
+from flexjoint.exceptions import FlexJointError, SimulationError
+from flexjoint.model.errors import TorqueLimitError, UnknownNameError
 from flexjoint.resources import MEMORY_LIMIT_ENV, check_memory, memory_limit, size_text
 from flexjoint.scenarios import build
 from flexjoint.scenarios.any_arm import arm_scenario, rigid_joints
+from flexjoint.scenarios.errors import ScenarioError
 from flexjoint.sensors import Channel, Difference, Sensors
+from flexjoint.sensors.errors import SensorError
 from flexjoint.taskspace import CirclePath, LinePath, task_space_reference
 
 BACKENDS = ["python", "native"] if fj.native.available() else ["python"]
@@ -279,15 +275,15 @@ def test_plot_keeps_the_tool_path_of_an_added_tool_frame(tmp_path, capsys):
 @pytest.mark.parametrize(
     ("make", "parts"),
     [
-        (lambda: fj.Friction(coulomb=-1.0), ["coulomb", "-1.0"]),
-        (lambda: fj.Friction(coulomb="1"), ["coulomb", "'1'"]),
-        (lambda: fj.Friction(coulomb=float("nan")), ["coulomb", "nan"]),
-        (lambda: fj.Friction(coulomb=2.0, static=1.0), ["1.0", "2.0", "F_s"]),
-        (lambda: fj.Friction(stribeck_velocity=0.0), ["stribeck_velocity", "0.0"]),
-        (lambda: fj.Friction(width=-0.1), ["width", "-0.1"]),
-        (lambda: fj.Friction(width=float("inf")), ["width", "inf"]),
-        (lambda: fj.Friction.from_dict({"colomb": 1.0}), ["'colomb'", "coulomb"]),
-        (lambda: fj.Friction.from_dict([1.0]), ["[1.0]", "table"]),
+        (lambda: fj.model.Friction(coulomb=-1.0), ["coulomb", "-1.0"]),
+        (lambda: fj.model.Friction(coulomb="1"), ["coulomb", "'1'"]),
+        (lambda: fj.model.Friction(coulomb=float("nan")), ["coulomb", "nan"]),
+        (lambda: fj.model.Friction(coulomb=2.0, static=1.0), ["1.0", "2.0", "F_s"]),
+        (lambda: fj.model.Friction(stribeck_velocity=0.0), ["stribeck_velocity", "0.0"]),
+        (lambda: fj.model.Friction(width=-0.1), ["width", "-0.1"]),
+        (lambda: fj.model.Friction(width=float("inf")), ["width", "inf"]),
+        (lambda: fj.model.Friction.from_dict({"colomb": 1.0}), ["'colomb'", "coulomb"]),
+        (lambda: fj.model.Friction.from_dict([1.0]), ["[1.0]", "table"]),
     ],
     ids=["negative", "text", "nan", "static-below", "v_s", "width", "width-inf", "key", "list"],
 )

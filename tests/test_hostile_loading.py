@@ -160,7 +160,7 @@ def test_kinematic_loop_with_default_drives_is_refused():
 @pytest.mark.parametrize(
     ("kwargs", "exc", "part"),
     [
-        ({"locked_joints": ["elbow"]}, fj.UnknownNameError, "'elbow'"),
+        ({"locked_joints": ["elbow"]}, fj.model.UnknownNameError, "'elbow'"),
         ({"locked_joints": ["j1", "j2"]}, fj.RobotModelError, "no moving joint"),
         ({"locked_joints": ["j2"], "lock_configuration": [0.0]}, fj.RobotModelError, "(1,)"),
         ({"drives": Drives.uniform(["j1"], JointDrive(1, 1, 1))}, fj.DriveError, "['j2']"),
@@ -191,7 +191,7 @@ def test_bad_load_options(kwargs, exc, part):
 )
 def test_bad_robot_source(source, part):
     with pytest.raises(fj.RobotModelError) as info:
-        fj.load_robot(source)
+        fj.model.load_robot(source)
     assert part in str(info.value), str(info.value)
 
 

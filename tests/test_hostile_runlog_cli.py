@@ -111,7 +111,7 @@ def _rename_entry(path: Path, old: str, new: str) -> Path:
 @pytest.mark.parametrize(("write", "parts"), [c[1:] for c in DAMAGED], ids=[c[0] for c in DAMAGED])
 def test_damaged_or_foreign_log(tmp_path, write, parts):
     path = write(tmp_path / "run.npz")
-    with pytest.raises(fj.RunLogError) as info:
+    with pytest.raises(fj.loop.RunLogError) as info:
         fj.RunLog.load(path)
     msg = str(info.value)
     assert str(path) in msg, msg
@@ -131,22 +131,22 @@ def test_damaged_or_foreign_log(tmp_path, write, parts):
     ids=["none", "scalar-signal", "scalar-extra", "meta-list", "missing"],
 )
 def test_bad_run_log_construction(make, part):
-    with pytest.raises(fj.RunLogError) as info:
+    with pytest.raises(fj.loop.RunLogError) as info:
         make()
     assert part in str(info.value), str(info.value)
 
 
 @pytest.mark.parametrize("path", [123, None, ""], ids=["int", "none", "empty"])
 def test_run_log_path_must_be_a_path(path):
-    with pytest.raises(fj.RunLogError, match="path") as info:
+    with pytest.raises(fj.loop.RunLogError, match="path") as info:
         fj.RunLog.load(path)
     assert repr(path) in str(info.value)
-    with pytest.raises(fj.RunLogError, match="path"):
+    with pytest.raises(fj.loop.RunLogError, match="path"):
         small_log().save(path)
 
 
 def test_log_path_that_is_a_folder(tmp_path):
-    with pytest.raises(fj.RunLogError, match="is a folder") as info:
+    with pytest.raises(fj.loop.RunLogError, match="is a folder") as info:
         fj.RunLog.load(tmp_path)
     assert str(tmp_path) in str(info.value)
 
@@ -165,7 +165,7 @@ def test_log_path_that_is_a_folder(tmp_path):
 def test_unserialisable_metadata_is_refused_naming_the_key(tmp_path, value, part):
     log = small_log()
     log.metadata["gains_used"] = value
-    with pytest.raises(fj.RunLogError) as info:
+    with pytest.raises(fj.loop.RunLogError) as info:
         log.save(tmp_path / "run.npz")
     msg = str(info.value)
     assert "'gains_used'" in msg and part in msg, msg
@@ -175,14 +175,14 @@ def test_unserialisable_metadata_is_refused_naming_the_key(tmp_path, value, part
 def test_non_string_metadata_key_is_refused(tmp_path):
     log = small_log()
     log.metadata[(1, 2)] = 3.0
-    with pytest.raises(fj.RunLogError, match=r"\(1, 2\)"):
+    with pytest.raises(fj.loop.RunLogError, match=r"\(1, 2\)"):
         log.save(tmp_path / "run.npz")
 
 
 def test_text_signal_is_refused_on_save(tmp_path):
     log = small_log()
     log.extras["label"] = np.array(["a", "b", "c"])
-    with pytest.raises(fj.RunLogError, match="'extra/label'"):
+    with pytest.raises(fj.loop.RunLogError, match="'extra/label'"):
         log.save(tmp_path / "run.npz")
 
 
@@ -190,7 +190,7 @@ def test_text_signal_is_refused_on_save(tmp_path):
 def test_save_to_an_impossible_path(tmp_path, where):
     (tmp_path / "plain").write_text("x")
     path = tmp_path if where == "folder" else tmp_path / "plain" / "run.npz"
-    with pytest.raises(fj.FileWriteError) as info:
+    with pytest.raises(fj.files.FileWriteError) as info:
         small_log().save(path)
     assert str(path) in str(info.value)
 

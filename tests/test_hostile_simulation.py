@@ -149,13 +149,13 @@ SIM_CASES = [
     (
         "x0-off",
         {"x0": np.r_[Q_START + [0.0, 0.05], 0, 0, Q_START, 0, 0]},
-        fj.OffConstraintError,
+        fj.system.OffConstraintError,
         ["|Psi| = ", "tolerance 1e-06"],
     ),
     (
         "v0-off",
         {"x0": np.r_[Q_START, 1.0, 1.0, Q_START, 0, 0]},
-        fj.OffConstraintError,
+        fj.system.OffConstraintError,
         ["|J_c q0'| = ", "tolerance"],
     ),
     (
@@ -304,7 +304,7 @@ def test_user_constraint_turning_nan_mid_run(iris):
         calls.append(1)
         return [(X - c) @ (X - c) - RADIUS**2 if len(calls) < 300 else math.nan]
 
-    user = fj.UserConstraint("tool", fun=fun, grad=lambda X: [2 * (X - c)])
+    user = fj.system.UserConstraint("tool", fun=fun, grad=lambda X: [2 * (X - c)])
     plant = fj.Plant(fj.ConstrainedRobot(iris, user, independent=[0]), backend="python")
     ctrl = fj.ConstantTorque(np.array([2.0, 0.0]), kappa=1)
     with pytest.raises(fj.FlexJointError) as info:

@@ -20,8 +20,9 @@ import pytest
 from hostile_fixtures import check, read_only_media, small_filesystem
 
 from flexjoint.cli import main
-from flexjoint.exceptions import FileWriteError, SweepStoreError
+from flexjoint.files import FileWriteError
 from flexjoint.sweeps import read_meta, read_runs, spec_from_text
+from flexjoint.sweeps.errors import SweepStoreError
 from flexjoint.sweeps.report import write_report
 from flexjoint.sweeps.store import SweepStore, check_spec
 

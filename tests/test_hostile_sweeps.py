@@ -14,12 +14,13 @@ from fake_servers import KINDS, FakeServer
 from hostile_fixtures import check
 
 from flexjoint.cli import main
-from flexjoint.exceptions import SchedulerError, SweepError, SweepSpecError
 from flexjoint.sweeps import spec_from_text
+from flexjoint.sweeps.axes import repeated, same_value
+from flexjoint.sweeps.errors import SchedulerError, SweepError, SweepSpecError
 from flexjoint.sweeps.probe import check_timeout, probe_scheduler, split_address
 from flexjoint.sweeps.runner import connect, pending, run_sweep
-from flexjoint.sweeps.spec import MAX_RUNS, load_spec
-from flexjoint.sweeps.validate import check_spec_parameters
+from flexjoint.sweeps.spec import MAX_RUNS, Run, load_spec
+from flexjoint.sweeps.validate import check_runs, check_spec_parameters
 
 HEAD = '[sweep]\nscenario = "{scenario}"\nduration = 1.0\nsettle = 0.5\n'
 
@@ -201,6 +202,30 @@ def test_duplicates_are_found_by_dry_run(tmp_path, capsys):
 def test_a_scenario_listed_twice():
     text = spec_text().replace('"iris-known"', '["iris-known", "iris-nonadaptive", "iris-known"]')
     err = check(lambda: spec_from_text(text), SweepSpecError, "'iris-known'", "sweep.scenario")
+    assert "grid" not in str(err)
+
+
+def test_repeated_finds_the_first_pair():
+    assert repeated(["a", "b", "c"]) is None
+    assert repeated(["a", "b", "a", "b"]) == (0, 2)
+    assert repeated([same_value(v) for v in (1, True, 2, 1.0)]) == (0, 3)  # True is not 1
+
+
+def test_identical_runs_are_refused_naming_both_not_a_grid():
+    # the spec refuses repeats first (above); this is the defence behind it, for runs made
+    # any other way: the message names the runs, the scenario and the parameters
+    spec = spec_from_text(spec_text('[axes."model.size"]\nvalues = [0.1, 0.2]\n'))
+    runs = spec.runs()
+    check_runs(runs)  # distinct runs pass
+    twin = Run(runs[0].run_id, 2, runs[0].scenario, dict(runs[0].params))
+    err = check(
+        lambda: check_runs([*runs, twin]),
+        SweepSpecError,
+        "runs 0 and 2 are the same run",
+        "'iris-known'",
+        "{'model.size': 0.1}",
+        "differ in its scenario or a parameter",
+    )
     assert "grid" not in str(err)
 
 

@@ -84,7 +84,7 @@ def test_repair_inertia_says_how_far_each_link_moved():
     assert robot.source is not None and robot.source.repair_inertia
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        again = fj.load_robot(robot.source)  # the rebuild repairs the same way
+        again = fj.model.load_robot(robot.source)  # the rebuild repairs the same way
     np.testing.assert_allclose(again.inertial_parameters(), robot.inertial_parameters())
     # mass and centre of mass are kept: only the rotational inertia moved
     root = ET.parse(XARM6).getroot()

@@ -27,7 +27,7 @@ def test_load_urdf_file_with_sidecar(tmp_path):
     robot = fj.load_urdf(urdf)
     np.testing.assert_array_equal(robot.rotor_inertia, [0.3, 0.3])
     assert robot.source.kind == "urdf-file"
-    again = fj.load_robot(robot.source)  # rebuilt from its source (sidecar found again)
+    again = fj.model.load_robot(robot.source)  # rebuilt from its source (sidecar found again)
     np.testing.assert_array_equal(again.stiffness, [7.0, 7.0])
 
 
@@ -146,7 +146,7 @@ def test_no_drives_at_all():
 
 
 def test_lock_unknown_joint():
-    with pytest.raises(fj.UnknownNameError, match="'wrist'.*\\['j1', 'j2'\\]"):
+    with pytest.raises(fj.model.UnknownNameError, match="'wrist'.*\\['j1', 'j2'\\]"):
         fj.load_urdf(two_link_urdf(), DRIVES, locked_joints=["wrist"])
 
 
@@ -189,7 +189,7 @@ def test_load_robot_rebuilds_from_source(name, iris, panda):
     robot = {"iris": iris, "panda": panda, "string": fj.load_urdf(two_link_urdf(), DRIVES)}[name]
     source = RobotSource.from_dict(robot.source.to_dict())
     assert source == robot.source
-    again = fj.load_robot(source, robot.drives if name == "string" else None)
+    again = fj.model.load_robot(source, robot.drives if name == "string" else None)
     assert again.joint_names == robot.joint_names
     np.testing.assert_array_equal(again.inertial_parameters(), robot.inertial_parameters())
     np.testing.assert_array_equal(again.rotor_inertia, robot.rotor_inertia)
@@ -197,4 +197,4 @@ def test_load_robot_rebuilds_from_source(name, iris, panda):
 
 def test_load_robot_unknown_kind():
     with pytest.raises(fj.RobotModelError, match="unknown robot source kind 'sdf'"):
-        fj.load_robot({"kind": "sdf", "location": "x"})
+        fj.model.load_robot({"kind": "sdf", "location": "x"})

@@ -90,15 +90,17 @@ def test_lock_and_unlock() -> None:
     ur5 = load_example_robot("ur5", lock=["wrist_3_joint"])
     assert ur5.n == 5 and ur5.source is not None
     assert ur5.source.locked_joints == ("wrist_3_joint",)
-    again = fj.load_robot(ur5.source)  # a replay rebuilds the same robot
+    again = fj.model.load_robot(ur5.source)  # a replay rebuilds the same robot
     assert again.joint_names == ur5.joint_names
     own = load_example_robot("panda", locked_joints=["panda_finger_joint1", "panda_finger_joint2"])
     assert own.n == 7
-    with pytest.raises(fj.UnknownNameError, match=r"cannot unlock \['joint3'\].*jointGripper"):
+    with pytest.raises(
+        fj.model.UnknownNameError, match=r"cannot unlock \['joint3'\].*jointGripper"
+    ):
         load_example_robot("z1", unlock=["joint3"])
-    with pytest.raises(fj.UnknownNameError, match=r"lock=\['wrist_3_joint'\]"):
+    with pytest.raises(fj.model.UnknownNameError, match=r"lock=\['wrist_3_joint'\]"):
         load_example_robot("ur5", lock="wrist_3_joint")
-    with pytest.raises(fj.UnknownNameError, match="'no_such_joint': it does not exist"):
+    with pytest.raises(fj.model.UnknownNameError, match="'no_such_joint': it does not exist"):
         load_example_robot("ur5", lock=["no_such_joint"])
 
 

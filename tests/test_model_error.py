@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from flexjoint.exceptions import ScenarioError
 from flexjoint.scenarios import build
+from flexjoint.scenarios.errors import ScenarioError
 from flexjoint.scenarios.model_error import ModelError
 
 # docs/scenario.md, parameter uncertainty: link 1 x1.3, link 2 x0.7, J_m x1.3, b_m x0.7, K_s x1.3

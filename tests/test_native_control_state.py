@@ -19,8 +19,9 @@ from flexjoint.controllers.reference import ConstrainedReference
 from flexjoint.controllers.rigid import RigidBaselineController
 from flexjoint.controllers.torque import JointTorqueStage
 from flexjoint.controllers.two_stage import TwoStageController
-from flexjoint.exceptions import FlexJointError, SingularConstraintError
+from flexjoint.exceptions import FlexJointError
 from flexjoint.scenarios import IRIS_Q0, IRIS_RADIUS
+from flexjoint.system.errors import SingularConstraintError
 
 
 def test_adaptive_inertias_are_a_cache_of_the_estimate_given() -> None:
@@ -68,7 +69,7 @@ def test_singular_jacobian_raises_the_python_error() -> None:
 
 def _user_circle(robot: fj.FlexibleJointRobot) -> fj.ConstrainedRobot:
     r2 = IRIS_RADIUS**2
-    user = fj.UserConstraint(
+    user = fj.system.UserConstraint(
         "tool", fun=lambda X: [X @ X - r2], grad=lambda X: 2 * X[None, :], dimension=1
     )
     return fj.ConstrainedRobot(robot, user, q_ref=IRIS_Q0)

@@ -19,8 +19,9 @@ import pytest
 from conftest import require_native
 
 import flexjoint as fj
-from flexjoint.exceptions import DivergenceError, NativeUnavailableError, SimulationInterrupted
+from flexjoint.exceptions import DivergenceError, SimulationInterrupted
 from flexjoint.loop.native_loop import CHECK_EVERY, loop_reason, run_module
+from flexjoint.native.errors import NativeUnavailableError
 from flexjoint.scenarios import SCENARIOS
 from flexjoint.sensors import Sensors
 

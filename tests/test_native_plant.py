@@ -105,7 +105,7 @@ def test_native_rk4_and_measure_match_python(cases, name):
         assert rel(getattr(mf, field), getattr(ms, field)) < 1e-12, field
     # lambda' is a central difference of step 1e-6 s: rounding of lambda is amplified 1e6 times
     assert rel(mf.dlam, ms.dlam) < 1e-7
-    assert type(fast.measure(0.5, x, u)) is fj.Measurement
+    assert type(fast.measure(0.5, x, u)) is fj.plant.Measurement
 
 
 @pytest.mark.parametrize("name", ["iris-circle", "ur5-plane", "ur5-line", "panda-sphere+plane"])
@@ -135,12 +135,12 @@ def test_native_kinematics_and_sigma_match_python(cases, name):
 def test_native_sigma_reports_unreachable_like_python(iris, cases):
     system, _ = cases["iris-circle"]
     far = fj.ConstrainedRobot(iris, fj.Sphere("tool", (0.0, 0.0, 0.0), 2.0), independent=["joint1"])
-    with pytest.raises(fj.UnreachableConstraintError, match="out of the arm's reach"):
+    with pytest.raises(fj.system.UnreachableConstraintError, match="out of the arm's reach"):
         far.sigma(np.array([0.1]), np.array([0.3]))
     slow = fj.ConstrainedRobot(
         iris, fj.Sphere("tool", (0.0, 0.0, 0.0), 2.0), independent=["joint1"], backend="python"
     )
-    with pytest.raises(fj.UnreachableConstraintError, match="out of the arm's reach"):
+    with pytest.raises(fj.system.UnreachableConstraintError, match="out of the arm's reach"):
         slow.sigma(np.array([0.1]), np.array([0.3]))
     assert far._kernel() is not None and slow._kernel() is None
 
@@ -162,7 +162,7 @@ def test_native_simulation_matches_python(cases):
 
 def test_backend_choice_and_errors(iris):
     require_native()
-    user = fj.UserConstraint(
+    user = fj.system.UserConstraint(
         "tool", fun=lambda X: np.array([X @ X - 0.1]), grad=lambda X: 2 * X[None]
     )
     system = fj.ConstrainedRobot(iris, user, independent=["joint1"])
@@ -227,7 +227,7 @@ def test_sigma_path_matches_sigma_one_by_one(cases, iris):
     slow = fj.ConstrainedRobot(iris, system.constraints, independent=["joint1"], backend="python")
     assert rel(slow.sigma_path(Q1, guess), np.array(expected)) < 1e-10
     far = fj.ConstrainedRobot(iris, fj.Sphere("tool", (0, 0, 0), 2.0), independent=["joint1"])
-    with pytest.raises(fj.UnreachableConstraintError, match="out of the arm's reach"):
+    with pytest.raises(fj.system.UnreachableConstraintError, match="out of the arm's reach"):
         far.sigma_path(np.array([[0.1], [5.0]]), np.array([0.3]))
 
 

@@ -63,7 +63,7 @@ def test_every_code_python_uses_exists_in_the_modules_and_round_trips() -> None:
         module = native.plant_module() if codes.ENUMS[enum] == "plant" else native.control_module()
         values = [int(v) for v in getattr(module, enum).__members__.values()]
         assert len(set(values)) == len(values)
-    with pytest.raises(fj.NativeUnavailableError, match=r"no MotionKind.FLYING"):
+    with pytest.raises(fj.native.NativeUnavailableError, match=r"no MotionKind.FLYING"):
         codes.member("MotionKind", "FLYING")
 
 
@@ -167,7 +167,7 @@ def test_without_the_kernels_python_imports_and_falls_back(monkeypatch) -> None:
     assert np.allclose(
         system.sigma(q[system.independent], q[system.dependent]), q[system.dependent]
     )
-    with pytest.raises(fj.NativeUnavailableError, match="is gone"):
+    with pytest.raises(fj.native.NativeUnavailableError, match="is gone"):
         build("iris-known", 0.02, backend="native")
-    with pytest.raises(fj.NativeUnavailableError, match="is gone"):
+    with pytest.raises(fj.native.NativeUnavailableError, match="is gone"):
         codes.member("MotionKind", "KNOWN")

@@ -23,7 +23,8 @@ import pytest
 import flexjoint as fj
 from flexjoint.analysis.taskspace_metrics import relative_force_error
 from flexjoint.controllers.recipe import rebind
-from flexjoint.exceptions import RobotModelError, UnknownNameError
+from flexjoint.exceptions import RobotModelError
+from flexjoint.model.errors import UnknownNameError
 
 # IRIS on its circle and the Section 4 move (docs/iris.md, docs/scenario.md), stated here
 RADIUS = 0.3313305483867716
@@ -104,7 +105,9 @@ def test_the_controller_shares_no_mutable_object_with_the_plant(kind: str) -> No
     plant = fj.Plant(iris_system(), backend="python")
     reference = iris_reference(plant.system)  # built on the plant's own system
     if kind == "rigid":
-        controller: fj.Controller = fj.rigid_baseline(plant.system, reference, GAINS)
+        controller: fj.controllers.Controller = fj.controllers.rigid_baseline(
+            plant.system, reference, GAINS
+        )
     else:
         options = {"adaptive": fj.Adaptation(0.2), "robust": fj.Robust()}
         controller = fj.two_stage(
@@ -177,7 +180,7 @@ def test_a_reference_function_gets_the_controllers_copy() -> None:
         got.append(s)
         return iris_reference(s)
 
-    c = fj.rigid_baseline(system, reference, GAINS, feedback="rotor")
+    c = fj.controllers.rigid_baseline(system, reference, GAINS, feedback="rotor")
     assert got == [c.motion.system] and got[0] is not system
     assert c.motion.reference.system is got[0]
 
@@ -201,17 +204,19 @@ def test_gains_auto_designs_for_the_controllers_model_and_reference() -> None:
 
     system = iris_system()
     c = fj.two_stage(system, iris_reference, period=1e-3, backend="python")
-    model = fj.own_model(system)
+    model = fj.controllers.own_model(system)
     expected = design_gains(model, 1e-3, reference=iris_reference(model))
     np.testing.assert_array_equal(c.motion.gains.K_lD, expected.motion.K_lD)
     np.testing.assert_array_equal(c.torque.gains.K_tD, expected.torque.K_tD)
-    r = fj.rigid_baseline(system, iris_reference, backend="python")
+    r = fj.controllers.rigid_baseline(system, iris_reference, backend="python")
     np.testing.assert_array_equal(r.motion.gains.Lambda_l, expected.motion.Lambda_l)
 
 
 def test_gains_auto_without_the_design_module_names_it(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setitem(sys.modules, "flexjoint.controllers.tuning.design", None)  # import fails
-    with pytest.raises(fj.GainError, match=r"flexjoint\.controllers\.design.*Gains\.make"):
+    with pytest.raises(
+        fj.controllers.GainError, match=r"flexjoint\.controllers\.design.*Gains\.make"
+    ):
         fj.two_stage(iris_system(), iris_reference, backend="python")
 
 
@@ -230,11 +235,11 @@ def test_gains_auto_without_the_design_module_names_it(monkeypatch: pytest.Monke
         ),
         (
             lambda s: fj.two_stage(s, iris_reference, "manual"),
-            fj.GainError,
+            fj.controllers.GainError,
             "gains must be Gains, a mapping of .* or 'auto', got 'manual'",
         ),
         (
-            lambda s: fj.rigid_baseline(s, 0.17, GAINS),
+            lambda s: fj.controllers.rigid_baseline(s, 0.17, GAINS),
             fj.ControllerError,
             "reference must be a ConstrainedReference or a function .* got float",
         ),
@@ -320,13 +325,13 @@ def test_tool_path_error_is_the_largest_distance_after_settling(
     ref = Reference()
     ref.path = path  # type: ignore[attr-defined]
     assert fj.tool_path_error(log, panda, ref, settle=0.5) == pytest.approx(0.005, abs=1e-12)
-    with pytest.raises(fj.RunLogError, match=r"ends at t = 1.000 s, before settle = 2.0 s"):
+    with pytest.raises(fj.loop.RunLogError, match=r"ends at t = 1.000 s, before settle = 2.0 s"):
         fj.tool_path_error(log, system, path, settle=2.0)
-    with pytest.raises(fj.RunLogError, match="path must have position.*got float"):
+    with pytest.raises(fj.loop.RunLogError, match="path must have position.*got float"):
         fj.tool_path_error(log, system, 0.05)
-    with pytest.raises(fj.RunLogError, match="give frame="):
+    with pytest.raises(fj.loop.RunLogError, match="give frame="):
         fj.tool_path_error(log, panda, path)
-    with pytest.raises(fj.RunLogError, match="settle must be a finite time >= 0"):
+    with pytest.raises(fj.loop.RunLogError, match="settle must be a finite time >= 0"):
         fj.tool_path_error(log, system, path, settle=-1.0)
 
 
@@ -338,7 +343,7 @@ def test_relative_force_error_after_settling() -> None:
     log = _log(t, np.zeros((11, 2)), lam, np.full((11, 1), 10.0))
     assert relative_force_error(log, settle=0.5) == pytest.approx(0.005, rel=1e-9)
     assert relative_force_error(log, settle=0.0) == pytest.approx(2.0)
-    with pytest.raises(fj.RunLogError, match="lambda_d is 0"):
+    with pytest.raises(fj.loop.RunLogError, match="lambda_d is 0"):
         relative_force_error(_log(t, np.zeros((11, 2)), lam, np.zeros((11, 1))), 0.5)
 
 

@@ -44,7 +44,7 @@ def arm_constraints(robot, frame, q0, kind="plane"):
     else:  # user-defined ellipsoid (generic hot path) stacked with a plane on another link
         c, w = X0 - [0.2, 0.1, -0.15], np.array([12.0, 20.0, 6.0])
         constraints = [
-            fj.UserConstraint(
+            fj.system.UserConstraint(
                 frame,
                 fun=lambda X: [(X - c) @ (w * (X - c)) - (X0 - c) @ (w * (X0 - c))],
                 grad=lambda X: [2 * w * (X - c)],
@@ -87,7 +87,7 @@ def test_fast_derivative_equals_reference(kind, iris, panda, backend):
     if kind == "stacked" and backend == "native":
         # a UserConstraint has no closed form for the kernels: refused, never a silent fallback
         system = arm_constraints(panda, "panda_hand_tcp", PANDA_Q0, kind)
-        with pytest.raises(fj.NativeUnavailableError, match="UserConstraint"):
+        with pytest.raises(fj.native.NativeUnavailableError, match="UserConstraint"):
             fj.Plant(system, backend=backend)
         return
     plant = (
@@ -268,7 +268,7 @@ def test_measurement(iris, backend):
     x = plant.state(Q_START, iris_system_velocity(plant, 0.8), vm=np.array([0.3, 0.1]))
     u = np.array([0.5, 0.2])
     m = plant.measure(0.25, x, u)
-    assert isinstance(m, fj.Measurement) and not isinstance(m, fj.RotorMeasurement)
+    assert isinstance(m, fj.plant.Measurement) and not isinstance(m, fj.plant.RotorMeasurement)
     assert m.t == 0.25
     np.testing.assert_array_equal(m.q, x[:2])
     np.testing.assert_allclose(m.tau_s, iris.stiffness * (x[4:6] - x[:2]))
@@ -287,11 +287,11 @@ def test_measurement(iris, backend):
 
 def test_start_off_the_constraint(iris, backend):
     plant = iris_plant(iris, backend)
-    with pytest.raises(fj.OffConstraintError) as info:
+    with pytest.raises(fj.system.OffConstraintError) as info:
         plant.state(np.array([-np.pi / 2, 1.2]))
     msg = str(info.value)
     assert "[-1.570796, 1.2]" in msg and "off the constraint" in msg and "project" in msg
-    with pytest.raises(fj.OffConstraintError, match="leaves the constraint"):
+    with pytest.raises(fj.system.OffConstraintError, match="leaves the constraint"):
         plant.state(Q_START, np.array([0.0, 0.5]))
     with pytest.raises(fj.RobotModelError, match="qm must have shape"):
         plant.state(Q_START, qm=np.zeros(3))

@@ -121,11 +121,11 @@ def test_labels_given_and_repeated_runs_numbered(runs: tuple[Path, Path], tmp_pa
     log = fj.RunLog.load(runs[0])
     written = plot_runs([log, runs[0]], out_dir=tmp_path / "same")  # one scenario twice
     assert len(written) == 4
-    with pytest.raises(fj.RunLogError, match="3 labels for 2 runs"):
+    with pytest.raises(fj.loop.RunLogError, match="3 labels for 2 runs"):
         plot_runs(list(runs), labels=["a", "b", "c"], out_dir=tmp_path)
-    with pytest.raises(fj.RunLogError, match="at least one run log"):
+    with pytest.raises(fj.loop.RunLogError, match="at least one run log"):
         plot_runs([], out_dir=tmp_path)
-    with pytest.raises(fj.RunLogError, match="run 2 must be a RunLog or the path .* got int"):
+    with pytest.raises(fj.loop.RunLogError, match="run 2 must be a RunLog or the path .* got int"):
         plot_runs([log, 3], out_dir=tmp_path)  # type: ignore[list-item]
 
 
@@ -172,5 +172,5 @@ def test_a_run_without_a_robot_source_takes_the_robot_given(
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         plot_runs(log, out_dir=tmp_path / "b", robots=[fj.load_iris()])
-    with pytest.raises(fj.RunLogError, match="2 robots for 1 runs"):
+    with pytest.raises(fj.loop.RunLogError, match="2 robots for 1 runs"):
         plot_runs(log, out_dir=tmp_path / "c", robots=[None, None])

@@ -26,7 +26,7 @@ def _load_or_error(tmp_path, data: bytes, log: fj.RunLog) -> str:
     path.write_bytes(data)
     try:
         back = fj.RunLog.load(path)
-    except fj.RunLogError as exc:
+    except fj.loop.RunLogError as exc:
         assert str(path) in str(exc)
         return "error"
     assert same_log(back, log), "a damaged log loaded different data without an error"

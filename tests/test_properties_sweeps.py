@@ -18,8 +18,9 @@ import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from flexjoint.exceptions import SensorError, SweepSpecError
 from flexjoint.sensors import Channel, Difference, Sensors
+from flexjoint.sensors.errors import SensorError
+from flexjoint.sweeps.errors import SweepSpecError
 from flexjoint.sweeps.spec import parse_spec, parse_spec_dict, spec_from_text
 
 CI = os.environ.get("CI", "").lower() == "true"

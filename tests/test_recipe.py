@@ -20,6 +20,7 @@ import flexjoint as fj
 from flexjoint.benchmarking.cases import Case, arm_case, iris_case
 from flexjoint.benchmarking.timing import record
 from flexjoint.controllers.base import Controller
+from flexjoint.controllers.errors import GainError
 from flexjoint.controllers.gains import Gains, MotionGains, TorqueGains
 from flexjoint.controllers.motion import (
     AdaptiveMotionStage,
@@ -32,7 +33,7 @@ from flexjoint.controllers.rigid import RigidBaselineController
 from flexjoint.controllers.torque import JointTorqueStage, RobustTorqueStage
 from flexjoint.controllers.trajectories import Polynomial
 from flexjoint.controllers.two_stage import TwoStageController
-from flexjoint.exceptions import ControllerError, GainError
+from flexjoint.exceptions import ControllerError
 from flexjoint.scenarios import build
 from flexjoint.scenarios.constants import IRIS_GAINS
 

@@ -14,7 +14,7 @@ def ellipsoid_through(frame, X0, with_hessian):
     w = np.array([1.0, 2.0, 0.5])
     w = w / (d0 @ (w * d0))  # X0 lies on it
     c = X0 - d0
-    return fj.UserConstraint(
+    return fj.system.UserConstraint(
         frame,
         fun=lambda X: [(X - c) @ (w * (X - c)) - 1.0],
         grad=lambda X: [2.0 * w * (X - c)],
@@ -197,11 +197,11 @@ def test_reduced_terms_and_property_2(case):
 # ------------------------------------------------------------------ bad input
 def test_unreachable_constraint(iris):
     system = fj.ConstrainedRobot(iris, fj.Sphere("tool", radius=1.0), independent=["joint1"])
-    with pytest.raises(fj.UnreachableConstraintError) as info:
+    with pytest.raises(fj.system.UnreachableConstraintError) as info:
         system.sigma(np.array([-1.0]), np.array([1.0]))
     msg = str(info.value)
     assert "q1=[-1.0]" in msg and "out of the arm's reach" in msg and "move it closer" in msg
-    with pytest.raises(fj.UnreachableConstraintError):
+    with pytest.raises(fj.system.UnreachableConstraintError):
         system.project(np.array([0.3, 0.5]))
 
 
@@ -209,7 +209,7 @@ def test_unreachable_plane_on_panda(panda):
     system = fj.ConstrainedRobot(
         panda, fj.Plane("panda_hand_tcp", point=(3.0, 0, 0), normal=(1, 0, 0))
     )
-    with pytest.raises(fj.UnreachableConstraintError, match="out of the arm's reach"):
+    with pytest.raises(fj.system.UnreachableConstraintError, match="out of the arm's reach"):
         system.project(PANDA_Q0)
 
 
@@ -224,21 +224,21 @@ def test_singular_constraint_jacobian(iris):
     system = fj.ConstrainedRobot(iris, fj.Sphere("tool", radius=L1 + L2), independent=["joint1"])
     q = np.array([-np.pi / 2, 0.0])
     assert abs(system.kinematics(q).psi[0]) < 1e-15  # on the constraint, but singular
-    with pytest.raises(fj.SingularConstraintError) as info:
+    with pytest.raises(fj.system.SingularConstraintError) as info:
         system.L(q)
     msg = str(info.value)
     assert "[-1.570796, 0.0]" in msg and "singular" in msg and "straight elbow" in msg
-    with pytest.raises(fj.SingularConstraintError):
+    with pytest.raises(fj.system.SingularConstraintError):
         fj.Plant(system).state(q)
 
 
 def test_off_constraint_check(iris_system):
     q = np.array([-np.pi / 2, Q2_STAR + 0.01])
-    with pytest.raises(fj.OffConstraintError) as info:
+    with pytest.raises(fj.system.OffConstraintError) as info:
         iris_system.check_on_constraint(q)
     assert "off the constraint" in str(info.value) and "project" in str(info.value)
     q = np.array([-np.pi / 2, Q2_STAR])
-    with pytest.raises(fj.OffConstraintError, match="leaves the constraint.*L q1'"):
+    with pytest.raises(fj.system.OffConstraintError, match="leaves the constraint.*L q1'"):
         iris_system.check_on_constraint(q, np.array([0.0, 1.0]))
     np.testing.assert_allclose(iris_system.project(q + [0.0, 0.05]), q, atol=1e-12)
 
@@ -249,7 +249,7 @@ def test_partition_errors(iris, panda):
         fj.ConstrainedRobot(iris, sphere, independent=["joint1", "joint2"])
     with pytest.raises(fj.ConstraintError, match="1 distinct joints"):
         fj.ConstrainedRobot(iris, sphere, independent=[5])
-    with pytest.raises(fj.UnknownNameError, match="'shoulder'"):
+    with pytest.raises(fj.model.UnknownNameError, match="'shoulder'"):
         fj.ConstrainedRobot(iris, sphere, independent=["shoulder"])
     with pytest.raises(fj.ConstraintError, match="leave no free motion"):
         fj.ConstrainedRobot(iris, fj.Line("tool"))
@@ -267,7 +267,7 @@ def test_partition_errors(iris, panda):
 
 def test_automatic_partition_needs_a_regular_q_ref(iris):
     # IRIS's neutral pose has the elbow straight: J_c = 0 there, no partition can be chosen
-    with pytest.raises(fj.SingularConstraintError) as info:
+    with pytest.raises(fj.system.SingularConstraintError) as info:
         fj.ConstrainedRobot(iris, fj.Sphere("tool", radius=IRIS_RADIUS))
     msg = str(info.value)
     assert "q_ref=[0.0, 0.0]" in msg and "lost rank" in msg and "pass q_ref=" in msg
@@ -304,5 +304,5 @@ def test_fast_path_still_refuses_singular_poses(iris) -> None:
     system = fj.ConstrainedRobot(
         iris, fj.Sphere("tool", (0, 0, 0), l1 + l2), independent=["joint1"]
     )
-    with pytest.raises(fj.SingularConstraintError, match="singular"):
+    with pytest.raises(fj.system.SingularConstraintError, match="singular"):
         system.reduced_kinematics(np.array([0.3, 0.0]), np.zeros(2))

@@ -90,7 +90,7 @@ def test_replay_takes_the_robot_object(tip_run: Path, tmp_path: Path) -> None:
     log = fj.RunLog.load(tip_run)
     del log.metadata["added_frames"]  # as a log written before frames were recorded
     with pytest.raises(
-        fj.ViewerError, match="frame 'tip' is not on the robot rebuilt .* pass robot="
+        fj.viewer.ViewerError, match="frame 'tip' is not on the robot rebuilt .* pass robot="
     ):
         viewer_for_log(log, server=False, detail="low")
     from flexjoint.viewer import write_replay_html
@@ -99,5 +99,5 @@ def test_replay_takes_the_robot_object(tip_run: Path, tmp_path: Path) -> None:
     assert out.stat().st_size > 100_000
     viewer = viewer_for_log(log, server=False, detail="low", robot=ur5_with_tip())
     assert viewer.path_frames == ["tip"]
-    with pytest.raises(fj.ViewerError, match="differ from the given robot's"):
+    with pytest.raises(fj.viewer.ViewerError, match="differ from the given robot's"):
         viewer_for_log(log, server=False, robot=fj.load_example_robot("panda"))

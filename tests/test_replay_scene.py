@@ -17,10 +17,10 @@ import pinocchio as pin
 import pytest
 
 import flexjoint as fj
-from flexjoint.exceptions import ViewerError
 from flexjoint.scenarios.panda import PANDA_TOOL
 from flexjoint.viewer import Viewer, animate, viewer_for_log, write_replay_html
 from flexjoint.viewer._meshes import cluster_vertices
+from flexjoint.viewer.errors import ViewerError
 
 pytest.importorskip("meshcat")
 

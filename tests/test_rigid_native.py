@@ -45,7 +45,7 @@ def _build(spec: str, backend: str):  # type: ignore[no-untyped-def]
 
 
 @functools.cache
-def _recorded() -> tuple[fj.Measurement, ...]:
+def _recorded() -> tuple[fj.plant.Measurement, ...]:
     """Measurements of a Python closed loop on the mixed IRIS arm (known model)."""
     plant = fj.Plant(_iris_system(), backend="python")
     c = _build("known", "python")

@@ -76,17 +76,17 @@ def test_drive_terms(iris):
 
 
 def test_unknown_frame_and_joint(iris):
-    with pytest.raises(fj.UnknownNameError) as info:
+    with pytest.raises(fj.model.UnknownNameError) as info:
         iris.frame_id("gripper")
     assert "'gripper'" in str(info.value) and "'tool'" in str(info.value)
-    with pytest.raises(fj.UnknownNameError, match="joint 'elbow'.*\\['joint1', 'joint2'\\]"):
+    with pytest.raises(fj.model.UnknownNameError, match="joint 'elbow'.*\\['joint1', 'joint2'\\]"):
         iris.joint_index("elbow")
     assert iris.frame_id("tool") == iris.model.getFrameId("tool")
     assert iris.joint_index("joint2") == 1
 
 
 def test_unknown_frame_in_a_constraint(iris):
-    with pytest.raises(fj.UnknownNameError, match="frame 'gripper' does not exist"):
+    with pytest.raises(fj.model.UnknownNameError, match="frame 'gripper' does not exist"):
         fj.ConstrainedRobot(iris, fj.Plane("gripper"))
 
 

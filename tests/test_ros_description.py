@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from flexjoint.cli import main
-from flexjoint.exceptions import RosError
 from flexjoint.ros.command import add_ros_parsers
 from flexjoint.ros.description import RunDescription, defaults
+from flexjoint.ros.errors import RosError
 from flexjoint.scenarios import build
 
 

@@ -7,8 +7,8 @@ import sys
 import pytest
 
 from flexjoint.cli import main
-from flexjoint.exceptions import RosError, RosUnavailableError
 from flexjoint.ros.environment import check_domain, configure, require_rclpy
+from flexjoint.ros.errors import RosError, RosUnavailableError
 
 
 def test_configure_sets_the_domain_and_keeps_discovery_on_this_machine():

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from ros_nodes import require_ros
 
-from flexjoint.exceptions import RosError
 from flexjoint.plant.measurement import Measurement, RotorMeasurement
+from flexjoint.ros.errors import RosError
 
 require_ros()
 from flexjoint.ros import messages as m  # noqa: E402

@@ -30,7 +30,7 @@ def test_one_call_matches_the_separate_ones(iris_run):
     system, log = iris_run
     summary = fj.summarize(log, settle=0.1)
     separate = run_metrics(log, 0.1)
-    assert isinstance(summary, fj.RunSummary)
+    assert isinstance(summary, fj.analysis.RunSummary)
     assert (summary.status, summary.reason, summary.settle) == (
         separate.status,
         separate.reason,
@@ -58,7 +58,7 @@ def test_a_diverged_run_says_it_diverged_and_when(iris_run):
     assert summary.stopped is not None and f"diverged at t = {t:.4g} s" in summary.stopped
     assert math.isnan(summary.max_tracking_error) and summary.status.startswith("diverged")
     path = fj.LinePath((0, 0, 0), (0.1, 0, 0), duration=1.0)
-    with pytest.raises(fj.RunLogError, match=f"diverged at t = {t:.4g} s") as info:
+    with pytest.raises(fj.loop.RunLogError, match=f"diverged at t = {t:.4g} s") as info:
         fj.tool_path_error(log, system, path, settle=0.0)
     assert "run longer" not in str(info.value)
 

@@ -60,15 +60,15 @@ def test_damaged_file(tmp_path):
     path = make_log().save(tmp_path / "run.npz")
     data = path.read_bytes()
     path.write_bytes(data[: len(data) // 2])
-    with pytest.raises(fj.RunLogError, match="damaged"):
+    with pytest.raises(fj.loop.RunLogError, match="damaged"):
         fj.RunLog.load(path)
     path.write_bytes(b"not a zip file at all")
-    with pytest.raises(fj.RunLogError, match="damaged or not an .npz"):
+    with pytest.raises(fj.loop.RunLogError, match="damaged or not an .npz"):
         fj.RunLog.load(path)
 
 
 def test_missing_file(tmp_path):
-    with pytest.raises(fj.RunLogError, match="does not exist"):
+    with pytest.raises(fj.loop.RunLogError, match="does not exist"):
         fj.RunLog.load(tmp_path / "none.npz")
 
 
@@ -84,7 +84,7 @@ def rewrite_meta(path, **changes):
 def test_other_format_version(tmp_path):
     path = make_log().save(tmp_path / "run.npz")
     rewrite_meta(path, format_version=FORMAT_VERSION + 1, flexjoint_version="9.9.9")
-    with pytest.raises(fj.RunLogError) as info:
+    with pytest.raises(fj.loop.RunLogError) as info:
         fj.RunLog.load(path)
     msg = str(info.value)
     assert f"format version {FORMAT_VERSION + 1}" in msg and "'9.9.9'" in msg
@@ -94,14 +94,14 @@ def test_other_format_version(tmp_path):
 def test_other_format(tmp_path):
     path = make_log().save(tmp_path / "run.npz")
     rewrite_meta(path, format="someone-else")
-    with pytest.raises(fj.RunLogError, match="not a flexjoint run log.*'someone-else'"):
+    with pytest.raises(fj.loop.RunLogError, match="not a flexjoint run log.*'someone-else'"):
         fj.RunLog.load(path)
 
 
 def test_npz_without_metadata(tmp_path):
     path = tmp_path / "plain.npz"
     np.savez(path, t=np.zeros(3))
-    with pytest.raises(fj.RunLogError, match="no __meta__"):
+    with pytest.raises(fj.loop.RunLogError, match="no __meta__"):
         fj.RunLog.load(path)
 
 
@@ -111,7 +111,7 @@ def test_damaged_metadata(tmp_path):
         arrays = {k: z[k] for k in z.files}
     arrays["__meta__"] = np.array("{not json")
     np.savez(path, **arrays)
-    with pytest.raises(fj.RunLogError, match="damaged metadata"):
+    with pytest.raises(fj.loop.RunLogError, match="damaged metadata"):
         fj.RunLog.load(path)
 
 
@@ -122,7 +122,7 @@ def test_zip_member_damaged(tmp_path):
     with zipfile.ZipFile(path, "w") as zf:  # same names, garbage content
         for name in names:
             zf.writestr(name, b"garbage")
-    with pytest.raises(fj.RunLogError, match="damaged"):
+    with pytest.raises(fj.loop.RunLogError, match="damaged"):
         fj.RunLog.load(path)
 
 
@@ -130,11 +130,11 @@ def test_inconsistent_logs_are_rejected():
     log = make_log()
     signals = dict(log.signals)
     del signals["tau_sd"]
-    with pytest.raises(fj.RunLogError, match="lacks signals \\['tau_sd'\\]"):
+    with pytest.raises(fj.loop.RunLogError, match="lacks signals \\['tau_sd'\\]"):
         fj.RunLog(signals)
     signals = dict(log.signals)
     signals["u"] = signals["u"][:3]
-    with pytest.raises(fj.RunLogError, match="'u' has 3 rows, t has 5"):
+    with pytest.raises(fj.loop.RunLogError, match="'u' has 3 rows, t has 5"):
         fj.RunLog(signals)
 
 
@@ -163,7 +163,7 @@ def test_failed_save_leaves_the_old_log(tmp_path):
     path = make_log(N=3).save(tmp_path / "run.npz")
     bad = make_log(N=5)
     bad.metadata["oops"] = {1, 2}
-    with pytest.raises(fj.RunLogError, match="'oops'"):
+    with pytest.raises(fj.loop.RunLogError, match="'oops'"):
         bad.save(path)
     assert len(fj.RunLog.load(path)) == 3
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run.npz"]

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 import flexjoint as fj
-from flexjoint.exceptions import ScenarioError
 from flexjoint.scenarios import SCENARIOS, build, get_scenario
+from flexjoint.scenarios.errors import ScenarioError
 
 
 def _build(name: str, duration: float, backend: str, **options: object):
@@ -26,7 +26,9 @@ def test_every_scenario_builds(backend: str) -> None:
         options = {}
         if backend == "native" and SCENARIOS[name].estimator != "none":
             # the estimation stage runs in Python only (docs/estimation.md): refused, said why
-            with pytest.raises(fj.NativeUnavailableError, match="estimator runs in Python only"):
+            with pytest.raises(
+                fj.native.NativeUnavailableError, match="estimator runs in Python only"
+            ):
                 build(name, 0.01, backend=backend)
             options = {"estimator": "none"}
         b = _build(name, 0.01, backend, **options)

@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 from scipy import signal, stats
 
-from flexjoint.exceptions import ScenarioError, SensorError
 from flexjoint.loop.runlog import RunLog
 from flexjoint.scenarios import build
+from flexjoint.scenarios.errors import ScenarioError
 from flexjoint.sensors import (
     LOGGED,
     Channel,
@@ -27,6 +27,7 @@ from flexjoint.sensors import (
     lanes,
     normals,
 )
+from flexjoint.sensors.errors import SensorError
 
 T = 1e-3  # control period [s]
 

@@ -89,7 +89,7 @@ def test_log_of_a_run(plant, backend):
     assert meta["plant_backend"] == backend and meta["controller_backend"] == "python"
     assert meta["joint_names"] == ["joint1", "joint2"]
     # the controller saw A1 only
-    assert type(ctrl.seen[0]) is fj.Measurement
+    assert type(ctrl.seen[0]) is fj.plant.Measurement
 
 
 def test_zero_order_hold(plant):
@@ -106,7 +106,7 @@ def test_log_survives_a_save_and_rebuild(plant, tmp_path):
     log = fj.simulate(plant, fj.ConstantTorque(np.zeros(2), kappa=1), plant.state(Q_START), 0.01)
     back = fj.RunLog.load(log.save(tmp_path / "run.npz"))
     np.testing.assert_array_equal(back.q, log.q)
-    robot = fj.load_robot(back.metadata["robot"])
+    robot = fj.model.load_robot(back.metadata["robot"])
     np.testing.assert_allclose(robot.rotor_inertia, plant.robot.rotor_inertia)
 
 

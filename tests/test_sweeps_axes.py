@@ -8,8 +8,8 @@ import statistics
 
 import pytest
 
-from flexjoint.exceptions import SweepSpecError
 from flexjoint.sweeps.axes import Distribution, Grid, expand, parse_axis
+from flexjoint.sweeps.errors import SweepSpecError
 
 
 def test_grids() -> None:

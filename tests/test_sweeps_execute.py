@@ -5,8 +5,8 @@ from __future__ import annotations
 import pytest
 
 from flexjoint.analysis.metrics import run_metrics
-from flexjoint.exceptions import ScenarioError
 from flexjoint.scenarios import build
+from flexjoint.scenarios.errors import ScenarioError
 from flexjoint.scenarios.model_error import ModelError
 from flexjoint.sweeps.execute import execute, scenario_of, simulate_run
 

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from flexjoint.exceptions import SweepSpecError
 from flexjoint.scenarios.model_error import ModelError
+from flexjoint.sweeps.errors import SweepSpecError
 from flexjoint.sweeps.params import check_name, run_keywords, sim_keywords
 
 

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from flexjoint.exceptions import SweepError
 from flexjoint.sweeps import read_runs, spec_from_text
+from flexjoint.sweeps.errors import SweepError
 from flexjoint.sweeps.report import levels, success_rates, worst, write_report
 from flexjoint.sweeps.store import SweepStore
 

@@ -23,8 +23,8 @@ from pathlib import Path
 import pytest
 
 from flexjoint.analysis.metrics import run_metrics
-from flexjoint.exceptions import SchedulerError, SweepSpecError
 from flexjoint.sweeps import pending, run_sweep, simulate_run, spec_from_text
+from flexjoint.sweeps.errors import SchedulerError, SweepSpecError
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV = dict(

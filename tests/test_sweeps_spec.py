@@ -8,7 +8,7 @@ import tomllib
 
 import pytest
 
-from flexjoint.exceptions import SweepSpecError
+from flexjoint.sweeps.errors import SweepSpecError
 from flexjoint.sweeps.spec import (
     EXAMPLE_TOML,
     load_spec,

@@ -8,7 +8,7 @@ import sqlite3
 
 import pytest
 
-from flexjoint.exceptions import SweepStoreError
+from flexjoint.sweeps.errors import SweepStoreError
 from flexjoint.sweeps.store import SweepStore, check_spec, read_meta, read_runs
 
 TEXT = json.dumps({"spec": 1})

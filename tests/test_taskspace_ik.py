@@ -60,7 +60,7 @@ def arm_system(arm: str, backend: str = "auto") -> tuple[fj.ConstrainedRobot, np
     return system, p, frame
 
 
-def rotations(ref: fj.TaskSpaceReference, times: np.ndarray) -> list[np.ndarray]:
+def rotations(ref: fj.taskspace.TaskSpaceReference, times: np.ndarray) -> list[np.ndarray]:
     robot = ref.system.robot
     data = robot.model.createData()
     fid = robot.frame_id(ref.frame)
@@ -72,7 +72,7 @@ def rotations(ref: fj.TaskSpaceReference, times: np.ndarray) -> list[np.ndarray]
     return out
 
 
-def check_on_path(ref: fj.TaskSpaceReference) -> dict[str, float]:
+def check_on_path(ref: fj.taskspace.TaskSpaceReference) -> dict[str, float]:
     """Tool point vs path and surface at the samples and between them; the errors [m]."""
     surface = ref.system.constraints[0]
     fine = np.linspace(0.0, ref.path.duration, 10 * (len(ref.times) - 1) + 1)
@@ -126,7 +126,9 @@ def test_planar_arm_free_and_held_orientation(backend: str) -> None:
     check_on_path(held)
     waypoints = p + np.array([[0, 0, 0], [0.01, 0, 0], [0.025, 0, 0], [0.04, 0, 0]])
     check_on_path(
-        fj.task_space_reference(system, fj.WaypointPath(waypoints, speed=0.05), q_start=PLANAR_Q)
+        fj.task_space_reference(
+            system, fj.taskspace.WaypointPath(waypoints, speed=0.05), q_start=PLANAR_Q
+        )
     )
     R0 = rotations(held, np.array([0.0]))[0]
     for R in rotations(held, held.times):
@@ -174,12 +176,16 @@ def test_joint_reference_is_c4_across_knots() -> None:
 def test_refused_off_the_surface() -> None:
     system, p, _ = arm_system("ur5")
     above = fj.CirclePath(p + [0.03, 0, 0.01], 0.03, start_angle=np.pi, duration=1.0)
-    with pytest.raises(fj.TrajectoryError, match=r"leaves the surface at t = 0\.0000 s: point"):
+    with pytest.raises(
+        fj.controllers.TrajectoryError, match=r"leaves the surface at t = 0\.0000 s: point"
+    ):
         fj.task_space_reference(system, above, 10.0)
     tilted = fj.CirclePath(
         p + [0.03, 0, 0], 0.03, normal=(0, 1, 1), start_angle=np.pi, duration=1.0
     )
-    with pytest.raises(fj.TrajectoryError, match=r"leaves the surface at t = 0\.0\d+ s") as info:
+    with pytest.raises(
+        fj.controllers.TrajectoryError, match=r"leaves the surface at t = 0\.0\d+ s"
+    ) as info:
         fj.task_space_reference(system, tilted, 10.0)
     assert "Phi = " in str(info.value) and "put the path on the constraint" in str(info.value)
 
@@ -187,7 +193,9 @@ def test_refused_off_the_surface() -> None:
 def test_refused_out_of_reach() -> None:
     system, p, _ = arm_system("ur5")
     far = fj.LinePath(p, p + [2.0, 0.0, 0.0], duration=2.0)
-    with pytest.raises(fj.UnreachableConstraintError, match=r"cannot reach the path at t = ") as e:
+    with pytest.raises(
+        fj.system.UnreachableConstraintError, match=r"cannot reach the path at t = "
+    ) as e:
         fj.task_space_reference(system, far, 10.0, q_start=np.array(ARMS["ur5"][1]), rate=50.0)
     message = str(e.value)
     t = float(message.split("t = ")[1].split(" s")[0])
@@ -208,7 +216,7 @@ def test_refused_at_a_singularity() -> None:
     reach = 0.3 + 0.25
     x_end = shoulder[0] + np.sqrt(reach**2 - wrist_z**2) + hand[0]
     path = fj.LinePath(p, [x_end, p[1], p[2]], duration=1.0)
-    with pytest.raises(fj.TrajectoryError, match=r"meets a singularity at t = ") as e:
+    with pytest.raises(fj.controllers.TrajectoryError, match=r"meets a singularity at t = ") as e:
         fj.task_space_reference(system, path, 5.0, q_start=PLANAR_Q)
     message = str(e.value)
     t = float(message.split("t = ")[1].split(" s")[0])
@@ -218,18 +226,18 @@ def test_refused_at_a_singularity() -> None:
 def test_bad_arguments_are_named() -> None:
     system, p, _ = arm_system("ur5")
     line = fj.LinePath(p, p + [0.01, 0, 0], duration=0.5)
-    with pytest.raises(fj.TrajectoryError, match="orientation must be"):
+    with pytest.raises(fj.controllers.TrajectoryError, match="orientation must be"):
         fj.task_space_reference(system, line, orientation="level")
-    with pytest.raises(fj.TrajectoryError, match="rotation matrix"):
+    with pytest.raises(fj.controllers.TrajectoryError, match="rotation matrix"):
         fj.task_space_reference(system, line, orientation=np.ones((3, 3)))
-    with pytest.raises(fj.TrajectoryError, match="path must be"):
+    with pytest.raises(fj.controllers.TrajectoryError, match="path must be"):
         fj.task_space_reference(system, [p, p])  # type: ignore[arg-type]
-    with pytest.raises(fj.TrajectoryError, match=r"rate must be finite and > 0 \[Hz\]"):
+    with pytest.raises(fj.controllers.TrajectoryError, match=r"rate must be finite and > 0 \[Hz\]"):
         fj.task_space_reference(system, line, rate=0.0)
     with pytest.raises(fj.RobotModelError, match="q_start"):
         fj.task_space_reference(system, line, q_start=np.zeros(2))
     free_robot = fj.ConstrainedRobot(fj.load_example_robot("ur5"), [])
-    with pytest.raises(fj.TrajectoryError, match="no constraint: pass frame="):
+    with pytest.raises(fj.controllers.TrajectoryError, match="no constraint: pass frame="):
         fj.task_space_reference(free_robot, line)
     frame = ARMS["ur5"][0]
     point = frame_position(system.robot, frame, np.array(ARMS["ur5"][1]))

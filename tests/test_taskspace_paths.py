@@ -52,39 +52,45 @@ def test_circle_geometry() -> None:
 def test_waypoints_pass_through_their_points_on_a_plane() -> None:
     pts = np.array([[0.4, 0.0, 0.1], [0.45, 0.03, 0.1], [0.5, 0.0, 0.1], [0.55, -0.04, 0.1],
                     [0.6, 0.0, 0.1], [0.62, 0.05, 0.1], [0.6, 0.1, 0.1]])  # fmt: skip
-    path = fj.WaypointPath(pts, duration=3.0)
+    path = fj.taskspace.WaypointPath(pts, duration=3.0)
     chords = np.linalg.norm(np.diff(pts, axis=0), axis=1)
     u = np.concatenate([[0.0], np.cumsum(chords)]) / chords.sum()
     np.testing.assert_allclose(path.curve(u), pts, atol=1e-14)
     P = path.positions(np.linspace(0, 3, 301))
     np.testing.assert_allclose(P[:, 2], 0.1, atol=1e-14)  # coplanar points, a curve on the plane
     assert path.length > chords.sum() * 0.999
-    two = fj.WaypointPath(pts[:2], speed=0.1)  # two points: the segment
+    two = fj.taskspace.WaypointPath(pts[:2], speed=0.1)  # two points: the segment
     np.testing.assert_allclose(two.position(two.duration / 2), pts[:2].mean(axis=0), atol=1e-15)
 
 
 def test_bad_paths_are_named() -> None:
-    with pytest.raises(fj.TrajectoryError, match="exactly one of duration= .s. or speed="):
+    with pytest.raises(
+        fj.controllers.TrajectoryError, match="exactly one of duration= .s. or speed="
+    ):
         fj.LinePath([0, 0, 0], [1, 0, 0], duration=1.0, speed=1.0)
-    with pytest.raises(fj.TrajectoryError, match="exactly one of duration"):
+    with pytest.raises(fj.controllers.TrajectoryError, match="exactly one of duration"):
         fj.LinePath([0, 0, 0], [1, 0, 0])
-    with pytest.raises(fj.TrajectoryError, match=r"speed \[m/s\] must be finite and > 0"):
+    with pytest.raises(
+        fj.controllers.TrajectoryError, match=r"speed \[m/s\] must be finite and > 0"
+    ):
         fj.LinePath([0, 0, 0], [1, 0, 0], speed=-1.0)
-    with pytest.raises(fj.TrajectoryError, match=r"same point \[0.0, 0.0, 0.0\] m"):
+    with pytest.raises(fj.controllers.TrajectoryError, match=r"same point \[0.0, 0.0, 0.0\] m"):
         fj.LinePath([0, 0, 0], [0, 0, 0], speed=1.0)
-    with pytest.raises(fj.TrajectoryError, match="LinePath end must be 3 finite numbers"):
+    with pytest.raises(
+        fj.controllers.TrajectoryError, match="LinePath end must be 3 finite numbers"
+    ):
         fj.LinePath([0, 0, 0], [1, np.nan, 0], duration=1.0)
-    with pytest.raises(fj.TrajectoryError, match="radius must be finite and > 0"):
+    with pytest.raises(fj.controllers.TrajectoryError, match="radius must be finite and > 0"):
         fj.CirclePath([0, 0, 0], 0.0, duration=1.0)
-    with pytest.raises(fj.TrajectoryError, match="turns must be finite and non-zero"):
+    with pytest.raises(fj.controllers.TrajectoryError, match="turns must be finite and non-zero"):
         fj.CirclePath([0, 0, 0], 0.1, turns=0.0, duration=1.0)
-    with pytest.raises(fj.TrajectoryError, match="normal must be non-zero"):
+    with pytest.raises(fj.controllers.TrajectoryError, match="normal must be non-zero"):
         fj.CirclePath([0, 0, 0], 0.1, normal=(0, 0, 0), duration=1.0)
-    with pytest.raises(fj.TrajectoryError, match="points 1 and 2 coincide"):
-        fj.WaypointPath([[0, 0, 0], [1, 0, 0], [1, 0, 0]], duration=1.0)
-    with pytest.raises(fj.TrajectoryError, match=r">= 2 finite points \(N, 3\)"):
-        fj.WaypointPath([[0, 0, 0]], duration=1.0)
-    with pytest.raises(fj.TrajectoryError, match="times must be finite"):
+    with pytest.raises(fj.controllers.TrajectoryError, match="points 1 and 2 coincide"):
+        fj.taskspace.WaypointPath([[0, 0, 0], [1, 0, 0], [1, 0, 0]], duration=1.0)
+    with pytest.raises(fj.controllers.TrajectoryError, match=r">= 2 finite points \(N, 3\)"):
+        fj.taskspace.WaypointPath([[0, 0, 0]], duration=1.0)
+    with pytest.raises(fj.controllers.TrajectoryError, match="times must be finite"):
         fj.LinePath([0, 0, 0], [1, 0, 0], duration=1.0).positions([np.nan])
 
 
@@ -103,11 +109,13 @@ def test_force_profiles() -> None:
     assert fj.ForceProfile.of(3.0) == fj.ForceProfile.constant(3.0)
     assert fj.ForceProfile.of(ramp) is ramp
     assert fj.ForceProfile.of(np.cos).kind == "function"
-    with pytest.raises(fj.TrajectoryError, match="ramp duration must be finite and > 0"):
+    with pytest.raises(
+        fj.controllers.TrajectoryError, match="ramp duration must be finite and > 0"
+    ):
         fj.ForceProfile.ramp(0.0, 1.0, 0.0)
-    with pytest.raises(fj.TrajectoryError, match="constant force must be a number"):
+    with pytest.raises(fj.controllers.TrajectoryError, match="constant force must be a number"):
         fj.ForceProfile.constant("ten")
-    with pytest.raises(fj.TrajectoryError, match=r"force profile value at t = 2 s"):
+    with pytest.raises(fj.controllers.TrajectoryError, match=r"force profile value at t = 2 s"):
         fj.ForceProfile.function(lambda t: np.nan)(2.0)
 
 
@@ -123,8 +131,12 @@ def test_constrained_reference_takes_a_profile() -> None:
     assert ref.force(0.4).tolist() == [2.0]
     ref = fj.ConstrainedReference(system, traj, fj.ForceProfile.constant(7.0), q_guess=guess)
     assert ref._lam_fn is None and ref.force(3.0).tolist() == [7.0]
-    with pytest.raises(fj.TrajectoryError, match=r"at t = 0 s must be a number.*got \[1.0, 2.0\]"):
+    with pytest.raises(
+        fj.controllers.TrajectoryError, match=r"at t = 0 s must be a number.*got \[1.0, 2.0\]"
+    ):
         fj.ConstrainedReference(system, traj, lambda t: [1.0, 2.0], q_guess=guess)
     bad = fj.ConstrainedReference(system, traj, lambda t: 1.0 if t < 1 else np.inf, q_guess=guess)
-    with pytest.raises(fj.TrajectoryError, match=r"value at t = 1.5 s must be finite, got inf"):
+    with pytest.raises(
+        fj.controllers.TrajectoryError, match=r"value at t = 1.5 s must be finite, got inf"
+    ):
         bad.force(1.5)

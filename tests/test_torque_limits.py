@@ -9,8 +9,9 @@ import pytest
 
 import flexjoint as fj
 from flexjoint.analysis.status import SettleTolerances, run_status
-from flexjoint.exceptions import DriveError, TorqueLimitError
+from flexjoint.exceptions import DriveError
 from flexjoint.loop.runlog import RunLog
+from flexjoint.model.errors import TorqueLimitError
 from flexjoint.model.saturation import applied_torque
 
 Q0 = np.array([-np.pi / 2, np.pi / 3])
@@ -147,7 +148,7 @@ def test_a_zero_setting_equals_todays_run(iris, backend) -> None:
                         d.inertia,
                         d.damping,
                         d.stiffness,
-                        friction=fj.Friction(0.0),
+                        friction=fj.model.Friction(0.0),
                         torque_limit=1e6,
                     ),
                 )

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from reference.trajectories import polynomial_reference, spline_reference
 
+from flexjoint.controllers.errors import TrajectoryError
 from flexjoint.controllers.trajectories import Polynomial, Spline
-from flexjoint.exceptions import TrajectoryError
 
 
 @pytest.mark.parametrize("order", [5, 9])

@@ -205,7 +205,7 @@ def test_live_view_as_fast_as_possible(plant: fj.Plant, offline: Viewer) -> None
     fj.simulate(plant, fj.ConstantTorque(np.zeros(2), kappa=1), plant.state(Q0), 0.05, on_tick=live)
     assert clock.slept == []
     assert live.frames_drawn == 1  # the fake clock never advances: one frame, the rest queued
-    with pytest.raises(fj.ViewerError, match="speed"):
+    with pytest.raises(fj.viewer.ViewerError, match="speed"):
         LiveView(plant, viewer=offline, speed=-1)
 
 
@@ -236,13 +236,13 @@ def test_write_replay_html(run: fj.RunLog, tmp_path: Path) -> None:
     text = out.read_text()
     assert text.lstrip().startswith("<!DOCTYPE html>")
     assert "new MeshCat.Viewer" in text and "http://" not in text.split("<script>")[0]
-    with pytest.raises(fj.ViewerError, match="speed"):
+    with pytest.raises(fj.viewer.ViewerError, match="speed"):
         write_replay_html(run, tmp_path / "x.html", speed=0)
 
 
 def test_replay_needs_a_robot_source(run: fj.RunLog) -> None:
     bad = fj.RunLog(dict(run.signals), {}, {**run.metadata, "robot": {"kind": "unknown"}})
-    with pytest.raises(fj.ViewerError, match="robot source"):
+    with pytest.raises(fj.viewer.ViewerError, match="robot source"):
         viewer_for_log(bad, server=False)
 
 
@@ -273,7 +273,7 @@ def test_busy_port_error_and_next_free_port() -> None:
     busy = blocker.getsockname()[1]
     try:
         with pytest.raises(
-            fj.ViewerError, match=rf"port {busy} on 127\.0\.0\.1 is busy.*port=None"
+            fj.viewer.ViewerError, match=rf"port {busy} on 127\.0\.0\.1 is busy.*port=None"
         ):
             start_server(busy)
     finally:
@@ -297,7 +297,7 @@ def test_busy_port_error_and_next_free_port() -> None:
             server.stop()
     finally:
         default.close()
-    with pytest.raises(fj.ViewerError, match="port must be"):
+    with pytest.raises(fj.viewer.ViewerError, match="port must be"):
         start_server(70000)
 
 
@@ -344,14 +344,14 @@ def test_cli_glue(run: fj.RunLog, tmp_path: Path, plant: fj.Plant) -> None:
 
 
 def test_bad_arguments(system: fj.ConstrainedRobot) -> None:
-    with pytest.raises(fj.ViewerError, match="ConstrainedRobot"):
+    with pytest.raises(fj.viewer.ViewerError, match="ConstrainedRobot"):
         Viewer("iris", server=False)  # type: ignore[arg-type]
-    with pytest.raises(fj.ViewerError, match="force_scale"):
+    with pytest.raises(fj.viewer.ViewerError, match="force_scale"):
         Viewer(system, server=False, force_scale=0)
     bare = fj.FlexibleJointRobot(system.robot.model, system.robot.drives, name="bare")
-    with pytest.raises(fj.ViewerError, match="cannot show robot 'bare'.*load_urdf"):
+    with pytest.raises(fj.viewer.ViewerError, match="cannot show robot 'bare'.*load_urdf"):
         Viewer(bare, server=False)
-    with pytest.raises(fj.ViewerError, match="lacks 'type'"):
+    with pytest.raises(fj.viewer.ViewerError, match="lacks 'type'"):
         geo.constraint_from_description({"frame": "tool"})
 
 
@@ -366,7 +366,7 @@ def test_line_is_a_cylinder_and_a_user_constraint_draws_nothing() -> None:
     q0 = np.array([0.3, -1.2, 1.4, -1.6, -1.4, 0.4])
     frame = robot.model.frames[-1].name
     line = fj.Line(frame, (0.3, 0.1, 0.4), (0, 1, 0))
-    user = fj.UserConstraint(frame, fun=lambda X: X[:1], grad=lambda X: np.eye(3)[:1])
+    user = fj.system.UserConstraint(frame, fun=lambda X: X[:1], grad=lambda X: np.eye(3)[:1])
     viewer = Viewer(robot, constraints=[line, user], server=False, ghost=False)
     drawn = viewer.window.decoded("/meshcat/flexjoint/system/0", "object")
     assert drawn["object"]["geometries"][0]["type"] == "CylinderGeometry"

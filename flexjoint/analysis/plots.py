@@ -15,8 +15,9 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from flexjoint.exceptions import FileWriteError, FlexJointError, RunLogError
-from flexjoint.files import check_output, write_with
+from flexjoint.exceptions import FlexJointError
+from flexjoint.files import FileWriteError, check_output, write_with
+from flexjoint.loop.errors import RunLogError
 from flexjoint.loop.runlog import RunLog
 from flexjoint.model.robot import FlexibleJointRobot
 

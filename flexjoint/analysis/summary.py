@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from flexjoint.analysis.status import DEFAULT_SETTLE
-from flexjoint.exceptions import RunLogError
+from flexjoint.loop.errors import RunLogError
 from flexjoint.loop.runlog import RunLog
 
 

@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from flexjoint.exceptions import RunLogError
+from flexjoint.loop.errors import RunLogError
 from flexjoint.loop.runlog import RunLog
 from flexjoint.model.robot import FlexibleJointRobot
 from flexjoint.system.constrained_robot import ConstrainedRobot

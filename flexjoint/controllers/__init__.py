@@ -8,12 +8,14 @@
 * Composed controllers: :class:`TwoStageController` and
   :class:`RigidBaselineController`, each owning one :class:`ControllerState`.
 * Gains and references: :class:`MotionGains`, :class:`TorqueGains`,
-  :func:`check_gains` (Lemma 1), :class:`GainCheck`, :class:`ConstrainedReference`.
+  :func:`check_gains` (Lemma 1), :class:`GainCheck`, :class:`ConstrainedReference`,
+  the joint trajectories :class:`Polynomial`, :class:`Spline` (:class:`Trajectory`).
 * One call (:mod:`.recipe`): :func:`two_stage`, :func:`rigid_baseline`,
   :func:`own_model`, with :class:`Gains`, :class:`Adaptation`, :class:`Robust`.
 """
 
 from flexjoint.controllers.base import ConstantTorque, Controller, ControlOutput
+from flexjoint.controllers.errors import GainError, NoGainsError, TrajectoryError
 from flexjoint.controllers.gains import (
     GainCheck,
     Gains,
@@ -33,6 +35,7 @@ from flexjoint.controllers.rigid import RigidBaselineController
 from flexjoint.controllers.stages import MotionStage, MotionTerms, NativeSpec, TorqueStage
 from flexjoint.controllers.state import ControllerState
 from flexjoint.controllers.torque import JointTorqueStage, RobustTorqueStage
+from flexjoint.controllers.trajectories import Polynomial, Spline, Trajectory
 from flexjoint.controllers.tuning.design import design_gains
 from flexjoint.controllers.tuning.sampled import SampledMargin, sampled_margin
 from flexjoint.controllers.two_stage import TwoStageController
@@ -47,19 +50,25 @@ __all__ = [
     "Controller",
     "ControllerState",
     "GainCheck",
+    "GainError",
     "Gains",
     "JointTorqueStage",
     "MotionGains",
     "MotionStage",
     "MotionTerms",
     "NativeSpec",
+    "NoGainsError",
+    "Polynomial",
     "RigidBaselineController",
     "RigidMotionStage",
     "Robust",
     "RobustTorqueStage",
     "SampledMargin",
+    "Spline",
     "TorqueGains",
     "TorqueStage",
+    "Trajectory",
+    "TrajectoryError",
     "TwoStageController",
     "check_gains",
     "design_gains",

@@ -8,13 +8,13 @@ from typing import Any
 
 import numpy as np
 
+from flexjoint.controllers.errors import GainError
 from flexjoint.controllers.tuning.loops import (
     effective_inertia,
     joint_loops,
     limiting_gain,
     link_friction_slopes,
 )
-from flexjoint.exceptions import GainError
 
 
 def diagonal(value: Any, size: int, name: str, *, allow_zero: bool = False) -> np.ndarray:

@@ -155,7 +155,7 @@ class NativeStep:
 
         None where the kernel finds ``dPsi/dq^2`` singular: then the owner's Python
         step runs this tick (it raises the Python
-        :class:`~flexjoint.exceptions.SingularConstraintError`, or, at the edge of
+        :class:`~flexjoint.system.errors.SingularConstraintError`, or, at the edge of
         the test, computes what Python computes).
         """
         if self.rotor_feedback and not isinstance(m, RotorMeasurement):

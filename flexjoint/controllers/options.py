@@ -11,9 +11,10 @@ from typing import Any
 
 import numpy as np
 
+from flexjoint.controllers.errors import GainError
 from flexjoint.controllers.gains import diagonal, frozen_vector
 from flexjoint.controllers.torque import LAWS
-from flexjoint.exceptions import ControllerError, GainError
+from flexjoint.exceptions import ControllerError
 
 
 def _numbers(value: Any, name: str, error: type[ControllerError]) -> np.ndarray:

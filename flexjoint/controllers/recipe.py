@@ -38,6 +38,7 @@ from typing import Any
 
 import numpy as np
 
+from flexjoint.controllers.errors import GainError
 from flexjoint.controllers.gains import GAIN_KEYS, Gains, MotionGains
 from flexjoint.controllers.motion import (
     AdaptiveMotionStage,
@@ -50,7 +51,7 @@ from flexjoint.controllers.rigid import FEEDBACKS, RigidBaselineController
 from flexjoint.controllers.torque import JointTorqueStage, RobustTorqueStage
 from flexjoint.controllers.two_stage import DERIVATIVES, TwoStageController
 from flexjoint.estimation.binding import bind
-from flexjoint.exceptions import ControllerError, GainError
+from flexjoint.exceptions import ControllerError
 from flexjoint.model.robot import FlexibleJointRobot
 from flexjoint.system.constrained_robot import ConstrainedRobot
 

@@ -6,8 +6,9 @@ from typing import Any
 
 import numpy as np
 
+from flexjoint.controllers.errors import TrajectoryError
 from flexjoint.controllers.trajectories import Trajectory
-from flexjoint.exceptions import ConstraintError, TrajectoryError
+from flexjoint.exceptions import ConstraintError
 from flexjoint.system.constrained_robot import ConstrainedRobot
 
 

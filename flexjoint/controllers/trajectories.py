@@ -17,7 +17,7 @@ from math import comb
 import numpy as np
 from scipy.interpolate import BSpline, make_interp_spline
 
-from flexjoint.exceptions import TrajectoryError
+from flexjoint.controllers.errors import TrajectoryError
 
 #: Number of derivatives returned by ``evaluate`` besides the value.
 ORDER = 4

@@ -37,13 +37,15 @@ import numpy as np
 from flexjoint import native
 from flexjoint.controllers.base import ControlOutput
 from flexjoint.controllers.composed import ComposedController
+from flexjoint.controllers.errors import GainError
 from flexjoint.controllers.gains import GainCheck, check_gains
 from flexjoint.controllers.native_step import NativeStep, native_reason
 from flexjoint.controllers.stages import MotionStage, TorqueStage
 from flexjoint.controllers.state import ControllerState
 from flexjoint.controllers.tuning.sampled import reference_configurations
 from flexjoint.estimation.base import Estimator
-from flexjoint.exceptions import ControllerError, EstimatorError, GainError
+from flexjoint.estimation.errors import EstimatorError
+from flexjoint.exceptions import ControllerError
 from flexjoint.plant.measurement import Measurement
 
 DERIVATIVES: tuple[str, ...] = ("model", "difference", "model-backward")
@@ -159,7 +161,7 @@ class TwoStageController(ComposedController):
         """The estimator's settings for the run log, after checking it was built for ``sensors``.
 
         None without an estimator. Raises
-        :class:`~flexjoint.exceptions.EstimatorError` when ``sensors`` (None: exact
+        :class:`~flexjoint.estimation.errors.EstimatorError` when ``sensors`` (None: exact
         signals) delay the readings by ticks the estimator was not told about.
         """
         if self.estimator is None:

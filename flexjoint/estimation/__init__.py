@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from flexjoint.estimation.base import Estimator, EstimatorState
 from flexjoint.estimation.binding import bind
+from flexjoint.estimation.errors import EstimatorError
 from flexjoint.estimation.kalman import KalmanEstimator
 from flexjoint.estimation.linear import LinearBlocks, force_blocks, joint_blocks
 from flexjoint.estimation.savgol import SavitzkyGolayEstimator, savgol_weights
@@ -28,6 +29,7 @@ from flexjoint.estimation.settings import (
 __all__ = [
     "ESTIMATORS",
     "Estimator",
+    "EstimatorError",
     "EstimatorState",
     "KalmanEstimator",
     "KalmanFilter",

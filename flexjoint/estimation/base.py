@@ -18,8 +18,8 @@ from typing import Any
 
 import numpy as np
 
+from flexjoint.estimation.errors import EstimatorError
 from flexjoint.estimation.settings import READ, Settings, sensor_delay
-from flexjoint.exceptions import EstimatorError
 from flexjoint.plant.measurement import Measurement
 from flexjoint.sensors import Sensors
 

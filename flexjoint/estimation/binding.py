@@ -5,10 +5,10 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 from flexjoint.estimation.base import Estimator
+from flexjoint.estimation.errors import EstimatorError
 from flexjoint.estimation.kalman import KalmanEstimator
 from flexjoint.estimation.savgol import SavitzkyGolayEstimator
 from flexjoint.estimation.settings import ESTIMATORS, KalmanFilter, SavitzkyGolay
-from flexjoint.exceptions import EstimatorError
 
 if TYPE_CHECKING:
     from flexjoint.system.constrained_robot import ConstrainedRobot

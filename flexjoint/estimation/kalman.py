@@ -30,9 +30,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from flexjoint.estimation.base import Estimator, EstimatorState
+from flexjoint.estimation.errors import EstimatorError
 from flexjoint.estimation.linear import force_blocks, joint_blocks
 from flexjoint.estimation.settings import KalmanFilter
-from flexjoint.exceptions import EstimatorError
 from flexjoint.plant.measurement import Measurement
 from flexjoint.sensors import lanes
 from flexjoint.system.projected import model_dynamics

@@ -15,7 +15,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from flexjoint.exceptions import EstimatorError
+from flexjoint.estimation.errors import EstimatorError
 from flexjoint.sensors import Sensors
 
 #: Names of :func:`settings_for` (and of ``two_stage(..., estimator=...)``).

@@ -6,7 +6,12 @@
 * :mod:`.runlog` -- :class:`RunLog` (arrays at the control rate + metadata, ``.npz``).
 """
 
+from flexjoint.loop.errors import RunLogError
 from flexjoint.loop.runlog import RunLog
 from flexjoint.loop.simulation import simulate
 
-__all__ = ["RunLog", "simulate"]
+__all__ = [
+    "RunLog",
+    "RunLogError",
+    "simulate",
+]

@@ -13,8 +13,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from flexjoint.controllers.base import ControlOutput
-from flexjoint.exceptions import OffConstraintError, SimulationError
+from flexjoint.exceptions import SimulationError
 from flexjoint.plant.integrators import INTEGRATORS
+from flexjoint.system.errors import OffConstraintError
 
 if TYPE_CHECKING:
     from flexjoint.plant.plant import Plant

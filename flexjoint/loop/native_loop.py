@@ -32,7 +32,8 @@ from flexjoint.controllers.composed import ComposedController
 from flexjoint.controllers.reference import ConstrainedReference
 from flexjoint.controllers.state import ControllerState
 from flexjoint.controllers.trajectories import Polynomial, Spline
-from flexjoint.exceptions import FlexJointError, NativeUnavailableError
+from flexjoint.exceptions import FlexJointError
+from flexjoint.native.errors import NativeUnavailableError
 from flexjoint.plant.integrators import (
     ATOL,
     DOPRI5_MAX_STEPS,

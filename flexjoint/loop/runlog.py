@@ -23,8 +23,8 @@ from typing import Any
 import numpy as np
 
 from flexjoint._version import __version__
-from flexjoint.exceptions import RunLogError
 from flexjoint.files import write_with
+from flexjoint.loop.errors import RunLogError
 
 FORMAT = "flexjoint-runlog"
 FORMAT_VERSION = 1

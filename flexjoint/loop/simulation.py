@@ -114,7 +114,7 @@ def simulate(
     loop
         ``"auto"`` (every tick in compiled code where :mod:`flexjoint.loop.native_loop`
         applies, else in Python), ``"native"`` (that or
-        :class:`~flexjoint.exceptions.NativeUnavailableError` saying why) or
+        :class:`~flexjoint.native.errors.NativeUnavailableError` saying why) or
         ``"python"``. ``metadata["loop"]`` records which ran (and
         ``metadata["loop_reason"]`` why not the native one).
 

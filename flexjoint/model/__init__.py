@@ -11,15 +11,19 @@
 """
 
 from flexjoint.model.drives import Drives, JointDrive
+from flexjoint.model.errors import AmbiguousNameError, TorqueLimitError, UnknownNameError
 from flexjoint.model.friction import Friction
 from flexjoint.model.loading import load_example_robot, load_iris, load_robot, load_urdf
 from flexjoint.model.robot import FlexibleJointRobot
 
 __all__ = [
+    "AmbiguousNameError",
     "Drives",
     "FlexibleJointRobot",
     "Friction",
     "JointDrive",
+    "TorqueLimitError",
+    "UnknownNameError",
     "load_example_robot",
     "load_iris",
     "load_robot",

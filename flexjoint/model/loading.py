@@ -28,9 +28,10 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from flexjoint.exceptions import AssumptionWarning, DriveError, RobotModelError, UnknownNameError
+from flexjoint.exceptions import AssumptionWarning, DriveError, RobotModelError
 from flexjoint.model.drive_choice import DriveSpec, resolve_drives
 from flexjoint.model.drives import Drives
+from flexjoint.model.errors import UnknownNameError
 from flexjoint.model.example_robots import DEFAULT_LOCKS, default_locks
 from flexjoint.model.generic_drives import DEFAULT_PERIOD
 from flexjoint.model.inertia import InertiaRepair

@@ -19,8 +19,9 @@ from collections.abc import Sequence
 import numpy as np
 import pinocchio as pin
 
-from flexjoint.exceptions import DriveError, RobotModelError, UnknownNameError
+from flexjoint.exceptions import DriveError, RobotModelError
 from flexjoint.model.drives import Drives, JointDrive
+from flexjoint.model.errors import UnknownNameError
 from flexjoint.model.friction import LINK_WIDTH, link_friction_torque, setup_friction
 from flexjoint.model.joints import revolute_model
 from flexjoint.model.saturation import TorqueLimits, limited_drives

@@ -18,8 +18,9 @@ from typing import Any, Union
 
 import numpy as np
 
-from flexjoint.exceptions import DriveError, TorqueLimitError
+from flexjoint.exceptions import DriveError
 from flexjoint.model.drive_options import check_torque_limit
+from flexjoint.model.errors import TorqueLimitError
 
 #: What :meth:`FlexibleJointRobot.with_torque_limits` accepts.
 TorqueLimits = Union[  # noqa: UP007

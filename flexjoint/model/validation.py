@@ -31,12 +31,8 @@ from typing import Any, TypeVar
 import numpy as np
 import pinocchio as pin
 
-from flexjoint.exceptions import (
-    AmbiguousNameError,
-    ConstraintError,
-    RobotModelError,
-    UnknownNameError,
-)
+from flexjoint.exceptions import ConstraintError, RobotModelError
+from flexjoint.model.errors import AmbiguousNameError, UnknownNameError
 from flexjoint.model.inertia import InertiaRepair, check_inertias, inertia_problem
 
 #: URDF joint types; the 1-dof ones flexjoint can drive are revolute and prismatic.

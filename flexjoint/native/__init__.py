@@ -17,10 +17,10 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from flexjoint.exceptions import NativeUnavailableError
 from flexjoint.native.aligned import aligned
 from flexjoint.native.codes import JOINT_KINDS
 from flexjoint.native.description import SystemDescription, system_description, unsupported_reason
+from flexjoint.native.errors import NativeUnavailableError
 from flexjoint.native.loader import (
     BACKENDS,
     available,

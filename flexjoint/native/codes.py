@@ -12,7 +12,7 @@ from __future__ import annotations
 import functools
 from typing import Any
 
-from flexjoint.exceptions import NativeUnavailableError
+from flexjoint.native.errors import NativeUnavailableError
 from flexjoint.native.loader import require_control_module, require_plant_module
 
 #: Pinocchio joint shortnames the kernels rebuild -> their ``JointKind`` member names.

@@ -21,8 +21,9 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from flexjoint.exceptions import FlexJointError, NativeUnavailableError
+from flexjoint.exceptions import FlexJointError
 from flexjoint.native.codes import JOINT_KINDS, UNALIGNED, code
+from flexjoint.native.errors import NativeUnavailableError
 from flexjoint.native.loader import unavailable_reason
 
 if TYPE_CHECKING:

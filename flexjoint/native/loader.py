@@ -11,7 +11,8 @@ from __future__ import annotations
 import importlib
 from types import ModuleType
 
-from flexjoint.exceptions import FlexJointError, NativeUnavailableError
+from flexjoint.exceptions import FlexJointError
+from flexjoint.native.errors import NativeUnavailableError
 
 #: Values of the ``backend`` options of :class:`~flexjoint.plant.plant.Plant` and the controllers.
 BACKENDS: tuple[str, ...] = ("auto", "native", "python")

@@ -16,4 +16,9 @@ Importing this package does not import rclpy; :mod:`.environment` and
 
 from __future__ import annotations
 
-__all__: list[str] = []
+from flexjoint.ros.errors import RosError, RosUnavailableError
+
+__all__ = [
+    "RosError",
+    "RosUnavailableError",
+]

@@ -16,9 +16,9 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Any
 
-from flexjoint.exceptions import RosError
 from flexjoint.ros.description import RunDescription, defaults
 from flexjoint.ros.environment import DOMAIN_MAX, check_domain, configure, require_rclpy
+from flexjoint.ros.errors import RosError
 from flexjoint.ros.sim_checks import check_settings
 from flexjoint.scenarios.run_options import add_run_arguments
 

@@ -18,8 +18,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from flexjoint.exceptions import RosError
 from flexjoint.files import write_text
+from flexjoint.ros.errors import RosError
 from flexjoint.scenarios.base import Built
 from flexjoint.scenarios.run_options import (
     RUN_OPTIONS,

@@ -34,8 +34,8 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
-from flexjoint.exceptions import RosError
 from flexjoint.plant.measurement import Measurement, RotorMeasurement
+from flexjoint.ros.errors import RosError
 
 JOINT_STATES = "joint_states"
 ROTOR_STATES = "rotor_states"

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 
-from flexjoint.exceptions import RosError
+from flexjoint.ros.errors import RosError
 from flexjoint.scenarios.base import Built
 
 #: The simulator's modes (docs/ros.md).

@@ -25,11 +25,11 @@ import numpy as np
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray, String
 
-from flexjoint.exceptions import RosError
 from flexjoint.loop.runlog import RunLog
 from flexjoint.model.sources import urdf_text
 from flexjoint.plant.plant import Plant
 from flexjoint.ros import messages as m
+from flexjoint.ros.errors import RosError
 from flexjoint.ros.sim_checks import check_settings
 from flexjoint.ros.tick_log import TickLog
 from flexjoint.scenarios.base import Built

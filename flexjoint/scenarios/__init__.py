@@ -17,7 +17,6 @@ from __future__ import annotations
 
 from typing import Any
 
-from flexjoint.exceptions import ScenarioError
 from flexjoint.scenarios.base import Built, Scenario
 from flexjoint.scenarios.constants import (
     ARM_GAINS,
@@ -35,6 +34,7 @@ from flexjoint.scenarios.constants import (
     PANDA_FORCE,
     PANDA_Q_START,
 )
+from flexjoint.scenarios.errors import ScenarioError
 from flexjoint.scenarios.iris import build_iris, iris_reference, iris_system, iris_trajectory
 from flexjoint.scenarios.panda import build_panda, panda_circle_reference, panda_robot, panda_table
 from flexjoint.scenarios.sensing import iris_sensors, panda_sensors
@@ -221,6 +221,7 @@ __all__ = [
     "SENSOR_SCENARIOS",
     "Built",
     "Scenario",
+    "ScenarioError",
     "build",
     "build_iris",
     "build_panda",

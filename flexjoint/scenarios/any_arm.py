@@ -18,20 +18,15 @@ from typing import Any
 
 import numpy as np
 
+from flexjoint.controllers.errors import NoGainsError
 from flexjoint.controllers.recipe import two_stage
 from flexjoint.controllers.reference import ConstrainedReference
 from flexjoint.controllers.trajectories import Polynomial
 from flexjoint.controllers.tuning.design import design_gains
 from flexjoint.controllers.tuning.period import no_gains_at
-from flexjoint.exceptions import (
-    ControllerError,
-    NoGainsError,
-    RobotModelError,
-    ScenarioError,
-    TorqueLimitError,
-    UnknownNameError,
-)
+from flexjoint.exceptions import ControllerError, RobotModelError
 from flexjoint.loop.simulation import check_run_size
+from flexjoint.model.errors import TorqueLimitError, UnknownNameError
 from flexjoint.model.loading import load_example_robot, load_urdf
 from flexjoint.model.robot import FlexibleJointRobot
 from flexjoint.model.saturation import check_start_limits
@@ -47,6 +42,7 @@ from flexjoint.scenarios.arm_rigid import rigid_joints, with_rigid
 from flexjoint.scenarios.arm_start import SPHERE_RADIUS, starts, surface_normal, surface_record
 from flexjoint.scenarios.arm_tool import ToolChoice, pick_tool
 from flexjoint.scenarios.base import Built
+from flexjoint.scenarios.errors import ScenarioError
 from flexjoint.scenarios.link_geometry import run_clearance
 from flexjoint.system.constrained_robot import ConstrainedRobot
 

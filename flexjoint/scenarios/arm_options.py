@@ -14,11 +14,11 @@ import argparse
 import sys
 from typing import Any
 
-from flexjoint.exceptions import ScenarioError
 from flexjoint.model.assumptions import drive_lines, drives_record
 from flexjoint.scenarios.any_arm import DURATION, arm_scenario
 from flexjoint.scenarios.arm_start import SPHERE_RADIUS
 from flexjoint.scenarios.base import Built
+from flexjoint.scenarios.errors import ScenarioError
 
 
 def add_arm_arguments(parser: argparse.ArgumentParser) -> None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from flexjoint.exceptions import UnknownNameError
+from flexjoint.model.errors import UnknownNameError
 from flexjoint.model.robot import FlexibleJointRobot
 
 

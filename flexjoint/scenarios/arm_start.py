@@ -17,9 +17,10 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from flexjoint.controllers.errors import TrajectoryError
 from flexjoint.controllers.reference import ConstrainedReference
 from flexjoint.controllers.trajectories import Polynomial
-from flexjoint.exceptions import ConstraintError, RobotModelError, ScenarioError, TrajectoryError
+from flexjoint.exceptions import ConstraintError, RobotModelError
 from flexjoint.model.robot import FlexibleJointRobot
 from flexjoint.scenarios.arm_postures import (
     POSTURES,
@@ -29,6 +30,7 @@ from flexjoint.scenarios.arm_postures import (
     postures,
     sampled_postures,
 )
+from flexjoint.scenarios.errors import ScenarioError
 from flexjoint.scenarios.link_geometry import TOUCHING, table_clearance
 from flexjoint.scenarios.table import frame_position
 from flexjoint.system.constrained_robot import ConstrainedRobot

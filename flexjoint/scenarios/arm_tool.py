@@ -12,7 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from flexjoint.exceptions import RobotModelError, UnknownNameError
+from flexjoint.exceptions import RobotModelError
+from flexjoint.model.errors import UnknownNameError
 from flexjoint.model.robot import FlexibleJointRobot
 from flexjoint.scenarios.link_geometry import flange
 

@@ -11,10 +11,10 @@ import numpy as np
 
 from flexjoint.controllers.base import Controller
 from flexjoint.estimation.settings import settings_for
-from flexjoint.exceptions import ScenarioError
 from flexjoint.loop.runlog import RunLog
 from flexjoint.loop.simulation import simulate
 from flexjoint.plant.plant import Plant
+from flexjoint.scenarios.errors import ScenarioError
 from flexjoint.sensors import Sensors
 
 #: ``builder(**options) -> (plant, controller, x0, metadata)``.

@@ -16,7 +16,6 @@ from flexjoint.controllers.recipe import Adaptation, Robust, rigid_baseline, two
 from flexjoint.controllers.reference import ConstrainedReference
 from flexjoint.controllers.torque import default_rho
 from flexjoint.controllers.trajectories import Polynomial
-from flexjoint.exceptions import ScenarioError
 from flexjoint.model.loading import load_iris
 from flexjoint.model.robot import FlexibleJointRobot
 from flexjoint.plant.plant import Plant
@@ -31,6 +30,7 @@ from flexjoint.scenarios.constants import (
     IRIS_RADIUS,
     IRIS_WRONG,
 )
+from flexjoint.scenarios.errors import ScenarioError
 from flexjoint.scenarios.model_error import ModelError
 from flexjoint.system.constrained_robot import ConstrainedRobot
 from flexjoint.system.regressors import torque_parameters

@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from flexjoint.exceptions import ScenarioError
+from flexjoint.scenarios.errors import ScenarioError
 
 #: The groups a :class:`ModelError` scales besides the links (``robot.scaled`` keywords).
 DRIVE_GROUPS: tuple[str, ...] = ("inertia", "damping", "stiffness")

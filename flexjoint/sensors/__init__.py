@@ -14,6 +14,7 @@ whole control ticks, and rates either measured or formed by differencing.
 
 from __future__ import annotations
 
+from flexjoint.sensors.errors import SensorError
 from flexjoint.sensors.lanes import Lanes, lanes
 from flexjoint.sensors.noise import normals
 from flexjoint.sensors.pipeline import PythonPipeline
@@ -28,6 +29,7 @@ __all__ = [
     "Difference",
     "Lanes",
     "PythonPipeline",
+    "SensorError",
     "SensorStage",
     "Sensors",
     "lanes",

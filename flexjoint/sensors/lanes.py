@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from flexjoint.exceptions import SensorError
+from flexjoint.sensors.errors import SensorError
 from flexjoint.sensors.settings import RATE_OF, SIGNALS, Channel, PerElement, Sensors
 
 #: ``Lanes.source`` of a lane read by a sensor of its own.

@@ -18,7 +18,7 @@ from __future__ import annotations
 import tomllib
 from pathlib import Path
 
-from flexjoint.exceptions import SensorError
+from flexjoint.sensors.errors import SensorError
 from flexjoint.sensors.settings import Channel, Difference, Sensors
 
 #: Counts per revolution of the encoders (17 bits).

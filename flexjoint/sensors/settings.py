@@ -14,7 +14,7 @@ from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field, fields, replace
 from typing import Any
 
-from flexjoint.exceptions import SensorError
+from flexjoint.sensors.errors import SensorError
 
 #: A number, or one number per element of the signal (e.g. per joint).
 PerElement = float | tuple[float, ...]

@@ -12,10 +12,10 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from flexjoint.exceptions import SensorError
 from flexjoint.native.loader import resolve_backend, sensors_module
 from flexjoint.plant.measurement import Measurement, RotorMeasurement
 from flexjoint.resources import check_memory
+from flexjoint.sensors.errors import SensorError
 from flexjoint.sensors.lanes import Lanes, lanes
 from flexjoint.sensors.pipeline import PythonPipeline
 from flexjoint.sensors.settings import SIGNALS, Sensors

@@ -13,6 +13,7 @@ sweep-report`` and ``flexjoint sweep-export`` summarise and export the results.
 
 from __future__ import annotations
 
+from flexjoint.sweeps.errors import SchedulerError, SweepError, SweepSpecError, SweepStoreError
 from flexjoint.sweeps.execute import simulate_run
 from flexjoint.sweeps.runner import pending, run_sweep
 from flexjoint.sweeps.spec import (
@@ -28,7 +29,11 @@ from flexjoint.sweeps.store import read_meta, read_runs
 __all__ = [
     "EXAMPLE_TOML",
     "Run",
+    "SchedulerError",
+    "SweepError",
     "SweepSpec",
+    "SweepSpecError",
+    "SweepStoreError",
     "load_spec",
     "parse_spec",
     "pending",

@@ -23,14 +23,14 @@ from __future__ import annotations
 import itertools
 import math
 import random
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Hashable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from statistics import NormalDist
 from typing import Any
 
 import numpy as np
 
-from flexjoint.exceptions import SweepSpecError
+from flexjoint.sweeps.errors import SweepSpecError
 
 #: The random distributions and their two parameters.
 DISTRIBUTIONS: dict[str, tuple[str, str]] = {
@@ -54,6 +54,20 @@ def same_value(value: Value) -> tuple[str, Any]:
     return ("number", float(value))
 
 
+def repeated(keys: Iterable[Hashable]) -> tuple[int, int] | None:
+    """The positions (earlier, later) of the first key equal to an earlier one, or None.
+
+    The one duplicate check of a sweep: a grid's values (by :func:`same_value`) and
+    the runs of a spec (by ``run_id``, :func:`~flexjoint.sweeps.validate.check_runs`).
+    """
+    seen: dict[Hashable, int] = {}
+    for i, key in enumerate(keys):
+        if key in seen:
+            return seen[key], i
+        seen[key] = i
+    return None
+
+
 @dataclass(frozen=True)
 class Grid:
     """An axis with listed values (each run takes one).
@@ -72,20 +86,19 @@ class Grid:
     def __post_init__(self) -> None:
         if not self.values:
             raise SweepSpecError(f"axis {self.name!r}: the grid is empty; give at least one value")
-        seen: dict[Any, int] = {}
         for i, v in enumerate(self.values):
             if isinstance(v, float) and not math.isfinite(v):
                 raise SweepSpecError(
                     f"axis {self.name!r}: value {i} is {v!r}; a parameter must be finite"
                 )
-            key = same_value(v)
-            if key in seen:
-                raise SweepSpecError(
-                    f"axis {self.name!r}: values {seen[key]} and {i} are the same value "
-                    f"({self.values[seen[key]]!r} and {v!r}): the runs would be identical; list "
-                    "each value once"
-                )
-            seen[key] = i
+        twice = repeated(same_value(v) for v in self.values)
+        if twice is not None:
+            i, j = twice
+            raise SweepSpecError(
+                f"axis {self.name!r}: values {i} and {j} are the same value "
+                f"({self.values[i]!r} and {self.values[j]!r}): the runs would be identical; list "
+                "each value once"
+            )
 
     def as_dict(self) -> dict[str, Any]:
         """The axis as stored with the spec."""
@@ -256,5 +269,6 @@ __all__ = [
     "expand",
     "iter_points",
     "parse_axis",
+    "repeated",
     "same_value",
 ]

@@ -16,8 +16,8 @@ import json
 from pathlib import Path
 from typing import Any
 
-from flexjoint.exceptions import SweepError, SweepStoreError
 from flexjoint.files import write_text
+from flexjoint.sweeps.errors import SweepError, SweepStoreError
 from flexjoint.sweeps.spec import MAX_RUNS
 
 

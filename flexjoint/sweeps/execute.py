@@ -15,9 +15,9 @@ from collections.abc import Mapping
 from typing import Any
 
 from flexjoint.analysis.metrics import run_metrics
-from flexjoint.exceptions import ScenarioError
 from flexjoint.loop.runlog import RunLog
 from flexjoint.scenarios import Built, Scenario, get_scenario
+from flexjoint.scenarios.errors import ScenarioError
 from flexjoint.sweeps.params import run_keywords
 
 

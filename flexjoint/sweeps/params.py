@@ -24,9 +24,9 @@ import inspect
 from collections.abc import Mapping
 from typing import Any
 
-from flexjoint.exceptions import SweepSpecError
 from flexjoint.loop.simulation import simulate
 from flexjoint.scenarios.model_error import ModelError
+from flexjoint.sweeps.errors import SweepSpecError
 
 MODEL_FIELDS: tuple[str, ...] = ("size", "pattern", "links", "inertia", "damping", "stiffness")
 GAIN_NAMES: tuple[str, ...] = ("K_lD", "Lambda_l", "k_I", "K_tD", "Lambda_t")

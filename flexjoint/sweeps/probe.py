@@ -18,7 +18,7 @@ import socket
 import struct
 import time
 
-from flexjoint.exceptions import SchedulerError
+from flexjoint.sweeps.errors import SchedulerError
 
 #: A Dask handshake is a few hundred bytes; anything claiming more than this is not one.
 MAX_HANDSHAKE = 1 << 20

@@ -23,8 +23,8 @@ from typing import Any
 
 import numpy as np
 
-from flexjoint.exceptions import SweepError
 from flexjoint.files import write_text, write_with
+from flexjoint.sweeps.errors import SweepError
 from flexjoint.sweeps.spec import SweepSpec, parse_spec_dict
 from flexjoint.sweeps.store import read_meta, read_runs
 

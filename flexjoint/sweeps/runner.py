@@ -28,12 +28,13 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, TextIO
 
-from flexjoint.exceptions import FlexJointError, SchedulerError, SweepSpecError
+from flexjoint.exceptions import FlexJointError
+from flexjoint.sweeps.errors import SchedulerError, SweepSpecError
 from flexjoint.sweeps.execute import build_run, execute
 from flexjoint.sweeps.probe import check_timeout, probe_scheduler
 from flexjoint.sweeps.spec import Run, SweepSpec, load_spec
 from flexjoint.sweeps.store import SweepStore, check_spec, read_runs
-from flexjoint.sweeps.validate import check_spec_parameters
+from flexjoint.sweeps.validate import check_runs, check_spec_parameters
 
 #: Seconds to wait for a scheduler given by address.
 CONNECT_TIMEOUT = 10.0
@@ -80,18 +81,6 @@ class SweepProgress:
         if self.enabled and self.tty:
             self.stream.write("\n")
             self.stream.flush()
-
-
-def check_runs(runs: Sequence[Run]) -> None:
-    """Refuse a sweep with two identical runs (e.g. a grid value listed twice)."""
-    seen: dict[str, Run] = {}
-    for r in runs:
-        if r.run_id in seen:
-            raise SweepSpecError(
-                f"runs {seen[r.run_id].index} and {r.index} are the same run ({r.scenario}, "
-                f"{r.params}): a grid lists a value twice"
-            )
-        seen[r.run_id] = r
 
 
 def preflight(spec: SweepSpec, runs: Sequence[Run]) -> None:
@@ -287,7 +276,6 @@ def pending(
 __all__ = [
     "CONNECT_TIMEOUT",
     "SweepProgress",
-    "check_runs",
     "connect",
     "pending",
     "preflight",

@@ -36,8 +36,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from flexjoint.exceptions import SweepSpecError
 from flexjoint.sweeps.axes import AXIS_KEYS, Axis, Grid, check_samples, iter_points, parse_axis
+from flexjoint.sweeps.errors import SweepSpecError
 from flexjoint.sweeps.params import check_name
 
 #: The most runs a spec may name unless raised (``--max-runs``, ``max_runs=``).

@@ -32,7 +32,7 @@ from pathlib import Path
 from typing import Any
 
 from flexjoint._version import __version__
-from flexjoint.exceptions import SweepStoreError
+from flexjoint.sweeps.errors import SweepStoreError
 
 FORMAT = "flexjoint-sweep"
 FORMAT_VERSION = "1"

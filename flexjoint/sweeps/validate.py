@@ -13,23 +13,26 @@ scenario (with the options that scenario takes):
   would refuse; a gain that is not a finite number.
 
 Grid values and fixed values are checked one by one; a random axis by its
-bounds (``low``, ``high``; a normal by its mean).
+bounds (``low``, ``high``; a normal by its mean). :func:`check_runs` refuses two
+identical runs, behind the spec's own duplicate checks.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from typing import Any
 
-from flexjoint.exceptions import FlexJointError, ScenarioError, SweepSpecError
+from flexjoint.exceptions import FlexJointError
 from flexjoint.loop.checks import check_settings
 from flexjoint.loop.native_loop import LOOPS
+from flexjoint.scenarios.errors import ScenarioError
 from flexjoint.scenarios.model_error import ModelError
-from flexjoint.sweeps.axes import Distribution, Grid
+from flexjoint.sweeps.axes import Distribution, Grid, repeated
+from flexjoint.sweeps.errors import SweepSpecError
 from flexjoint.sweeps.execute import scenario_of
 from flexjoint.sweeps.params import GAIN_NAMES
-from flexjoint.sweeps.spec import SweepSpec
+from flexjoint.sweeps.spec import Run, SweepSpec
 
 #: ``sim.*`` keywords that take an object, not a TOML value.
 SIM_OBJECTS: tuple[str, ...] = ("bounds", "sensors")
@@ -117,4 +120,26 @@ def check_spec_parameters(spec: SweepSpec) -> None:
             ) from None
 
 
-__all__ = ["SIM_OBJECTS", "check_scenario", "check_spec_parameters", "check_value"]
+def check_runs(runs: Sequence[Run]) -> None:
+    """Refuse two identical runs (the same ``run_id``: scenario, duration and parameters).
+
+    A defence behind the spec's own checks (a scenario, a parameter or a grid value
+    given twice is refused by :class:`~flexjoint.sweeps.spec.SweepSpec` and
+    :class:`~flexjoint.sweeps.axes.Grid` first, with the same :func:`repeated`).
+
+    Raises
+    ------
+    SweepSpecError
+        Naming the two runs, their scenario and parameters.
+    """
+    twice = repeated(r.run_id for r in runs)
+    if twice is not None:
+        a, b = runs[twice[0]], runs[twice[1]]
+        raise SweepSpecError(
+            f"runs {a.index} and {b.index} are the same run (scenario {a.scenario!r}, parameters "
+            f"{a.params}): every run of a sweep must differ in its scenario or a parameter; "
+            "check the spec's axes and fixed values"
+        )
+
+
+__all__ = ["SIM_OBJECTS", "check_runs", "check_scenario", "check_spec_parameters", "check_value"]

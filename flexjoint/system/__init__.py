@@ -9,6 +9,21 @@
 
 from flexjoint.system.constrained_robot import ConstrainedRobot
 from flexjoint.system.constraints import Constraint
+from flexjoint.system.errors import (
+    OffConstraintError,
+    SingularConstraintError,
+    UnreachableConstraintError,
+)
 from flexjoint.system.shapes import Line, Plane, Sphere, UserConstraint
 
-__all__ = ["ConstrainedRobot", "Constraint", "Line", "Plane", "Sphere", "UserConstraint"]
+__all__ = [
+    "ConstrainedRobot",
+    "Constraint",
+    "Line",
+    "OffConstraintError",
+    "Plane",
+    "SingularConstraintError",
+    "Sphere",
+    "UnreachableConstraintError",
+    "UserConstraint",
+]

@@ -19,11 +19,12 @@ import pinocchio as pin
 import scipy.linalg
 
 from flexjoint import native
-from flexjoint.exceptions import ConstraintError, OffConstraintError, SingularConstraintError
+from flexjoint.exceptions import ConstraintError
 from flexjoint.model.robot import FlexibleJointRobot
 from flexjoint.model.validation import check_constraint_frames, joint_arrays
 from flexjoint.system import sigma as newton
 from flexjoint.system.constraints import Constraint
+from flexjoint.system.errors import OffConstraintError, SingularConstraintError
 from flexjoint.system.sigma import Newton
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED

@@ -14,12 +14,9 @@ from typing import TYPE_CHECKING, Any, Protocol, TypedDict
 
 import numpy as np
 
-from flexjoint.exceptions import (
-    ConstraintError,
-    SingularConstraintError,
-    UnreachableConstraintError,
-)
+from flexjoint.exceptions import ConstraintError
 from flexjoint.native.codes import code
+from flexjoint.system.errors import SingularConstraintError, UnreachableConstraintError
 
 if TYPE_CHECKING:
     from flexjoint.model.robot import FlexibleJointRobot

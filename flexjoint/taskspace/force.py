@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from flexjoint.exceptions import TrajectoryError
+from flexjoint.controllers.errors import TrajectoryError
 
 
 def _vector(value: Any, what: str) -> np.ndarray:

@@ -33,6 +33,8 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from flexjoint.taskspace.errors import IKFailure
+
 #: Singular values of the start's task Jacobian at or below this are directions the arm
 #: cannot move in at all (a planar arm's out-of-plane rows).
 STRUCTURAL_TOL = 1e-9
@@ -69,17 +71,6 @@ class IKOptions:
     singular_tol: float = 1e-3
     pink_steps: int = 100
     newton_steps: int = 60
-
-
-@dataclass
-class IKFailure(Exception):
-    """A sample the IK could not solve: its index, why, and the last iterate."""
-
-    index: int
-    reason: str  # "unreachable" or "singular"
-    error: float
-    sigma_min: float
-    q: np.ndarray
 
 
 class FrameIK:
@@ -204,9 +195,9 @@ def solve_samples(
     """Joint samples (N, n) [rad] placing the frame at ``targets`` (N, 3) [m], each warm-started.
 
     ``rotation(i)`` is the target orientation (3, 3) of sample i (None: free).
-    Raises :class:`IKFailure` at the first sample that does not converge to
-    ``options.accept`` ("unreachable") or converges where the task Jacobian's
-    smallest singular value is below ``options.singular_tol`` ("singular").
+    Raises :class:`~flexjoint.taskspace.errors.IKFailure` at the first sample that does
+    not converge to ``options.accept`` ("unreachable") or converges where the task
+    Jacobian's smallest singular value is below ``options.singular_tol`` ("singular").
     """
     q = ik.q_start.copy()
     out = np.empty((len(targets), ik.model.nq))
@@ -224,4 +215,4 @@ def solve_samples(
     return out
 
 
-__all__ = ["IKFailure", "IKOptions", "FrameIK", "STRUCTURAL_TOL", "solve_samples"]
+__all__ = ["IKOptions", "FrameIK", "STRUCTURAL_TOL", "solve_samples"]

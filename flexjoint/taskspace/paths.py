@@ -17,8 +17,8 @@ from typing import Any
 import numpy as np
 from scipy.interpolate import make_interp_spline
 
+from flexjoint.controllers.errors import TrajectoryError
 from flexjoint.controllers.trajectories import Polynomial
-from flexjoint.exceptions import TrajectoryError
 
 
 def _point(value: Any, what: str) -> np.ndarray:

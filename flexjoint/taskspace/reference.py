@@ -20,13 +20,16 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from flexjoint.controllers.errors import TrajectoryError
 from flexjoint.controllers.reference import ConstrainedReference
 from flexjoint.controllers.trajectories import Spline
-from flexjoint.exceptions import ConstraintError, TrajectoryError, UnreachableConstraintError
+from flexjoint.exceptions import ConstraintError
 from flexjoint.system.constrained_robot import ConstrainedRobot
+from flexjoint.system.errors import UnreachableConstraintError
 from flexjoint.system.shapes import Plane
+from flexjoint.taskspace.errors import IKFailure
 from flexjoint.taskspace.force import ForceProfile
-from flexjoint.taskspace.ik import FrameIK, IKFailure, IKOptions, solve_samples
+from flexjoint.taskspace.ik import FrameIK, IKOptions, solve_samples
 from flexjoint.taskspace.paths import Path
 
 Orientation = str | np.ndarray | Callable[[float], Any]

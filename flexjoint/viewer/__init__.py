@@ -15,8 +15,17 @@ meshcat is imported only when a viewer is created, so ``import flexjoint``
 and ``import flexjoint.viewer`` work without it.
 """
 
+from flexjoint.viewer.errors import ViewerError
 from flexjoint.viewer.live import LiveView
 from flexjoint.viewer.replay import animate, replay, viewer_for_log, write_replay_html
 from flexjoint.viewer.viewer import Viewer
 
-__all__ = ["LiveView", "Viewer", "animate", "replay", "viewer_for_log", "write_replay_html"]
+__all__ = [
+    "LiveView",
+    "Viewer",
+    "ViewerError",
+    "animate",
+    "replay",
+    "viewer_for_log",
+    "write_replay_html",
+]

@@ -13,9 +13,9 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from flexjoint.exceptions import ViewerError
 from flexjoint.system.constraints import Constraint
 from flexjoint.system.shapes import Line, Plane, Sphere
+from flexjoint.viewer.errors import ViewerError
 
 #: meshcat's default camera: vertical field of view [deg].
 CAMERA_FOV = 75.0

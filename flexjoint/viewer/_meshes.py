@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from flexjoint.exceptions import ViewerError
+from flexjoint.viewer.errors import ViewerError
 
 #: Accepted values of ``detail``.
 DETAILS = ("full", "low")

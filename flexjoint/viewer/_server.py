@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from flexjoint.exceptions import ViewerError
+from flexjoint.viewer.errors import ViewerError
 
 HOST = "127.0.0.1"
 #: First port tried when no port is given (meshcat's default).

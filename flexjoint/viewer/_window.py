@@ -5,7 +5,7 @@ meshcat's server does, and turns it into the same self-contained HTML page
 as meshcat's ``static_html()``; it needs no server and no port (HTML export,
 unit tests). :class:`ServerWindow` talks to a server started by
 :func:`~flexjoint.viewer._server.start_server`, with timeouts so that a dead
-server raises :class:`~flexjoint.exceptions.ViewerError` instead of hanging.
+server raises :class:`~flexjoint.viewer.errors.ViewerError` instead of hanging.
 """
 
 from __future__ import annotations
@@ -16,8 +16,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from flexjoint.exceptions import ViewerError
 from flexjoint.viewer._server import ServerProcess
+from flexjoint.viewer.errors import ViewerError
 
 #: meshcat's own page (``meshcat.servers.zmqserver``), byte for byte.
 _HTML = """

@@ -15,7 +15,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from flexjoint.exceptions import ViewerError
+from flexjoint.viewer.errors import ViewerError
 
 
 def _speed(text: str) -> float:

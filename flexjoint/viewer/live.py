@@ -8,9 +8,9 @@ from typing import Any
 
 import numpy as np
 
-from flexjoint.exceptions import ViewerError
 from flexjoint.plant.plant import Plant
 from flexjoint.system.constrained_robot import ConstrainedRobot
+from flexjoint.viewer.errors import ViewerError
 from flexjoint.viewer.viewer import Viewer
 
 

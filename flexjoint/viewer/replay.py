@@ -18,11 +18,12 @@ from typing import Any
 
 import numpy as np
 
-from flexjoint.exceptions import AssumptionWarning, FlexJointError, ViewerError
+from flexjoint.exceptions import AssumptionWarning, FlexJointError
 from flexjoint.files import write_text
 from flexjoint.loop.runlog import RunLog
 from flexjoint.model.robot import FlexibleJointRobot
 from flexjoint.viewer import _geometry as geo
+from flexjoint.viewer.errors import ViewerError
 from flexjoint.viewer.viewer import GHOST, ROOT, Viewer
 
 #: Scene node that holds the animation command (browsers ignore the path).

@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from flexjoint.exceptions import RobotModelError, ViewerError
+from flexjoint.exceptions import RobotModelError
 from flexjoint.model.mesh_paths import check_package_dirs
 from flexjoint.model.robot import FlexibleJointRobot
 from flexjoint.model.sources import build_visual_model
@@ -43,6 +43,7 @@ from flexjoint.viewer._drawing import (
 )
 from flexjoint.viewer._links import base_points, load_ghost, load_links
 from flexjoint.viewer._meshes import check_detail, low_detail
+from flexjoint.viewer.errors import ViewerError
 
 ROOT = "flexjoint"
 ROBOT = f"{ROOT}/robot"

@@ -10,3 +10,5 @@ The package imports nothing itself: :mod:`flexjoint.controllers.gains` needs
 :mod:`.loops` while :mod:`.design` needs the stages, so the names are imported from
 their modules (or from :mod:`flexjoint.controllers`).
 """
+
+__all__: list[str] = []

@@ -15,7 +15,7 @@ On disk (``FLEXJOINT_CACHE`` or :func:`set_cache_folder`): one JSON file per key
 written atomically (:mod:`flexjoint.files`). A file whose recorded key or version is
 not the one asked for, or that does not parse into gains of the right size, is
 never used: the design runs again and replaces it. A folder that cannot be written
-is refused when it is set (:class:`~flexjoint.exceptions.GainError`, naming it).
+is refused when it is set (:class:`~flexjoint.controllers.errors.GainError`, naming it).
 """
 
 from __future__ import annotations
@@ -31,9 +31,9 @@ from typing import Any
 import numpy as np
 
 from flexjoint._version import __version__
+from flexjoint.controllers.errors import GainError
 from flexjoint.controllers.gains import Gains
-from flexjoint.exceptions import FileWriteError, GainError
-from flexjoint.files import write_text
+from flexjoint.files import FileWriteError, write_text
 
 #: Designs kept in memory (least recently used dropped first).
 MEMORY_ENTRIES = 256

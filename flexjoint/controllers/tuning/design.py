@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from flexjoint.controllers.errors import GainError
 from flexjoint.controllers.gains import Gains, check_gains
 from flexjoint.controllers.motion import ConstrainedMotionStage
 from flexjoint.controllers.reference import ConstrainedReference
@@ -43,7 +44,6 @@ from flexjoint.controllers.tuning.search import (
     torque_rate,
 )
 from flexjoint.controllers.two_stage import DERIVATIVES, TwoStageController
-from flexjoint.exceptions import GainError
 from flexjoint.plant.plant import Plant
 from flexjoint.system.constrained_robot import ConstrainedRobot
 

@@ -1,7 +1,7 @@
 """Why no gains exist: the physical causes of a joint's loop that the design cannot stabilise.
 
 :func:`~flexjoint.controllers.tuning.design.design_gains` searches rates; when none is stable
-with the margin it raises :class:`~flexjoint.exceptions.NoGainsError`, and the message
+with the margin it raises :class:`~flexjoint.controllers.errors.NoGainsError`, and the message
 says which joint, which loop, and what in the arm's physics makes it hard at this period
 (docs/gain_design.md, "When no gains exist"), each with its numbers:
 
@@ -26,8 +26,8 @@ from typing import Any
 
 import numpy as np
 
+from flexjoint.controllers.errors import NoGainsError
 from flexjoint.controllers.tuning.loops import link_friction_slopes
-from flexjoint.exceptions import NoGainsError
 
 #: Friction slopes ``c T / a`` from this on are named.
 FRICTION_SLOPE = 1.0

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 from typing import Any
 
+from flexjoint.controllers.errors import NoGainsError
 from flexjoint.controllers.tuning.design import design_gains
-from flexjoint.exceptions import FlexJointError, NoGainsError
+from flexjoint.exceptions import FlexJointError
 
 #: Shorter periods tried by :func:`period_with_gains`, as fractions of the period.
 PERIOD_FRACTIONS = (0.5, 0.25, 0.2, 0.1, 0.05)
