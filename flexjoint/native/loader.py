@@ -33,8 +33,8 @@ def _module(name: str) -> ModuleType | None:
 def kernels_module() -> ModuleType | None:
     """``flexjoint._native_kernels`` (plant, kinematics, sigma, controller step, whole-run loop).
 
-    None if it was not built. One module, one translation unit (``kernels.cpp``): the three
-    kernels share the Pinocchio template instances of ``system.hpp``.
+    None if it was not built. One module of translation units compiled side by side
+    (``cpp/bindings/bind_*.cpp``) that share the Pinocchio instances compiled once.
     """
     return _module("_native_kernels")
 

@@ -365,3 +365,6 @@ inline System make_system(const SystemDescription& d) {
 }
 
 }  // namespace fj
+
+// The Pinocchio instances above, declared extern: compiled once, in flexjoint_core.
+#include "pinocchio_instances.hpp"

@@ -1,0 +1,52 @@
+"""flexjoint's build backend: scikit-build-core, asking for ``pin`` only when it is needed.
+
+The compiled kernels need the headers of Pinocchio, Eigen and Boost, which the ``pin`` wheel
+ships (``cmeel.prefix/include``, about 200 MB). A first install into a fresh environment gets
+them in pip's temporary build environment. Once ``pin`` is in the environment being installed
+into (the second ``pip install -e .`` of the README's commands), its headers are used from
+there (cmake/find_cmeel.py) and ``pin`` is not installed into the build environment again:
+that and the persistent build folder (``build-dir`` in pyproject.toml) make a reinstall cost
+seconds. Everything else is scikit-build-core's (PEP 517 hooks re-exported unchanged).
+"""
+
+from __future__ import annotations
+
+import sysconfig
+from pathlib import Path
+from typing import Any
+
+from scikit_build_core import build as _build
+from scikit_build_core.build import (  # noqa: F401 - the PEP 517 hooks pip calls
+    build_editable,
+    build_sdist,
+    build_wheel,
+    get_requires_for_build_sdist,
+    prepare_metadata_for_build_editable,
+    prepare_metadata_for_build_wheel,
+)
+
+#: What the build environment needs for the headers when the target has none.
+HEADER_REQUIREMENTS = ["pin>=3.0", "cmeel-eigen>=3.4"]
+
+
+def target_has_headers() -> bool:
+    """Whether the environment being installed into holds Pinocchio's and Eigen's headers."""
+    for key in ("purelib", "platlib"):
+        include = Path(sysconfig.get_paths()[key]) / "cmeel.prefix" / "include"
+        if (include / "pinocchio" / "config.hpp").is_file() and (include / "eigen3").is_dir():
+            return True
+    return False
+
+
+def _headers() -> list[str]:
+    return [] if target_has_headers() else list(HEADER_REQUIREMENTS)
+
+
+def get_requires_for_build_wheel(config_settings: dict[str, Any] | None = None) -> list[str]:
+    """scikit-build-core's requirements, plus ``pin`` if the target lacks its headers."""
+    return [*_build.get_requires_for_build_wheel(config_settings), *_headers()]
+
+
+def get_requires_for_build_editable(config_settings: dict[str, Any] | None = None) -> list[str]:
+    """scikit-build-core's requirements, plus ``pin`` if the target lacks its headers."""
+    return [*_build.get_requires_for_build_editable(config_settings), *_headers()]
