@@ -97,7 +97,8 @@ def _summary(obj: griffe.Object) -> str:
 def _exports(module: griffe.Module) -> str:
     """A table of the names ``module`` re-exports (its ``__all__``), linked to their home."""
     rows = []
-    for name in sorted(module.exports or [], key=str.lower):
+    names = [e if isinstance(e, str) else e.name for e in module.exports or []]
+    for name in sorted(names, key=str.lower):
         member = module.members.get(name)
         if member is None or not member.is_alias:
             continue
@@ -105,7 +106,7 @@ def _exports(module: griffe.Module) -> str:
             target = member.final_target  # type: ignore[union-attr]
         except griffe.AliasResolutionError:
             continue
-        rows.append(f"| [`{name}`][{anchor(target)}] | {_summary(target)} |")  # type: ignore[arg-type]
+        rows.append(f"| [`{name}`][{anchor(target)}] | {_summary(target)} |")
     if not rows:
         return ""
     head = f"The names of `{module.path}` (its `__all__`) and where each is documented:\n\n"

@@ -48,7 +48,7 @@ def _target(obj: griffe.Object | griffe.Alias) -> griffe.Object:
     if not obj.is_alias:
         return obj  # type: ignore[return-value]
     try:
-        return obj.final_target  # type: ignore[union-attr,return-value]
+        return obj.final_target  # type: ignore[union-attr]
     except (griffe.AliasResolutionError, griffe.CyclicAliasError):
         raise External(obj.target_path) from None  # type: ignore[union-attr]
 
@@ -69,7 +69,7 @@ def _scopes(obj: griffe.Object) -> Iterator[griffe.Object]:
     here: griffe.Object | None = obj
     while here is not None:
         yield here
-        here = here.parent  # type: ignore[assignment]
+        here = here.parent
 
 
 def _root(obj: griffe.Object) -> griffe.Object:
@@ -159,7 +159,7 @@ def is_rendered(obj: griffe.Object) -> bool:
         inside = obj.filepath.resolve().is_relative_to(_root(obj).filepath.parent.resolve())  # type: ignore[union-attr]
         return inside and not any(p.startswith("_") for p in obj.path.split(".")[1:])
     parent = obj.parent
-    if parent is None or not is_rendered(parent):  # type: ignore[arg-type]
+    if parent is None or not is_rendered(parent):
         return False
     if obj.name == "__init__" or re.match(r"_[^_]", obj.name) or not obj.has_docstring:
         return False
