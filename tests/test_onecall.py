@@ -215,7 +215,7 @@ def test_gains_auto_designs_for_the_controllers_model_and_reference() -> None:
 def test_gains_auto_without_the_design_module_names_it(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setitem(sys.modules, "flexjoint.controllers.tuning.design", None)  # import fails
     with pytest.raises(
-        fj.controllers.GainError, match=r"flexjoint\.controllers\.design.*Gains\.make"
+        fj.controllers.GainError, match=r"flexjoint\.controllers\.tuning\.design.*Gains\.make"
     ):
         fj.two_stage(iris_system(), iris_reference, backend="python")
 

@@ -184,10 +184,10 @@ def _designed(gains: Any, ref: ConstrainedReference, period: float, derivatives:
     try:
         from flexjoint.controllers.tuning.design import design_gains
     except ModuleNotFoundError as exc:
-        if exc.name != f"{__package__}.design":
+        if exc.name != "flexjoint.controllers.tuning.design":
             raise
         raise GainError(
-            f"gains='auto' needs the gain design module {__package__}.design, which this "
+            f"gains='auto' needs the gain design module {exc.name}, which this "
             "version lacks; pass gains=Gains.make(n, kappa, K_lD=..., Lambda_l=..., k_I=..., "
             "K_tD=..., Lambda_t=...) or a mapping of those names"
         ) from None

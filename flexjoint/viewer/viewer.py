@@ -76,7 +76,7 @@ class Viewer:
         dictionaries (as stored in a run log); None entries draw nothing.
     port
         Web port on 127.0.0.1; None takes the first free one from 7000 on.
-        A given busy port raises :class:`~flexjoint.ViewerError`.
+        A given busy port raises :class:`~flexjoint.viewer.errors.ViewerError`.
     open_browser
         Open the page in the default browser (False on headless machines).
     server
