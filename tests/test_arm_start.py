@@ -69,8 +69,31 @@ def test_a_well_conditioned_neutral_pose_is_kept_if_clear_of_the_table() -> None
     start, _, _ = choose_start(panda, "panda_hand_tcp", "plane", 3.0)
     assert start.name == "bent 0.5 rad, alternating" and "clear of the table" in start.reason
     ur3 = fj.load_example_robot("ur3_limited")  # its neutral lies in its limits, but its wrist
-    start = choose_start(ur3, "tool0", "plane", 3.0)[0]  # crosses the table: a sampled start
-    assert start.name.startswith("sampled") and "clear of the table" in start.reason
+    start = choose_start(ur3, "tool0", "plane", 3.0)[0]  # crosses the table: an aimed start
+    assert start.name.startswith("tool down") and "clear of the table" in start.reason
+
+
+def test_an_aimed_start_points_the_tool_down_in_front_of_the_base() -> None:
+    """No named posture of ur3_gripper keeps its wrist off the table; the aimed ones (pink's
+    IK) put the tool straight down in front of the base, each where its name says."""
+    from flexjoint.scenarios.arm_postures import AIM_ERROR, aimed_postures
+
+    ur3 = fj.load_example_robot("ur3_gripper")
+    data = ur3.model.createData()
+    fid, lo, hi = ur3.frame_id("tool0"), *joint_limits(ur3)
+    found = 0
+    for name, q in aimed_postures(ur3, "tool0"):
+        pin.framesForwardKinematics(ur3.model, data, q)
+        M = data.oMf[fid]
+        # tool0's z axis leaves the flange along wrist_3's axis: straight down, to 1e-3 rad
+        assert np.degrees(np.arccos(-M.rotation[2, 2])) < np.degrees(2 * AIM_ERROR)
+        ahead = np.linalg.norm(M.translation[:2] - data.oMi[1].translation[:2])
+        assert name == f"tool down, {ahead:.2f} m in front of the base, z {M.translation[2]:.2f} m"
+        assert np.all(q >= lo) and np.all(q <= hi)
+        found += 1
+    assert found >= 3
+    start = choose_start(ur3, "tool0", "plane", 3.0)[0]
+    assert start.name.startswith("tool down") and "clear of the table" in start.reason
 
 
 def test_conditioning_against_the_jacobian() -> None:

@@ -32,10 +32,8 @@ from flexjoint.scenarios.link_geometry import TOUCHING, table_box
 
 ARMS = [*all_arms(), str(IIWA), str(XARM6)]
 #: Arms no start of which keeps every link clear (docs/arms_loading.md, any arm): the
-#: xArm6-shaped URDF (its link5 mesh reaches past its tool, below), and ur3_gripper (none of
-#: its 9 named postures and 48 sampled starts keeps wrist_1 clear; the least crossing,
-#: -1.9 mm, is taken).
-CROSSING = ("xarm6.urdf", "ur3_gripper")
+#: xArm6-shaped URDF (its link5 mesh reaches past its tool, below).
+CROSSING = ("xarm6.urdf",)
 
 
 def _load(arm: str) -> fj.FlexibleJointRobot:

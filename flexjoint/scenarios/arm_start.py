@@ -24,6 +24,7 @@ from flexjoint.model.robot import FlexibleJointRobot
 from flexjoint.scenarios.arm_postures import (
     POSTURES,
     SAMPLED,
+    aimed_postures,
     joint_limits,
     joint_ranges,
     postures,
@@ -270,8 +271,11 @@ def starts(
     Without ``q0``: the neutral configuration (clipped into the limits) and the bent
     postures of :data:`~.arm_start.POSTURES`, in that order, whose worst conditioning
     along the motion (the free joints moved by +:data:`MOTION`, else by -) is at least
-    :data:`~.arm_start.WELL_CONDITIONED` with every joint within its limits; then the
-    others, best first. With ``q0`` (:func:`check_q0`): only that start.
+    :data:`~.arm_start.WELL_CONDITIONED` with every joint within its limits and whose
+    links keep clear of a table; if none is clear, the same for the tool pointing down in
+    front of the base (:func:`~.arm_postures.aimed_postures`), then for sampled
+    configurations (:func:`~.arm_postures.sampled_postures`); then the others, best first,
+    those whose links cross the table last. With ``q0`` (:func:`check_q0`): only that start.
 
     Raises
     ------
@@ -289,9 +293,10 @@ def starts(
     rest: list[tuple[float, tuple[Start, ConstrainedRobot, Polynomial]]] = []
     crossing: list[tuple[float, tuple[Start, ConstrainedRobot, Polynomial]]] = []
     tried = 0  # starts handed out (the caller says why each was left)
-    for name, q in [*postures(robot), *sampled_postures(robot, tool)]:
-        if name.startswith("sampled") and tried:
-            break  # sampled starts only when no named one is clear of the table
+    named = postures(robot)
+    for k, (name, q) in enumerate(_candidates(robot, tool, named)):
+        if k >= len(named) and tried:
+            break  # aimed and sampled starts only when no named one is clear of the table
         for sign in (1.0, -1.0):
             try:
                 system, motion, cond, clear = _try(robot, tool, surface, q, duration, sign)
@@ -329,6 +334,15 @@ def starts(
         yield item
     for _, item in sorted(crossing, key=lambda r: -r[0]):  # the last resort: least crossing
         yield item
+
+
+def _candidates(
+    robot: FlexibleJointRobot, tool: str, named: list[tuple[str, np.ndarray]]
+) -> Iterator[tuple[str, Any]]:
+    """The named postures, then the aimed ones, then the sampled ones (each made when reached)."""
+    yield from named
+    yield from aimed_postures(robot, tool)
+    yield from sampled_postures(robot, tool)
 
 
 def choose_start(
