@@ -5,7 +5,9 @@ at each detail; each file is opened ``--repeats`` times in a fresh page of Debia
 Chromium (headless, SwiftShader WebGL, driven by Playwright) and timed from ``goto`` to
 the moment every link mesh and every ghost clone is in the scene, the animation is
 loaded and two frames are drawn (as ``tests/test_viewer_browser.py`` waits). Prints the
-file sizes and the median load times; ``--json`` keeps them.
+file sizes, the median load times and the median CPU time [s] all of Chromium's processes
+(renderer, GPU process with its software rasterizer, browser) spent on each load, which
+a busy machine inflates less than the wall time; ``--json`` keeps them.
 
     python benchmarks/bench_replay_load.py --repeats 5 --json benchmarks/measured/replay_load.json
 """
@@ -14,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import shutil
 import statistics
 import tempfile
@@ -31,12 +34,29 @@ READY = """(names) => typeof flexjoint_ready !== "undefined" && flexjoint_ready
             .children))"""
 
 
-def load_times(html: Path, names: list[str], repeats: int) -> list[float]:
-    """Seconds from ``goto`` to every mesh in and two frames drawn, ``repeats`` times."""
+def chromium_cpu() -> float:
+    """CPU time [s] (user + system) of this process's child processes so far (Chromium)."""
+    import psutil
+
+    total = 0.0
+    for child in psutil.Process(os.getpid()).children(recursive=True):
+        try:
+            times = child.cpu_times()
+        except psutil.Error:  # ended meanwhile
+            continue
+        total += times.user + times.system
+    return total
+
+
+def load_times(html: Path, names: list[str], repeats: int) -> tuple[list[float], list[float]]:
+    """Seconds from ``goto`` to every mesh in and two frames drawn, and Chromium's CPU [s].
+
+    ``repeats`` loads, each in a fresh page of one browser.
+    """
     from playwright.sync_api import sync_playwright
 
     profile = tempfile.mkdtemp(prefix="flexjoint-bench-")
-    out = []
+    out, cpu = [], []
     with sync_playwright() as pw:
         context = pw.chromium.launch_persistent_context(
             profile, executable_path=CHROMIUM, args=FLAGS, headless=True
@@ -44,6 +64,7 @@ def load_times(html: Path, names: list[str], repeats: int) -> list[float]:
         try:
             for _ in range(repeats):
                 page = context.new_page()
+                cpu0 = chromium_cpu()
                 start = time.perf_counter()
                 page.goto(html.resolve().as_uri())
                 page.wait_for_function(READY, arg=names, timeout=60_000, polling=20)
@@ -51,11 +72,12 @@ def load_times(html: Path, names: list[str], repeats: int) -> list[float]:
                     "() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))"
                 )
                 out.append(time.perf_counter() - start)
+                cpu.append(chromium_cpu() - cpu0)
                 page.close()
         finally:
             context.close()
             shutil.rmtree(profile, ignore_errors=True)
-    return out
+    return out, cpu
 
 
 def main() -> None:
@@ -74,19 +96,23 @@ def main() -> None:
         viewer = viewer_for_log(log, server=False, detail=detail)
         animate(viewer, log)
         names = [n.rsplit("/", 1)[1] for n in viewer.visual_nodes]
-        times = load_times(html, names, args.repeats)
+        times, cpu = load_times(html, names, args.repeats)
         row = {
             "detail": detail,
             "bytes": html.stat().st_size,
             "write_s": written,
             "load_s": times,
             "median_load_s": statistics.median(times),
+            "cpu_s": cpu,
+            "median_cpu_s": statistics.median(cpu),
+            "load_average": os.getloadavg()[0],
         }
         rows.append(row)
         print(
             f"detail={detail}: {row['bytes'] / 1e6:.2f} MB, written in {written:.2f} s, "
             f"load median {row['median_load_s']:.2f} s over {len(times)} "
-            f"(min {min(times):.2f}, max {max(times):.2f})",
+            f"(min {min(times):.2f}, max {max(times):.2f}); Chromium CPU median "
+            f"{row['median_cpu_s']:.2f} s; load average {row['load_average']:.1f}",
             flush=True,
         )
     if args.json:

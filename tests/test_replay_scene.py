@@ -56,33 +56,58 @@ def full_html(panda_run: fj.RunLog, tmp_path_factory: pytest.TempPathFactory) ->
     return write_replay_html(panda_run, tmp_path_factory.mktemp("html") / "panda.html")
 
 
-def test_each_mesh_is_embedded_once_and_the_page_is_small(full_html: Path) -> None:
+def page_shared(html: str) -> list[list[Any]]:
+    """The page's clones: [node, source node, colour or None, opacity] (``_SHARE``)."""
+    import json
+
+    match = re.search(r"var shared = (\[.*?\]);\n", html)
+    assert match is not None
+    return json.loads(match.group(1))
+
+
+def test_each_mesh_file_is_embedded_once_and_the_page_is_small(full_html: Path) -> None:
+    """The page's structure, as a browser gets it (what its load time rests on).
+
+    One mesh payload per distinct mesh file (Panda's two fingers share finger.dae: the
+    second is a clone of the first, with its material), none for the ghost (clones of
+    the links' meshes in one translucent colour); each Collada file as binary triangles
+    grouped by material (three.js groups, one Lambert material each, no colour per
+    vertex); nothing drawn until the scene is in (one draw, not one per mesh).
+    """
     robot = fj.load_example_robot("panda")
     visuals = robot.visual_model().geometryObjects
-    dae_bytes = sum(Path(o.meshPath).stat().st_size for o in visuals)
-    html = full_html
-    commands = page_commands(html.read_text())
-    links = {
-        c["path"]: c["object"]
-        for c in commands
-        if c["type"] == "set_object" and "/robot/visuals/" in c["path"]
-    }
-    # one mesh per link, none for the ghost, which the page clones from the links; the
-    # Collada files arrive as binary triangles with their materials' colours per vertex
-    assert sorted(links) == sorted(f"/meshcat/flexjoint/robot/visuals/{o.name}" for o in visuals)
-    for obj in links.values():
-        geometry = obj["geometries"][0]
+    files = {o.name: str(o.meshPath) for o in visuals}
+    assert len(set(files.values())) == len(files) - 1  # the fingers' one file
+    dae_bytes = sum(Path(f).stat().st_size for f in set(files.values()))
+    text = full_html.read_text()
+    commands = page_commands(text)
+    meshes = [c for c in commands if c["type"] == "set_object" and "/visuals/" in c["path"]]
+    sent = [c["path"].rsplit("/", 1)[1] for c in meshes]
+    assert all("/robot/visuals/" in c["path"] for c in meshes)  # the ghost sends none
+    assert sorted(files[name] for name in sent) == sorted(set(files.values()))
+    shared = {"/".join(row[0]): row for row in page_shared(text)}
+    for name in files:
+        ghost = shared[f"meshcat/flexjoint/ghost/visuals/{name}"]
+        assert ghost[2] is not None and ghost[3] < 1  # translucent, one colour
+        if name not in sent:  # a repeated file: a clone of the first link's, own material
+            row = shared[f"meshcat/flexjoint/robot/visuals/{name}"]
+            assert row[2] is None and files[row[1][-1]] == files[name] and row[1][-1] in sent
+    for command in meshes:
+        obj = command["object"]
+        (geometry,) = obj["geometries"]
         assert geometry["type"] == "BufferGeometry"
-        assert set(geometry["data"]["attributes"]) == {"position", "color"}
-        assert obj["materials"][0]["vertexColors"]
-    link0 = links["/meshcat/flexjoint/robot/visuals/panda_link0_0"]["geometries"][0]
-    colours = np.frombuffer(link0["data"]["attributes"]["color"]["array"].data, dtype=np.float32)
-    assert len(np.unique(np.round(colours.reshape(3, -1).T, 3), axis=0)) >= 2  # its materials
-    text = html.read_text()
-    for o in visuals:
-        assert f'["meshcat", "flexjoint", "ghost", "visuals", "{o.name}"]' in text
-    # the 10.6 MB of Collada text as compressed binary: well under a third of the files
-    assert html.stat().st_size < 0.35 * dae_bytes, (html.stat().st_size, dae_bytes)
+        assert set(geometry["data"]["attributes"]) == {"position"}  # no colour per vertex
+        groups = geometry["data"]["groups"]
+        faces = len(np.frombuffer(geometry["data"]["index"]["array"].data, dtype=np.uint32))
+        assert sum(g["count"] for g in groups) == faces
+        assert obj["object"]["material"] == [m["uuid"] for m in obj["materials"]]
+        assert len(obj["materials"]) == len(groups)
+        assert all(m["type"] == "MeshLambertMaterial" for m in obj["materials"])
+    link0 = next(c["object"] for c in meshes if c["path"].endswith("panda_link0_0"))
+    assert len({m["color"] for m in link0["materials"]}) >= 2  # white, grey, dark: its materials
+    assert "viewer.render = function () {};" in text and "flexjoint_release()" in text
+    # the Collada text as compressed binary: well under a third of the files
+    assert full_html.stat().st_size < 0.35 * dae_bytes, (full_html.stat().st_size, dae_bytes)
 
 
 def test_low_detail_is_a_fraction_of_the_full_page(
@@ -132,7 +157,7 @@ def test_the_table_is_drawn_under_the_tool_at_the_start_clear_of_the_base(
 ) -> None:
     viewer = viewer_for_log(panda_run, server=False, detail="low")
     animate(viewer, panda_run)
-    T, size = _box(viewer.window, "/meshcat/flexjoint/system/0")
+    T, size = _box(viewer.window, "/meshcat/flexjoint/constraints/0")
     robot = viewer.robot
     model, data = robot.model, robot.model.createData()
     pin.framesForwardKinematics(model, data, panda_run.q[0])
@@ -174,7 +199,7 @@ def test_a_line_is_drawn_through_the_foot_of_the_start_point() -> None:
     viewer.draw_surfaces(q1)
     pin.framesForwardKinematics(robot.model, data, q1)
     X1 = data.oMf[robot.frame_id("tool")].translation
-    T = np.array(viewer.window.decoded("/meshcat/flexjoint/system/0")["matrix"]).reshape(4, 4)
+    T = np.array(viewer.window.decoded("/meshcat/flexjoint/constraints/0")["matrix"]).reshape(4, 4)
     foot = X + (X1 - X)[0] * np.array([1.0, 0.0, 0.0])
     assert np.allclose(T.T[:3, 3], foot, atol=1e-12)
 

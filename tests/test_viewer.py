@@ -118,14 +118,14 @@ def test_arrow_on_a_plane_is_normal_times_lambda() -> None:
     T = matrix(viewer.window, FORCE)
     assert geo.arrow_length(T) == pytest.approx(0.08)
     np.testing.assert_allclose(T[:3, 1] / 0.08, [0, 0, -1], atol=1e-12)  # ... drawn into it
-    slab = viewer.window.decoded("/meshcat/flexjoint/system/0", "object")
+    slab = viewer.window.decoded("/meshcat/flexjoint/constraints/0", "object")
     assert slab["object"]["geometries"][0]["type"] == "BoxGeometry"
 
 
 def test_planar_arm_gets_a_ring_and_a_side_view(offline: Viewer) -> None:
     n = offline.plane_normal
     assert n is not None and abs(abs(n[1]) - 1) < 1e-9  # IRIS moves in the x-z plane
-    ring = offline.window.decoded("/meshcat/flexjoint/system/0", "object")
+    ring = offline.window.decoded("/meshcat/flexjoint/constraints/0", "object")
     assert ring["object"]["geometries"][0]["type"] == "BufferGeometry"
     target, position = offline.camera
     view = (target - position) / np.linalg.norm(target - position)
@@ -368,10 +368,10 @@ def test_line_is_a_cylinder_and_a_user_constraint_draws_nothing() -> None:
     line = fj.Line(frame, (0.3, 0.1, 0.4), (0, 1, 0))
     user = fj.UserConstraint(frame, fun=lambda X: X[:1], grad=lambda X: np.eye(3)[:1])
     viewer = Viewer(robot, constraints=[line, user], server=False, ghost=False)
-    drawn = viewer.window.decoded("/meshcat/flexjoint/system/0", "object")
+    drawn = viewer.window.decoded("/meshcat/flexjoint/constraints/0", "object")
     assert drawn["object"]["geometries"][0]["type"] == "CylinderGeometry"
     with pytest.raises(KeyError):
-        viewer.window.node("/meshcat/flexjoint/system/1")
+        viewer.window.node("/meshcat/flexjoint/constraints/1")
     viewer.display(q0, lam=np.array([1.0, 2.0, 3.0]))  # the user constraint's arrow is live
     T = matrix(viewer.window, "/meshcat/flexjoint/force/1")
     assert geo.arrow_length(T) == pytest.approx(viewer.force_scale * 3.0)

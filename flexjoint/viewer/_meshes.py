@@ -2,8 +2,10 @@
 
 ``detail="full"`` draws the URDF's meshes; a Collada (``.dae``) file is converted when
 the scene is built (:func:`collada_as_buffers`, with trimesh) into one binary triangle
-mesh with its materials' colours per vertex, so that a browser does not parse Collada
-(the larger part of a full-detail replay's load time, benchmarks/README.md).
+mesh whose faces are grouped by material, each group drawn in its material's colour, so
+that a browser does not parse Collada (the larger part of a full-detail replay's load
+time, benchmarks/README.md) and draws no colour per vertex (which roughly doubled the
+cost of each frame of a software-rendering browser).
 
 ``detail="low"`` replays draw each mesh of a robot's visual model as a
 simplified triangle mesh: the vertices (already scaled by the URDF's mesh
@@ -121,30 +123,88 @@ def low_detail(visual_model: pin.GeometryModel, cells: int = LOW_CELLS) -> pin.G
     return model
 
 
-def collada_as_buffers(vis: Any, visual_model: pin.GeometryModel, nodes: list[str]) -> int:
-    """Replace each Collada mesh at ``nodes`` by binary triangles with per-vertex colours.
+def collada_parts(path: str) -> tuple[np.ndarray, np.ndarray, list[tuple[int, int, int]], list]:
+    """A Collada file as one triangle mesh sorted by colour (trimesh; scene transforms applied).
 
-    The geometry is the file's (trimesh, scene transforms applied, the URDF's mesh scale
-    left to the node's transform as for the Collada file); the colours are its materials'.
-    A file trimesh cannot read keeps Pinocchio's Collada node. Returns how many changed.
+    Returns
+    -------
+    tuple
+        Vertices (V, 3) [m, before the URDF's mesh scale], faces (F, 3), the groups
+        ``(first face, face count, colour index)`` in face order, and the colours
+        (RGBA 0-255, one per group) of the file's materials.
     """
-    import meshcat.geometry as mg
     import trimesh
 
+    scene: Any = trimesh.load(path, force="scene")
+    by_colour: dict[tuple[int, ...], list[Any]] = {}
+    for part in scene.dump():
+        if not len(part.faces):
+            continue
+        colour = np.asarray(part.visual.to_color().vertex_colors, dtype=int).reshape(-1, 4)
+        by_colour.setdefault(tuple(int(c) for c in colour[0]), []).append(part)
+    vertices, faces, groups, colours = [], [], [], []
+    count = first = 0
+    for k, (rgba, parts) in enumerate(by_colour.items()):
+        mesh: Any = trimesh.util.concatenate(parts)
+        mesh.merge_vertices()
+        vertices.append(mesh.vertices)
+        faces.append(mesh.faces + count)
+        groups.append((first, len(mesh.faces), k))
+        colours.append(rgba)
+        count, first = count + len(mesh.vertices), first + len(mesh.faces)
+    if not faces:
+        raise ValueError(f"{path} has no triangles")
+    return np.concatenate(vertices), np.concatenate(faces), groups, colours
+
+
+def grouped_mesh(
+    vertices: np.ndarray, faces: np.ndarray, groups: list[tuple[int, int, int]], colours: list
+) -> Any:
+    """A meshcat object: one geometry whose face groups each have a Lambert material.
+
+    ``groups``: ``(first face, face count, material index)``; ``colours``: RGBA 0-255 per
+    material (a translucent one when alpha < 255). The browser draws each group with
+    its material (three.js geometry groups), so the geometry carries no colour per vertex.
+    """
+    import meshcat.geometry as mg
+
+    materials = [
+        mg.MeshLambertMaterial(
+            color=(r << 16) | (g << 8) | b, opacity=a / 255.0, transparent=a < 255
+        )
+        for r, g, b, a in colours
+    ]
+    geometry = mg.TriangularMeshGeometry(vertices, faces)
+    rows = [{"start": 3 * f, "count": 3 * n, "materialIndex": int(m)} for f, n, m in groups]
+
+    class GroupedMesh(mg.Mesh):
+        def lower(self) -> dict[str, Any]:
+            data = super().lower()
+            data["geometries"][0]["data"]["groups"] = rows
+            data["object"]["material"] = [m.uuid for m in materials]
+            data["materials"] = [m.lower(data) for m in materials]
+            return data
+
+    return GroupedMesh(geometry, materials[0])
+
+
+def collada_as_buffers(vis: Any, visual_model: pin.GeometryModel, nodes: list[str]) -> int:
+    """Replace each Collada mesh at ``nodes`` by binary triangles, one group per material.
+
+    The geometry is the file's (:func:`collada_parts`; the URDF's mesh scale left to the
+    node's transform as for the Collada file), each of its materials' colours a Lambert
+    material of a face group (:func:`grouped_mesh`). A file trimesh cannot read keeps
+    Pinocchio's Collada node. Returns how many changed.
+    """
     changed = 0
     for obj, node in zip(visual_model.geometryObjects, nodes, strict=True):
         if not str(obj.meshPath).lower().endswith(".dae"):
             continue
         try:
-            scene: Any = trimesh.load(obj.meshPath, force="scene")
-            mesh = scene.to_geometry()
-            mesh.merge_vertices()
-            colours = np.asarray(mesh.visual.to_color().vertex_colors, dtype=float)
+            parts = collada_parts(obj.meshPath)
         except Exception:  # trimesh only lightens; Pinocchio's node stays
             continue
-        rgb = np.broadcast_to(colours.reshape(-1, colours.shape[-1])[:, :3], mesh.vertices.shape)
-        geometry = mg.TriangularMeshGeometry(mesh.vertices, mesh.faces, color=rgb / 255.0)
-        vis[node].set_object(geometry, mg.MeshLambertMaterial(vertexColors=True))
+        vis[node].set_object(grouped_mesh(*parts))
         changed += 1
     return changed
 
@@ -155,6 +215,8 @@ __all__ = [
     "check_detail",
     "cluster_vertices",
     "collada_as_buffers",
+    "collada_parts",
+    "grouped_mesh",
     "low_detail",
     "mesh_arrays",
 ]

@@ -54,6 +54,8 @@ def _split(path: str) -> list[str]:
 
 #: Commands larger than this [bytes] are embedded gzip-compressed (the page inflates them).
 COMPRESS_ABOVE = 32_768
+#: The page draws nothing until its scene is in, or for at most this long [ms].
+HOLD_MS = 30_000
 
 #: A compressed command: inflated with the browser's ``DecompressionStream`` (ES2020+).
 _COMPRESSED = """
@@ -62,33 +64,49 @@ fetch("data:application/octet-binary;base64,{}")
     .then(buffer => {{ viewer.handle_command_bytearray(new Uint8Array(buffer)); flexjoint_pending -= 1; }});
     """  # noqa: E501
 
+#: Holds the viewer's drawing while the scene loads (one draw at the end, not one per mesh).
+_HOLD = """
+var flexjoint_pending = {large};
+var flexjoint_ready = false;
+var flexjoint_held = Date.now();
+viewer.render = function () {{}};  /* the prototype's render is back once the scene is in */
+function flexjoint_release() {{
+    if (flexjoint_held === null) {{ return; }}
+    flexjoint_held = null; delete viewer.render; viewer.set_dirty();
+}}
+"""
+
 #: Gives each shared node a clone of its source's mesh (same geometry, own material).
 _SHARE = """
-var flexjoint_ready = false;
 (function () {{
     var shared = {shared};
     var timer = setInterval(function () {{
+        if (flexjoint_held !== null && Date.now() - flexjoint_held > {hold_ms}) {{
+            flexjoint_release();  /* something never arrived: draw what there is */
+        }}
         if (flexjoint_pending > 0) {{ return; }}
         shared = shared.filter(function (s) {{
             var source = viewer.scene_tree.find(s[1]).children["<object>"];
             if (source === undefined || !source.object.isMesh) {{ return true; }}
             var mesh = source.object.clone();  /* a clone shares the geometry */
-            var material = new MeshCat.THREE.MeshLambertMaterial(
-                {{color: s[2], transparent: s[3] < 1, opacity: s[3]}});
-            mesh.material = Array.isArray(mesh.material)
-                ? mesh.material.map(function () {{ return material; }}) : material;
+            if (s[2] !== null) {{  /* null: the source's own material too */
+                var material = new MeshCat.THREE.MeshLambertMaterial(
+                    {{color: s[2], transparent: s[3] < 1, opacity: s[3]}});
+                mesh.material = Array.isArray(mesh.material)
+                    ? mesh.material.map(function () {{ return material; }}) : material;
+            }}
             viewer.scene_tree.find(s[0].concat(["<object>"])).set_object(mesh);
             return false;
         }});
         if (shared.length === 0) {{
-            clearInterval(timer); flexjoint_ready = true; viewer.set_dirty();
+            clearInterval(timer); flexjoint_ready = true; flexjoint_release();
         }}
     }}, 20);
 }})();
 """
 
 
-def scene_html(tree: Any, shared: Mapping[str, tuple[str, int, float]] | None = None) -> str:
+def scene_html(tree: Any, shared: Mapping[str, tuple[str, int | None, float]] | None = None) -> str:
     """The self-contained HTML page of a meshcat scene tree (meshcat's ``get_scene``).
 
     Two additions keep large scenes small; a scene without large commands or
@@ -97,10 +115,14 @@ def scene_html(tree: Any, shared: Mapping[str, tuple[str, int, float]] | None = 
     - Commands above :data:`COMPRESS_ABOVE` bytes are embedded gzip-compressed.
     - ``shared`` maps a node path to ``(source path, colour 0xRRGGBB, opacity)``:
       once the page has loaded the source's mesh, the node gets a clone of it
-      (the geometry is stored once) in a Lambert material of that colour.
+      (the geometry is stored once) in a Lambert material of that colour, or with the
+      source's own material when the colour is None.
 
     With either, ``flexjoint_ready`` becomes true in the page once every
-    compressed command is handled and every clone made.
+    compressed command is handled and every clone made; until then (at most
+    :data:`HOLD_MS`) the page draws nothing, so that the scene is drawn once, whole,
+    instead of once per mesh as it arrives (each draw of a full-detail arm costs a
+    software-rendering browser a good part of a second).
     """
     import json
     import zlib
@@ -130,9 +152,12 @@ def scene_html(tree: Any, shared: Mapping[str, tuple[str, int, float]] | None = 
         else:
             commands.append(create_command(data))
     if large or shared:
-        rows = [[_split(t), _split(s), int(c), float(o)] for t, (s, c, o) in (shared or {}).items()]
-        commands.insert(0, f"\nvar flexjoint_pending = {large};\n")
-        commands.append(_SHARE.format(shared=json.dumps(rows)))
+        rows = [
+            [_split(t), _split(s), None if c is None else int(c), float(o)]
+            for t, (s, c, o) in (shared or {}).items()
+        ]
+        commands.insert(0, _HOLD.format(large=large))
+        commands.append(_SHARE.format(shared=json.dumps(rows), hold_ms=HOLD_MS))
     js = (Path(VIEWER_ROOT) / "main.min.js").read_text()
     return _HTML.format(mainminjs=js, commands="".join(commands))
 
@@ -149,7 +174,7 @@ class RecordingWindow:
     sent
         Number of commands received.
     shared
-        ``{node path: (source path, colour 0xRRGGBB, opacity)}``: nodes whose
+        ``{node path: (source path, colour 0xRRGGBB or None, opacity)}``: nodes whose
         mesh is a clone of another node's in the page (see :meth:`share`).
     """
 
@@ -160,9 +185,9 @@ class RecordingWindow:
 
         self.tree = SceneTree()
         self.sent = 0
-        self.shared: dict[str, tuple[str, int, float]] = {}
+        self.shared: dict[str, tuple[str, int | None, float]] = {}
 
-    def share(self, path: str, source: str, color: int, opacity: float) -> bool:
+    def share(self, path: str, source: str, color: int | None, opacity: float = 1.0) -> bool:
         """Draw node ``path`` with the mesh of node ``source`` (stored once in the page).
 
         Returns False (and shares nothing) when ``source`` has no object.
@@ -172,16 +197,20 @@ class RecordingWindow:
         path, source
             meshcat paths (e.g. ``"/meshcat/flexjoint/ghost/visuals/link1_0"``).
         color
-            ``0xRRGGBB`` of the clone's material.
+            ``0xRRGGBB`` of the clone's material; None: the source's material.
         opacity
-            In [0, 1] (1: opaque).
+            In [0, 1] (1: opaque); with a colour only.
         """
         try:
             if self.node(source).object is None:
                 return False
         except KeyError:
             return False
-        self.shared["/".join(_split(path))] = ("/".join(_split(source)), int(color), float(opacity))
+        self.shared["/".join(_split(path))] = (
+            "/".join(_split(source)),
+            None if color is None else int(color),
+            float(opacity),
+        )
         return True
 
     def send(self, command: Any) -> None:

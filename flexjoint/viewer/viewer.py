@@ -4,7 +4,7 @@ Scene tree (under meshcat's ``/meshcat``)::
 
     flexjoint/robot/visuals/<geometry>   the links at q_l (URDF visuals)
     flexjoint/ghost/visuals/<geometry>   translucent "rotor ghost" at q_m
-    flexjoint/system/<i>            surface of constraint i
+    flexjoint/constraints/<i>            surface of constraint i
     flexjoint/force/<i>                  contact-force arrow of constraint i (the
                                          force on the surface, from the contact point)
     flexjoint/paths/actual_<k>, desired_<k>   end-effector paths of frame k
