@@ -4,7 +4,7 @@ Scene tree (under meshcat's ``/meshcat``)::
 
     flexjoint/robot/visuals/<geometry>   the links at q_l (URDF visuals)
     flexjoint/ghost/visuals/<geometry>   translucent "rotor ghost" at q_m
-    flexjoint/system/<i>            surface of constraint i
+    flexjoint/constraints/<i>            surface of constraint i
     flexjoint/force/<i>                  contact-force arrow of constraint i (the
                                          force on the surface, from the contact point)
     flexjoint/paths/actual_<k>, desired_<k>   end-effector paths of frame k
@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from flexjoint.exceptions import RobotModelError, ViewerError
+from flexjoint.exceptions import RobotModelError
 from flexjoint.model.mesh_paths import check_package_dirs
 from flexjoint.model.robot import FlexibleJointRobot
 from flexjoint.model.sources import build_visual_model
@@ -43,6 +43,7 @@ from flexjoint.viewer._drawing import (
 )
 from flexjoint.viewer._links import base_points, load_ghost, load_links
 from flexjoint.viewer._meshes import check_detail, low_detail
+from flexjoint.viewer.errors import ViewerError
 
 ROOT = "flexjoint"
 ROBOT = f"{ROOT}/robot"
@@ -75,7 +76,7 @@ class Viewer:
         dictionaries (as stored in a run log); None entries draw nothing.
     port
         Web port on 127.0.0.1; None takes the first free one from 7000 on.
-        A given busy port raises :class:`~flexjoint.ViewerError`.
+        A given busy port raises :class:`~flexjoint.viewer.errors.ViewerError`.
     open_browser
         Open the page in the default browser (False on headless machines).
     server
