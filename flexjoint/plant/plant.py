@@ -32,7 +32,6 @@ import math
 from typing import Any
 
 import numpy as np
-import pinocchio as pin
 
 from flexjoint import native
 from flexjoint.exceptions import RobotModelError, SimulationError
@@ -46,6 +45,7 @@ from flexjoint.plant.integrators import (
     integrate_interval,
 )
 from flexjoint.plant.measurement import Measurement, RotorMeasurement
+from flexjoint.plant.python_dynamics import PythonDynamics
 from flexjoint.plant.state_layout import PlantState, StateLayout
 from flexjoint.system.constrained_robot import ConstrainedRobot
 
@@ -53,7 +53,7 @@ from flexjoint.system.constrained_robot import ConstrainedRobot
 FD_STEP = 1e-6
 
 
-class Plant:
+class Plant(PythonDynamics):
     """The truth: a constrained flexible-joint robot, integrated by the simulator.
 
     Parameters
@@ -96,7 +96,7 @@ class Plant:
         self._Im_inv = 1.0 / r.rotor_inertia[self._f]
         self.torque_limit = r.torque_limit  # (n,) [N m], inf: none
         self._limited = bool(np.any(np.isfinite(self.torque_limit)))
-        #: the layout of the kernel's measurement (flexjoint.native.schema.MEASUREMENT)
+        #: the layout of the kernel's measurement (schema.MEASUREMENT)
         self.measured = MEASUREMENT.layout(Dims(self.n, self.n_flexible, self.kappa))
         self._native: Any = None
         if native.resolve_backend(backend, native.unsupported_reason(system), "this plant"):
@@ -153,15 +153,6 @@ class Plant:
             return self._K * (s.qm - s.q[self._f])
         return self._joint_torque(x, self._motor_torque(x, u))
 
-    def _joint_torque(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """:meth:`joint_torque` for the motor torque ``u`` (n,) after limits and friction."""
-        s = self.split(x)
-        tau_s = self._K * (s.qm - s.q[self._f])
-        tau = np.empty(self.n)
-        tau[self._f] = tau_s
-        tau[self._r] = u[self._r] - self._Bm_rigid * s.v[self._r]
-        return tau
-
     # --------------------------------------------------------------- dynamics
     def link_dynamics(
         self, q: np.ndarray, v: np.ndarray, tau_s: np.ndarray
@@ -173,19 +164,6 @@ class Plant:
         a = np.array(self._accelerations(q, v, tau_s))
         lam = self._data.lambda_c.copy() if self.kappa else np.zeros(0)  # a view into data
         return a, lam
-
-    def _accelerations(self, q: np.ndarray, v: np.ndarray, tau_s: np.ndarray) -> np.ndarray:
-        """q_l'' (n,) (a view into Pinocchio's data); lambda is left in ``data.lambda_c``."""
-        model, data = self._model, self._data
-        if self.robot.has_link_friction:  # URDF <dynamics>: tau_s - d q' - f_c tanh(q'/w)
-            tau_s = tau_s - self.robot.link_friction(v)
-        if self.kappa == 0:  # no constraint: articulated-body algorithm
-            return pin.aba(model, data, q, v, tau_s)
-        # one pass for M, C q' + G, joint Jacobians and the zero-acceleration drift
-        pin.computeAllTerms(model, data, q, v)
-        J, gamma = self.system.stabilized_terms(data, v, self.stabilization)
-        # KKT in C++: D a - J^T lambda = tau_s - C q' - G, J a = -gamma
-        return pin.forwardDynamics(model, data, tau_s, J, gamma)
 
     def derivative(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """State derivative ``x'`` (2 n + 2 n_f,) for input torque ``u`` (n,) [N m]."""
@@ -208,45 +186,9 @@ class Plant:
             )
         return SimulationError(f"cannot evaluate the plant at this state: {exc}")
 
-    def _derivative_python(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """:meth:`derivative` on the Python path (Pinocchio's KKT from Python)."""
-        n = self.n
-        if self._mixed:
-            return self._derivative_mixed(x, u)
-        q, v, qm, vm = x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n :]
-        tau_s = self._K * (qm - q)
-        a = self._accelerations(q, v, tau_s)
-        u = self._motor_torque(x, u)
-        am = self._Im_inv * (u - self._Bm * vm - tau_s)
-        return np.concatenate((v, a, vm, am))
-
     def applied_torque(self, u: np.ndarray) -> np.ndarray:
         """The torque the motors apply for a command ``u`` (n,): ``clip(u, -u_max, u_max)``."""
         return applied_torque(u, self.torque_limit) if self._limited else np.array(u, float)
-
-    def _motor_torque(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """``clip(u)`` less the motor friction at each rotor's velocity (n,) [N m].
-
-        The rotor velocity is ``q_m'`` on a flexible joint and ``q_l'`` on a rigid one.
-        """
-        if self._limited:
-            u = applied_torque(u, self.torque_limit)
-        if self.robot.has_motor_friction:
-            n, nf = self.n, self.n_flexible
-            w = x[n : 2 * n].copy()
-            w[self._f] = x[2 * n + nf :]
-            u = u - self.robot.motor_friction(w)
-        return u
-
-    def _derivative_mixed(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """:meth:`derivative` with rigid joints (docs/rigid_joints.md)."""
-        n, nf, f = self.n, self.n_flexible, self._f
-        v, vm = x[n : 2 * n], x[2 * n + nf :]
-        u = self._motor_torque(x, u)
-        tau = self._joint_torque(x, u)
-        a = self._accelerations(x[:n], v, tau)
-        am = self._Im_inv * (u[f] - self._Bm * vm - tau[f])
-        return np.concatenate((v, a, vm, am))
 
     def advance(
         self,
@@ -397,7 +339,6 @@ class Plant:
             return RotorMeasurement(*args, qm=s.qm.copy(), dqm=s.vm.copy())
         return Measurement(*args)
 
-    # ------------------------------------------------------------------ setup
     def energy(self, x: np.ndarray) -> float:
         """Total mechanical energy [J]: links (kinetic + gravity), rotors, springs.
 
