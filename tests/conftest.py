@@ -7,6 +7,7 @@ once on the Python path and once on the compiled kernels.
 
 from __future__ import annotations
 
+import functools
 import os
 import sys
 from pathlib import Path
@@ -100,3 +101,101 @@ def backend(request: pytest.FixtureRequest) -> str:
     if request.param == "native":
         require_native()
     return str(request.param)
+
+
+#: ``backend`` on both values with the Python run in the slow tier (README, Tests):
+#: for tests whose Python run simulates seconds of the arm (10-50 CPU-s each). The
+#: native run of the same test stays in the quick tier; CI runs both tiers.
+SLOW_ON_PYTHON = pytest.mark.parametrize(
+    "backend", [pytest.param("python", marks=pytest.mark.slow), "native"], indirect=True
+)
+
+
+@functools.cache
+def _scenario_run(name: str, duration: float, backend: str, options: tuple) -> tuple:
+    from flexjoint.scenarios import build
+
+    b = build(name, duration, backend=backend, **dict(options))
+    assert b.plant.backend == backend
+    assert b.controller.native == (backend == "native")
+    log = fj.simulate(
+        b.plant, b.controller, b.x0, b.duration, metadata=b.metadata, raise_on_divergence=False
+    )
+    assert log.metadata["plant_backend"] == log.metadata["controller_backend"] == backend
+    return b, log
+
+
+@pytest.fixture(scope="session")
+def scenario_run():
+    """``run(name, duration, backend, **options) -> (built, log)``: one closed-loop run.
+
+    Several tests (and files) read the same long runs; each is simulated once per
+    worker (the tests that share one carry ``@pytest.mark.xdist_group("iris-runs")``
+    so that ``--dist loadgroup`` keeps them on one worker). The built scenario and
+    its log are shared: read them, never change them.
+    """
+
+    def run(name: str, duration: float, backend: str, **options):
+        return _scenario_run(name, duration, backend, tuple(sorted(options.items())))
+
+    return run
+
+
+@pytest.fixture(scope="session", autouse=True)
+def design_cache_folder(tmp_path_factory):
+    """Designed gains kept on disk for the session (``FLEXJOINT_CACHE``), shared by workers.
+
+    A design depends only on what its key covers, so a design one xdist worker made
+    is read by the others instead of being searched again. Tests of the cache itself
+    unset it (tests/test_design_cache.py).
+    """
+    from flexjoint.controllers.tuning import cache
+
+    # under xdist every worker's basetemp sits in one shared folder
+    root = tmp_path_factory.getbasetemp()
+    shared = root.parent if os.environ.get("PYTEST_XDIST_WORKER") else root
+    folder = shared / "flexjoint-design-cache"
+    old = os.environ.get(cache.ENV)
+    os.environ[cache.ENV] = str(folder)
+    yield folder
+    if old is None:
+        os.environ.pop(cache.ENV, None)
+    else:
+        os.environ[cache.ENV] = old
+
+
+#: Files whose module-scoped fixtures cost seconds (a Dask cluster, Chromium, long runs,
+#: a benchmark table): under ``-n`` each goes to one worker, so the fixture is built once
+#: instead of once per worker that happens to take one of its tests.
+ONE_WORKER_FILES = frozenset(
+    {
+        "test_bench.py",
+        "test_continuous.py",
+        "test_gain_design.py",
+        "test_hostile_cli.py",
+        "test_hostile_sweeps.py",
+        "test_native_plant.py",
+        "test_plant.py",
+        "test_plot_runs.py",
+        "test_properties_runlog.py",
+        "test_replay_frames.py",
+        "test_replay_scene.py",
+        "test_run_summary.py",
+        "test_simulation.py",
+        "test_status.py",
+        "test_sweeps_runner.py",
+        "test_viewer.py",
+        "test_viewer_browser.py",
+    }
+)
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Put each test of :data:`ONE_WORKER_FILES` in its file's xdist group (``--dist loadgroup``).
+
+    Runs before pytest-xdist reads the marks; an explicit ``xdist_group`` mark wins.
+    """
+    for item in items:
+        if item.path.name in ONE_WORKER_FILES and item.get_closest_marker("xdist_group") is None:
+            item.add_marker(pytest.mark.xdist_group(item.path.stem))

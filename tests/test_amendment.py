@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import SLOW_ON_PYTHON
 
 import flexjoint as fj
 from flexjoint.controllers.recipe import Robust
@@ -80,9 +81,11 @@ def largest_u1_step(log: fj.RunLog, after: float) -> float:
     return float(np.abs(np.diff(log.u[late, 0])).max())
 
 
-def test_the_amendment_removes_the_chatter(backend: str) -> None:
-    amended = build("iris-adaptive-robust", 5.0, backend=backend).simulate(progress=False)
-    first = build("iris-adaptive-robust-v1", 5.0, backend=backend).simulate(progress=False)
+@SLOW_ON_PYTHON
+@pytest.mark.xdist_group("iris-runs")  # its amended run is test_controllers.py's
+def test_the_amendment_removes_the_chatter(backend: str, scenario_run) -> None:
+    _, amended = scenario_run("iris-adaptive-robust", 5.0, backend)
+    _, first = scenario_run("iris-adaptive-robust-v1", 5.0, backend)
     assert amended.status == first.status == "completed"
     assert largest_u1_step(first, CHATTER_FROM) > 3.0  # about 7 N m: chatter
     assert largest_u1_step(amended, CHATTER_FROM) < 1e-3  # about 4e-5 N m (reference: 3e-5)

@@ -12,7 +12,10 @@ from flexjoint.scenarios import arm_cache
 from flexjoint.scenarios.any_arm import arm_scenario
 
 
-def test_a_second_build_reuses_the_arm_the_start_and_the_gains(tmp_path) -> None:
+def test_a_second_build_reuses_the_arm_the_start_and_the_gains(tmp_path, monkeypatch) -> None:
+    # memory only: the session's disk cache (tests/conftest.py) may hold this design already
+    monkeypatch.delenv(design_cache.ENV, raising=False)
+    design_cache.set_cache_folder(None)
     arm_cache.clear()
     design_cache.clear_memory()
     planar = urdf_file("planar3_continuous.urdf")

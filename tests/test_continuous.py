@@ -195,6 +195,7 @@ def kinova_runs() -> dict[str, object]:
     return logs
 
 
+@pytest.mark.slow  # kinova_runs: 2 s of Kinova on each backend
 def test_kinova_tracks_on_a_plane_alike_on_both_backends(kinova_runs, backend) -> None:
     from flexjoint.analysis.metrics import run_metrics
 

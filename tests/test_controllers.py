@@ -7,10 +7,10 @@ and checks that the plant and the controller ran on the backend asked for.
 from __future__ import annotations
 
 import dataclasses
-import functools
 
 import numpy as np
 import pytest
+from conftest import SLOW_ON_PYTHON
 
 import flexjoint as fj
 from flexjoint import native
@@ -31,17 +31,6 @@ def _build(name: str, duration: float, backend: str, **options):
     assert b.plant.backend == backend
     assert b.controller.native == (backend == "native")
     return b
-
-
-@functools.cache
-def _run(name: str, duration: float, backend: str, **options):
-    """A closed-loop run of a scenario (cached: several tests read the same run)."""
-    b = _build(name, duration, backend, **options)
-    log = fj.simulate(
-        b.plant, b.controller, b.x0, b.duration, metadata=b.metadata, raise_on_divergence=False
-    )
-    assert log.metadata["plant_backend"] == log.metadata["controller_backend"] == backend
-    return b, log
 
 
 # ------------------------------------------------------------------ gains
@@ -135,12 +124,13 @@ def test_controller_sees_measurements_and_its_own_model(backend: str) -> None:
 
 
 # ----------------------------------------------------------- closed loop
-def test_known_parameters_converge(backend: str) -> None:
+@SLOW_ON_PYTHON
+def test_known_parameters_converge(backend: str, scenario_run) -> None:
     # Theorem 1: r_l, r_t, e_f -> 0 exponentially once q_d is constant (t > 2 s).
     # The slowest closed-loop rates here are about k_I = 10 /s and the torque loop
     # (B_ts + K_tD) / I_ts ~ 60 /s, so by t = 4.5 s the errors left at t = 2 s
     # (< 0.1 rad, < 1) have shrunk by e^-25: 1e-6 leaves room for the 1 ms sampling.
-    _, log = _run("iris-known", 5.0, backend)
+    _, log = scenario_run("iris-known", 5.0, backend)
     assert log.status == "completed"
     late = log.t > 4.5
     assert np.abs(log.q[late] - log.q_des[late]).max() < 1e-6
@@ -148,12 +138,13 @@ def test_known_parameters_converge(backend: str) -> None:
     assert np.abs(log.tau_s[late] - log.tau_sd[late]).max() < 1e-4
 
 
-def test_model_derivatives_match_the_logged_torque_python_only() -> None:
+@pytest.mark.slow  # 1 s of the arm on the Python backend
+def test_model_derivatives_match_the_logged_torque_python_only(scenario_run) -> None:
     # the kernel differences tau_sd; derivatives="model" is refused natively, not replaced
     reason = "derivatives='model'" if native.available() else "cannot run natively"
     with pytest.raises(fj.NativeUnavailableError, match=reason):
         build("iris-known", 1.0, backend="native", derivatives="model")
-    b, log = _run("iris-known", 1.0, "python", derivatives="model")
+    b, log = scenario_run("iris-known", 1.0, "python", derivatives="model")
     assert log.status == "completed"
     d1 = log.extras["tau_sd_dot"]
     fd = np.gradient(log.tau_sd, log.t, axis=0)
@@ -162,9 +153,13 @@ def test_model_derivatives_match_the_logged_torque_python_only() -> None:
     assert np.abs(d1[inner] - fd[inner]).max() < 2e-2 * scale
 
 
-def test_adaptive_robust_beats_nonadaptive_with_the_same_wrong_model(backend: str) -> None:
-    _, adaptive = _run("iris-adaptive-robust", 5.0, backend)
-    _, fixed = _run("iris-nonadaptive", 5.0, backend)
+@SLOW_ON_PYTHON
+@pytest.mark.xdist_group("iris-runs")  # shares its runs (tests/conftest.py: scenario_run)
+def test_adaptive_robust_beats_nonadaptive_with_the_same_wrong_model(
+    backend: str, scenario_run
+) -> None:
+    _, adaptive = scenario_run("iris-adaptive-robust", 5.0, backend)
+    _, fixed = scenario_run("iris-nonadaptive", 5.0, backend)
     assert adaptive.status == fixed.status == "completed"
     late = adaptive.t > 4.0
     e_ad = np.abs(adaptive.q[late] - adaptive.q_des[late]).max()
@@ -175,11 +170,12 @@ def test_adaptive_robust_beats_nonadaptive_with_the_same_wrong_model(backend: st
     assert not np.allclose(adaptive.extras["P_hat"][-1], adaptive.extras["P_hat"][0])
 
 
-def test_rigid_baselines(backend: str) -> None:
-    _, link = _run("iris-rigid-link", 5.0, backend)
+@SLOW_ON_PYTHON
+def test_rigid_baselines(backend: str, scenario_run) -> None:
+    _, link = scenario_run("iris-rigid-link", 5.0, backend)
     assert link.status == "diverged"
     assert 0.0 < link.metadata["diverged_at"] < 5.0
-    _, rotor = _run("iris-rigid-rotor", 5.0, backend)
+    _, rotor = scenario_run("iris-rigid-rotor", 5.0, backend)
     assert rotor.status == "completed"
     late = rotor.t > 3.0
     err = rotor.lam[late, 0] - rotor.lam_des[late, 0]
@@ -219,6 +215,7 @@ def test_python_fast_link_acceleration_matches_the_reduced_solve() -> None:
         assert np.allclose(fast, slow, rtol=1e-10, atol=1e-10)
 
 
+@SLOW_ON_PYTHON
 def test_two_stage_on_a_free_arm_kappa_0(backend: str) -> None:
     """No constraint: the same controllers track a joint-space reference (F_c = 0)."""
     truth = fj.ConstrainedRobot(fj.load_iris(), [])
@@ -236,6 +233,7 @@ def test_two_stage_on_a_free_arm_kappa_0(backend: str) -> None:
     assert log.lam.shape == (len(log), 0)
 
 
+@SLOW_ON_PYTHON
 @pytest.mark.parametrize(
     ("name", "tol"),
     [
@@ -260,10 +258,12 @@ def test_closed_loop_halving_the_step_changes_nothing_material(
     assert np.abs(a.lam - h.lam).max() < max(tol, 1e-8) * max(1.0, np.abs(a.lam - a.lam_des).max())
 
 
-def test_adaptive_with_base_parameters_beats_nonadaptive(backend: str) -> None:
-    b, adaptive = _run("iris-adaptive-robust", 5.0, backend, base=True)
+@SLOW_ON_PYTHON
+@pytest.mark.xdist_group("iris-runs")  # shares its runs (tests/conftest.py: scenario_run)
+def test_adaptive_with_base_parameters_beats_nonadaptive(backend: str, scenario_run) -> None:
+    b, adaptive = scenario_run("iris-adaptive-robust", 5.0, backend, base=True)
     assert b.controller.state.P_hat.size < 20
-    _, fixed = _run("iris-nonadaptive", 5.0, backend)  # the run is cached
+    _, fixed = scenario_run("iris-nonadaptive", 5.0, backend)  # the run is cached
     late = adaptive.t > 4.0
     e_ad = np.abs(adaptive.q[late] - adaptive.q_des[late]).max()
     e_fx = np.abs(fixed.q[late] - fixed.q_des[late]).max()

@@ -51,7 +51,7 @@ def test_the_causes_carry_their_numbers() -> None:
         assert option in str(err)
 
 
-@pytest.mark.parametrize("backend", ["python", "native"])
+@pytest.mark.parametrize("backend", [pytest.param("python", marks=pytest.mark.slow), "native"])
 def test_the_cli_names_joint_cause_and_a_period_with_gains(tmp_path, capsys, backend) -> None:
     urdf = light_rotor_arm(tmp_path)
     start = time.perf_counter()

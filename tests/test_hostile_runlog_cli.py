@@ -323,6 +323,7 @@ def test_cli_ctrl_c_at_a_known_tick_saves_exactly_the_ticks_before(tmp_path, cap
     assert log.status == "interrupted" and len(log) == 31
 
 
+@pytest.mark.slow  # a CLI child process interrupted mid-run
 def test_cli_ctrl_c_saves_the_partial_log(tmp_path):
     out = tmp_path / "run.npz"
     proc = subprocess.Popen(

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import SLOW_ON_PYTHON
 
 from flexjoint.exceptions import ScenarioError
 from flexjoint.scenarios import build
@@ -59,6 +60,7 @@ def _u(name: str, backend: str, **options) -> np.ndarray:
     return log.u
 
 
+@SLOW_ON_PYTHON
 def test_builders_unchanged_without_the_new_keywords(backend: str) -> None:
     """model_error=ModelError(0.3) is the scenarios' wrong model; ModelError() the truth."""
     nonadaptive = _u("iris-nonadaptive", backend)

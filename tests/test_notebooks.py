@@ -19,6 +19,7 @@ def test_there_are_three_notebooks() -> None:
     ]
 
 
+@pytest.mark.slow  # a Jupyter kernel runs each notebook
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
 def test_notebook_runs(path: Path) -> None:
     nb = nbformat.read(path, as_version=4)

@@ -6,7 +6,17 @@ backend it asked for is the one that ran.
 
 import numpy as np
 import pytest
-from conftest import IRIS_RADIUS, L1, L2, PANDA_Q0, Q2_STAR, UR5_Q0, point, zero_damping
+from conftest import (
+    IRIS_RADIUS,
+    L1,
+    L2,
+    PANDA_Q0,
+    Q2_STAR,
+    SLOW_ON_PYTHON,
+    UR5_Q0,
+    point,
+    zero_damping,
+)
 from reference.plant import derivative_reference, link_dynamics_reference
 from scipy.integrate import cumulative_simpson
 
@@ -200,6 +210,7 @@ def iris_free(backend):
     return plant, x0, run(plant, x0, 10.0)
 
 
+@SLOW_ON_PYTHON
 def test_energy_conserved_on_the_circle(iris_free):
     plant, _, log = iris_free
     assert len(log) == 10001 and log.t[-1] == pytest.approx(10.0)
@@ -209,6 +220,7 @@ def test_energy_conserved_on_the_circle(iris_free):
     assert drift < 1e-10 * scale
 
 
+@SLOW_ON_PYTHON
 def test_constraint_drift_over_10_s(iris_free):
     plant, _, log = iris_free
     assert np.abs(log.psi).max() < 1e-8
@@ -219,6 +231,7 @@ def test_constraint_drift_over_10_s(iris_free):
     assert np.abs(log.lam).max() > 1.0  # the constraint works for its living
 
 
+@SLOW_ON_PYTHON
 def test_halving_the_step_changes_nothing_material(iris_free):
     plant, x0, log = iris_free
     half = run(plant, x0, 2.0, max_step=5e-5)
@@ -228,6 +241,7 @@ def test_halving_the_step_changes_nothing_material(iris_free):
     np.testing.assert_allclose(half.lam, log.lam[:rows], atol=1e-7 * np.abs(log.lam).max())
 
 
+@SLOW_ON_PYTHON
 def test_doubling_the_step_over_10_s(iris_free):
     plant, x0, log = iris_free
     coarse = run(plant, x0, 10.0, max_step=2e-4)
@@ -309,6 +323,7 @@ def test_plant_setup_errors(iris, backend):
     np.testing.assert_array_equal(np.concatenate([s.q, s.v, s.qm, s.vm]), x)
 
 
+@SLOW_ON_PYTHON
 def test_energy_conserved_without_a_constraint(backend):
     """The same undamped arm with no constraint (kappa = 0, ABA): energy is conserved too."""
     robot = zero_damping(fj.load_iris())

@@ -58,6 +58,7 @@ def test_adaptive_feedforward_at_the_true_parameters_equals_the_known_one() -> N
     np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12)
 
 
+@pytest.mark.slow  # a closed loop of seconds on the Python backend
 def test_all_rigid_two_stage_tracks() -> None:
     truth, model = _system(["joint1", "joint2"]), _system(["joint1", "joint2"])
     plant = fj.Plant(truth, backend="python")

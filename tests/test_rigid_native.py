@@ -123,6 +123,7 @@ def test_control_kernel_matches_python_on_a_mixed_arm(spec: str) -> None:
     assert not bad, f"native differs from python: {bad} (all: {worst})"
 
 
+@pytest.mark.slow  # closed loops on both backends, the Python one seconds long
 def test_closed_loop_tracking_on_both_backends_agrees() -> None:
     require_native()
     logs = {}

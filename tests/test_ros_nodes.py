@@ -46,6 +46,7 @@ CASES = {
 }
 
 
+@pytest.mark.slow  # ROS 2 node processes in lockstep over whole runs
 @pytest.mark.parametrize("case", list(CASES))
 def test_lockstep_closed_loop_equals_the_one_process_run(nodes, tmp_path, case):  # noqa: F811
     options, control, reference = CASES[case]

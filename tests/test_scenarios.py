@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import SLOW_ON_PYTHON
 
 import flexjoint as fj
 from flexjoint.exceptions import ScenarioError
@@ -21,6 +22,7 @@ def _build(name: str, duration: float, backend: str, **options: object):
     return b
 
 
+@SLOW_ON_PYTHON
 def test_every_scenario_builds(backend: str) -> None:
     for name in SCENARIOS:
         options = {}
@@ -40,6 +42,7 @@ def test_unknown_scenario() -> None:
         get_scenario("iris-nope")
 
 
+@SLOW_ON_PYTHON
 def test_panda_table_presses_and_tracks(backend: str) -> None:
     b = _build("panda-table", 1.5, backend)
     log = fj.simulate(b.plant, b.controller, b.x0, b.duration, metadata=b.metadata)
@@ -60,6 +63,7 @@ def test_panda_adaptive_runs_with_a_wrong_model(backend: str) -> None:
     assert log.status == "completed"
 
 
+@SLOW_ON_PYTHON
 def test_ur5_rigid_wrist_presses_and_tracks(backend: str) -> None:
     b = _build("ur5-rigid-wrist", 1.5, backend)
     robot = b.plant.robot

@@ -106,6 +106,7 @@ def _rows(db: Path) -> list[tuple]:
         con.close()
 
 
+@pytest.mark.slow  # a real Dask cluster
 def test_local_workers_match_runs_made_one_by_one(tmp_path) -> None:
     spec = spec_from_text(
         _spec(
@@ -138,6 +139,7 @@ def test_local_workers_match_runs_made_one_by_one(tmp_path) -> None:
     assert again.equals(df)
 
 
+@pytest.mark.slow  # a real Dask cluster
 def test_a_killed_worker_s_run_is_retried(cluster, tmp_path) -> None:
     marker = tmp_path / "hang"
     spec = spec_from_text(
@@ -168,6 +170,7 @@ def test_a_killed_worker_s_run_is_retried(cluster, tmp_path) -> None:
     wait_workers(cluster, 2)
 
 
+@pytest.mark.slow  # a real Dask cluster
 def test_a_run_whose_workers_die_twice_is_recorded_failed(cluster, tmp_path) -> None:
     marker = tmp_path / "die"
     spec = spec_from_text(
@@ -188,6 +191,7 @@ def test_a_run_whose_workers_die_twice_is_recorded_failed(cluster, tmp_path) -> 
     wait_workers(cluster, 2)
 
 
+@pytest.mark.slow  # a real Dask cluster
 def test_kill_9_mid_sweep_then_resume(cluster, tmp_path) -> None:
     marker = tmp_path / "slow"
     text = _spec(

@@ -21,6 +21,9 @@ import pytest
 
 import flexjoint as fj
 
+#: The slow tier (README, Tests): one Chromium per file, seconds of WebGL per page.
+pytestmark = pytest.mark.slow
+
 CHROMIUM = os.environ.get("FLEXJOINT_CHROMIUM", "/usr/bin/chromium")  # Debian's package
 FLAGS = [  # docs/dependencies.md, Chromium (Playwright passes --user-data-dir itself)
     "--headless",
