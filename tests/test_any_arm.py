@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import SLOW_ON_PYTHON
 
 import flexjoint as fj
 from flexjoint.analysis.metrics import run_metrics
@@ -17,6 +18,7 @@ FIXED_ONLY = """<robot name="statue"><link name="base"/><link name="top"><inerti
 <joint name="weld" type="fixed"><parent link="base"/><child link="top"/></joint></robot>"""
 
 
+@SLOW_ON_PYTHON
 def test_an_arm_runs_on_a_plane_on_both_backends(backend) -> None:
     built = arm_scenario("double_pendulum", duration=0.6, backend=backend)
     meta = built.metadata
@@ -101,6 +103,7 @@ def test_rigid_joint_names_are_parsed_and_checked() -> None:
         rigid_joints(ur5, ["elbow_joint", "elbow_joint"])
 
 
+@SLOW_ON_PYTHON
 def test_rigid_joints_from_the_option(backend) -> None:
     """``rigid=`` makes the named joints rigid (``Drives.with_rigid``): no rotor state for them."""
     wrist = ("wrist_1_joint", "wrist_2_joint", "wrist_3_joint")

@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 
 import numpy as np
+from conftest import SLOW_ON_PYTHON
 
 import flexjoint as fj
 from flexjoint.cli import main
@@ -144,6 +145,7 @@ def test_simulate_with_base_parameters_on_each_backend(tmp_path, backend) -> Non
     assert log.extras["P_hat"].shape[1] < 20
 
 
+@SLOW_ON_PYTHON
 def test_simulate_any_arm_says_what_it_chose(tmp_path, capsys, backend) -> None:
     from flexjoint.benchmarking.arms import urdf_file
 

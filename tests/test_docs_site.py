@@ -27,6 +27,7 @@ def _roles_module():
     return module
 
 
+@pytest.mark.slow  # a whole mkdocs build in a child process
 def test_mkdocs_build_strict_passes(tmp_path: Path) -> None:
     out = tmp_path / "site"
     env = {**os.environ, "NO_MKDOCS_2_WARNING": "1"}  # Material's banner, not a warning

@@ -66,7 +66,17 @@ def pinocchio_clearance(robot, tool_joint, point, normal, Q) -> float:
     return float(best)
 
 
-@pytest.mark.parametrize("arm", ARMS, ids=[label(a) for a in ARMS])
+#: The arms whose start search takes 10-20 CPU-s: in the slow tier (README, Tests).
+SLOW_ARMS = ("so101", "ur3_gripper")
+
+
+@pytest.mark.parametrize(
+    "arm",
+    [
+        pytest.param(arm, id=label(arm), marks=[pytest.mark.slow] * (label(arm) in SLOW_ARMS))
+        for arm in ARMS
+    ],
+)
 def test_the_start_is_above_a_table_its_links_keep_clear_of(arm) -> None:
     robot = _load(arm)
     tool = pick_tool(robot).frame

@@ -351,6 +351,7 @@ def _quick_start() -> str:
     return blocks[1].split("```", 1)[0]
 
 
+@pytest.mark.slow  # the README quick start: a Panda design and run
 def test_the_readme_quick_start_runs_as_written(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:

@@ -249,6 +249,7 @@ def test_doubling_the_step_over_10_s(iris_free):
     np.testing.assert_allclose(coarse.lam, log.lam, atol=1e-6 * np.abs(log.lam).max())
 
 
+@SLOW_ON_PYTHON
 def test_damping_dissipates_what_the_power_balance_says(iris, backend):
     # dE/dt = u . q_m' - q_m'^T B_m q_m' (the constraint does no work)
     plant = iris_plant(iris, backend)

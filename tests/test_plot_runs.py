@@ -51,6 +51,7 @@ def _tcp(robot: fj.FlexibleJointRobot, frame: str, Q: np.ndarray) -> np.ndarray:
     return np.array(out)
 
 
+@pytest.mark.slow  # two runs of seconds and their figures
 def test_the_plot_command_on_two_real_runs_writes_the_figures(
     runs: tuple[Path, Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

@@ -33,6 +33,7 @@ def _load_or_error(tmp_path, data: bytes, log: fj.RunLog) -> str:
     return "same"
 
 
+@pytest.mark.slow  # a load of the log per byte of it
 def test_every_byte_flipped(saved, tmp_path):
     log, data = saved
     outcomes = {"same": 0, "error": 0}

@@ -22,6 +22,9 @@ def _ros() -> None:
     require_ros()
 
 
+#: The slow tier (README, Tests): every test starts ROS 2 node processes.
+pytestmark = pytest.mark.slow
+
 IRIS_URDF = str(ROOT / "urdf" / "iris.urdf")
 #: (run options, the controller's if other, the same run built here): a named scenario on
 #: both backends, and any arm (IRIS from its URDF, a rigid elbow, its tool on a sphere)
@@ -46,7 +49,6 @@ CASES = {
 }
 
 
-@pytest.mark.slow  # ROS 2 node processes in lockstep over whole runs
 @pytest.mark.parametrize("case", list(CASES))
 def test_lockstep_closed_loop_equals_the_one_process_run(nodes, tmp_path, case):  # noqa: F811
     options, control, reference = CASES[case]

@@ -17,7 +17,7 @@ from flexjoint.controllers.tuning.sampled_split import PlantPart, split_jacobian
 from flexjoint.plant.plant import Plant
 
 
-@pytest.mark.parametrize("backend", ["python", "native"])
+@pytest.mark.parametrize("backend", [pytest.param("python", marks=pytest.mark.slow), "native"])
 def test_the_split_jacobian_is_the_whole_one(backend) -> None:
     system, ref, q0 = design_case("kinova")
     g = design_gains(system, 1e-3, q=q0, verify=False)

@@ -22,7 +22,7 @@ def _build(name: str, duration: float, backend: str, **options: object):
     return b
 
 
-@SLOW_ON_PYTHON
+@pytest.mark.slow  # every scenario designed and built (about 30 designs), each backend
 def test_every_scenario_builds(backend: str) -> None:
     for name in SCENARIOS:
         options = {}

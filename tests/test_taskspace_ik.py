@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+from conftest import SLOW_ON_PYTHON
 
 import flexjoint as fj
 from flexjoint.benchmarking.cases import ARMS
@@ -117,6 +118,7 @@ def test_panda_redundancy_stays_near_q_start() -> None:
     np.testing.assert_allclose(ref.q_samples[half], ref.q_samples[0], atol=1e-9)
 
 
+@SLOW_ON_PYTHON
 def test_planar_arm_free_and_held_orientation(backend: str) -> None:
     system, p = planar_system(backend)
     path = fj.LinePath(p, p + [0.04, 0.0, 0.0], duration=1.0)

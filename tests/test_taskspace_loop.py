@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
+from conftest import SLOW_ON_PYTHON
 
 import flexjoint as fj
 from flexjoint.benchmarking.cases import ARMS
@@ -19,6 +20,7 @@ from flexjoint.scenarios.constants import ARM_GAINS
 from flexjoint.scenarios.table import table_under
 
 
+@SLOW_ON_PYTHON
 def test_ur5_line_closed_loop(backend: str) -> None:
     frame, q = ARMS["ur5"]
     q0 = np.array(q)

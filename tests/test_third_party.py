@@ -70,6 +70,7 @@ def _replay(capsys, tmp_path):
     return status, printed, html
 
 
+@pytest.mark.slow  # a design, a run and a replay page
 def test_iiwa_from_the_cli_to_a_replay(capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)  # meshes are found from the URDF's folder, not the cwd
     status, printed, log = _simulate(capsys, tmp_path, IIWA)
@@ -94,6 +95,7 @@ def test_iiwa_from_the_cli_to_a_replay(capsys, tmp_path, monkeypatch):
     assert "meshes not found" not in printed
 
 
+@pytest.mark.slow  # a design and a run of a third-party arm
 def test_xarm6_as_published_says_what_to_do_then_runs(capsys, tmp_path):
     status = main(["simulate", "--robot", str(XARM6), "--duration", "0.1"])
     err = capsys.readouterr().err
@@ -128,6 +130,7 @@ def test_a_drive_table_that_needs_the_unexpanded_reduction_names_it(capsys, tmp_
     assert "joints.joint2.gear_ratio must be a number" in err and "tran2" in err
 
 
+@pytest.mark.slow  # arms and bench commands on third-party arms
 def test_arms_and_bench_take_repair_inertia(capsys, tmp_path):
     page = tmp_path / "arms.md"
     assert main(["arms", "--robots", str(XARM6), "--repair-inertia", "--out", str(page)]) == 0
@@ -154,6 +157,7 @@ def test_replay_repairs_on_request(capsys, tmp_path):
     assert html.exists()
 
 
+@pytest.mark.slow  # the CLI on the Python backend, designs of third-party arms
 def test_the_options_on_the_python_backend(capsys, tmp_path):
     status, printed, log = _simulate(
         capsys, tmp_path, XARM6, "--repair-inertia", "--backend", "python", "--duration", "0.2"
