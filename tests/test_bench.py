@@ -14,6 +14,9 @@ import pytest
 
 from flexjoint.benchmarking import cases, command, report
 
+#: The slow tier (README, Tests): the module runs ``flexjoint bench --quick`` once.
+pytestmark = pytest.mark.slow
+
 NUMERIC = ("median_us", "iqr_us", "p90_us", "n", "ratio")
 
 
