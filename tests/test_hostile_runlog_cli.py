@@ -293,6 +293,7 @@ def test_cli_error_mid_run_saves_the_partial_log(tmp_path, capsys, monkeypatch):
     out = tmp_path / "run.npz"
     code = cli.main(
         ["simulate", "--scenario", "iris-known", "--duration", "0.1", "--out", str(out)]
+        + ["--backend", "python"]  # the patched Plant.advance is the Python loop's
     )
     captured = capsys.readouterr()
     assert code == 1 and "disk on fire" in captured.err and "Traceback" not in captured.err
@@ -315,7 +316,10 @@ def test_cli_ctrl_c_at_a_known_tick_saves_exactly_the_ticks_before(tmp_path, cap
 
     monkeypatch.setattr(simulation.Plant, "advance", interrupted_advance)
     out = tmp_path / "run.npz"
-    code = cli.main(["simulate", "--scenario", "iris-known", "--duration", "1", "--out", str(out)])
+    code = cli.main(
+        ["simulate", "--scenario", "iris-known", "--duration", "1", "--out", str(out)]
+        + ["--backend", "python"]  # the patched Plant.advance is the Python loop's
+    )
     captured = capsys.readouterr()
     assert code == 130 and "interrupted at t = 0.0300 s" in captured.err
     assert "partial run log (31 ticks, interrupted" in captured.out

@@ -20,11 +20,11 @@ A parameter is ``NAMESPACE.NAME``:
 
 from __future__ import annotations
 
-import inspect
+import dataclasses
 from collections.abc import Mapping
 from typing import Any
 
-from flexjoint.loop.simulation import simulate
+from flexjoint.loop.options import SimulationOptions
 from flexjoint.scenarios.model_error import ModelError
 from flexjoint.sweeps.errors import SweepSpecError
 
@@ -47,8 +47,8 @@ NAMESPACES: tuple[str, ...] = ("option", "model", "gains", "sim")
 
 
 def sim_keywords() -> tuple[str, ...]:
-    """The ``simulate`` keywords a ``sim.*`` parameter may set."""
-    names = inspect.signature(simulate).parameters
+    """The ``simulate`` keywords a ``sim.*`` parameter may set (``SimulationOptions`` fields)."""
+    names = [f.name for f in dataclasses.fields(SimulationOptions)]
     return tuple(n for n in names if n not in SIM_RESERVED)
 
 
