@@ -38,6 +38,7 @@ from typing import Any
 
 import numpy as np
 
+from flexjoint.controllers.errors import GainError
 from flexjoint.controllers.gains import GAIN_KEYS, Gains, MotionGains
 from flexjoint.controllers.motion import (
     AdaptiveMotionStage,
@@ -50,7 +51,7 @@ from flexjoint.controllers.rigid import FEEDBACKS, RigidBaselineController
 from flexjoint.controllers.torque import JointTorqueStage, RobustTorqueStage
 from flexjoint.controllers.two_stage import DERIVATIVES, TwoStageController
 from flexjoint.estimation.binding import bind
-from flexjoint.exceptions import ControllerError, GainError
+from flexjoint.exceptions import ControllerError
 from flexjoint.model.robot import FlexibleJointRobot
 from flexjoint.system.constrained_robot import ConstrainedRobot
 
@@ -183,10 +184,10 @@ def _designed(gains: Any, ref: ConstrainedReference, period: float, derivatives:
     try:
         from flexjoint.controllers.tuning.design import design_gains
     except ModuleNotFoundError as exc:
-        if exc.name != f"{__package__}.design":
+        if exc.name != "flexjoint.controllers.tuning.design":
             raise
         raise GainError(
-            f"gains='auto' needs the gain design module {__package__}.design, which this "
+            f"gains='auto' needs the gain design module {exc.name}, which this "
             "version lacks; pass gains=Gains.make(n, kappa, K_lD=..., Lambda_l=..., k_I=..., "
             "K_tD=..., Lambda_t=...) or a mapping of those names"
         ) from None
