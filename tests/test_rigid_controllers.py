@@ -12,7 +12,7 @@ from flexjoint.controllers.motion import AdaptiveMotionStage, ConstrainedMotionS
 from flexjoint.controllers.recipe import rigid_baseline, two_stage
 from flexjoint.controllers.torque import JointTorqueStage
 from flexjoint.controllers.tuning.design import design_gains
-from flexjoint.controllers.tuning.loops import motion_loop_radius, rigid_rate
+from flexjoint.controllers.tuning.loops import effective_inertia, motion_loop_radius, rigid_rate
 from flexjoint.scenarios.constants import IRIS_GAINS, IRIS_Q0
 from flexjoint.scenarios.iris import iris_reference
 
@@ -80,7 +80,7 @@ def test_check_gains_has_no_torque_loop_on_a_rigid_joint() -> None:
     torque = TorqueGains.make(2, (0.015, 1e-9), (20.0, 1e-9))  # the rigid joint's: unused
     check = check_gains(motion, torque, system=system, period=1e-3)
     assert check.margins[1] == np.inf and check.margins[0] > 0 and check.ok
-    a = fj.controllers.loops.effective_inertia(system, system.project(IRIS_Q0)[None])
+    a = effective_inertia(system, system.project(IRIS_Q0)[None])
     # the dependent rigid joint's loop is the motion loop with the largest Lambda_l
     assert check.sampled[1] == pytest.approx(motion_loop_radius(a[1], 2.0, 25.0, 1e-3))
 

@@ -25,10 +25,10 @@ import numpy as np
 
 from flexjoint import native
 from flexjoint.controllers.base import Controller
-from flexjoint.exceptions import NativeUnavailableError
 from flexjoint.loop.options import LOOPS, SimulationOptions
 from flexjoint.loop.recorder import Recorder
 from flexjoint.loop.ticks import LoopState, Outcome, nonfinite
+from flexjoint.native.errors import NativeUnavailableError
 from flexjoint.native.schema import COUNTERS, EXTRAS, Dims, Layout
 from flexjoint.plant.integrators import KERNEL_METHODS, KernelIntegrator, dopri5_limit_error
 from flexjoint.plant.plant import FD_STEP, Plant

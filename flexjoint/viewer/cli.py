@@ -16,7 +16,7 @@ import weakref
 from pathlib import Path
 from typing import Any
 
-from flexjoint.exceptions import ViewerError
+from flexjoint.viewer.errors import ViewerError
 
 #: The live views :func:`finish_live` has finished (each is finished once).
 _FINISHED: weakref.WeakSet[Any] = weakref.WeakSet()
