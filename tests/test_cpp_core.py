@@ -35,6 +35,7 @@ def _run(command: list[str]) -> str:
     return done.stdout
 
 
+@pytest.mark.slow  # a C++ build: minutes of compiler time on a fresh clone
 def test_cpp_core_builds_and_its_unit_tests_pass_under_ctest() -> None:
     cmake, ctest = _tool("cmake"), _tool("ctest")
     if cmake is None or ctest is None:

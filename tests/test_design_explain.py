@@ -46,12 +46,16 @@ def test_the_causes_carry_their_numbers() -> None:
     found, _ = causes(heavy, a, 2, 1e-3)  # I_m / a = 1136: a light link on a heavy rotor
     assert [c.split(":")[0] for c in found] == ["rotor inertia ratio I_m / a = 1.14e+03"]
     err = no_gains(light, a, 2, 1e-3, 2.0, "torque", "no torque rate is stable")
-    assert isinstance(err, fj.NoGainsError) and err.joint == "joint3" and err.loop == "torque"
+    assert (
+        isinstance(err, fj.controllers.NoGainsError)
+        and err.joint == "joint3"
+        and err.loop == "torque"
+    )
     for option in ("--period", "--margin", "--drives", "--rigid joint3"):
         assert option in str(err)
 
 
-@pytest.mark.parametrize("backend", ["python", "native"])
+@pytest.mark.parametrize("backend", [pytest.param("python", marks=pytest.mark.slow), "native"])
 def test_the_cli_names_joint_cause_and_a_period_with_gains(tmp_path, capsys, backend) -> None:
     urdf = light_rotor_arm(tmp_path)
     start = time.perf_counter()

@@ -32,10 +32,8 @@ from flexjoint.scenarios.link_geometry import TOUCHING, table_box
 
 ARMS = [*all_arms(), str(IIWA), str(XARM6)]
 #: Arms no start of which keeps every link clear (docs/arms_loading.md, any arm): the
-#: xArm6-shaped URDF (its link5 mesh reaches past its tool, below), and ur3_gripper (none of
-#: its 9 named postures and 48 sampled starts keeps wrist_1 clear; the least crossing,
-#: -1.9 mm, is taken).
-CROSSING = ("xarm6.urdf", "ur3_gripper")
+#: xArm6-shaped URDF (its link5 mesh reaches past its tool, below).
+CROSSING = ("xarm6.urdf",)
 
 
 def _load(arm: str) -> fj.FlexibleJointRobot:
@@ -66,7 +64,17 @@ def pinocchio_clearance(robot, tool_joint, point, normal, Q) -> float:
     return float(best)
 
 
-@pytest.mark.parametrize("arm", ARMS, ids=[label(a) for a in ARMS])
+#: The arms whose start search takes 10-20 CPU-s: in the slow tier (README, Tests).
+SLOW_ARMS = ("so101", "ur3_gripper")
+
+
+@pytest.mark.parametrize(
+    "arm",
+    [
+        pytest.param(arm, id=label(arm), marks=[pytest.mark.slow] * (label(arm) in SLOW_ARMS))
+        for arm in ARMS
+    ],
+)
 def test_the_start_is_above_a_table_its_links_keep_clear_of(arm) -> None:
     robot = _load(arm)
     tool = pick_tool(robot).frame

@@ -6,7 +6,17 @@ backend it asked for is the one that ran.
 
 import numpy as np
 import pytest
-from conftest import IRIS_RADIUS, L1, L2, PANDA_Q0, Q2_STAR, UR5_Q0, point, zero_damping
+from conftest import (
+    IRIS_RADIUS,
+    L1,
+    L2,
+    PANDA_Q0,
+    Q2_STAR,
+    SLOW_ON_PYTHON,
+    UR5_Q0,
+    point,
+    zero_damping,
+)
 from reference.plant import derivative_reference, link_dynamics_reference
 from scipy.integrate import cumulative_simpson
 
@@ -44,7 +54,7 @@ def arm_constraints(robot, frame, q0, kind="plane"):
     else:  # user-defined ellipsoid (generic hot path) stacked with a plane on another link
         c, w = X0 - [0.2, 0.1, -0.15], np.array([12.0, 20.0, 6.0])
         constraints = [
-            fj.UserConstraint(
+            fj.system.UserConstraint(
                 frame,
                 fun=lambda X: [(X - c) @ (w * (X - c)) - (X0 - c) @ (w * (X0 - c))],
                 grad=lambda X: [2 * w * (X - c)],
@@ -87,7 +97,7 @@ def test_fast_derivative_equals_reference(kind, iris, panda, backend):
     if kind == "stacked" and backend == "native":
         # a UserConstraint has no closed form for the kernels: refused, never a silent fallback
         system = arm_constraints(panda, "panda_hand_tcp", PANDA_Q0, kind)
-        with pytest.raises(fj.NativeUnavailableError, match="UserConstraint"):
+        with pytest.raises(fj.native.NativeUnavailableError, match="UserConstraint"):
             fj.Plant(system, backend=backend)
         return
     plant = (
@@ -200,6 +210,7 @@ def iris_free(backend):
     return plant, x0, run(plant, x0, 10.0)
 
 
+@SLOW_ON_PYTHON
 def test_energy_conserved_on_the_circle(iris_free):
     plant, _, log = iris_free
     assert len(log) == 10001 and log.t[-1] == pytest.approx(10.0)
@@ -209,6 +220,7 @@ def test_energy_conserved_on_the_circle(iris_free):
     assert drift < 1e-10 * scale
 
 
+@SLOW_ON_PYTHON
 def test_constraint_drift_over_10_s(iris_free):
     plant, _, log = iris_free
     assert np.abs(log.psi).max() < 1e-8
@@ -219,6 +231,7 @@ def test_constraint_drift_over_10_s(iris_free):
     assert np.abs(log.lam).max() > 1.0  # the constraint works for its living
 
 
+@SLOW_ON_PYTHON
 def test_halving_the_step_changes_nothing_material(iris_free):
     plant, x0, log = iris_free
     half = run(plant, x0, 2.0, max_step=5e-5)
@@ -228,6 +241,7 @@ def test_halving_the_step_changes_nothing_material(iris_free):
     np.testing.assert_allclose(half.lam, log.lam[:rows], atol=1e-7 * np.abs(log.lam).max())
 
 
+@SLOW_ON_PYTHON
 def test_doubling_the_step_over_10_s(iris_free):
     plant, x0, log = iris_free
     coarse = run(plant, x0, 10.0, max_step=2e-4)
@@ -235,6 +249,7 @@ def test_doubling_the_step_over_10_s(iris_free):
     np.testing.assert_allclose(coarse.lam, log.lam, atol=1e-6 * np.abs(log.lam).max())
 
 
+@SLOW_ON_PYTHON
 def test_damping_dissipates_what_the_power_balance_says(iris, backend):
     # dE/dt = u . q_m' - q_m'^T B_m q_m' (the constraint does no work)
     plant = iris_plant(iris, backend)
@@ -268,7 +283,7 @@ def test_measurement(iris, backend):
     x = plant.state(Q_START, iris_system_velocity(plant, 0.8), vm=np.array([0.3, 0.1]))
     u = np.array([0.5, 0.2])
     m = plant.measure(0.25, x, u)
-    assert isinstance(m, fj.Measurement) and not isinstance(m, fj.RotorMeasurement)
+    assert isinstance(m, fj.plant.Measurement) and not isinstance(m, fj.plant.RotorMeasurement)
     assert m.t == 0.25
     np.testing.assert_array_equal(m.q, x[:2])
     np.testing.assert_allclose(m.tau_s, iris.stiffness * (x[4:6] - x[:2]))
@@ -287,11 +302,11 @@ def test_measurement(iris, backend):
 
 def test_start_off_the_constraint(iris, backend):
     plant = iris_plant(iris, backend)
-    with pytest.raises(fj.OffConstraintError) as info:
+    with pytest.raises(fj.system.OffConstraintError) as info:
         plant.state(np.array([-np.pi / 2, 1.2]))
     msg = str(info.value)
     assert "[-1.570796, 1.2]" in msg and "off the constraint" in msg and "project" in msg
-    with pytest.raises(fj.OffConstraintError, match="leaves the constraint"):
+    with pytest.raises(fj.system.OffConstraintError, match="leaves the constraint"):
         plant.state(Q_START, np.array([0.0, 0.5]))
     with pytest.raises(fj.RobotModelError, match="qm must have shape"):
         plant.state(Q_START, qm=np.zeros(3))
@@ -309,6 +324,7 @@ def test_plant_setup_errors(iris, backend):
     np.testing.assert_array_equal(np.concatenate([s.q, s.v, s.qm, s.vm]), x)
 
 
+@SLOW_ON_PYTHON
 def test_energy_conserved_without_a_constraint(backend):
     """The same undamped arm with no constraint (kappa = 0, ABA): energy is conserved too."""
     robot = zero_damping(fj.load_iris())

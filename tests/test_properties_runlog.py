@@ -26,13 +26,14 @@ def _load_or_error(tmp_path, data: bytes, log: fj.RunLog) -> str:
     path.write_bytes(data)
     try:
         back = fj.RunLog.load(path)
-    except fj.RunLogError as exc:
+    except fj.loop.RunLogError as exc:
         assert str(path) in str(exc)
         return "error"
     assert same_log(back, log), "a damaged log loaded different data without an error"
     return "same"
 
 
+@pytest.mark.slow  # a load of the log per byte of it
 def test_every_byte_flipped(saved, tmp_path):
     log, data = saved
     outcomes = {"same": 0, "error": 0}

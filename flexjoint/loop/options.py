@@ -61,7 +61,7 @@ class SimulationOptions:
     loop
         ``"auto"`` (every tick in compiled code where :mod:`flexjoint.loop.native_loop`
         applies, else in Python), ``"native"`` (that, or
-        :class:`~flexjoint.exceptions.NativeUnavailableError` saying why) or ``"python"``.
+        :class:`~flexjoint.native.errors.NativeUnavailableError` saying why) or ``"python"``.
 
     Raises
     ------
