@@ -4,12 +4,14 @@ The developer's command (what ``python setup.py build_ext --inplace`` was)::
 
     python cpp/build_inplace.py            # or: python cpp/build_inplace.py --jobs 2
 
-It configures the top-level CMakeLists.txt in ``build/inplace`` with ``FLEXJOINT_INPLACE=ON``
-and the Python that runs it (which needs ``pybind11`` and ``pin`` installed), then builds on
-all cores (Ninja if it is on the path). The build folder persists: a rebuild compiles only
-what changed. Equivalent by hand::
+It configures the modules' CMake project (cpp/bindings/CMakeLists.txt) in ``build/inplace``
+for the Python that runs it (which needs ``pybind11``, ``pin`` and ``cmeel-eigen``
+installed), writing the modules into ``flexjoint/``, then builds on all cores (Ninja if it is
+on the path). The build folder persists: a rebuild compiles only what changed. Equivalent by
+hand::
 
-    cmake -S . -B build/inplace -G Ninja -DFLEXJOINT_INPLACE=ON -DPython_EXECUTABLE=$(which python)
+    cmake -S cpp/bindings -B build/inplace -G Ninja -DPython_EXECUTABLE=$(which python) \
+        -DFLEXJOINT_OUTPUT_DIR=$PWD/flexjoint
     cmake --build build/inplace
 """
 
@@ -31,10 +33,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--jobs", "-j", type=int, default=os.cpu_count() or 1)
     parser.add_argument("--build-dir", type=Path, default=ROOT / "build" / "inplace")
     args = parser.parse_args(argv)
-    configure = ["cmake", "-S", str(ROOT), "-B", str(args.build_dir)]
+    configure = ["cmake", "-S", str(ROOT / "cpp" / "bindings"), "-B", str(args.build_dir)]
     if shutil.which("ninja") and not (args.build_dir / "CMakeCache.txt").exists():
         configure += ["-G", "Ninja"]
-    configure += ["-DFLEXJOINT_INPLACE=ON", f"-DPython_EXECUTABLE={sys.executable}"]
+    configure += [
+        f"-DPython_EXECUTABLE={sys.executable}",
+        f"-DFLEXJOINT_OUTPUT_DIR={ROOT / 'flexjoint'}",
+    ]
     for command in (configure, ["cmake", "--build", str(args.build_dir), "-j", str(args.jobs)]):
         code = subprocess.call(command)
         if code:

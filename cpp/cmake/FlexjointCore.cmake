@@ -9,8 +9,9 @@
 #
 # Pinocchio, Eigen and Boost are the headers of the `pin` wheel (its cmeel.prefix/include):
 # the core is header-only against them and links none of the wheel's libraries. They are
-# looked for in FLEXJOINT_CMEEL_INCLUDE (cache or environment variable), then in the
-# cmeel.prefix of Python_EXECUTABLE's sys.path and site-packages (cmake/find_cmeel.py).
+# taken from FLEXJOINT_CMEEL_INCLUDE (cache or environment variable) when it is set (a
+# folder without them: no kernels), else looked for in the cmeel.prefix of
+# Python_EXECUTABLE's sys.path and site-packages (cmake/find_cmeel.py).
 # They (and pybind11's, if FLEXJOINT_PYBIND11_INCLUDE is set) are staged into the build
 # tree once per version (cmake/stage_headers.py), so that a reinstall from a new temporary
 # build environment sees the same paths and file times and recompiles nothing.
@@ -32,8 +33,11 @@ if(NOT Python_EXECUTABLE)
   find_package(Python 3 COMPONENTS Interpreter QUIET)
 endif()
 set(_fj_cmeel "")
-if(FLEXJOINT_CMEEL_INCLUDE AND EXISTS "${FLEXJOINT_CMEEL_INCLUDE}/pinocchio/config.hpp")
-  set(_fj_cmeel "${FLEXJOINT_CMEEL_INCLUDE}")
+if(FLEXJOINT_CMEEL_INCLUDE)
+  # given (by the top-level CMakeLists.txt, which searched already, or by hand): that or none
+  if(EXISTS "${FLEXJOINT_CMEEL_INCLUDE}/pinocchio/config.hpp")
+    set(_fj_cmeel "${FLEXJOINT_CMEEL_INCLUDE}")
+  endif()
 elseif(Python_EXECUTABLE)
   execute_process(
     COMMAND "${Python_EXECUTABLE}" "${CMAKE_CURRENT_LIST_DIR}/find_cmeel.py"

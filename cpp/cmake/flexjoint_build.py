@@ -1,12 +1,14 @@
 """flexjoint's build backend: scikit-build-core, asking for ``pin`` only when it is needed.
 
-The compiled kernels need the headers of Pinocchio, Eigen and Boost, which the ``pin`` wheel
-ships (``cmeel.prefix/include``, about 200 MB). A first install into a fresh environment gets
-them in pip's temporary build environment. Once ``pin`` is in the environment being installed
-into (the second ``pip install -e .`` of the README's commands), its headers are used from
-there (cmake/find_cmeel.py) and ``pin`` is not installed into the build environment again:
-that and the persistent build folder (``build-dir`` in pyproject.toml) make a reinstall cost
-seconds. Everything else is scikit-build-core's (PEP 517 hooks re-exported unchanged).
+The compiled kernels need the headers of Pinocchio and Boost, which the ``pin`` wheel and its
+``cmeel-boost`` ship (``cmeel.prefix/include``, about 200 MB), and Eigen's, which ``pin``
+does not install and flexjoint therefore depends on (``cmeel-eigen``). A first install into
+a fresh environment gets them in pip's temporary build environment. Once they are in the
+environment being installed into (the second ``pip install -e .`` of the README's
+commands), they are used from there (cmake/find_cmeel.py) and ``pin`` is not installed into
+the build environment again: that and the modules' build folder, which persists
+(CMakeLists.txt), make a reinstall cost seconds. Everything else is scikit-build-core's
+(PEP 517 hooks re-exported unchanged).
 """
 
 from __future__ import annotations
@@ -28,12 +30,19 @@ from scikit_build_core.build import (  # noqa: F401 - the PEP 517 hooks pip call
 #: What the build environment needs for the headers when the target has none.
 HEADER_REQUIREMENTS = ["pin>=3.0", "cmeel-eigen>=3.4"]
 
+#: The headers an include folder must hold (as cmake/find_cmeel.py's ``HEADERS``).
+HEADERS = ("pinocchio/config.hpp", "eigen3/Eigen/Core", "boost/version.hpp")
+
 
 def target_has_headers() -> bool:
-    """Whether the environment being installed into holds Pinocchio's and Eigen's headers."""
+    """Whether the environment being installed into holds all the headers the kernels read.
+
+    The same test as cmake/find_cmeel.py's (Pinocchio, Eigen and Boost in one folder), so
+    that ``pin`` is left out of the build environment only when the build will find them.
+    """
     for key in ("purelib", "platlib"):
         include = Path(sysconfig.get_paths()[key]) / "cmeel.prefix" / "include"
-        if (include / "pinocchio" / "config.hpp").is_file() and (include / "eigen3").is_dir():
+        if all((include / header).is_file() for header in HEADERS):
             return True
     return False
 
