@@ -222,3 +222,25 @@ def test_a_node_is_shared_only_when_its_source_has_a_mesh_and_until_deleted() ->
     vis["ghost"].delete()
     assert window.shared == {}
     assert "flexjoint_ready" not in window.get_scene()  # a small scene: meshcat's page
+
+
+def test_primitives_are_never_taken_for_a_repeated_mesh_file() -> None:
+    # IRIS's links are URDF cylinders of different sizes and colours: Pinocchio names each
+    # "CYLINDER" in meshPath, which once made every link a clone of the grey base in replays.
+    from flexjoint.viewer._links import repeated_meshes
+
+    urdf = Path(fj.__file__).resolve().parents[1] / "urdf" / "iris.urdf"
+    _, _, visual = pin.buildModelsFromUrdf(str(urdf))
+    assert {str(o.meshPath) for o in visual.geometryObjects} >= {"CYLINDER"}
+    assert repeated_meshes(visual) == {}
+    # a real mesh file drawn twice at one scale is still stored once
+    source = visual.geometryObjects[1]
+    mesh = pin.GeometryModel()
+    path = Path(fj.__file__).resolve().parents[1] / "tests" / "data"
+    files = sorted(path.rglob("*.stl")) + sorted(path.rglob("*.obj"))
+    assert files, "no mesh file under tests/data"
+    for name in ("a", "b"):
+        obj = pin.GeometryObject(name, source.parentJoint, source.placement, source.geometry)
+        obj.meshPath = str(files[0])
+        mesh.addGeometryObject(obj)
+    assert repeated_meshes(mesh) == {1: 0}

@@ -1,8 +1,8 @@
 """The optional compiled kernels: the plant, its integrator and the controller steps in C++.
 
 ``pip install`` builds the extension module ``flexjoint._native_kernels`` against
-Pinocchio's C++ headers (one translation unit, ``cpp/bindings/kernels.cpp``, with the
-plant, the controller step and the whole-run loop; sources in ``cpp/``). They
+Pinocchio's C++ headers (the plant, the controller step and the whole-run loop; the
+bindings in ``cpp/bindings/``, the C++ core in ``cpp/include/flexjoint/`` and ``cpp/src/``). They
 rebuild the link model from a :class:`SystemDescription` (:func:`system_description`), so
 they use no Pinocchio library at run time. Each kernel mirrors a Python implementation,
 which stays the reference: the tests pin the two together on the same inputs (about 1e-12).

@@ -42,7 +42,10 @@ class PythonDynamics:
     derivative: Callable[[np.ndarray, np.ndarray], np.ndarray]
 
     def _joint_torque(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """:meth:`joint_torque` for the motor torque ``u`` (n,) after limits and friction."""
+        """:meth:`flexjoint.plant.plant.Plant.joint_torque` for the motor torque ``u`` (n,).
+
+        ``u`` after limits and friction.
+        """
         s = self.split(x)
         tau_s = self._K * (s.qm - s.q[self._f])
         tau = np.empty(self.n)

@@ -11,6 +11,7 @@ of each mesh.
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -21,11 +22,15 @@ from flexjoint.viewer._meshes import collada_as_buffers, mesh_arrays
 
 
 def repeated_meshes(visual_model: pin.GeometryModel) -> dict[int, int]:
-    """``{object index: index of the first object with the same mesh file and scale}``."""
+    """``{object index: index of the first object with the same mesh file and scale}``.
+
+    Only mesh files count: a URDF primitive's ``meshPath`` is its shape's name
+    (``"CYLINDER"``, ``"BOX"``, ...), the same for cylinders of any size and colour.
+    """
     first: dict[tuple[str, tuple[float, ...]], int] = {}
     out = {}
     for i, obj in enumerate(visual_model.geometryObjects):
-        if not obj.meshPath:
+        if not obj.meshPath or not Path(obj.meshPath).is_file():
             continue
         key = (str(obj.meshPath), tuple(np.round(np.asarray(obj.meshScale, dtype=float), 12)))
         if key in first:
