@@ -39,23 +39,6 @@ if(NOT FLEXJOINT_PYBIND11_INCLUDE)
   message(WARNING "flexjoint: pybind11 not found; installing without the native kernels")
   return()
 endif()
-# Pinocchio's, Eigen's and Boost's headers: of pip's build environment or of the environment
-# being installed into (cpp/cmake/find_cmeel.py; empty: the kernels are left out)
-set(_fj_cmeel "$ENV{FLEXJOINT_CMEEL_INCLUDE}")
-if(NOT _fj_cmeel)
-  execute_process(
-    COMMAND "${Python_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/cpp/cmake/find_cmeel.py"
-    OUTPUT_VARIABLE _fj_found OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE _fj_rc)
-  if(_fj_rc EQUAL 0 AND _fj_found)
-    string(REPLACE "\n" ";" _fj_found "${_fj_found}")
-    list(GET _fj_found 0 _fj_cmeel)
-  endif()
-endif()
-if(NOT _fj_cmeel)
-  # a path that holds nothing: the external project then builds the sensors only and warns
-  set(_fj_cmeel "${CMAKE_BINARY_DIR}/no-pinocchio-headers")
-endif()
-
 set(_fj_modules_dir "${CMAKE_BINARY_DIR}/modules")
 include(ExternalProject)
 ExternalProject_Add(flexjoint_modules
@@ -66,8 +49,10 @@ ExternalProject_Add(flexjoint_modules
     -DCMAKE_BUILD_TYPE=Release
     -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
     -DPython_EXECUTABLE=${Python_EXECUTABLE}
+    # a path of pip's new build environment each time: the external project reconfigures,
+    # finds Pinocchio's headers (cpp/cmake/FlexjointCore.cmake) and restages them only if
+    # their version changed
     -DFLEXJOINT_PYBIND11_INCLUDE=${FLEXJOINT_PYBIND11_INCLUDE}
-    -DFLEXJOINT_CMEEL_INCLUDE=${_fj_cmeel}
     -DFLEXJOINT_OUTPUT_DIR=${_fj_modules_dir}/out
   BUILD_ALWAYS ON
   INSTALL_COMMAND ""
