@@ -52,6 +52,15 @@ if(TARGET flexjoint_core)
   Python_add_library(_native_kernels MODULE WITH_SOABI
     kernels.cpp bind_plant.cpp bind_control.cpp bind_run.cpp)
   target_include_directories(_native_kernels PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+  # ... compiled as one unity unit beside the instances: each binding unit instantiates
+  # again most of what the others do (through the inline bodies of system.hpp,
+  # native_plant.hpp and control.hpp; bind_run.cpp alone includes them all), so on 2 cores
+  # four units cost 420 CPU-s and 224 s of wall time where one costs less than two of them
+  # (benchmarks/README.md, "The compiled kernels"). -DFLEXJOINT_UNITY=OFF compiles them apart.
+  option(FLEXJOINT_UNITY "Compile the binding units of _native_kernels as one" ON)
+  if(FLEXJOINT_UNITY)
+    set_target_properties(_native_kernels PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
+  endif()
   target_link_libraries(_native_kernels PRIVATE flexjoint_core)
 endif()
 
