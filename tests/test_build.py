@@ -105,10 +105,28 @@ def _constants(name: str) -> dict[str, object]:
 
 
 def test_the_backend_leaves_pin_out_only_when_the_build_will_find_the_headers() -> None:
+    import ast
+
     backend = _constants("flexjoint_build")
-    find_cmeel = _load("find_cmeel")
-    assert backend["HEADERS"] == find_cmeel.HEADERS
     assert {"pin>=3.0", "cmeel-eigen>=3.4"} <= set(backend["HEADER_REQUIREMENTS"])
+    # the backend asks the build's own search (find_cmeel.roots), so the two cannot disagree
+    tree = ast.parse((ROOT / "cpp" / "cmake" / "flexjoint_build.py").read_text())
+    imports = {
+        (node.module, alias.name)
+        for node in ast.walk(tree)
+        if isinstance(node, ast.ImportFrom)
+        for alias in node.names
+    }
+    assert ("find_cmeel", "roots") in imports
+    (check,) = [
+        node
+        for node in tree.body
+        if isinstance(node, ast.FunctionDef) and node.name == "target_has_headers"
+    ]
+    assert any(
+        isinstance(call, ast.Call) and getattr(call.func, "id", None) == "roots"
+        for call in ast.walk(check)
+    )
     # the project depends on cmeel-eigen, so an installed flexjoint leaves a complete folder
     pyproject = (ROOT / "pyproject.toml").read_text()
     assert '"cmeel-eigen>=3.4"' in pyproject.split("[project.optional-dependencies]")[0]

@@ -14,9 +14,10 @@ the build environment again: that and the modules' build folder, which persists
 from __future__ import annotations
 
 import sysconfig
-from pathlib import Path
 from typing import Any
 
+# cpp/cmake is the backend's path (pyproject.toml's backend-path): the build's header search
+from find_cmeel import roots
 from scikit_build_core import build as _build
 from scikit_build_core.build import (  # noqa: F401 - the PEP 517 hooks pip calls
     build_editable,
@@ -30,21 +31,16 @@ from scikit_build_core.build import (  # noqa: F401 - the PEP 517 hooks pip call
 #: What the build environment needs for the headers when the target has none.
 HEADER_REQUIREMENTS = ["pin>=3.0", "cmeel-eigen>=3.4"]
 
-#: The headers an include folder must hold (as cmake/find_cmeel.py's ``HEADERS``).
-HEADERS = ("pinocchio/config.hpp", "eigen3/Eigen/Core", "boost/version.hpp")
-
 
 def target_has_headers() -> bool:
     """Whether the environment being installed into holds all the headers the kernels read.
 
-    The same test as cmake/find_cmeel.py's (Pinocchio, Eigen and Boost in one folder), so
-    that ``pin`` is left out of the build environment only when the build will find them.
+    cmake/find_cmeel.py's own test (Pinocchio, Eigen and Boost in one folder) on that
+    environment's site-packages, so that ``pin`` is left out of the build environment only
+    when the build will find them.
     """
-    for key in ("purelib", "platlib"):
-        include = Path(sysconfig.get_paths()[key]) / "cmeel.prefix" / "include"
-        if all((include / header).is_file() for header in HEADERS):
-            return True
-    return False
+    paths = sysconfig.get_paths()
+    return bool(roots([paths["purelib"], paths["platlib"]]))
 
 
 def _headers() -> list[str]:
