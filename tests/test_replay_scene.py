@@ -219,9 +219,14 @@ def test_a_node_is_shared_only_when_its_source_has_a_mesh_and_until_deleted() ->
     page = window.get_scene()
     assert '[[["meshcat", "ghost", "a"], ["meshcat", "links", "a"], 14277081, 0.45]]' in page
     assert "var flexjoint_ready = false;" in page
+    assert (
+        'MeshCat.Viewer(document.getElementById("meshcat-pane"), undefined, flexjoint_renderer())'
+        in page
+    )
     vis["ghost"].delete()
     assert window.shared == {}
-    assert "flexjoint_ready" not in window.get_scene()  # a small scene: meshcat's page
+    small = window.get_scene()  # a small scene: meshcat's page, its renderer too
+    assert "flexjoint_ready" not in small and "flexjoint_renderer" not in small
 
 
 def test_primitives_are_never_taken_for_a_repeated_mesh_file() -> None:

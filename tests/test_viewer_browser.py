@@ -389,6 +389,15 @@ def test_panda_html_replay_is_small_loads_fast_and_draws_arm_and_ghost(
     )
     for name, (arm, ghost, shared, translucent, vertices) in zip(names, meshes, strict=True):
         assert arm and ghost and shared and translucent and vertices > 100, (name, meshes)
+    # software WebGL (headless Chromium: SwiftShader) draws without multisampling
+    software, antialias, renderer = page.evaluate(
+        """() => { const gl = viewer.renderer.getContext();
+            const info = gl.getExtension("WEBGL_debug_renderer_info");
+            return [flexjoint_software, viewer.renderer.getContextAttributes().antialias,
+                    info ? String(gl.getParameter(info.UNMASKED_RENDERER_WEBGL)) : ""]; }"""
+    )
+    assert "SwiftShader" in renderer, renderer
+    assert software is True and antialias is False, (software, antialias, renderer)
 
     page.evaluate("() => { viewer.animator.pause(); viewer.animator.seek(0); }")
     wait_camera(page, reference.camera)

@@ -30,8 +30,8 @@ _HTML = """
                         <script>
                             {mainminjs}
                         </script>
-                        <script>
-                            var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+{renderer}                        <script>
+                            var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"){renderer_arg});
                             {commands}
                         </script>
                          <style>
@@ -51,6 +51,30 @@ _HTML = """
 def _split(path: str) -> list[str]:
     return [p for p in path.split("/") if p]
 
+
+#: The page's renderer: meshcat's own (``WebGLRenderer``, soft shadows), but without
+#: multisampling where WebGL is rasterized in software (SwiftShader, llvmpipe): there
+#: it doubles the cost of every frame, and such a page is read for its motion.
+#: ``flexjoint_software`` says which it found.
+_RENDERER = """
+var flexjoint_software = false;
+function flexjoint_renderer() {
+    var pane = document.getElementById("meshcat-pane");
+    try {
+        var gl = document.createElement("canvas").getContext("webgl");
+        var info = gl && gl.getExtension("WEBGL_debug_renderer_info");
+        var name = info ? String(gl.getParameter(info.UNMASKED_RENDERER_WEBGL)) : "";
+        flexjoint_software = /swiftshader|llvmpipe|softpipe|software/i.test(name);
+        var lose = gl && gl.getExtension("WEBGL_lose_context");
+        if (lose) { lose.loseContext(); }
+    } catch (e) { flexjoint_software = false; }
+    var renderer = new MeshCat.THREE.WebGLRenderer({antialias: !flexjoint_software, alpha: true});
+    renderer.shadowMap.enabled = true;
+    renderer.shadowMap.type = MeshCat.THREE.PCFSoftShadowMap;
+    pane.appendChild(renderer.domElement);
+    return renderer;
+}
+"""
 
 #: Commands larger than this [bytes] are embedded gzip-compressed (the page inflates them).
 COMPRESS_ABOVE = 32_768
@@ -109,14 +133,17 @@ _SHARE = """
 def scene_html(tree: Any, shared: Mapping[str, tuple[str, int | None, float]] | None = None) -> str:
     """The self-contained HTML page of a meshcat scene tree (meshcat's ``get_scene``).
 
-    Two additions keep large scenes small; a scene without large commands or
-    shared nodes gives meshcat's page unchanged.
+    Three additions keep large scenes small and quick to draw; a scene without large
+    commands or shared nodes gives meshcat's page unchanged.
 
     - Commands above :data:`COMPRESS_ABOVE` bytes are embedded gzip-compressed.
     - ``shared`` maps a node path to ``(source path, colour 0xRRGGBB, opacity)``:
       once the page has loaded the source's mesh, the node gets a clone of it
       (the geometry is stored once) in a Lambert material of that colour, or with the
       source's own material when the colour is None.
+    - The renderer multisamples only where WebGL runs on a GPU (:data:`_RENDERER`):
+      on a software rasterizer that halves the cost of a frame (the Panda replay's
+      load, ``benchmarks/bench_replay_load.py``).
 
     With either, ``flexjoint_ready`` becomes true in the page once every
     compressed command is handled and every clone made; until then (at most
@@ -159,7 +186,13 @@ def scene_html(tree: Any, shared: Mapping[str, tuple[str, int | None, float]] | 
         commands.insert(0, _HOLD.format(large=large))
         commands.append(_SHARE.format(shared=json.dumps(rows), hold_ms=HOLD_MS))
     js = (Path(VIEWER_ROOT) / "main.min.js").read_text()
-    return _HTML.format(mainminjs=js, commands="".join(commands))
+    tuned = bool(large or shared)
+    return _HTML.format(
+        mainminjs=js,
+        renderer=f"<script>{_RENDERER}</script>" if tuned else "",
+        renderer_arg=", undefined, flexjoint_renderer()" if tuned else "",
+        commands="".join(commands),
+    )
 
 
 class RecordingWindow:
