@@ -6,9 +6,11 @@ Records the readings of a short run of the scenario (its sensors, no estimator),
 then replays them through the controller's step (``controller.tick`` from its
 state, so every call does the same work as in a run): the two-stage step in
 Python and compiled, and the Python step with each estimator (``kalman`` with the
-scenario's options, ``savgol``). Prints the median time per tick [us] of each and
-the estimator's share (step with it minus step without, over the compiled step
-and over the Python step). Medians of interleaved repeats; the machine is shared.
+scenario's options, its filter compiled and in Python; ``savgol``). Prints the
+median time per tick [us] of each and the estimator's share (step with it minus
+step without, over the compiled step and over the Python step), then the filter
+alone (``estimate`` and ``sent`` a tick, compiled and Python). Medians of
+repeats; the machine is shared.
 """
 
 from __future__ import annotations
@@ -22,8 +24,11 @@ from flexjoint.plant.measurement import Measurement
 from flexjoint.scenarios import build, get_scenario
 
 
-def readings(name: str, ticks: int) -> list[Measurement]:
-    """The measurements a controller receives over ``ticks`` ticks of scenario ``name``."""
+def readings(name: str, ticks: int) -> tuple[list[Measurement], np.ndarray]:
+    """The measurements a controller receives over ``ticks`` ticks of scenario ``name``.
+
+    And the torques (ticks, n) [N m] it sent.
+    """
     b = build(name, ticks * 1e-3, estimator="none")
     log = b.simulate(progress=False)
     s = log.signals
@@ -38,7 +43,7 @@ def readings(name: str, ticks: int) -> list[Measurement]:
             s["meas_dlam"][i],
         )
         for i in range(len(log))
-    ]
+    ], s["u"]
 
 
 def per_tick(name: str, ms: list[Measurement], repeats: int, **options: object) -> float:
@@ -54,6 +59,22 @@ def per_tick(name: str, ms: list[Measurement], repeats: int, **options: object) 
     return float(np.median(times))
 
 
+def filter_alone(
+    name: str, ms: list[Measurement], u: np.ndarray, repeats: int, **options: object
+) -> float:
+    """Median over ``repeats`` of the mean time per tick [s] of the filter's estimate and sent."""
+    est = build(name, 0.01, estimator="kalman", **options).controller.estimator
+    times = []
+    for _ in range(repeats):
+        state = est.initial()
+        start = time.perf_counter()
+        for m, sent in zip(ms, u, strict=True):
+            _, state = est.estimate(m, state)
+            state = est.sent(state, sent)
+        times.append((time.perf_counter() - start) / len(ms))
+    return float(np.median(times))
+
+
 def main(argv: list[str] | None = None) -> int:
     """Print the table (see the module docstring)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -63,7 +84,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     name = args.scenario
     get_scenario(name)
-    ms = readings(name, args.ticks)
+    ms, u = readings(name, args.ticks)
     d = "model-backward"
     cases = {
         "two-stage, compiled (difference)": {"estimator": "none", "backend": "auto"},
@@ -74,6 +95,10 @@ def main(argv: list[str] | None = None) -> int:
             "derivatives": d,
         },
         "kalman + model-backward, Python": {"estimator": "kalman"},
+        "kalman (Python filter) + model-backward, Python": {
+            "estimator": "kalman",
+            "backend": "python",
+        },
         "savgol + model-backward, Python": {"estimator": "savgol"},
     }
     us = {k: 1e6 * per_tick(name, ms, args.repeats, **o) for k, o in cases.items()}
@@ -81,13 +106,24 @@ def main(argv: list[str] | None = None) -> int:
     for k, v in us.items():
         print(f"  {k}: {v:.1f} us/tick")
     base = us["two-stage, Python (model-backward)"]
-    for k in ("kalman + model-backward, Python", "savgol + model-backward, Python"):
+    for k in (
+        "kalman + model-backward, Python",
+        "kalman (Python filter) + model-backward, Python",
+        "savgol + model-backward, Python",
+    ):
         extra = us[k] - base
         print(
-            f"  {k.split(' ')[0]} alone: {extra:.1f} us/tick = "
+            f"  {k.split(' + ')[0]}: {extra:.1f} us/tick = "
             f"{extra / us['two-stage, compiled (difference)']:.2f} x the compiled step, "
             f"{extra / us['two-stage, Python (difference)']:.2f} x the Python step"
         )
+    compiled = 1e6 * filter_alone(name, ms, u, args.repeats)
+    python = 1e6 * filter_alone(name, ms, u, args.repeats, backend="python")
+    step = us["two-stage, compiled (difference)"]
+    print(
+        f"  the Kalman filter alone: compiled {compiled:.1f} us/tick ({compiled / step:.2f} x the "
+        f"compiled step), Python {python:.1f} us/tick; Python / compiled {python / compiled:.1f}"
+    )
     return 0
 
 

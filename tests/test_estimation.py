@@ -66,7 +66,7 @@ def test_an_estimator_gives_better_rates_than_the_differenced_readings(name: str
     assert est < 0.5 * raw, (est, raw)
 
 
-@pytest.mark.slow  # the estimator runs in Python only: about a second of the arm
+@pytest.mark.slow  # the step with an estimator runs in Python: about a second of the arm
 def test_panda_on_its_table_no_longer_diverges_with_its_sensors() -> None:
     # without an estimator it diverged at t = 0.215 s (docs/results.md); 0.6 s here
     log = build("panda-table-sensors", 0.6).simulate(progress=False)
@@ -76,7 +76,7 @@ def test_panda_on_its_table_no_longer_diverges_with_its_sensors() -> None:
     assert np.abs(log.extras["est_lam"][late] - log.lam[late]).max() < 0.06  # below the sensor's
 
 
-@pytest.mark.slow  # the estimator runs in Python only: about a second of the arm
+@pytest.mark.slow  # the step with an estimator runs in Python: about a second of the arm
 def test_iris_with_its_sensors_commands_no_more_than_the_ideal_run() -> None:
     ideal = build("iris-known", 1.0).simulate(progress=False)
     real = build("iris-known-sensors", 1.0).simulate(progress=False)
@@ -84,7 +84,7 @@ def test_iris_with_its_sensors_commands_no_more_than_the_ideal_run() -> None:
     assert np.abs(real.q - real.q_des).max() < 1e-3
 
 
-@pytest.mark.slow  # the estimator runs in Python only: about a second of the arm
+@pytest.mark.slow  # the step with an estimator runs in Python: about a second of the arm
 def test_the_filter_predicts_over_the_delay_with_the_torques_sent() -> None:
     # 4 ticks of delay: the filter's q_l' is nearer the truth now than the reading of 4 ticks ago
     sensors = iris_sensors().with_delay(4)
@@ -116,7 +116,7 @@ def test_the_controller_state_carries_the_estimator_state() -> None:
 
 def test_an_estimator_is_refused_by_the_native_step_with_the_reason() -> None:
     b = build("iris-known-sensors", 0.01, estimator="none")
-    with pytest.raises(NativeUnavailableError, match="estimator runs in Python only"):
+    with pytest.raises(NativeUnavailableError, match="estimator the step runs in Python"):
         fj.two_stage(
             b.controller.motion.system,
             b.controller.motion.reference,

@@ -27,9 +27,9 @@ def test_every_scenario_builds(backend: str) -> None:
     for name in SCENARIOS:
         options = {}
         if backend == "native" and SCENARIOS[name].estimator != "none":
-            # the estimation stage runs in Python only (docs/estimation.md): refused, said why
+            # the step with an estimator runs in Python (docs/estimation.md): refused, said why
             with pytest.raises(
-                fj.native.NativeUnavailableError, match="estimator runs in Python only"
+                fj.native.NativeUnavailableError, match="estimator the step runs in Python"
             ):
                 build(name, 0.01, backend=backend)
             options = {"estimator": "none"}

@@ -90,7 +90,8 @@ class ComposedController(Controller):
         estimator = getattr(self, "estimator", None)
         if estimator is not None:
             return (
-                f"the {estimator.name} estimator runs in Python only (no compiled estimation stage)"
+                f"with the {estimator.name} estimator the step runs in Python (the native loop "
+                "has no estimation stage yet)"
             )
         if self._native is None:
             return f"{type(self).__name__} does not run a compiled step"

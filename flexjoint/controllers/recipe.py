@@ -311,7 +311,8 @@ def two_stage(
         )
     if derivatives not in DERIVATIVES:
         raise ControllerError(f"unknown derivatives={derivatives!r}; use one of {DERIVATIVES}")
-    est = bind(estimator, mine, period)  # before the gain design: bad settings fail fast
+    # before the gain design: bad settings fail fast; backend="python" is Python throughout
+    est = bind(estimator, mine, period, backend="python" if backend == "python" else "auto")
     ref = _reference(reference, mine)
     g = _gains(_designed(gains, ref, period, derivatives), mine)
     motion: ConstrainedMotionStage

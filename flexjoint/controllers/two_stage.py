@@ -81,7 +81,8 @@ class TwoStageController(ComposedController):
         The estimation stage between the sensors and the stages
         (:class:`~flexjoint.estimation.base.Estimator`, bound to this controller's
         model; docs/estimation.md), or None: the stages read the sensors directly.
-        With one the step runs in Python.
+        With one the step runs in Python (the Kalman filter in it compiled where the
+        kernels are built: ``estimator.native``).
     """
 
     def __init__(
@@ -144,8 +145,9 @@ class TwoStageController(ComposedController):
         reason = native_reason(motion, torque, derivatives)
         if estimator is not None:
             reason = (
-                f"the {estimator.name} estimator runs in Python only (the compiled step and "
-                "the native loop have no estimation stage yet)"
+                f"with the {estimator.name} estimator the step runs in Python (the compiled "
+                "step and the native loop have no estimation stage yet; the Kalman filter "
+                "itself is compiled, estimator.native)"
             )
         use = native.resolve_backend(backend, reason, "TwoStageController")
         self._native = NativeStep(motion, torque, self.period) if use else None

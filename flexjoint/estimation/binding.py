@@ -14,12 +14,16 @@ if TYPE_CHECKING:
     from flexjoint.system.constrained_robot import ConstrainedRobot
 
 
-def bind(settings: Any, system: ConstrainedRobot, period: float) -> Estimator | None:
+def bind(
+    settings: Any, system: ConstrainedRobot, period: float, backend: str = "auto"
+) -> Estimator | None:
     """The estimator of ``settings`` on ``system`` (the controller's model) at ``period`` [s].
 
     ``settings`` is a :class:`~flexjoint.estimation.settings.KalmanFilter`, a
     :class:`~flexjoint.estimation.settings.SavitzkyGolay`, or ``"none"``/None (no
-    estimator: None).
+    estimator: None). ``backend`` is the Kalman filter's
+    (:class:`~flexjoint.estimation.kalman.KalmanEstimator`: ``"auto"``, ``"native"``
+    or ``"python"``); the Savitzky-Golay differentiator runs in Python.
 
     Raises
     ------
@@ -29,7 +33,7 @@ def bind(settings: Any, system: ConstrainedRobot, period: float) -> Estimator | 
     if settings is None or settings == "none":
         return None
     if isinstance(settings, KalmanFilter):
-        return KalmanEstimator(settings, system, period)
+        return KalmanEstimator(settings, system, period, backend=backend)
     if isinstance(settings, SavitzkyGolay):
         robot = system.robot
         return SavitzkyGolayEstimator(

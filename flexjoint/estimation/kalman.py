@@ -25,10 +25,11 @@ lagged estimate stays at tick 0 and is predicted ``k`` periods ahead.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from flexjoint import native
 from flexjoint.estimation.base import Estimator, EstimatorState
 from flexjoint.estimation.errors import EstimatorError
 from flexjoint.estimation.linear import force_blocks, joint_blocks
@@ -77,6 +78,12 @@ class KalmanEstimator(Estimator):
         The controller's model (never the plant's object).
     period
         Control period T [s].
+    backend
+        ``"auto"`` (the compiled filter of ``cpp/include/flexjoint/kalman.hpp`` where
+        the kernels cover the model, else this module's), ``"native"`` (or
+        :class:`~flexjoint.native.NativeUnavailableError`) or ``"python"``.
+        :attr:`native` says which runs; both give the same estimates to rounding
+        (tests/test_estimation_native.py).
 
     Raises
     ------
@@ -85,7 +92,13 @@ class KalmanEstimator(Estimator):
         measurement variance would be 0.
     """
 
-    def __init__(self, settings: KalmanFilter, system: ConstrainedRobot, period: float) -> None:
+    def __init__(
+        self,
+        settings: KalmanFilter,
+        system: ConstrainedRobot,
+        period: float,
+        backend: str = "auto",
+    ) -> None:
         robot = system.robot
         if robot.has_rigid:
             raise EstimatorError(
@@ -120,6 +133,38 @@ class KalmanEstimator(Estimator):
         self.force_gain = self.forces.steady_gain()[:, 0, 0]
         self._data = robot.model.createData()
         self._drive = (robot.stiffness, robot.rotor_inertia, robot.rotor_damping)
+        use = native.resolve_backend(backend, native.unsupported_reason(system), "KalmanFilter")
+        #: The compiled filter (``flexjoint._native_kernels.KalmanFilter``), or None.
+        self.kernel: Any = self._compiled() if use else None
+
+    @property
+    def native(self) -> bool:
+        """True when the compiled filter runs each tick."""
+        return self.kernel is not None
+
+    def _compiled(self) -> Any:
+        """The compiled filter on the same model, drives, gains and delay."""
+        module = native.loader.require_control_module()
+        robot = self.system.robot
+        K, Im, Bm = self._drive
+        arrays: dict[str, Any] = {
+            "K_s": K,
+            "I_m": Im,
+            "B_m": Bm,
+            "joint_gain": self.joint_gain.reshape(self.n * self.size, 2),
+            "force_gain": self.force_gain,
+            "size": self.size,
+            "delay": self.delay,
+            "period": self.period,
+        }
+        if robot.has_link_friction:
+            arrays.update(
+                link_damping=robot.link_damping,
+                link_coulomb=robot.link_coulomb,
+                link_width=float(robot.link_friction_width),
+            )
+        description = native.system_description(self.system).to_native(module)
+        return module.KalmanFilter(description, arrays)
 
     def initial(self) -> EstimatorState:  # noqa: D102
         x = np.zeros(self.size * self.n + self.kappa)
@@ -161,6 +206,22 @@ class KalmanEstimator(Estimator):
         return lam, (plus - minus) / (2.0 * h)
 
     def estimate(self, m: Measurement, state: EstimatorState) -> tuple[Measurement, EstimatorState]:  # noqa: D102
+        if self.kernel is not None:
+            out = self.kernel.estimate(
+                state.tick, m.q, m.dq, m.tau_s, m.dtau_s, m.lam, state.x, state.sent
+            )
+            if out is not None:  # None: dPsi/dq^2 singular, Python says so below
+                n, k = self.n, self.kappa
+                q, dq, tau_s, dtau_s = out[: 4 * n].reshape(4, n)
+                lam, dlam = out[4 * n : 4 * n + k], out[4 * n + k : 4 * n + 2 * k]
+                est = Measurement(m.t, q, dq, tau_s, dtau_s, lam, dlam)
+                return est, EstimatorState(state.tick + 1, out[4 * n + 2 * k :], state.sent)
+        return self._estimate_python(m, state)
+
+    def _estimate_python(
+        self, m: Measurement, state: EstimatorState
+    ) -> tuple[Measurement, EstimatorState]:
+        """:meth:`estimate` in Python (the reference of the compiled filter)."""
         k, D, n = state.tick, self.delay, self.n
         if k == 0:  # the first reading is the estimate of tick 0
             s = np.zeros((n, self.size))

@@ -92,6 +92,8 @@ class LinearBlocks:
         ``G_{k+1} = G_k + A_k W G_k A_k^T``, ``H_{k+1} = H_k + A_k^T H_k W A_k``;
         ``H_k`` converges quadratically to ``P^-``.
         """
+        if self.size == 0:  # no blocks (a constraint-free model has no force rows)
+            return self.Q.copy()
         C = self.C
         A = self.Phi.transpose(0, 2, 1).copy()
         G = C.T @ np.linalg.solve(self.R, np.broadcast_to(C, (self.size, *C.shape)))
