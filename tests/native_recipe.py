@@ -121,11 +121,13 @@ def build(
     spec: str,
     backend: str,
     reference: Callable[[fj.ConstrainedRobot], ConstrainedReference] | None = None,
+    derivatives: str = "difference",
 ) -> Controller:
     """The controller ``spec`` for case ``name``, by the recipe (flexjoint.controllers.recipe).
 
     Its model is the case's own fresh copy (wrong for the adaptive specs), its
-    reference the case's unless ``reference(system)`` is given.
+    reference the case's unless ``reference(system)`` is given; ``derivatives`` is the
+    two-stage controller's.
     """
     c = case(name)
     motion_kind, torque_kind = VARIANTS[spec]
@@ -145,6 +147,7 @@ def build(
         robust=None if torque_kind == "plain" else Robust(torque_kind),
         rigid_model=motion_kind == "rigid",
         backend=backend,
+        derivatives=derivatives,
     )
 
 

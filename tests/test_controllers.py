@@ -13,7 +13,6 @@ import pytest
 from conftest import SLOW_ON_PYTHON
 
 import flexjoint as fj
-from flexjoint import native
 from flexjoint.controllers.errors import GainError, TrajectoryError
 from flexjoint.controllers.gains import MotionGains, TorqueGains, check_gains
 from flexjoint.controllers.motion import ConstrainedMotionStage
@@ -140,12 +139,13 @@ def test_known_parameters_converge(backend: str, scenario_run) -> None:
 
 
 @pytest.mark.slow  # 1 s of the arm on the Python backend
-def test_model_derivatives_match_the_logged_torque_python_only(scenario_run) -> None:
-    # the kernel differences tau_sd; derivatives="model" is refused natively, not replaced
-    reason = "derivatives='model'" if native.available() else "cannot run natively"
-    with pytest.raises(fj.native.NativeUnavailableError, match=reason):
-        build("iris-known", 1.0, backend="native", derivatives="model")
-    b, log = scenario_run("iris-known", 1.0, "python", derivatives="model")
+def test_model_derivatives_match_the_logged_torque(backend: str, scenario_run) -> None:
+    # the compiled step has the model's derivatives; the native loop does not (yet)
+    b, log = scenario_run("iris-known", 1.0, backend, derivatives="model")
+    assert b.controller.native == (backend == "native")
+    if backend == "native":
+        assert log.metadata["loop"] == "python"
+        assert "derivatives='model' runs in the compiled step" in log.metadata["loop_reason"]
     assert log.status == "completed"
     d1 = log.extras["tau_sd_dot"]
     fd = np.gradient(log.tau_sd, log.t, axis=0)

@@ -6,12 +6,13 @@ import hashlib
 
 import numpy as np
 import pytest
+from conftest import require_native
 
 import flexjoint as fj
 from flexjoint.controllers.state import ControllerState
 from flexjoint.estimation import KalmanFilter, SavitzkyGolay, bind, settings_for
 from flexjoint.estimation.errors import EstimatorError
-from flexjoint.native.errors import NativeUnavailableError
+from flexjoint.plant.measurement import Measurement
 from flexjoint.scenarios import build
 from flexjoint.scenarios.sensing import iris_sensors
 from flexjoint.sensors import Channel, Sensors
@@ -114,16 +115,59 @@ def test_the_controller_state_carries_the_estimator_state() -> None:
     assert np.any(c.state.estimator.sent[-1] != 0)  # the torque of the last tick
 
 
-def test_an_estimator_is_refused_by_the_native_step_with_the_reason() -> None:
-    b = build("iris-known-sensors", 0.01, estimator="none")
-    with pytest.raises(NativeUnavailableError, match="estimator the step runs in Python"):
+@pytest.mark.parametrize("estimator", ["kalman", "savgol"])
+def test_the_compiled_step_runs_on_the_estimate(estimator: str) -> None:
+    """backend="native": the estimator first (compiled filter or Python savgol), then the kernel.
+
+    Replayed over the same readings, the native controller's estimates and derivatives
+    equal the Python controller's to rounding (1e-9 relative, with the jets' 1/h and 1/h^2
+    bounds), and its u is the Python torque stage's on them to 1e-12.
+    """
+    require_native()
+    b = build("iris-known-sensors", 0.1, estimator="none")
+    sensors = iris_sensors()
+    settings = KalmanFilter(sensors) if estimator == "kalman" else SavitzkyGolay(sensors)
+    pair = [
         fj.two_stage(
             b.controller.motion.system,
             b.controller.motion.reference,
             b.metadata["gains"],
-            backend="native",
-            estimator=SavitzkyGolay(iris_sensors()),
+            derivatives="model-backward",
+            backend=backend,
+            estimator=settings,
         )
+        for backend in ("native", "python")
+    ]
+    nat, py = pair
+    assert nat.native and not py.native
+    assert nat.estimator.native == (estimator == "kalman") and not py.estimator.native
+    log = b.simulate(progress=False)
+    s = log.signals
+    for k in range(len(log)):
+        m = Measurement(
+            float(s["t"][k]),
+            *(s[f"meas_{x}"][k] for x in ("q", "dq", "tau_s", "dtau_s", "lam", "dlam")),
+        )
+        a, p = nat.step(m), py.step(m)
+        assert list(a.extras) == list(p.extras)
+        # the jets' quotients amplify rounding by 1/h and 1/h^2 (test_native_model_derivatives)
+        h, tau_bar = py.jet_step, np.abs(p.tau_sd).max()
+        bound = {"tau_sd_dot": 4 * tau_bar / h, "tau_sd_ddot": 8 * tau_bar / h**2}
+        for key in ("est_q", "est_dq", "est_tau_s", "est_lam", "tau_sd_dot", "tau_sd_ddot"):
+            scale = np.abs(p.extras[key]).max() + bound.get(key, 1e-12)
+            assert np.abs(a.extras[key] - p.extras[key]).max() <= 1e-9 * scale, (k, key)
+        # u: the Python torque stage on the native estimate, tau_sd, tau_sd', tau_sd''
+        e = Measurement(
+            m.t,
+            *(a.extras[f"est_{x}"] for x in ("q", "dq", "tau_s", "dtau_s")),
+            a.extras["est_lam"],
+            a.extras["est_dlam"],
+        )
+        ddq = py.motion.link_acceleration(e.q, e.dq, e.tau_s)
+        d1, d2 = a.extras["tau_sd_dot"], a.extras["tau_sd_ddot"]
+        u, _ = py.torque.control(e, a.tau_sd, d1, d2, ddq)
+        assert np.abs(a.u - u).max() <= 1e-12 * np.abs(u).max(), k
+    assert nat.state.estimator.tick == py.state.estimator.tick == len(log)
 
 
 def test_bad_estimator_settings_name_the_setting() -> None:

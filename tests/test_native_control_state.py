@@ -108,13 +108,16 @@ def test_unknown_backend_names_the_choices() -> None:
         RigidBaselineController(rigid.motion, backend="C")  # type: ignore[attr-defined]
 
 
-def test_model_derivatives_and_subclasses_stay_python() -> None:
+def test_model_derivatives_run_compiled_but_not_in_the_native_loop_and_subclasses_stay_python() -> (
+    None
+):
     py = build("iris", "known", "python")
     assert isinstance(py, TwoStageController)
-    model = TwoStageController(py.motion, py.torque, derivatives="model")
-    assert not model.native
-    with pytest.raises(native.NativeUnavailableError, match="derivatives='model'"):
-        TwoStageController(py.motion, py.torque, derivatives="model", backend="native")
+    require_native()
+    model = TwoStageController(py.motion, py.torque, derivatives="model", backend="native")
+    assert model.native  # tests/test_native_model_derivatives.py pins it to Python
+    reason = model.native_loop_reason(2, 1)
+    assert reason is not None and "derivatives='model' runs in the compiled step" in reason
 
     class Mine(JointTorqueStage):
         pass

@@ -25,14 +25,7 @@ def _build(name: str, duration: float, backend: str, **options: object):
 @pytest.mark.slow  # every scenario designed and built (about 30 designs), each backend
 def test_every_scenario_builds(backend: str) -> None:
     for name in SCENARIOS:
-        options = {}
-        if backend == "native" and SCENARIOS[name].estimator != "none":
-            # the step with an estimator runs in Python (docs/estimation.md): refused, said why
-            with pytest.raises(
-                fj.native.NativeUnavailableError, match="estimator the step runs in Python"
-            ):
-                build(name, 0.01, backend=backend)
-            options = {"estimator": "none"}
+        options: dict[str, str] = {}
         b = _build(name, 0.01, backend, **options)
         assert b.metadata["scenario"] == name
         n, nf = b.plant.n, b.plant.robot.n_flexible  # rigid joints have no rotor state

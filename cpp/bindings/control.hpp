@@ -43,6 +43,7 @@ struct TickInput {
   const Vec* tau_s = nullptr;
   const Vec* dtau_s = nullptr;
   bool reference_given = false;
+  const Vec* dlam = nullptr;  // lambda' (kappa,): with model derivatives only
 };
 
 // Where one tick writes (flexjoint.native.schema): its OUTPUT (u, tau_sd), its EXTRAS and
@@ -97,7 +98,36 @@ class NativeController {
     // rigid joints (docs/rigid_joints.md): their rotor inertia is the model's armature
     mixed_ = (sys_.model().armature.array() != 0.0).any();
     q_names_ = {py::str(rotor_ ? "qm" : "q"), py::str(rotor_ ? "dqm" : "dq"), py::str("tau_s"),
-                py::str("dtau_s"), py::str("lam"), py::str("t")};
+                py::str("dtau_s"), py::str("lam"), py::str("t"), py::str("dlam")};
+  }
+
+  // tau_sd' and tau_sd'' by the chain rule through the model (MODEL, MODEL_BACKWARD), with
+  // jet step h [s], or by differences (DIFFERENCE); a two-stage controller on flexible
+  // joints only (TwoStageController refuses the model's derivatives with rigid joints).
+  void set_derivatives(Derivatives mode, double h) {
+    if (mode < DIFFERENCE || mode > MODEL_BACKWARD)
+      throw std::invalid_argument("unknown derivatives");
+    if (mode != DIFFERENCE && !(h > 0)) throw std::invalid_argument("jet step must be > 0");
+    if (mode != DIFFERENCE && (!two_stage() || nf_ != n_))
+      throw std::invalid_argument("model derivatives need a torque stage on every joint");
+    deriv_ = mode;
+    h_ = h;
+    for (Vec* v : {&jq_, &jv_, &jt_, &ap_, &am_, &dddq_, &sv_q_, &sv_dq_, &sv_tsd_, &sv_ddq_,
+                   &rhs_, &f1_, &f2_})
+      v->resize(n_);
+    for (Vec* v : {&dz_, &sv_z_, &sv_lamd_, &in_dlam_}) v->resize(k_);
+    dq1j_.resize(n1_);
+    for (int j = 0; j < 2; ++j) {
+      jet_lamd_[j].resize(k_);
+      for (int r = 0; r < 3; ++r) jet_ref_[j][r].resize(n1_);
+    }
+    for (int r = 0; r < 3; ++r) sv_ref_[r].resize(n1_);
+  }
+  Derivatives derivatives() const { return deriv_; }
+  // The time offset s_j [s] of jet j (MODEL: h, -h; MODEL_BACKWARD: -h, -2h).
+  double jet_offset(int j) const {
+    if (deriv_ == MODEL) return j == 0 ? h_ : -h_;
+    return j == 0 ? -h_ : -2.0 * h_;
   }
 
   // The torque stage (20), or (28) with (40) / (30): law and its NativeSpec arrays P_t
@@ -202,7 +232,12 @@ class NativeController {
         prev_d1_ = Eigen::Map<const Vec>(memory + f.mprev_d1.start, n_);
       }
     }
-    const Vec* u = compute(prev);
+    if (deriv_ != DIFFERENCE) {
+      if (in.dlam == nullptr) throw std::invalid_argument("model derivatives need lambda'");
+      dlam_ = in.dlam;
+      ref_given_ = in.reference_given;
+    }
+    const Vec* u = compute(prev, in.t);
     if (u == nullptr) return SINGULAR;
     const auto put = [](double* base, const Slice& at, const Vec& v) {
       if (at.size) Eigen::Map<Vec>(base + at.start, at.size) = v;
@@ -236,9 +271,12 @@ class NativeController {
   // if not adaptive), tau_sd_prev, tau_sd_dot_prev (None before the first difference).
   // Returns the OUTPUT, EXTRAS and next MEMORY blocks one after the other (one array), or
   // None if dPsi/dq^2 is singular.
+  // With model derivatives, `jets` holds lambda_d at t + s_1 and t + s_2 (jet_offset) and,
+  // where the reference is evaluated in Python, reference.motion(t + s_j) too:
+  // (lam_d_1, lam_d_2, ref_1 or None, ref_2 or None); else None.
   py::object step(const py::handle& m, const py::handle& ref, const py::handle& lam_d,
                   const py::handle& z, const py::handle& P, const py::handle& tau_sd_prev,
-                  const py::handle& tau_sd_dot_prev) {
+                  const py::handle& tau_sd_dot_prev, const py::handle& jets) {
     if (!has_layouts_) throw std::invalid_argument("step needs set_layouts(...) first");
     const StepFields& f = sf_;
     read_vec(m.attr(q_names_[0]), in_q_, "q");
@@ -255,6 +293,21 @@ class NativeController {
     TickInput in{m.attr(q_names_[5]).cast<double>(), &in_q_, &in_dq_, &in_lam_, &in_lamd_,
                  &in_ts_, &in_dts_, !ref.is_none()};
     if (in.reference_given) read_reference(ref, n1_, ref0_, ref1_, ref2_);
+    if (deriv_ != DIFFERENCE) {
+      if (jets.is_none()) throw std::invalid_argument("model derivatives need the jets' inputs");
+      const py::tuple j = jets.cast<py::tuple>();
+      if (j.size() != 4)
+        throw std::invalid_argument("jets must be (lam_d_1, lam_d_2, ref_1, ref_2)");
+      for (int i = 0; i < 2; ++i) {
+        read_vec(j[i], jet_lamd_[i], "jet lam_d");
+        if (in.reference_given) {
+          if (j[2 + i].is_none()) throw std::invalid_argument("the jets need the reference rows");
+          read_reference(j[2 + i], n1_, jet_ref_[i][0], jet_ref_[i][1], jet_ref_[i][2]);
+        }
+      }
+      read_vec(m.attr(q_names_[6]), in_dlam_, "dlam");
+      in.dlam = &in_dlam_;
+    }
     const bool two = two_stage();
     const bool has_prev = two && !tau_sd_prev.is_none();
     if (two) {
@@ -281,14 +334,118 @@ class NativeController {
   // of (17)/(25), the parameter rate of (31) and, with a torque stage, q''_hat of (15), the
   // differences d1_, d2_ of tau_sd and u of (20)/(28). Returns u (tau_sd_ without a torque
   // stage), or nullptr where dPsi/dq^2 is singular (tick() runs it, then advance()).
-  const Vec* compute(bool has_prev) {
+  const Vec* compute(bool has_prev, double t) {
     if (desired_torque() != OK) return nullptr;
     if (kind_ == ADAPTIVE) parameter_rate();
     if (ts_.law == NO_TORQUE) return &tau_sd_;
     link_acceleration();
-    backward_differences(tau_sd_, has_prev ? &prev_tau_ : nullptr, has_prev ? &prev_d1_ : nullptr,
-                         T_, d1_, d2_);
+    if (deriv_ == DIFFERENCE)
+      backward_differences(tau_sd_, has_prev ? &prev_tau_ : nullptr,
+                           has_prev ? &prev_d1_ : nullptr, T_, d1_, d2_);
+    else if (model_derivatives(t) != OK)
+      return nullptr;
     return &torque_stage_input();
+  }
+
+  // tau_sd' and tau_sd'' into d1_, d2_ by the chain rule through the model
+  // (TwoStageController._model_derivatives): the third derivative j of q from the model's
+  // link accelerations at the jets (q +- h q' + h^2/2 q'', q' +- h q'', tau_s +- h tau_s'),
+  // then tau_sd of (17)/(25) at the states s_1, s_2 along the cubic (q, q', q'', j), z
+  // along lambda - lambda_d and lambda', P_hat along its rate; central or one-sided
+  // quotients. Every member the rest of the tick reads is restored. Returns OK or SINGULAR.
+  int model_derivatives(double t) {
+    const double h = h_;
+    sv_q_ = q_;
+    sv_dq_ = dq_;
+    sv_z_ = z_;
+    sv_tsd_ = tau_sd_;
+    sv_ddq_ = ddq_;
+    sv_lamd_ = lamd_;
+    sv_ref_[0] = ref0_;
+    sv_ref_[1] = ref1_;
+    sv_ref_[2] = ref2_;
+    if (kind_ == ADAPTIVE) sv_P_ = P_;
+    jq_ = sv_q_ + h * sv_dq_ + (0.5 * h * h) * sv_ddq_;
+    jv_ = sv_dq_ + h * sv_ddq_;
+    jt_ = tau_s_ + h * dtau_s_;
+    if (reduced_acceleration(jq_, jv_, jt_, ap_) != OK) return SINGULAR;
+    jq_ = sv_q_ - h * sv_dq_ + (0.5 * h * h) * sv_ddq_;
+    jv_ = sv_dq_ - h * sv_ddq_;
+    jt_ = tau_s_ - h * dtau_s_;
+    if (reduced_acceleration(jq_, jv_, jt_, am_) != OK) return SINGULAR;
+    dddq_ = (ap_ - am_) / (2.0 * h);
+    dz_ = lam_ - sv_lamd_;
+    int status = OK;
+    for (int j = 0; j < 2 && status == OK; ++j) {
+      const double s = jet_offset(j);
+      q_ = sv_q_ + s * sv_dq_ + (s * s / 2) * sv_ddq_ + (s * s * s / 6) * dddq_;
+      dq_ = sv_dq_ + s * sv_ddq_ + (s * s / 2) * dddq_;
+      z_ = sv_z_ + s * dz_ + (s * s / 2) * (*dlam_);
+      if (kind_ == ADAPTIVE) P_ = sv_P_ + s * rate_;
+      if (!ref_given_ && poly_.active) {
+        poly_.evaluate(t + s, ref0_, ref1_, ref2_);
+      } else if (!ref_given_ && spline_.active) {
+        spline_.evaluate(t + s, ref0_, ref1_, ref2_);
+      } else {
+        ref0_ = jet_ref_[j][0];
+        ref1_ = jet_ref_[j][1];
+        ref2_ = jet_ref_[j][2];
+      }
+      lamd_ = jet_lamd_[j];
+      status = desired_torque();
+      (j == 0 ? f1_ : f2_) = tau_sd_;
+    }
+    q_ = sv_q_;
+    dq_ = sv_dq_;
+    z_ = sv_z_;
+    tau_sd_ = sv_tsd_;
+    ddq_ = sv_ddq_;
+    lamd_ = sv_lamd_;
+    ref0_ = sv_ref_[0];
+    ref1_ = sv_ref_[1];
+    ref2_ = sv_ref_[2];
+    if (kind_ == ADAPTIVE) P_ = sv_P_;
+    if (status != OK) return status;
+    if (deriv_ == MODEL_BACKWARD) {  // s = 0, -h, -2h: never past the tick
+      d1_ = (3.0 * tau_sd_ - 4.0 * f1_ + f2_) / (2.0 * h);
+      d2_ = (tau_sd_ - 2.0 * f1_ + f2_) / (h * h);
+    } else {
+      d1_ = (f1_ - f2_) / (2.0 * h);
+      d2_ = (f1_ - 2.0 * tau_sd_ + f2_) / (h * h);
+    }
+    return OK;
+  }
+
+  // The model's q_l'' (n,) at (q, q', tau_s) from scratch, by (15)'s reduced form:
+  // q^1'' = (L^T D L)^-1 L^T (tau_s - tau_fl - D L' q^1' - C q' - G), q'' = L q^1'' + L' q^1'
+  // (ConstrainedMotionStage.link_acceleration without terms); ABA when kappa = 0.
+  int reduced_acceleration(const Vec& q, const Vec& dq, const Vec& tau, Vec& out) {
+    auto& model = sys_.model();
+    auto& data = sys_.data();
+    if (kind_ == ADAPTIVE) sync_model(P_);  // the inertias of this tick's estimate
+    const Vec* t = &tau;
+    if (lf_.active) {
+      lf_.subtract_from(dq, tau, tau_net_);
+      t = &tau_net_;
+    }
+    if (k_ == 0) {
+      out = pin::aba(model, data, q, dq, *t);
+      return OK;
+    }
+    if (sys_.reduced_kinematics(q, dq) != OK) return SINGULAR;
+    const auto& ind = sys_.independent();
+    for (int i = 0; i < n1_; ++i) dq1j_[i] = dq[ind[i]];
+    pin::crba(model, data, q);
+    data.M.triangularView<Eigen::StrictlyLower>() =
+        data.M.transpose().triangularView<Eigen::StrictlyLower>();
+    pin::nonLinearEffects(model, data, q, dq);
+    const Mat& L = sys_.L;
+    const Vec Lddq = sys_.Ld * dq1j_;
+    rhs_ = *t - data.M * Lddq - data.nle;
+    const Mat LtDL = L.transpose() * data.M * L;
+    const Vec ddq1 = LtDL.partialPivLu().solve(L.transpose() * rhs_);
+    out = L * ddq1 + Lddq;
+    return OK;
   }
 
   // The input u (n,) of the torque stage (20) / (28), after link_acceleration and the
@@ -493,6 +650,14 @@ class NativeController {
   Vec G_;
   LinkFriction lf_;  // the model's link friction (inactive without one)
   Vec tau_net_;
+  // model derivatives (set_derivatives): the jets' inputs and work, the tick's values saved
+  Derivatives deriv_ = DIFFERENCE;
+  double h_ = 0.0;
+  const Vec* dlam_ = nullptr;
+  bool ref_given_ = false;
+  Vec jet_lamd_[2], jet_ref_[2][3], sv_ref_[3];
+  Vec jq_, jv_, jt_, ap_, am_, dddq_, dz_, sv_q_, sv_dq_, sv_z_, sv_tsd_, sv_ddq_, sv_lamd_,
+      sv_P_, dq1j_, rhs_, f1_, f2_, in_dlam_;
   StepFields sf_;  // set_layouts
   bool has_layouts_ = false;
   Vec in_q_, in_dq_, in_lam_, in_lamd_, in_ts_, in_dts_, memory_;  // step's inputs
@@ -509,6 +674,10 @@ inline void bind_native_controller(py::module_& m) {
       .value("PLAIN", PLAIN)
       .value("PER_PARAMETER", PER_PARAMETER)
       .value("SINGLE", SINGLE);
+  py::enum_<Derivatives>(m, "Derivatives", "Sources of tau_sd', tau_sd'' (derivatives=)")
+      .value("DIFFERENCE", DIFFERENCE)
+      .value("MODEL", MODEL)
+      .value("MODEL_BACKWARD", MODEL_BACKWARD);
   // SystemDescription: bound once, by bind_plant
   py::class_<NativeController>(m, "Controller", "One control tick of a composed controller")
       .def(py::init<const SystemDescription&, MotionKind, bool, double, const py::dict&>(),
@@ -533,9 +702,14 @@ inline void bind_native_controller(py::module_& m) {
       .def_property_readonly("kappa", &NativeController::kappa, "Constraint rows kappa.")
       .def_property_readonly("parameters", &NativeController::parameters,
                              "Size r of the parameter estimate (0 if not adaptive).")
+      .def("set_derivatives", &NativeController::set_derivatives, py::arg("mode"),
+           py::arg("jet_step"),
+           "tau_sd', tau_sd'' by differences or through the model (with jet step h [s]).")
+      .def("jet_offset", &NativeController::jet_offset, py::arg("j"),
+           "The time offset s_j [s] of jet j (0 or 1) of the model derivatives.")
       .def("step", &NativeController::step, py::arg("measurement"), py::arg("reference"),
            py::arg("lam_d"), py::arg("z"), py::arg("P_hat"), py::arg("tau_sd_prev"),
-           py::arg("tau_sd_dot_prev"),
+           py::arg("tau_sd_dot_prev"), py::arg("jets") = py::none(),
            "One tick from the given state: its OUTPUT, EXTRAS and next MEMORY blocks in one "
            "array, or None if dPsi/dq^2 is singular.");
 }

@@ -68,12 +68,19 @@ class ComposedController(Controller):
         Leaves :attr:`state` alone (:meth:`step` is ``tick`` on :attr:`state`).
         """
         if self._native is not None:
-            res = self._native.step(measurement, state)
+            res = self._compiled_tick(measurement, state)
             if res is not None:
                 return res
             # dPsi/dq^2 singular: the Python step raises its SingularConstraintError
             # or, at the edge of the test, computes what Python computes
         return self._step_python(measurement, state)
+
+    def _compiled_tick(
+        self, measurement: Measurement, state: ControllerState
+    ) -> tuple[ControlOutput, ControllerState] | None:
+        """The compiled step of one tick, or None where the kernel finds ``dPsi/dq^2`` singular."""
+        assert self._native is not None
+        return self._native.step(measurement, state)
 
     @abstractmethod
     def _step_python(
@@ -90,8 +97,8 @@ class ComposedController(Controller):
         estimator = getattr(self, "estimator", None)
         if estimator is not None:
             return (
-                f"with the {estimator.name} estimator the step runs in Python (the native loop "
-                "has no estimation stage yet)"
+                f"the {estimator.name} estimator is not in the native loop yet (the Python loop "
+                "calls the step and the estimator each tick, compiled where they can be)"
             )
         if self._native is None:
             return f"{type(self).__name__} does not run a compiled step"

@@ -5,7 +5,10 @@ arrays of its :meth:`~flexjoint.controllers.stages.MotionStage.native_spec`) and
 of the torque stage in ``flexjoint._native_kernels`` and runs one tick of
 :class:`~flexjoint.controllers.two_stage.TwoStageController` (``"difference"``
 derivatives) or :class:`~flexjoint.controllers.rigid.RigidBaselineController`
-per call. Like the Python step it is a function of the controller state:
+per call, with ``"difference"`` derivatives or, for the two-stage controller, the
+model's (``"model"``, ``"model-backward"``: the chain rule through the model at two
+jets, ``TwoStageController._model_derivatives``). Like the Python step it is a
+function of the controller state:
 ``(measurement, state) -> (output, next state)``; the kernel keeps no run state
 (the adaptive stage's inertias there are a cache of the ``P_hat`` it is given).
 The Python step stays the reference; the tests pin the two together.
@@ -34,6 +37,13 @@ from flexjoint.native.codes import member
 from flexjoint.native.schema import EXTRAS, MEMORY, OUTPUT, Dims
 from flexjoint.plant.measurement import Measurement, RotorMeasurement
 
+#: The kernels' ``Derivatives`` member of each ``derivatives=`` (control_laws.hpp).
+DERIVATIVE_CODES: dict[str, str] = {
+    "difference": "DIFFERENCE",
+    "model": "MODEL",
+    "model-backward": "MODEL_BACKWARD",
+}
+
 
 def native_reason(
     motion: MotionStage,
@@ -43,12 +53,14 @@ def native_reason(
     """Why the kernel cannot reproduce this controller's step (None when it can).
 
     A stage runs natively when its ``native_spec()`` names a kernel (the built-in
-    stages do, for their exact classes: a subclass may change any method), with
-    ``"difference"`` derivatives, on a constrained robot that
-    :func:`flexjoint.native.unsupported_reason` accepts.
+    stages do, for their exact classes: a subclass may change any method), on a
+    constrained robot that :func:`flexjoint.native.unsupported_reason` accepts;
+    ``"model"`` and ``"model-backward"`` derivatives need a torque stage.
     """
-    if derivatives != "difference":
-        return f"derivatives={derivatives!r} runs in Python only (the kernel has 'difference')"
+    if derivatives not in DERIVATIVE_CODES:
+        return f"derivatives={derivatives!r} has no kernel (it has {list(DERIVATIVE_CODES)})"
+    if derivatives != "difference" and torque is None:
+        return f"derivatives={derivatives!r} needs a torque stage"
     for stage in (motion, torque):
         if stage is not None and stage.native_spec() is None:
             return (
@@ -71,6 +83,9 @@ class NativeStep:
         Control period T [s].
     rotor_feedback
         Rigid baseline only: feed ``q_m, q_m'`` as "q" (else ``q_l, q_l'``).
+    derivatives, jet_step
+        The two-stage controller's source of ``tau_sd'``, ``tau_sd''`` and its jet step
+        h [s] (:class:`~flexjoint.controllers.two_stage.TwoStageController`).
     """
 
     def __init__(
@@ -79,11 +94,15 @@ class NativeStep:
         torque: TorqueStage | None,
         period: float,
         rotor_feedback: bool = False,
+        derivatives: str = "difference",
+        jet_step: float = 2e-4,
     ) -> None:
         self.motion = motion
         self.torque = torque
         self.period = float(period)
         self.rotor_feedback = bool(rotor_feedback)
+        self.derivatives = derivatives
+        self.jet_step = float(jet_step)
         self._kernel: Any = None
 
     def build(self) -> None:
@@ -108,6 +127,9 @@ class NativeStep:
             arrays.setdefault("flexible", [int(i) for i in torque.robot.flexible_index])
             arrays.setdefault("B_m_rigid", motion.robot.rotor_damping)
             kernel.set_torque(member("TorqueLaw", tspec.kind), arrays)
+            if self.derivatives != "difference":
+                code = member("Derivatives", DERIVATIVE_CODES[self.derivatives])
+                kernel.set_derivatives(code, self.jet_step)
         self._kernel = kernel
         self._r, self._ndu = int(kernel.parameters), int(kernel.robust_terms)
         self.robust, self.adaptive = self._ndu > 0, self._r > 0
@@ -180,6 +202,16 @@ class NativeStep:
         kernel, ref = self.kernel, self.motion.reference
         t = m.t
         lam_d = ref.force(t)
+        jets = None
+        if self.derivatives != "difference":  # lambda_d (and q_d^1 if Python's) at the jets
+            s = (kernel.jet_offset(0), kernel.jet_offset(1))
+            python_ref = self.reference_kind is None
+            jets = (
+                ref.force(t + s[0]),
+                ref.force(t + s[1]),
+                ref.motion(t + s[0]) if python_ref else None,
+                ref.motion(t + s[1]) if python_ref else None,
+            )
         try:
             out = kernel.step(
                 m,
@@ -189,6 +221,7 @@ class NativeStep:
                 state.P_hat,
                 state.tau_sd_prev,
                 state.tau_sd_dot_prev,
+                jets,
             )
         except (ValueError, TypeError) as exc:  # the kernel's shape checks
             system = self.motion.system

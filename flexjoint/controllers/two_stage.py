@@ -43,7 +43,7 @@ from flexjoint.controllers.native_step import NativeStep, native_reason
 from flexjoint.controllers.stages import MotionStage, TorqueStage
 from flexjoint.controllers.state import ControllerState
 from flexjoint.controllers.tuning.sampled import reference_configurations
-from flexjoint.estimation.base import Estimator
+from flexjoint.estimation.base import Estimator, EstimatorState
 from flexjoint.estimation.errors import EstimatorError
 from flexjoint.exceptions import ControllerError
 from flexjoint.plant.measurement import Measurement
@@ -81,8 +81,8 @@ class TwoStageController(ComposedController):
         The estimation stage between the sensors and the stages
         (:class:`~flexjoint.estimation.base.Estimator`, bound to this controller's
         model; docs/estimation.md), or None: the stages read the sensors directly.
-        With one the step runs in Python (the Kalman filter in it compiled where the
-        kernels are built: ``estimator.native``).
+        The estimator runs before the stages on either backend (the Kalman filter
+        compiled where the kernels are built: ``estimator.native``).
     """
 
     def __init__(
@@ -143,14 +143,12 @@ class TwoStageController(ComposedController):
         self.backend = backend
         self.estimator = estimator
         reason = native_reason(motion, torque, derivatives)
-        if estimator is not None:
-            reason = (
-                f"with the {estimator.name} estimator the step runs in Python (the compiled "
-                "step and the native loop have no estimation stage yet; the Kalman filter "
-                "itself is compiled, estimator.native)"
-            )
         use = native.resolve_backend(backend, reason, "TwoStageController")
-        self._native = NativeStep(motion, torque, self.period) if use else None
+        self._native = (
+            NativeStep(motion, torque, self.period, derivatives=derivatives, jet_step=jet_step)
+            if use
+            else None
+        )
         self.reset()
 
     def reset(self) -> None:  # noqa: D102
@@ -158,6 +156,19 @@ class TwoStageController(ComposedController):
         self._restart()
         if self.estimator is not None:
             self._state = self._state.replace(estimator=self.estimator.initial())
+
+    def native_loop_reason(self, n: int, kappa: int, sensors: bool = False) -> str | None:
+        """As :meth:`ComposedController.native_loop_reason`, and "difference" derivatives.
+
+        The compiled step has the model's derivatives; the whole-run loop does not yet.
+        """
+        reason = super().native_loop_reason(n, kappa, sensors)
+        if reason is None and self.derivatives != "difference":
+            return (
+                f"derivatives={self.derivatives!r} runs in the compiled step, not in the "
+                "native loop"
+            )
+        return reason
 
     def check_sensors(self, sensors: Any) -> dict[str, Any] | None:
         """The estimator's settings for the run log, after checking it was built for ``sensors``.
@@ -218,6 +229,41 @@ class TwoStageController(ComposedController):
         d2 = (d1 - state.tau_sd_dot_prev) / T
         return d1, d2
 
+    def _estimated(
+        self, measurement: Measurement, state: ControllerState
+    ) -> tuple[Measurement, EstimatorState | None]:
+        """The measurement the stages read: the estimator's estimate, or the readings."""
+        est = self.estimator
+        if est is None:
+            return measurement, None
+        if state.estimator is None:
+            raise ControllerError(
+                "this controller has an estimator but the state has no estimator state; "
+                "start from controller.state after reset()"
+            )
+        return est.estimate(measurement, state.estimator)
+
+    def _with_estimates(
+        self, out: ControlOutput, new: ControllerState, m: Measurement, est_state: EstimatorState
+    ) -> tuple[ControlOutput, ControllerState]:
+        """``out`` with the estimates logged (``est_<name>``) and ``new`` with the torque sent."""
+        assert self.estimator is not None
+        extras = {**out.extras, **{f"est_{name}": getattr(m, name).copy() for name in ESTIMATED}}
+        output = ControlOutput(out.u, out.tau_sd, out.q_des, out.lam_des, extras)
+        return output, new.replace(estimator=self.estimator.sent(est_state, out.u))
+
+    def _compiled_tick(
+        self, measurement: Measurement, state: ControllerState
+    ) -> tuple[ControlOutput, ControllerState] | None:
+        """The compiled step on the estimator's estimate (which runs first, on its backend)."""
+        assert self._native is not None
+        if self.estimator is None:
+            return self._native.step(measurement, state)
+        m, est_state = self._estimated(measurement, state)
+        assert est_state is not None
+        res = self._native.step(m, state)
+        return None if res is None else self._with_estimates(*res, m, est_state)
+
     def _step_python(
         self, measurement: Measurement, state: ControllerState
     ) -> tuple[ControlOutput, ControllerState]:
@@ -225,15 +271,7 @@ class TwoStageController(ComposedController):
 
         With an estimator, the stages read its estimates instead of the readings.
         """
-        m = measurement
-        est = self.estimator
-        if est is not None:
-            if state.estimator is None:
-                raise ControllerError(
-                    "this controller has an estimator but the state has no estimator state; "
-                    "start from controller.state after reset()"
-                )
-            m, est_state = est.estimate(measurement, state.estimator)
+        m, est_state = self._estimated(measurement, state)
         motion = self.motion
         P = state.P_hat
         terms = motion.desired_torque(m.t, m.q, m.dq, state.z, P)
@@ -263,10 +301,8 @@ class TwoStageController(ComposedController):
             extras["P_hat"] = P.copy()
         new = motion.advance(state, self.period, m.lam, terms, P_rate)
         new = new.replace(tau_sd_prev=terms.tau_sd, tau_sd_dot_prev=d1)
-        if est is not None:
-            extras.update({f"est_{name}": getattr(m, name).copy() for name in ESTIMATED})
-            new = new.replace(estimator=est.sent(est_state, u))
-        return ControlOutput(u, terms.tau_sd, None, terms.lam_d, extras), new
+        out = ControlOutput(u, terms.tau_sd, None, terms.lam_d, extras)
+        return (out, new) if est_state is None else self._with_estimates(out, new, m, est_state)
 
 
 def _check_estimator(estimator: Estimator | None, motion: MotionStage) -> None:

@@ -84,6 +84,11 @@ class Estimator(ABC):
         self.delay = settings.delay
 
     @property
+    def native(self) -> bool:
+        """True when a compiled estimator runs each tick (this base: False, Python)."""
+        return False
+
+    @property
     def name(self) -> str:
         """``"kalman"`` or ``"savgol"``."""
         return self.settings.kind

@@ -1,7 +1,8 @@
 """The codes of the compiled kernels, read by name from the modules (defined once, in C++).
 
 ``system.hpp`` defines ``JointKind`` and ``Status``, ``control_laws.hpp`` defines
-``MotionKind`` and ``TorqueLaw`` (all bound in ``flexjoint._native_kernels``). Python holds
+``MotionKind``, ``TorqueLaw`` and ``Derivatives`` (all bound in
+``flexjoint._native_kernels``). Python holds
 only their *names*: the map from Pinocchio's joint shortnames to ``JointKind`` names, and
 the names that stages put in :class:`~flexjoint.controllers.stages.NativeSpec`. Without the
 kernels nothing here is looked up.
@@ -36,6 +37,7 @@ ENUMS: dict[str, str] = {
     "Status": "plant",
     "MotionKind": "control",
     "TorqueLaw": "control",
+    "Derivatives": "control",
 }
 
 

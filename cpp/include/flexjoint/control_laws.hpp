@@ -19,6 +19,10 @@ namespace fj {
 enum MotionKind { KNOWN = 0, RIGID = 1, ADAPTIVE = 2 };
 // The torque laws (flexjoint/controllers/torque.py); NO_TORQUE: the rigid baseline u = tau_sd.
 enum TorqueLaw { NO_TORQUE = -1, PLAIN = 0, PER_PARAMETER = 1, SINGLE = 2 };
+// Where tau_sd' and tau_sd'' come from (TwoStageController's `derivatives`): backward
+// differences of tau_sd over the ticks, or the chain rule through the model, central
+// (MODEL: jets at +h, -h) or one-sided (MODEL_BACKWARD: jets at -h, -2h).
+enum Derivatives { DIFFERENCE = 0, MODEL = 1, MODEL_BACKWARD = 2 };
 
 // The reference q_d^1(t) of (17) (C^4 by A2) of a flexjoint.controllers.trajectories.Polynomial
 // (Polynomial.evaluate):
