@@ -5,12 +5,12 @@
 Records the readings of a short run of the scenario (its sensors, no estimator),
 then replays them through the controller's step (``controller.tick`` from its
 state, so every call does the same work as in a run): the two-stage step in
-Python and compiled, and the Python step with each estimator (``kalman`` with the
-scenario's options, its filter compiled and in Python; ``savgol``). Prints the
-median time per tick [us] of each and the estimator's share (step with it minus
-step without, over the compiled step and over the Python step), then the filter
-alone (``estimate`` and ``sent`` a tick, compiled and Python). Medians of
-repeats; the machine is shared.
+Python and compiled, with differences and with ``model-backward`` derivatives, and
+with each estimator (``kalman`` with the scenario's options, compiled and in Python;
+``savgol`` before the compiled step). Prints the median time per tick [us] of each
+and the estimator's share (the step with it less the same step without it, over
+the compiled step with differences), then the filter alone (``estimate`` and
+``sent`` a tick, compiled and Python). Medians of repeats; the machine is shared.
 """
 
 from __future__ import annotations
@@ -88,38 +88,38 @@ def main(argv: list[str] | None = None) -> int:
     d = "model-backward"
     cases = {
         "two-stage, compiled (difference)": {"estimator": "none", "backend": "auto"},
+        "two-stage, compiled (model-backward)": {
+            "estimator": "none",
+            "backend": "auto",
+            "derivatives": d,
+        },
         "two-stage, Python (difference)": {"estimator": "none", "backend": "python"},
         "two-stage, Python (model-backward)": {
             "estimator": "none",
             "backend": "python",
             "derivatives": d,
         },
-        "kalman + model-backward, Python": {"estimator": "kalman"},
-        "kalman (Python filter) + model-backward, Python": {
-            "estimator": "kalman",
-            "backend": "python",
-        },
-        "savgol + model-backward, Python": {"estimator": "savgol"},
+        "kalman + model-backward, compiled": {"estimator": "kalman"},
+        "kalman + model-backward, Python": {"estimator": "kalman", "backend": "python"},
+        "savgol + model-backward, compiled step": {"estimator": "savgol"},
     }
     us = {k: 1e6 * per_tick(name, ms, args.repeats, **o) for k, o in cases.items()}
     print(f"{name}, {len(ms)} ticks, medians of {args.repeats}:")
     for k, v in us.items():
         print(f"  {k}: {v:.1f} us/tick")
-    base = us["two-stage, Python (model-backward)"]
-    for k in (
-        "kalman + model-backward, Python",
-        "kalman (Python filter) + model-backward, Python",
-        "savgol + model-backward, Python",
+    step = us["two-stage, compiled (difference)"]
+    for k, base in (
+        ("kalman + model-backward, compiled", "two-stage, compiled (model-backward)"),
+        ("kalman + model-backward, Python", "two-stage, Python (model-backward)"),
+        ("savgol + model-backward, compiled step", "two-stage, compiled (model-backward)"),
     ):
-        extra = us[k] - base
+        extra = us[k] - us[base]
         print(
-            f"  {k.split(' + ')[0]}: {extra:.1f} us/tick = "
-            f"{extra / us['two-stage, compiled (difference)']:.2f} x the compiled step, "
-            f"{extra / us['two-stage, Python (difference)']:.2f} x the Python step"
+            f"  {k}, less the step without it: {extra:.1f} us/tick = {extra / step:.2f} x "
+            "the compiled step (difference)"
         )
     compiled = 1e6 * filter_alone(name, ms, u, args.repeats)
     python = 1e6 * filter_alone(name, ms, u, args.repeats, backend="python")
-    step = us["two-stage, compiled (difference)"]
     print(
         f"  the Kalman filter alone: compiled {compiled:.1f} us/tick ({compiled / step:.2f} x the "
         f"compiled step), Python {python:.1f} us/tick; Python / compiled {python / compiled:.1f}"

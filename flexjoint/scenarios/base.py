@@ -90,6 +90,26 @@ def _parts(name: str, result: Any) -> tuple[Plant, Controller, np.ndarray, dict[
 
 #: ``derivatives`` of a scenario's controller with an estimator (docs/estimation.md).
 ESTIMATED_DERIVATIVES = "model-backward"
+#: The options of :meth:`Scenario.build` that a scenario with sensors takes besides its
+#: builder's (they set its sensors and the estimator between them and the controller).
+SENSOR_OPTIONS: tuple[str, ...] = ("seed", "noise", "delay", "estimator")
+
+
+def _sensors(preset: Sensors, noise: Any, delay: Any) -> Sensors:
+    """``preset`` with its noise times ``noise`` and every measured signal ``delay`` ticks late."""
+    if noise is not None:
+        if isinstance(noise, bool) or not isinstance(noise, (int, float)) or not 0 <= noise < 1e6:
+            raise ScenarioError(
+                f"noise must be a factor in [0, 1e6) on the preset's noise levels, got {noise!r}"
+            )
+        preset = preset.scaled(float(noise))
+    if delay is not None:
+        if isinstance(delay, bool) or not isinstance(delay, int) or not 0 <= delay <= 10_000:
+            raise ScenarioError(
+                f"delay must be a whole number of control ticks in [0, 10000], got {delay!r}"
+            )
+        preset = preset.with_delay(delay)
+    return preset
 
 
 @dataclass(frozen=True)
@@ -136,8 +156,8 @@ class Scenario:
     gain_names: tuple[str, ...] | None = None
 
     def accepted_options(self) -> tuple[str, ...] | None:
-        """The options :meth:`build` takes (``seed``, ``estimator`` with sensors); None: any."""
-        seed = ("seed", "estimator") if self.sensors is not None else ()
+        """The options :meth:`build` takes (:data:`SENSOR_OPTIONS` with sensors); None: any."""
+        seed = SENSOR_OPTIONS if self.sensors is not None else ()
         if self.options is not None:
             return (*self.options, *seed)
         try:
@@ -167,15 +187,22 @@ class Scenario:
         for the adaptive ones, ``adaptation_gain`` and ``base`` (base parameters);
         Panda scenarios take ``derivatives``. Every scenario takes ``backend``
         (``"auto"``, ``"native"`` or ``"python"``) for its plant and controller;
-        a scenario with sensors takes ``seed`` (of the sensor noise, default 0) and
+        a scenario with sensors takes ``seed`` (of the sensor noise, default 0),
+        ``noise`` (a factor >= 0 on every noise level and bias of its preset, default 1),
+        ``delay`` (the delay of every measured signal [ticks], default the preset's) and
         ``estimator`` (a name of :data:`~flexjoint.estimation.ESTIMATORS`, default
-        :attr:`estimator`), built with default settings for its sensors; with one,
-        ``derivatives`` defaults to :data:`ESTIMATED_DERIVATIVES`.
+        :attr:`estimator`), built with default settings for those sensors (so told
+        the delay); with one, ``derivatives`` defaults to :data:`ESTIMATED_DERIVATIVES`.
         """
         seed = options.pop("seed", 0)
-        if seed != 0 and self.sensors is None:
-            raise ScenarioError(f"scenario {self.name!r} has no sensors: it takes no seed")
-        sensors = None if self.sensors is None else self.sensors(seed)
+        noise, delay = options.pop("noise", None), options.pop("delay", None)
+        if self.sensors is None and (seed != 0 or noise is not None or delay is not None):
+            given = [k for k, v in (("seed", seed != 0), ("noise", noise), ("delay", delay)) if v]
+            raise ScenarioError(
+                f"scenario {self.name!r} has no sensors: it takes no {', '.join(given)} "
+                "(the *-sensors scenarios do)"
+            )
+        sensors = None if self.sensors is None else _sensors(self.sensors(seed), noise, delay)
         name = options.pop("estimator", self.estimator)
         self.check_options(options)
         own = dict(self.estimator_options) if name == self.estimator else {}
@@ -204,4 +231,4 @@ class Scenario:
         return Built(plant, controller, x0, T, meta, sensors)
 
 
-__all__ = ["ESTIMATED_DERIVATIVES", "Builder", "Built", "Scenario"]
+__all__ = ["ESTIMATED_DERIVATIVES", "SENSOR_OPTIONS", "Builder", "Built", "Scenario"]
