@@ -10,7 +10,7 @@
 // runs the filter. A delay of D ticks is compensated as the Python filter does: update the
 // estimate of tick k - D, then predict D periods with the torques sent since.
 // No Python here: the bindings are cpp/bindings/estimation.hpp; tests/test_estimation_native.py
-// pins this filter to the Python one.
+// pins this filter to the Python one, cpp/tests/test_kalman.cpp to closed forms (CTest).
 #pragma once
 
 #include <pinocchio/algorithm/aba.hpp>
@@ -162,8 +162,8 @@ class KalmanCore {
   }
 
   // One tick (KalmanEstimator.estimate): the readings `r` at tick `tick`, the filter's
-  // vector x (state_size()) and the torques sent at the last D + 1 ticks, `sent`
-  // ((D + 1) * n, oldest first). Writes the estimate (q, q', tau_s, tau_s', lambda,
+  // vector x (state_size(); not read at tick 0) and the torques sent at the last D + 1
+  // ticks, `sent` ((D + 1) * n, oldest first). Writes the estimate (q, q', tau_s, tau_s', lambda,
   // lambda': 4 n + 2 kappa) to `estimate` and the next x to `lagged`. Returns OK or
   // SINGULAR (then the outputs are unspecified).
   int estimate(int tick, const KalmanReadings& r, const double* x, const double* sent,
