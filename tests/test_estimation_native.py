@@ -24,21 +24,20 @@ from flexjoint.scenarios.sensing import iris_sensors
 TOLERANCE = 1e-10
 
 
+def reading(log: fj.RunLog, k: int, forces: bool = True) -> Measurement:
+    """The controller's readings at tick ``k`` of ``log`` (without the force: kappa = 0)."""
+    s = log.signals
+    lam, dlam = (s["meas_lam"][k], s["meas_dlam"][k]) if forces else (np.zeros(0), np.zeros(0))
+    rates = (s["meas_q"][k], s["meas_dq"][k], s["meas_tau_s"][k], s["meas_dtau_s"][k])
+    return Measurement(float(s["t"][k]), *rates, lam, dlam)
+
+
 def replay(est: KalmanEstimator, log: fj.RunLog) -> np.ndarray:
     """Per tick: the estimate (q, q', tau_s, tau_s', lambda, lambda') and the next x."""
     s = log.signals
     state, rows = est.initial(), []
     for k in range(len(log)):
-        m = Measurement(
-            float(s["t"][k]),
-            s["meas_q"][k],
-            s["meas_dq"][k],
-            s["meas_tau_s"][k],
-            s["meas_dtau_s"][k],
-            s["meas_lam"][k],
-            s["meas_dlam"][k],
-        )
-        e, state = est.estimate(m, state)
+        e, state = est.estimate(reading(log, k), state)
         state = est.sent(state, s["u"][k])
         rows.append(np.concatenate([e.q, e.dq, e.tau_s, e.dtau_s, e.lam, e.dlam, state.x]))
     return np.array(rows)
@@ -98,15 +97,7 @@ def test_a_free_arm_uses_aba_in_both() -> None:
     s = log.signals
     st_n, st_p = native.initial(), python.initial()
     for k in range(len(log)):
-        m = Measurement(
-            float(s["t"][k]),
-            s["meas_q"][k],
-            s["meas_dq"][k],
-            s["meas_tau_s"][k],
-            s["meas_dtau_s"][k],
-            np.zeros(0),
-            np.zeros(0),
-        )
+        m = reading(log, k, forces=False)
         (e_n, st_n), (e_p, st_p) = native.estimate(m, st_n), python.estimate(m, st_p)
         st_n, st_p = native.sent(st_n, s["u"][k]), python.sent(st_p, s["u"][k])
         for a, p in ((e_n.q, e_p.q), (e_n.dq, e_p.dq), (e_n.dtau_s, e_p.dtau_s), (st_n.x, st_p.x)):
