@@ -3,14 +3,14 @@
 :class:`NativeStep` keeps a copy of a motion stage (its model, partition and the
 arrays of its :meth:`~flexjoint.controllers.stages.MotionStage.native_spec`) and
 of the torque stage in ``flexjoint._native_kernels`` and runs one tick of
-:class:`~flexjoint.controllers.two_stage.TwoStageController` (``"difference"``
-derivatives) or :class:`~flexjoint.controllers.rigid.RigidBaselineController`
-per call, with ``"difference"`` derivatives or, for the two-stage controller, the
-model's (``"model"``, ``"model-backward"``: the chain rule through the model at two
-jets, ``TwoStageController._model_derivatives``). Like the Python step it is a
-function of the controller state:
-``(measurement, state) -> (output, next state)``; the kernel keeps no run state
-(the adaptive stage's inertias there are a cache of the ``P_hat`` it is given).
+:class:`~flexjoint.controllers.two_stage.TwoStageController` or
+:class:`~flexjoint.controllers.rigid.RigidBaselineController` per call, with
+``"difference"`` derivatives or, for the two-stage controller, the model's
+(``"model"``, ``"model-backward"``: the chain rule through the model at two jets,
+``TwoStageController._model_derivatives``). Like the Python step it is a function
+of the controller state: ``(measurement, state) -> (output, next state)``; the
+kernel keeps no run state (the adaptive stage's inertias there are a cache of the
+``P_hat`` it is given).
 The Python step stays the reference; the tests pin the two together.
 
 The copy is taken at ``reset()``: change a stage's model, gains or drives, then
@@ -20,7 +20,8 @@ plain :class:`~flexjoint.controllers.trajectories.Polynomial` or
 ``motion`` is :meth:`ConstrainedReference.motion` (a ConstrainedReference or a
 :class:`~flexjoint.taskspace.TaskSpaceReference`); any other
 :class:`~flexjoint.controllers.trajectories.Trajectory` is evaluated in Python each tick.
-``lambda_d(t)`` is always the reference's ``force(t)``, in Python.
+``lambda_d(t)`` is always the reference's ``force(t)``, in Python (at the tick, and at
+the two jets of the model's derivatives).
 """
 
 from __future__ import annotations

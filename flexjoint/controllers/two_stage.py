@@ -21,9 +21,10 @@ The torque stage needs ``tau_sd'`` and ``tau_sd''``. Honest sources (docs/signal
 
 ``backend`` picks the Python step or the compiled one
 (:mod:`~flexjoint.controllers.native_step`), which reproduces it to rounding
-for the built-in stages with ``"difference"`` derivatives (``tau_sd`` to about
-1e-15; the differences amplify that by 1/T and 1/T^2, see
-tests/test_native_control.py). Both are functions ``(measurement, state) ->
+for the built-in stages (``tau_sd`` to about 1e-15; the differences amplify that by
+1/T and 1/T^2, the model's jets by 1/h and 1/h^2: tests/test_native_control.py,
+tests/test_native_model_derivatives.py). With an estimator, the estimator runs
+first and the step (either) reads its estimate. Both are functions ``(measurement, state) ->
 (output, state)`` of one :class:`~flexjoint.controllers.state.ControllerState`
 (``z``, ``P_hat``, the differencing memory) that the controller owns.
 """
