@@ -91,15 +91,9 @@ class ComposedController(Controller):
     def native_loop_reason(self, n: int, kappa: int, sensors: bool = False) -> str | None:
         """None when the kernel runs every tick (see :meth:`Controller.native_loop_reason`).
 
-        It needs the compiled step, no estimator, :meth:`step` and :meth:`tick` as
-        defined here, a model of the plant's size and a reference the kernel evaluates.
+        It needs the compiled step, :meth:`step` and :meth:`tick` as defined here, a
+        model of the plant's size and a reference the kernel evaluates.
         """
-        estimator = getattr(self, "estimator", None)
-        if estimator is not None:
-            return (
-                f"the {estimator.name} estimator is not in the native loop yet (the Python loop "
-                "calls the step and the estimator each tick, compiled where they can be)"
-            )
         if self._native is None:
             return f"{type(self).__name__} does not run a compiled step"
         patched = replaced(self, ComposedController, ("step", "tick"))

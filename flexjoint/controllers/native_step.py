@@ -131,6 +131,10 @@ class NativeStep:
             if self.derivatives != "difference":
                 code = member("Derivatives", DERIVATIVE_CODES[self.derivatives])
                 kernel.set_derivatives(code, self.jet_step)
+        #: The model derivatives' jet offsets s_1, s_2 [s] (the kernel's jet_offset), or ().
+        self.jet_offsets: tuple[float, ...] = (
+            (kernel.jet_offset(0), kernel.jet_offset(1)) if self.derivatives != "difference" else ()
+        )
         self._kernel = kernel
         self._r, self._ndu = int(kernel.parameters), int(kernel.robust_terms)
         self.robust, self.adaptive = self._ndu > 0, self._r > 0
@@ -204,8 +208,8 @@ class NativeStep:
         t = m.t
         lam_d = ref.force(t)
         jets = None
-        if self.derivatives != "difference":  # lambda_d (and q_d^1 if Python's) at the jets
-            s = (kernel.jet_offset(0), kernel.jet_offset(1))
+        if self.jet_offsets:  # lambda_d (and q_d^1 if Python's) at the jets
+            s = self.jet_offsets
             python_ref = self.reference_kind is None
             jets = (
                 ref.force(t + s[0]),

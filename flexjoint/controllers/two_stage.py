@@ -159,10 +159,17 @@ class TwoStageController(ComposedController):
             self._state = self._state.replace(estimator=self.estimator.initial())
 
     def native_loop_reason(self, n: int, kappa: int, sensors: bool = False) -> str | None:
-        """As :meth:`ComposedController.native_loop_reason`, and "difference" derivatives.
+        """As :meth:`ComposedController.native_loop_reason`, with no estimator and "difference".
 
-        The compiled step has the model's derivatives; the whole-run loop does not yet.
+        The compiled step has the estimator and the model's derivatives; the whole-run
+        loop does not yet.
         """
+        if self.estimator is not None:
+            return (
+                f"the {self.estimator.name} estimator is not in the native loop yet (the "
+                "Python loop calls the step and the estimator each tick, compiled where they "
+                "can be)"
+            )
         reason = super().native_loop_reason(n, kappa, sensors)
         if reason is None and self.derivatives != "difference":
             return (
@@ -258,12 +265,9 @@ class TwoStageController(ComposedController):
     ) -> tuple[ControlOutput, ControllerState] | None:
         """The compiled step on the estimator's estimate (which runs first, on its backend)."""
         assert self._native is not None
-        if self.estimator is None:
-            return self._native.step(measurement, state)
         m, est_state = self._estimated(measurement, state)
-        assert est_state is not None
         res = self._native.step(m, state)
-        return None if res is None else self._with_estimates(*res, m, est_state)
+        return res if res is None or est_state is None else self._with_estimates(*res, m, est_state)
 
     def _step_python(
         self, measurement: Measurement, state: ControllerState

@@ -34,6 +34,7 @@ from flexjoint.estimation.base import Estimator, EstimatorState
 from flexjoint.estimation.errors import EstimatorError
 from flexjoint.estimation.linear import force_blocks, joint_blocks
 from flexjoint.estimation.settings import KalmanFilter
+from flexjoint.native.losses import link_friction_arrays
 from flexjoint.plant.measurement import Measurement
 from flexjoint.sensors import lanes
 from flexjoint.system.projected import model_dynamics
@@ -145,7 +146,6 @@ class KalmanEstimator(Estimator):
     def _compiled(self) -> Any:
         """The compiled filter on the same model, drives, gains and delay."""
         module = native.loader.require_control_module()
-        robot = self.system.robot
         K, Im, Bm = self._drive
         arrays: dict[str, Any] = {
             "K_s": K,
@@ -156,13 +156,8 @@ class KalmanEstimator(Estimator):
             "size": self.size,
             "delay": self.delay,
             "period": self.period,
+            **link_friction_arrays(self.system.robot),  # the motion stage's, named alike
         }
-        if robot.has_link_friction:
-            arrays.update(
-                link_damping=robot.link_damping,
-                link_coulomb=robot.link_coulomb,
-                link_width=float(robot.link_friction_width),
-            )
         description = native.system_description(self.system).to_native(module)
         return module.KalmanFilter(description, arrays)
 
