@@ -126,12 +126,7 @@ class NativeController : public Controller {
       a.dependent = named<std::vector<int>>(motion, "dependent");
       a.beta = named<RowMat>(motion, "beta");
     }
-    if (motion.contains("link_damping")) {
-      a.link_friction = true;
-      a.link_damping = named<Vec>(motion, "link_damping");
-      a.link_coulomb = named<Vec>(motion, "link_coulomb");
-      a.link_width = named<double>(motion, "link_width");
-    }
+    read_link_friction(motion, a);
     return a;
   }
 

@@ -61,12 +61,7 @@ class PyKalman {
     s.size = named<int>(a, "size");
     s.delay = named<int>(a, "delay");
     s.period = named<double>(a, "period");
-    if (a.contains("link_damping")) {
-      s.link_damping = named<Vec>(a, "link_damping");
-      s.link_coulomb = named<Vec>(a, "link_coulomb");
-      s.link_width = named<double>(a, "link_width");
-      s.link_friction = true;
-    }
+    read_link_friction(a, s);
     return s;
   }
 

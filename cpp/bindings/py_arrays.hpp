@@ -47,6 +47,18 @@ T named(const py::dict& arrays, const char* name) {
   return arrays[name].cast<T>();
 }
 
+// The model's link friction in a stage's arrays (the keys of
+// flexjoint.native.losses.link_friction_arrays; none without friction) into `a`, a struct
+// with the fields link_friction, link_damping, link_coulomb, link_width.
+template <typename Arrays>
+void read_link_friction(const py::dict& arrays, Arrays& a) {
+  if (!arrays.contains("link_damping")) return;
+  a.link_friction = true;
+  a.link_damping = named<Vec>(arrays, "link_damping");
+  a.link_coulomb = named<Vec>(arrays, "link_coulomb");
+  a.link_width = named<double>(arrays, "link_width");
+}
+
 // reference.motion(t): rows q_d^1, q_d^1', q_d^1'' of (17) (>= 3 rows of n1) into r0..r2.
 inline void read_reference(const py::handle& ref, Eigen::Index n1, Vec& r0, Vec& r1, Vec& r2) {
   const Array a = Array::ensure(ref);

@@ -68,7 +68,7 @@ class KalmanCore {
       throw std::invalid_argument("the delay must be >= 0 ticks and the period > 0");
     if (set_.link_friction)
       lf_.set(set_.link_damping, set_.link_coulomb, set_.link_width, n_);
-    for (Vec* v : {&q_, &dq_, &tau_, &net_, &a_, &dq1_}) v->resize(n_);
+    for (Vec* v : {&q_, &dq_, &tau_, &net_, &a_}) v->resize(n_);
     dq1_.resize(n_ - k_);
     for (Vec* v : {&gamma_, &lam_, &plus_, &minus_, &b_, &lamf_, &dlam_}) v->resize(k_);
     for (RowMat* M : {&k1_, &k2_, &k3_, &k4_, &tmp_, &s_})
