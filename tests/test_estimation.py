@@ -237,3 +237,18 @@ def test_the_adaptive_scenario_estimates_its_models_error_in_the_acceleration() 
     log = b.simulate(progress=False)
     assert log.metadata["estimator"]["acceleration_bias"] == 0.05
     assert build("iris-known-sensors", 0.01).controller.estimator.size == 4
+
+
+@pytest.mark.parametrize(
+    ("estimator", "backend"), [("kalman", "auto"), ("kalman", "python"), ("savgol", "auto")]
+)
+def test_readings_of_another_arm_are_refused_by_name(estimator: str, backend: str) -> None:
+    c = build("iris-known-sensors", 0.01, estimator=estimator, backend=backend).controller
+    three = np.zeros(3)
+    m = Measurement(0.0, three, three, three, three, np.zeros(1), np.zeros(1))
+    with pytest.raises(EstimatorError, match=r"the reading q has shape \(3,\).* 2 entries"):
+        c.step(m)
+    two = np.zeros(2)
+    m = Measurement(0.0, two, two, two, two, np.zeros(2), np.zeros(2))
+    with pytest.raises(EstimatorError, match=r"the reading lam has shape \(2,\).* 1 entries"):
+        c.step(m)

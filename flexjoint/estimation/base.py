@@ -101,6 +101,26 @@ class Estimator(ABC):
     def estimate(self, m: Measurement, state: EstimatorState) -> tuple[Measurement, EstimatorState]:
         """The estimated A1 signals at ``m.t`` from the readings ``m``, and the next state."""
 
+    def check_readings(self, m: Measurement) -> None:
+        """Refuse readings whose sizes are not this estimator's model's.
+
+        Raises
+        ------
+        EstimatorError
+            A signal of ``m`` (``q``, ``dq``: n; ``tau_s``, ``dtau_s``: n_f; ``lam``:
+            kappa) has another shape, naming it and both sizes.
+        """
+        sizes = {"q": self.n, "dq": self.n, "tau_s": self.n_f, "dtau_s": self.n_f}
+        sizes["lam"] = self.kappa
+        for name, size in sizes.items():
+            shape = np.shape(getattr(m, name))
+            if shape != (size,):
+                raise EstimatorError(
+                    f"the reading {name} has shape {shape}, but the {self.name} estimator's "
+                    f"model has {size} entries there ({self.n} joints, {self.n_f} flexible, "
+                    f"{self.kappa} constraint rows): give it the readings of its own arm"
+                )
+
     def sent(self, state: EstimatorState, u: np.ndarray) -> EstimatorState:
         """``state`` with the torque ``u`` (n,) [N m] sent at its tick appended to ``sent``."""
         sent = np.empty_like(state.sent)

@@ -201,6 +201,7 @@ class KalmanEstimator(Estimator):
         return lam, (plus - minus) / (2.0 * h)
 
     def estimate(self, m: Measurement, state: EstimatorState) -> tuple[Measurement, EstimatorState]:  # noqa: D102
+        self.check_readings(m)
         if self.kernel is not None:
             out = self.kernel.estimate(
                 state.tick, m.q, m.dq, m.tau_s, m.dtau_s, m.lam, state.x, state.sent

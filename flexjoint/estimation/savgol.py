@@ -78,6 +78,7 @@ class SavitzkyGolayEstimator(Estimator):
         )
 
     def estimate(self, m: Measurement, state: EstimatorState) -> tuple[Measurement, EstimatorState]:  # noqa: D102
+        self.check_readings(m)
         y = np.concatenate((m.q, m.tau_s, m.lam))
         if state.tick == 0:
             history = np.broadcast_to(y, (self.window, self._lanes)).copy()
