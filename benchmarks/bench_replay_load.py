@@ -116,7 +116,7 @@ def main() -> None:
             flush=True,
         )
     if args.json:
-        Path(args.json).write_text(json.dumps({"rows": rows}, indent=1))
+        fj.files.write_text(args.json, json.dumps({"rows": rows}, indent=1))  # atomic
     shutil.rmtree(folder, ignore_errors=True)
 
 
