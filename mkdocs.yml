@@ -85,6 +85,7 @@ nav:
       - Equations in the code: equations.md
       - Errata: errata.md
       - The Section 4 scenario: scenario.md
+      - Integrators: integrators.md
       - The IRIS arm: iris.md
       - Signals (A1): signals.md
   - Guides:

@@ -39,8 +39,8 @@ def _run(
     *,
     progress: bool | None,
     on_tick=None,
-    integrator: str = "rk4",
-    max_step: float = 1e-4,
+    integrator: str = "auto",
+    max_step: float | None = None,
     builder_options=None,
     built=None,
 ):
@@ -152,7 +152,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     for name in names:
         print(f"== {name}", flush=True)
         try:
-            log = _run(name, args.duration, progress=None)
+            # the paper's RK4 at 1e-4 s (docs/integrators.md): its metrics stay the paper's
+            log = _run(name, args.duration, progress=None, integrator="rk4", max_step=1e-4)
         except (FlexJointError, SimulationInterrupted) as exc:
             _save_partial(exc, out / f"{name}.npz")
             raise

@@ -19,7 +19,8 @@ from flexjoint.sensors import Channel, Sensors
 
 # sha256 (first 32 hex digits) of the logged u, q, tau_s, lam of each run, made by the code
 # of main at deec800, before the estimation stage existed (/tmp script: the same loop as
-# _digest below). The same machine and libraries are assumed; bits may differ elsewhere.
+# _digest below), whose default integrator was RK4 at 1e-4 s (the runs below ask for it).
+# The same machine and libraries are assumed; bits may differ elsewhere.
 BEFORE = {
     ("iris-known", 0.2, "python"): "9d466f39d608e51761aac436c8639c67",
     ("iris-known-sensors", 0.2, "python"): "38df7448d334cc3d3bb8b4c6ca93f332",
@@ -40,7 +41,8 @@ def _digest(log: fj.RunLog) -> str:
 def test_estimator_none_is_the_run_of_before_bit_for_bit(case: tuple[str, float, str]) -> None:
     name, duration, backend = case
     options = {"estimator": "none"} if name.endswith("-sensors") else {}
-    log = build(name, duration, backend=backend, **options).simulate(progress=False)
+    built = build(name, duration, backend=backend, **options)
+    log = built.simulate(progress=False, integrator="rk4", max_step=1e-4)
     assert _digest(log) == BEFORE[case]
     assert "estimator" not in log.metadata
     assert not any(k.startswith("est_") for k in log.extras)

@@ -48,23 +48,46 @@ def number(value: Any, what: str, unit: str = "s") -> float:
         raise SimulationError(f"{what} must be a number [{unit}], got {value!r}") from None
 
 
-def check_settings(
-    integrator: Any = "rk4", max_step: Any = 1e-4, start_tolerance: Any = START_TOLERANCE
-) -> tuple[float, float]:
-    """``max_step`` [s] and ``start_tolerance`` as floats, after checking them and ``integrator``.
+def tolerance(value: Any, name: str) -> float:
+    """An adaptive integrator's tolerance ``name`` as a float, checked finite and > 0.
 
     Raises
     ------
     SimulationError
-        An unknown integrator; ``max_step`` not finite and > 0; ``start_tolerance``
-        not finite and >= 0.
+        It is not a number, not finite or not > 0.
     """
-    step = number(max_step, "max_step")
+    tol = number(value, name, "relative" if name == "rtol" else "units of the state")
+    if not (tol > 0 and math.isfinite(tol)):
+        raise SimulationError(
+            f"{name} must be finite and > 0, got {value!r} (e.g. {name}=1e-9; a tolerance "
+            "of 0 would never accept a step)"
+        )
+    return tol
+
+
+def check_settings(
+    integrator: Any = "auto", max_step: Any = None, start_tolerance: Any = START_TOLERANCE
+) -> tuple[float | None, float]:
+    """``max_step`` [s] (or None: chosen) and ``start_tolerance`` as floats, after checking them.
+
+    Raises
+    ------
+    SimulationError
+        An unknown integrator (``"auto"`` or one of
+        :data:`~flexjoint.plant.integrators.INTEGRATORS`); ``max_step`` not finite and > 0;
+        ``start_tolerance`` not finite and >= 0.
+    """
     tol = number(start_tolerance, "start_tolerance", "units of Phi")
     if not (tol >= 0 and math.isfinite(tol)):
         raise SimulationError(f"start_tolerance must be finite and >= 0, got {start_tolerance!r}")
-    if not isinstance(integrator, str) or integrator not in INTEGRATORS:
-        raise SimulationError(f"unknown integrator {integrator!r}; use one of {INTEGRATORS}")
+    if not isinstance(integrator, str) or integrator not in ("auto", *INTEGRATORS):
+        raise SimulationError(
+            f"unknown integrator {integrator!r}; use 'auto' (the default, docs/integrators.md) "
+            f"or one of {INTEGRATORS}"
+        )
+    if max_step is None:
+        return None, tol
+    step = number(max_step, "max_step")
     if not (step > 0 and math.isfinite(step)):
         raise SimulationError(f"max_step must be finite and > 0 [s], got {max_step!r}")
     return step, tol
@@ -109,4 +132,11 @@ def checked_start(
     return x, {"psi_before": err, "velocity_residual_before": verr}
 
 
-__all__ = ["START_TOLERANCE", "check_output_shapes", "check_settings", "checked_start", "number"]
+__all__ = [
+    "START_TOLERANCE",
+    "check_output_shapes",
+    "check_settings",
+    "checked_start",
+    "number",
+    "tolerance",
+]

@@ -10,6 +10,7 @@ from flexjoint.loop.options import SimulationOptions
 from flexjoint.model.assumptions import drives_record, inertia_record
 from flexjoint.model.saturation import losses_metadata
 from flexjoint.model.sources import added_frames
+from flexjoint.plant.integrators import ADAPTIVE
 from flexjoint.plant.plant import Plant
 
 
@@ -44,6 +45,8 @@ def run_metadata(
         "control_period": period,
         "integrator": options.integrator,
         "max_step": options.max_step,
+        **({"rtol": options.rtol, "atol": options.atol} if options.integrator in ADAPTIVE else {}),
+        **({"integrator_choice": options.choice.record()} if options.choice else {}),
         "duration": float(duration),
         "bounds": dict(options.limits),
         "loop": "python" if python_reason else "native",

@@ -49,15 +49,18 @@ def loop_reason(
     plant: Plant,
     controller: Any,
     on_tick: Any = None,
-    integrator: str = "rk4",
+    integrator: str = "auto",
     sensors: Any = None,
 ) -> str | None:
-    """Why ``simulate`` cannot run this plant and controller in the native loop (None: it can)."""
+    """Why ``simulate`` cannot run this plant and controller in the native loop (None: it can).
+
+    ``"auto"`` always chooses an integrator the kernel runs (rk8, rk4 or dopri5).
+    """
     if run_module() is None:
         return str(native.loader.unavailable_reason())
     if on_tick is not None:
         return "on_tick is a Python callback at every tick"
-    if integrator not in NATIVE_INTEGRATORS:
+    if integrator != "auto" and integrator not in NATIVE_INTEGRATORS:
         return f"integrator {integrator!r} runs in Python (the kernel has {NATIVE_INTEGRATORS})"
     reason = plant.native_loop_reason()
     if reason is not None:
@@ -121,7 +124,9 @@ class NativeLoop:
         # the compiled step's extras (a constant input has none)
         self.extras_layout = Layout("extras", {}, 0) if self.constant else EXTRAS.layout(dims)
         module = run_module()
-        integ = KernelIntegrator.of(options.integrator, period, options.max_step)
+        integ = KernelIntegrator.of(
+            options.integrator, period, options.step, options.rtol, options.atol
+        )
         settings = bound(
             module.RunSettings,
             period=period,

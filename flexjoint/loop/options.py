@@ -4,15 +4,22 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
 import numpy as np
 
 from flexjoint.controllers.base import ControlOutput
 from flexjoint.exceptions import FlexJointError, SimulationError
-from flexjoint.loop.checks import START_TOLERANCE, check_settings, number
+from flexjoint.loop.checks import START_TOLERANCE, check_settings, number, tolerance
 from flexjoint.native.schema import ROW
+from flexjoint.plant.integrator_choice import (
+    FALLBACK_ATOL,
+    FALLBACK_RTOL,
+    IntegratorChoice,
+    choose_integrator,
+)
+from flexjoint.plant.integrators import ATOL, RTOL
 from flexjoint.sensors import Sensors
 
 #: Default divergence bounds (max absolute value) per signal.
@@ -32,8 +39,15 @@ class SimulationOptions:
     Attributes
     ----------
     integrator, max_step
-        ``"rk4"`` or ``"rk8"`` with steps of at most ``max_step`` [s], ``"adaptive"``
-        or ``"dopri5"``, between ticks (the torque held).
+        ``"auto"`` (the default: chosen for the plant by measured accuracy per cost,
+        :func:`~flexjoint.plant.integrator_choice.choose_integrator`, docs/integrators.md;
+        a ``max_step`` then caps its step), ``"rk4"`` or ``"rk8"`` with steps of at most
+        ``max_step`` [s] (at most the control period; None: 1e-4 s for rk4, the period
+        for rk8), ``"adaptive"`` or ``"dopri5"``, between ticks (the torque held).
+    rtol, atol
+        The adaptive methods' relative and absolute tolerances (finite, > 0; the error
+        norm of each step is ``|e_i| / (atol + rtol |x_i|)``, SciPy's); the fixed-step
+        methods ignore them.
     bounds
         ``{signal: max |value|}`` that stop the run as diverged, merged over
         :data:`DEFAULT_BOUNDS` into :attr:`limits`. Signals: :data:`BOUND_SIGNALS`.
@@ -71,8 +85,10 @@ class SimulationOptions:
         An unknown ``loop``.
     """
 
-    integrator: str = "rk4"
-    max_step: float = 1e-4
+    integrator: str = "auto"
+    max_step: float | None = None
+    rtol: float = RTOL
+    atol: float = ATOL
     bounds: Mapping[str, float] | None = None
     progress: bool | None = None
     metadata: Mapping[str, Any] | None = None
@@ -83,11 +99,14 @@ class SimulationOptions:
     sensors: Sensors | None = None
     loop: str = "auto"
     limits: dict[str, float] = field(init=False, repr=False, compare=False)
+    choice: IntegratorChoice | None = field(init=False, default=None, compare=False)
 
     def __post_init__(self) -> None:
         step, tol = check_settings(self.integrator, self.max_step, self.start_tolerance)
         object.__setattr__(self, "max_step", step)
         object.__setattr__(self, "start_tolerance", tol)
+        object.__setattr__(self, "rtol", tolerance(self.rtol, "rtol"))
+        object.__setattr__(self, "atol", tolerance(self.atol, "atol"))
         if self.bounds is not None and not isinstance(self.bounds, Mapping):
             raise SimulationError(
                 f"bounds must be a {{signal: max |value|}} mapping, got {self.bounds!r}"
@@ -134,10 +153,54 @@ class SimulationOptions:
         base = {name: getattr(options, name) for name in known} if options else {}
         return cls(**{**base, **settings})
 
+    @property
+    def step(self) -> float:
+        """``max_step`` [s] once :meth:`resolved` has set it."""
+        if self.max_step is None:
+            raise SimulationError("the integrator's step is chosen by resolved(plant, x, period)")
+        return self.max_step
+
+    def resolved(self, plant: Any, x: np.ndarray, period: float) -> SimulationOptions:
+        """These options with the integrator and step fixed for ``plant`` from ``x`` at ``period``.
+
+        ``"auto"`` becomes the choice of
+        :func:`~flexjoint.plant.integrator_choice.choose_integrator` (kept in
+        :attr:`choice`, and in the log's ``metadata["integrator_choice"]``), its fixed step
+        capped by ``max_step`` if one was given; a ``max_step`` of None becomes 1e-4 s for
+        rk4 and the period for the other methods.
+        """
+        method, step = self.integrator, self.max_step
+        rtol, atol, choice = self.rtol, self.atol, None
+        if method == "auto":
+            choice = choose_integrator(plant, x, period)
+            method = choice.method
+            if method == "dopri5":
+                rtol, atol, step = FALLBACK_RTOL, FALLBACK_ATOL, period
+            else:
+                step = choice.max_step if step is None else min(choice.max_step, step)
+        elif step is None:
+            step = 1e-4 if method == "rk4" else period
+        out = replace(self, integrator=method, max_step=step, rtol=rtol, atol=atol)
+        object.__setattr__(out, "choice", choice)
+        return out
+
     def check_timing(self, period: float) -> None:
-        """Refuse a ``max_step`` that makes more dopri5-limit steps than a period can take."""
+        """Refuse a ``max_step`` the integrator cannot use with a control period of ``period`` [s].
+
+        A fixed-step method takes at most one step per period, so a ``max_step`` above the
+        period asks for steps it would never take; any method refuses more steps per period
+        than dopri5's step limit.
+        """
         from flexjoint.plant.integrators import DOPRI5_MAX_STEPS
 
+        if self.max_step is None:
+            return
+        if self.integrator in ("rk4", "rk8") and self.max_step > period * (1 + 1e-9):
+            raise SimulationError(
+                f"max_step {self.max_step:g} s is longer than the control period {period:g} s; "
+                f"{self.integrator} steps between ticks, at most one step a period: use "
+                f"max_step <= {period:g} s"
+            )
         if period / self.max_step > DOPRI5_MAX_STEPS:  # a run that would never end
             raise SimulationError(
                 f"max_step {self.max_step:g} s makes {period / self.max_step:.3g} steps per "

@@ -79,6 +79,8 @@ def simulate(
     x = _checked_start_state(plant, controller, x0)
     period, duration = run_timing(controller, duration)
     opts = SimulationOptions.of(options, settings)
+    opts.check_timing(period)  # a max_step given: before any work
+    opts = opts.resolved(plant, x, period)
     opts.check_timing(period)
     estimation = getattr(controller, "check_sensors", lambda s: None)(opts.sensors)  # its delay
     python_reason = choose(plant, controller, opts)

@@ -123,7 +123,15 @@ class PythonLoop:
             record.bar.update(t)
             if i == N - 1:
                 break
-            x = advance(x, u, period, method=opts.integrator, max_step=opts.max_step)
+            x = advance(
+                x,
+                u,
+                period,
+                method=opts.integrator,
+                max_step=opts.step,
+                rtol=opts.rtol,
+                atol=opts.atol,
+            )
             if not np.isfinite(x).all():
                 return nonfinite(i + 1, period)
         state.x, state.u = x, u

@@ -30,6 +30,8 @@ from flexjoint.native.schema import bound
 
 Derivative = Callable[[np.ndarray], np.ndarray]
 INTEGRATORS: tuple[str, ...] = ("rk4", "rk8", "adaptive", "dopri5")
+#: The integrators with an error control (``rtol``, ``atol``).
+ADAPTIVE: tuple[str, ...] = ("adaptive", "dopri5")
 #: Tolerances of the adaptive methods.
 RTOL, ATOL = 1e-9, 1e-11
 #: The compiled dopri5's step limit over one interval (one control period).
@@ -94,8 +96,18 @@ class KernelIntegrator:
     max_steps: int = DOPRI5_MAX_STEPS
 
     @classmethod
-    def of(cls, method: str, duration: float, max_step: float) -> KernelIntegrator:
-        """The settings of ``method`` over ``duration`` [s] with steps of <= ``max_step`` [s]."""
+    def of(
+        cls,
+        method: str,
+        duration: float,
+        max_step: float,
+        rtol: float = RTOL,
+        atol: float = ATOL,
+    ) -> KernelIntegrator:
+        """The settings of ``method`` over ``duration`` [s] with steps of <= ``max_step`` [s].
+
+        ``rtol``, ``atol``: dopri5's tolerances (the fixed-step methods keep them unused).
+        """
         if method not in KERNEL_METHODS:
             raise SimulationError(
                 f"the compiled plant integrates with {tuple(KERNEL_METHODS)}, not {method!r}"
@@ -107,7 +119,7 @@ class KernelIntegrator:
         elif method == "rk4":
             A, B, E = np.zeros((0, 0)), np.zeros(0), np.zeros(0)
         code = KERNEL_METHODS[method]
-        return cls(method, code, float(duration), steps, duration / steps, A, B, E)
+        return cls(method, code, float(duration), steps, duration / steps, A, B, E, rtol, atol)
 
     def to_native(self, module: Any) -> Any:
         """The kernels' ``IntegratorSettings`` with these fields (by name)."""
@@ -215,10 +227,13 @@ def integrate_interval(
 
 
 __all__ = [
+    "ADAPTIVE",
+    "ATOL",
     "DOPRI5_MAX_STEPS",
     "INTEGRATORS",
     "RK8_A",
     "RK8_B",
+    "RTOL",
     "dopri5_limit_error",
     "fixed_steps",
     "integrate_interval",

@@ -39,7 +39,9 @@ from flexjoint.model.saturation import applied_torque
 from flexjoint.native.losses import native_losses
 from flexjoint.native.schema import MEASUREMENT, Dims
 from flexjoint.plant.integrators import (
+    ATOL,
     KERNEL_METHODS,
+    RTOL,
     KernelIntegrator,
     dopri5_limit_error,
     integrate_interval,
@@ -110,7 +112,7 @@ class Plant(PythonDynamics):
             )
             native_losses(self._native, r)
             self._native.set_layout(self.measured.to_native(native.plant_module()))
-        self._integrators: dict[tuple[str, float, float], Any] = {}
+        self._integrators: dict[tuple[str, float, float, float, float], Any] = {}
 
     @property
     def backend(self) -> str:
@@ -198,10 +200,12 @@ class Plant(PythonDynamics):
         *,
         method: str = "rk4",
         max_step: float = 1e-4,
+        rtol: float = RTOL,
+        atol: float = ATOL,
     ) -> np.ndarray:
         """The state (2 n + 2 n_f,) after ``duration`` [s] with ``u`` (n,) [N m] held.
 
-        ``method`` and ``max_step`` [s] as in
+        ``method``, ``max_step`` [s], ``rtol`` and ``atol`` as in
         :func:`~flexjoint.plant.integrators.integrate_interval`; the compiled kernel runs
         ``"rk4"`` and ``"rk8"`` (the same steps, in the same order) and ``"dopri5"`` itself.
 
@@ -230,11 +234,12 @@ class Plant(PythonDynamics):
                 raise self._input_error(ValueError("bad shapes"), x, u)
             return np.array(x, dtype=float)
         if self._native is not None and method in KERNEL_METHODS:
-            key = (method, duration, max_step)
+            key = (method, duration, max_step, rtol, atol)
             settings = self._integrators.get(key)
             if settings is None:
                 module = native.plant_module()
-                settings = KernelIntegrator.of(method, duration, max_step).to_native(module)
+                of = KernelIntegrator.of(method, duration, max_step, rtol, atol)
+                settings = of.to_native(module)
                 self._integrators = {key: settings}  # the last one: a run uses one
             y = np.array(x, dtype=float)  # a copy, advanced in place
             try:
@@ -246,7 +251,13 @@ class Plant(PythonDynamics):
             return y
         held = np.array(u, dtype=float)
         return integrate_interval(
-            lambda y: self.derivative(y, held), x, duration, method=method, max_step=max_step
+            lambda y: self.derivative(y, held),
+            x,
+            duration,
+            method=method,
+            max_step=max_step,
+            rtol=rtol,
+            atol=atol,
         )
 
     def psi(self, q: np.ndarray) -> np.ndarray:

@@ -21,7 +21,7 @@ def check_settings(
     mode: str,
     hold_timeout: float,
     start_timeout: float | None = None,
-    max_step: float = 1e-4,
+    max_step: float | None = None,
     *,
     real_time_factor: float = 1.0,
 ) -> None:

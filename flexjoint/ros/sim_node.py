@@ -25,6 +25,7 @@ import numpy as np
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray, String
 
+from flexjoint.loop.options import SimulationOptions
 from flexjoint.loop.runlog import RunLog
 from flexjoint.model.sources import urdf_text
 from flexjoint.plant.plant import Plant
@@ -49,7 +50,8 @@ class SimNode(Node):
     mode
         ``"lockstep"`` or ``"realtime"``.
     integrator, max_step
-        How the plant is integrated over a period (as ``simulate``).
+        How the plant is integrated over a period (as ``simulate``: ``"auto"`` is
+        resolved once, from the start state, the way ``simulate`` resolves it).
     hold_timeout
         Wall time [s] without a command before the node warns.
     start_timeout
@@ -66,8 +68,8 @@ class SimNode(Node):
         built: Built,
         *,
         mode: str = "lockstep",
-        integrator: str = "rk4",
-        max_step: float = 1e-4,
+        integrator: str = "auto",
+        max_step: float | None = None,
         hold_timeout: float = 1.0,
         start_timeout: float | None = None,
         real_time_factor: float = 1.0,
@@ -82,12 +84,18 @@ class SimNode(Node):
         self.failure = ""  # why the run stopped early (no controller), else ""
         self._created = time.monotonic()
         plant: Plant = built.plant
-        self.plant, self.mode, self.integrator, self.max_step = plant, mode, integrator, max_step
-        self.hold_timeout = hold_timeout
+        self.plant, self.mode = plant, mode
         self.period = float(built.controller.period)
+        self.x = np.array(built.x0, dtype=float)
+        # the integrator as simulate resolves it (docs/integrators.md), so both runs agree
+        chosen = SimulationOptions(integrator=integrator, max_step=max_step).resolved(
+            plant, self.x, self.period
+        )
+        self.integrator, self.max_step = chosen.integrator, chosen.step
+        self.rtol, self.atol = chosen.rtol, chosen.atol
+        self.hold_timeout = hold_timeout
         self.ticks = max(1, round(built.duration / self.period))
         self.metadata: dict[str, Any] = dict(built.metadata)
-        self.x = np.array(built.x0, dtype=float)
         self.u = np.zeros(plant.n)  # the command held
         self.i = 0  # the tick published last (or to be published first)
         self.started = self.done = False
@@ -156,7 +164,13 @@ class SimNode(Node):
             self.get_logger().info(f"done: {self.ticks} ticks, t = {self.i * self.period:g} s")
             return
         self.x = self.plant.advance(
-            self.x, self.u, self.period, method=self.integrator, max_step=self.max_step
+            self.x,
+            self.u,
+            self.period,
+            method=self.integrator,
+            max_step=self.max_step,
+            rtol=self.rtol,
+            atol=self.atol,
         )
         if not np.isfinite(self.x).all():
             self.done = True

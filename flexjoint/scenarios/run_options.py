@@ -28,8 +28,18 @@ def add_run_arguments(parser: argparse.ArgumentParser, *, required: bool = True)
         "--robot", help="an example-robot-data name or a URDF path: any arm on a surface"
     )
     parser.add_argument("--duration", type=float, default=None, help="simulated time [s]")
-    parser.add_argument("--integrator", default="rk4", choices=INTEGRATORS)
-    parser.add_argument("--max-step", type=float, default=1e-4, help="largest RK4 step [s]")
+    parser.add_argument(
+        "--integrator",
+        default="auto",
+        choices=("auto", *INTEGRATORS),
+        help="auto: chosen for the arm by accuracy per cost (docs/integrators.md)",
+    )
+    parser.add_argument(
+        "--max-step",
+        type=float,
+        default=None,
+        help="largest rk4/rk8 step [s] (default: chosen; rk4 alone: 1e-4 s)",
+    )
     parser.add_argument(
         "--backend",
         default="auto",
