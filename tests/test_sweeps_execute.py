@@ -48,3 +48,33 @@ def test_user_builders() -> None:
         scenario_of("no_such_mod:f", 0.2)
     with pytest.raises(ScenarioError, match="unknown scenario 'iris-nope'"):
         scenario_of("iris-nope", 0.2)
+
+
+def test_a_batch_reuses_a_shared_build_and_gives_the_fresh_runs_metrics() -> None:
+    from flexjoint.sweeps import execute as ex
+
+    ex._BUILT.clear()
+    base = {"scenario": "iris-known", "duration": 0.3, "settle": 0.1}
+    params = [{"sim.max_step": 1e-4}, {"sim.max_step": 2.5e-4}, {"sim.max_step": 1e-4}]
+    rows = ex.execute_batch([{**base, "params": p} for p in params])
+    assert len(ex._BUILT) == 1  # one build shared by the three runs (only sim.* differ)
+    fresh = [execute({**base, "params": p}) for p in params]  # each built afresh
+    keys = ("status", "max_tracking_error", "max_force_error", "max_input", "t_end")
+    for row, alone in zip(rows, fresh, strict=True):
+        assert {k: row[k] for k in keys} == {k: alone[k] for k in keys}
+        assert 0 < row["sim_s"] <= row["wall_s"]
+    assert rows[0]["max_tracking_error"] == rows[2]["max_tracking_error"]
+    assert rows[0]["max_tracking_error"] != rows[1]["max_tracking_error"]  # the step mattered
+
+
+def test_a_batch_keeps_separate_builds_apart_and_bounded() -> None:
+    from flexjoint.sweeps import execute as ex
+
+    ex._BUILT.clear()
+    tasks = [
+        {"scenario": "iris-known", "duration": 0.2, "settle": 0.1, "params": {"model.size": s}}
+        for s in [0.01 * i for i in range(ex.BUILT_ENTRIES + 2)]
+    ]
+    rows = ex.execute_batch(tasks)
+    assert len(ex._BUILT) == ex.BUILT_ENTRIES
+    assert len({r["max_tracking_error"] for r in rows}) == len(rows)  # each its own model

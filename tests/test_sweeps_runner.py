@@ -25,6 +25,9 @@ import pytest
 from flexjoint.analysis.metrics import run_metrics
 from flexjoint.sweeps import pending, run_sweep, simulate_run, spec_from_text
 from flexjoint.sweeps.errors import SchedulerError, SweepSpecError
+from flexjoint.sweeps.report import run_costs
+from flexjoint.sweeps.runner import BATCHES_PER_WORKER, MAX_BATCH, batch_size
+from flexjoint.sweeps.store import read_meta
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV = dict(
@@ -133,6 +136,11 @@ def test_local_workers_match_runs_made_one_by_one(tmp_path) -> None:
         by[("iris-known", 0.0)].max_tracking_error
         == by[("iris-nonadaptive", 0.0)].max_tracking_error
     )
+    # the sweep's costs: every run timed, the sweep's own record kept for the report
+    assert (df["sim_s"] > 0).all() and (df["sim_s"] <= df["wall_s"]).all()
+    costs = run_costs(df, read_meta(db)["last_sweep"])
+    assert set(costs) == {"simulation", "overhead", "outside", "store"}
+    assert all(v >= 0 for v in costs.values())
     # nothing left to do: a second call runs nothing and returns the same table
     assert pending(spec, db) == ([], 4)
     again = run_sweep(spec, db, workers=2, progress=False)
@@ -266,6 +274,15 @@ def test_unknown_option_fails_before_anything_runs(tmp_path) -> None:
     with pytest.raises(SweepSpecError, match="cannot import module 'no_such_module'"):
         run_sweep(spec, db, workers=1, progress=False)
     assert not db.exists()
+
+
+@pytest.mark.parametrize(
+    ("runs", "workers", "size"),
+    [(1000, 2, MAX_BATCH), (100, 2, 12), (4, 2, 1), (1, 8, 1), (10**5, 64, MAX_BATCH)],
+)
+def test_batches_give_each_worker_a_few_tasks(runs, workers, size) -> None:
+    assert batch_size(runs, workers) == size
+    assert size == 1 or runs / size >= workers * BATCHES_PER_WORKER
 
 
 def test_progress_lines_with_eta() -> None:

@@ -116,3 +116,24 @@ def test_missing_folder_and_directory(tmp_path) -> None:
         check_spec(tmp_path, TEXT)
     with pytest.raises(SweepStoreError, match="missing or empty"):
         read_runs(tmp_path / "none.db")
+
+
+def test_add_many_in_one_transaction_and_an_older_database_gains_the_new_columns(
+    tmp_path,
+) -> None:
+    db = tmp_path / "r.db"
+    with _store(db) as s:
+        pass
+    con = sqlite3.connect(db)
+    con.execute("ALTER TABLE runs DROP COLUMN sim_s")  # as flexjoint wrote it before sim_s
+    con.commit()
+    con.close()
+    timed = {**RESULT, "sim_s": 0.4}
+    with _store(db) as s:
+        rows = [("a1", 0, "iris-known", {"model.size": 0.1}, timed)] * 2
+        rows.append(("b2", 1, "iris-known", {"model.size": 0.2}, timed))
+        assert s.add_many(rows) == 2  # a1 twice: kept once
+        s.set_meta("last_sweep", '{"runs": 2}')
+    df = read_runs(db)
+    assert df["sim_s"].tolist() == [0.4, 0.4]
+    assert read_meta(db)["last_sweep"] == '{"runs": 2}'

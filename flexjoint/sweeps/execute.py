@@ -1,17 +1,26 @@
 """One run of a sweep, as a worker process executes it: build, simulate, measure.
 
-:func:`execute` is what the Dask workers call; it returns plain data (the
-metrics, the wall time, the error of a run that raised) and never raises for a
-run that fails: that run's row then says why.
+:func:`execute` runs one task and :func:`execute_batch` several (what the Dask workers
+call: one task per batch of runs, :mod:`~flexjoint.sweeps.runner`); each returns plain
+data (the metrics, the wall and simulation times, the error of a run that raised) and
+never raises for a run that fails: that run's row then says why.
+
+A worker keeps the scenarios it built (:data:`BUILT_ENTRIES`, least recently used out)
+for the runs that share one: the same scenario, duration and builder keywords, which
+differ only in ``sim.*`` parameters. ``simulate`` resets the controller and builds the
+sensor stage afresh at every run, so a reused build runs as a fresh one does
+(``tests/test_sweeps_execute.py``).
 """
 
 from __future__ import annotations
 
 import importlib
+import json
 import os
 import socket
 import time
-from collections.abc import Mapping
+from collections import OrderedDict
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 from flexjoint.analysis.metrics import run_metrics
@@ -44,17 +53,43 @@ def scenario_of(name: str, duration: float) -> Scenario:
     return Scenario(name, f"user builder {name}", duration, "", builder)
 
 
-def build_run(scenario: str, duration: float, params: Mapping[str, Any]) -> tuple[Built, dict]:
-    """The built scenario of one run and its ``simulate`` keywords."""
+#: Built scenarios a worker process keeps for the runs that share them.
+BUILT_ENTRIES = 8
+_BUILT: OrderedDict[str, Built] = OrderedDict()
+
+
+def build_run(
+    scenario: str, duration: float, params: Mapping[str, Any], *, reuse: bool = False
+) -> tuple[Built, dict]:
+    """The built scenario of one run and its ``simulate`` keywords.
+
+    ``reuse``: take the build from this process's last :data:`BUILT_ENTRIES` builds when
+    one has the same scenario, duration and builder keywords, and keep this one.
+    """
     builder_kw, sim_kw = run_keywords(params)
+    key = json.dumps([scenario, duration, builder_kw], sort_keys=True, default=repr)
+    if reuse and key in _BUILT:
+        _BUILT.move_to_end(key)
+        return _BUILT[key], sim_kw
     built = scenario_of(scenario, duration).build(duration, **builder_kw)
+    if reuse:
+        _BUILT[key] = built
+        while len(_BUILT) > BUILT_ENTRIES:
+            _BUILT.popitem(last=False)
     return built, sim_kw
 
 
-def simulate_run(scenario: str, duration: float, params: Mapping[str, Any]) -> RunLog:
-    """Build and simulate one run (diverged runs keep their log), metadata included."""
-    built, sim_kw = build_run(scenario, duration, params)
+def simulate_run(
+    scenario: str, duration: float, params: Mapping[str, Any], *, reuse: bool = False
+) -> RunLog:
+    """Build (or reuse, see :func:`build_run`) and simulate one run; diverged runs keep their log.
+
+    The log's ``metadata["sim_s"]`` is the wall time [s] of ``simulate`` alone.
+    """
+    built, sim_kw = build_run(scenario, duration, params, reuse=reuse)
+    start = time.perf_counter()
     log = built.simulate(raise_on_divergence=False, progress=False, **sim_kw)
+    log.metadata["sim_s"] = time.perf_counter() - start
     log.metadata["sweep_parameters"] = dict(params)
     return log
 
@@ -68,16 +103,18 @@ def _worker_name() -> str:
         return f"{socket.gethostname()}:{os.getpid()}"
 
 
-def execute(task: Mapping[str, Any]) -> dict[str, Any]:
+def execute(task: Mapping[str, Any], *, reuse: bool = False) -> dict[str, Any]:
     """Run one task ``{"scenario", "duration", "settle", "params"}``; its result row.
 
-    Returns the metrics (:data:`~flexjoint.sweeps.store.METRIC_COLUMNS`); a run
-    that raised has status ``"failed"`` and its message in ``error``.
+    Returns the metrics (:data:`~flexjoint.sweeps.store.METRIC_COLUMNS`), ``wall_s`` (the
+    whole task) and ``sim_s`` (``simulate`` alone) [s]; a run that raised has status
+    ``"failed"`` and its message in ``error``. ``reuse`` as :func:`build_run`.
     """
     start = time.perf_counter()
     out: dict[str, Any] = {"worker": _worker_name()}
     try:
-        log = simulate_run(task["scenario"], task["duration"], task["params"])
+        log = simulate_run(task["scenario"], task["duration"], task["params"], reuse=reuse)
+        out["sim_s"] = log.metadata["sim_s"]
         m = run_metrics(log, task["settle"])
     except Exception as exc:  # a failed run is a result: its row says why
         out.update(status="failed", reason=str(exc), error=f"{type(exc).__name__}: {exc}")
@@ -97,4 +134,9 @@ def execute(task: Mapping[str, Any]) -> dict[str, Any]:
     return out
 
 
-__all__ = ["build_run", "execute", "scenario_of", "simulate_run"]
+def execute_batch(tasks: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """:func:`execute` each task in turn, reusing builds between them; their result rows."""
+    return [execute(task, reuse=True) for task in tasks]
+
+
+__all__ = ["BUILT_ENTRIES", "build_run", "execute", "execute_batch", "scenario_of", "simulate_run"]

@@ -195,11 +195,57 @@ def _g(value: Any) -> str:
     return "none" if math.isnan(v) else f"{v:.3g}"
 
 
-def _markdown(df: Any, spec: SweepSpec, db: Path, figures: Sequence[Path], count: int) -> str:
+def run_costs(df: Any, last_sweep: str | None = None) -> dict[str, float]:
+    """Where a sweep's time went, per run [s]: medians over the runs that report them.
+
+    ``simulation`` (``simulate`` alone), ``overhead`` (the rest of a run on its worker:
+    build, metrics; ``wall_s - sim_s``), and from the last sweep's record (``meta``
+    ``last_sweep``, :func:`~flexjoint.sweeps.runner.run_sweep`) ``outside`` (the sweep's
+    wall time times its workers, less the runs' own time, per run: Dask and the client)
+    and ``store`` (writing the results, per run). Keys without data are left out.
+    """
+    out: dict[str, float] = {}
+    timed = df.dropna(subset=["wall_s", "sim_s"]) if "sim_s" in df else df.iloc[:0]
+    if len(timed):
+        out["simulation"] = float(timed["sim_s"].median())
+        out["overhead"] = float((timed["wall_s"] - timed["sim_s"]).median())
+    if last_sweep:
+        costs = json.loads(last_sweep)
+        runs = max(1, int(costs["runs"]))
+        last = df.sort_values("finished").tail(runs)  # the last sweep's runs
+        busy = float(last["wall_s"].dropna().sum())
+        out["outside"] = max(0.0, costs["wall_s"] * costs["workers"] - busy) / runs
+        out["store"] = costs["store_s"] / runs
+    return out
+
+
+def _cost_lines(costs: dict[str, float]) -> list[str]:
+    if not costs:
+        return []
+    names = {
+        "simulation": "simulation (median)",
+        "overhead": "overhead on the worker: build, metrics (median of wall - simulation)",
+        "outside": "outside the runs: Dask and the client (last sweep, per run)",
+        "store": "writing the results to SQLite (last sweep, per run)",
+    }
+    lines = ["## Time per run", "", "| part | ms |", "| --- | ---: |"]
+    lines += [f"| {names[k]} | {1e3 * v:.1f} |" for k, v in costs.items()]
+    return [*lines, ""]
+
+
+def _markdown(
+    df: Any,
+    spec: SweepSpec,
+    db: Path,
+    figures: Sequence[Path],
+    count: int,
+    costs: dict[str, float] | None = None,
+) -> str:
     lines = [f"# Sweep report: {db.name}", "", f"{len(df)} runs of {spec.size()} in the spec.", ""]
     lines += ["| scenario | status | runs |", "| --- | --- | --- |"]
     lines += [f"| {r.scenario} | {r.kind} | {r.runs} |" for r in status_counts(df).itertuples()]
-    lines += ["", "Figures: " + ", ".join(f"`{p.name}`" for p in figures), ""]
+    lines += ["", *_cost_lines(costs or {})]
+    lines += ["Figures: " + ", ".join(f"`{p.name}`" for p in figures), ""]
     lines += [f"## The {min(count, len(df))} worst runs", ""]
     for _, row in worst(df, count).iterrows():
         lines += [
@@ -238,12 +284,14 @@ def write_report(
         a, b = heatmap
         figures.append(plot_heatmap(df, a, b, out / f"heatmap_{_safe(a)}_{_safe(b)}.png"))
     figures.append(plot_errors(df, out / "errors.png"))
-    md = write_text(out / "report.md", _markdown(df, spec, db, figures, count))
+    costs = run_costs(df, meta.get("last_sweep"))
+    md = write_text(out / "report.md", _markdown(df, spec, db, figures, count, costs))
     return [*figures, md]
 
 
 __all__ = [
     "levels",
+    "run_costs",
     "plot_errors",
     "plot_heatmap",
     "plot_success",

@@ -5,8 +5,12 @@ the spec is validated and the database checked (foreign, of another spec,
 unwritable) before anything starts; the first run of each scenario is built here
 (an unknown option fails now, not on every worker); the scheduler is reached
 (or local workers started) before the database is written. Then every run not
-yet in the database is submitted; each result is written as it arrives (one
-transaction), so a sweep killed at any moment resumes with the runs it missed.
+yet in the database is submitted, in batches of runs (:func:`batch_size`: a few batches per
+worker, at most :data:`MAX_BATCH` runs each, so that the per-task overhead of Dask is
+shared and a worker reuses the builds its runs share); each batch's results are written
+as they arrive (one transaction), so a sweep killed at any moment resumes with the runs
+it missed. The sweep's own costs (its wall time, the time spent writing results) are
+kept in the database's ``meta`` table (``last_sweep``) for ``flexjoint sweep-report``.
 
 A worker that dies mid-run: the Dask scheduler runs the task again elsewhere
 while its count of deaths is at most ``distributed.scheduler.allowed-failures``;
@@ -18,6 +22,7 @@ with the reason.
 
 from __future__ import annotations
 
+import json
 import logging
 import os
 import sys
@@ -30,7 +35,7 @@ from typing import Any, TextIO
 
 from flexjoint.exceptions import FlexJointError
 from flexjoint.sweeps.errors import SchedulerError, SweepSpecError
-from flexjoint.sweeps.execute import build_run, execute
+from flexjoint.sweeps.execute import build_run, execute_batch
 from flexjoint.sweeps.probe import check_timeout, probe_scheduler
 from flexjoint.sweeps.spec import Run, SweepSpec, load_spec
 from flexjoint.sweeps.store import SweepStore, check_spec, read_runs
@@ -38,6 +43,13 @@ from flexjoint.sweeps.validate import check_runs, check_spec_parameters
 
 #: Seconds to wait for a scheduler given by address.
 CONNECT_TIMEOUT = 10.0
+#: Most runs in one Dask task, and the batches each worker should get at least.
+MAX_BATCH, BATCHES_PER_WORKER = 20, 4
+
+
+def batch_size(runs: int, workers: int) -> int:
+    """Runs per task: ``runs / (workers x BATCHES_PER_WORKER)``, within ``1..MAX_BATCH``."""
+    return max(1, min(MAX_BATCH, runs // max(1, workers * BATCHES_PER_WORKER)))
 
 
 class SweepProgress:
@@ -156,37 +168,67 @@ def _failed(reason: str) -> dict[str, Any]:
     return {"status": "failed", "reason": reason, "error": reason}
 
 
-def _execute_all(client: Any, spec: SweepSpec, todo: Sequence[Run], store: SweepStore, bar):
+def _execute_all(
+    client: Any, spec: SweepSpec, todo: Sequence[Run], store: SweepStore, bar
+) -> dict[str, Any]:
+    """Run ``todo`` in batches, writing each batch's rows as it arrives; the sweep's costs."""
     from distributed import as_completed
     from distributed.scheduler import KilledWorker
 
+    start = time.perf_counter()
     token = uuid.uuid4().hex[:8]
+    workers = max(1, sum(client.nthreads().values()))
+    size = batch_size(len(todo), workers)
     futures = {}
-    for run in todo:
-        task = {
-            "scenario": run.scenario,
-            "duration": spec.duration,
-            "settle": spec.settle,
-            "params": run.params,
-        }
-        key = f"flexjoint-run-{run.run_id}-{token}"
-        futures[client.submit(execute, task, key=key, pure=False)] = run
+    for i in range(0, len(todo), size):
+        batch = list(todo[i : i + size])
+        tasks = [
+            {
+                "scenario": run.scenario,
+                "duration": spec.duration,
+                "settle": spec.settle,
+                "params": run.params,
+            }
+            for run in batch
+        ]
+        key = f"flexjoint-runs-{batch[0].run_id}-{len(batch)}-{token}"
+        futures[client.submit(execute_batch, tasks, key=key, pure=False)] = batch
+    writing = 0.0
     try:
         for fut in as_completed(futures):
-            run = futures[fut]
+            batch = futures[fut]
             try:
-                result = fut.result()
+                results = fut.result()
             except KilledWorker as exc:
-                result = _failed(
-                    f"the worker running it died, and again on the retry (KilledWorker: {exc})"
-                )
+                results = [
+                    _failed(
+                        f"the worker running it died, and again on the retry (KilledWorker: {exc})"
+                    )
+                ] * len(batch)
             except Exception as exc:  # the task could not run at all
-                result = _failed(f"{type(exc).__name__}: {exc}")
-            store.add(run.run_id, run.index, run.scenario, run.params, result)
-            bar.update(result.get("status") == "failed")
+                results = [_failed(f"{type(exc).__name__}: {exc}")] * len(batch)
+            if len(results) != len(batch):  # not execute_batch's answer
+                results = [_failed(f"the task returned {len(results)} rows for {len(batch)}")]
+                results *= len(batch)
+            t = time.perf_counter()
+            rows = [
+                (r.run_id, r.index, r.scenario, r.params, res)
+                for r, res in zip(batch, results, strict=True)
+            ]
+            store.add_many(rows)
+            writing += time.perf_counter() - t
+            for res in results:
+                bar.update(res.get("status") == "failed")
     except BaseException:
         client.cancel(list(futures))
         raise
+    return {
+        "runs": len(todo),
+        "workers": workers,
+        "batch": size,
+        "wall_s": time.perf_counter() - start,
+        "store_s": writing,
+    }
 
 
 def run_sweep(
@@ -242,9 +284,10 @@ def run_sweep(
             if todo:
                 bar = SweepProgress(len(todo), progress)
                 try:
-                    _execute_all(client, spec, todo, store, bar)
+                    costs = _execute_all(client, spec, todo, store, bar)
                 finally:
                     bar.close()
+                store.set_meta("last_sweep", json.dumps(costs))
     finally:
         if client is not None:
             client.close()
@@ -274,7 +317,10 @@ def pending(
 
 
 __all__ = [
+    "BATCHES_PER_WORKER",
     "CONNECT_TIMEOUT",
+    "MAX_BATCH",
+    "batch_size",
     "SweepProgress",
     "connect",
     "pending",

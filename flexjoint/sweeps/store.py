@@ -47,6 +47,7 @@ METRIC_COLUMNS: dict[str, str] = {
     "max_input_step": "REAL",
     "t_end": "REAL",
     "wall_s": "REAL",
+    "sim_s": "REAL",
     "error": "TEXT",
     "worker": "TEXT",
     "finished": "TEXT",
@@ -254,6 +255,10 @@ class SweepStore:
         )
         self._con.execute("CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT)")
         self._con.execute(f"CREATE TABLE IF NOT EXISTS runs ({columns})")
+        have = {r[1] for r in self._con.execute("PRAGMA table_info(runs)")}
+        for name, kind in METRIC_COLUMNS.items():  # a database of an older flexjoint
+            if name not in have:
+                self._con.execute(f"ALTER TABLE runs ADD COLUMN {name} {kind}")
         if new:
             rows = {
                 "format": FORMAT,
@@ -277,23 +282,52 @@ class SweepStore:
         result: Mapping[str, Any],
     ) -> bool:
         """Write one finished run (one transaction); False if it was already there."""
+        return self.add_many([(run_id, index, scenario, params, result)]) == 1
+
+    def add_many(self, rows: Sequence[tuple[str, int, str, Mapping[str, Any], Mapping]]) -> int:
+        """Write finished runs ``(run_id, index, scenario, params, result)`` in one transaction.
+
+        Returns how many were new (a run already there is kept as it was).
+        """
+        items = [self._values(*row) for row in rows]
+        added = 0
+        try:
+            with self._transaction():
+                for values in items:
+                    names = ", ".join(_quote(k) for k in values)
+                    marks = ", ".join("?" for _ in values)
+                    cur = self._con.execute(
+                        f"INSERT OR IGNORE INTO runs ({names}) VALUES ({marks})",
+                        list(values.values()),
+                    )
+                    added += cur.rowcount
+        except sqlite3.Error as exc:
+            ids = ", ".join(str(row[0]) for row in rows[:3]) + (" ..." if len(rows) > 3 else "")
+            raise SweepStoreError(f"cannot write runs {ids} to {str(self.path)!r}: {exc}") from None
+        return added
+
+    def set_meta(self, key: str, value: str) -> None:
+        """Set ``key`` of the database's ``meta`` table (one transaction)."""
+        try:
+            with self._transaction():
+                self._con.execute("INSERT OR REPLACE INTO meta VALUES (?, ?)", (key, value))
+        except sqlite3.Error as exc:
+            raise SweepStoreError(f"cannot write {key!r} to {str(self.path)!r}: {exc}") from None
+
+    def _values(
+        self,
+        run_id: str,
+        index: int,
+        scenario: str,
+        params: Mapping[str, Any],
+        result: Mapping[str, Any],
+    ) -> dict[str, Any]:
         values: dict[str, Any] = {"run_id": run_id, "run_index": index, "scenario": scenario}
         values.update({p: params.get(p) for p in self.parameters})
         values.update({k: result.get(k) for k in METRIC_COLUMNS})
         values["finished"] = time.strftime("%Y-%m-%dT%H:%M:%S%z")
         values["params"] = json.dumps(dict(params), sort_keys=True)
-        names = ", ".join(_quote(k) for k in values)
-        marks = ", ".join("?" for _ in values)
-        try:
-            with self._transaction():
-                cur = self._con.execute(
-                    f"INSERT OR IGNORE INTO runs ({names}) VALUES ({marks})", list(values.values())
-                )
-        except sqlite3.Error as exc:
-            raise SweepStoreError(
-                f"cannot write run {run_id} to {str(self.path)!r}: {exc}"
-            ) from None
-        return cur.rowcount == 1
+        return values
 
     def close(self) -> None:
         """Close the connection."""
