@@ -207,3 +207,17 @@ def test_simulate_any_arm_with_rigid_joints(tmp_path) -> None:
     assert rc == 0
     log = fj.RunLog.load(out)
     assert log.metadata["rigid"] == ["wrist_3_joint"]
+
+
+def test_reproduce_keeps_the_paper_s_rk4_and_simulate_takes_auto(tmp_path) -> None:
+    # docs/integrators.md: the Section 4 reproduction stays RK4 at 1e-4 s, other runs "auto"
+    args = ["--only", "iris-known", "--duration", "0.05", "--no-html"]
+    assert main(["reproduce", "--out", str(tmp_path), *args]) == 0
+    meta = fj.RunLog.load(tmp_path / "iris-known.npz").metadata
+    assert (meta["integrator"], meta["max_step"]) == ("rk4", 1e-4)
+    assert "integrator_choice" not in meta
+    out = tmp_path / "sim.npz"
+    argv = ["simulate", "--scenario", "iris-known", "--duration", "0.05", "--out", str(out)]
+    assert main(argv) == 0
+    meta = fj.RunLog.load(out).metadata
+    assert meta["integrator"] == meta["integrator_choice"]["method"] == "rk8"

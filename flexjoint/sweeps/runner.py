@@ -43,8 +43,10 @@ from flexjoint.sweeps.validate import check_runs, check_spec_parameters
 
 #: Seconds to wait for a scheduler given by address.
 CONNECT_TIMEOUT = 10.0
-#: Most runs in one Dask task, and the batches each worker should get at least.
-MAX_BATCH, BATCHES_PER_WORKER = 20, 4
+#: Most runs in one Dask task.
+MAX_BATCH = 20
+#: Fewest tasks each worker should get (when there are runs enough).
+BATCHES_PER_WORKER = 4
 
 
 def batch_size(runs: int, workers: int) -> int:
