@@ -59,3 +59,9 @@ def die(marker: str = "", tag: int = 0, **options):
 def three_values(**options):
     """A builder with a mistake: it forgets the metadata (3 values, not 4)."""
     return build_iris("known", **options)[:3]
+
+
+def timed(duration: float = 1.0, **options):
+    """An IRIS run whose builder takes an option named ``duration`` (as an arm's does)."""
+    plant, controller, x0, meta = build_iris("known", **options)
+    return plant, controller, x0, {**meta, "builder_duration": duration}

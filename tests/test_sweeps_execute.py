@@ -50,6 +50,12 @@ def test_user_builders() -> None:
         scenario_of("iris-nope", 0.2)
 
 
+def test_a_user_builder_may_take_an_option_named_duration() -> None:
+    # was a TypeError of Scenario.build ("multiple values for argument 'duration'")
+    log = simulate_run("sweep_builders:timed", 0.2, {"option.duration": 3.0})
+    assert log.metadata["builder_duration"] == 3.0 and log.metadata["duration"] == 0.2
+
+
 def test_a_batch_reuses_a_shared_build_and_gives_the_fresh_runs_metrics() -> None:
     from flexjoint.sweeps import execute as ex
 

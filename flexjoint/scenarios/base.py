@@ -179,8 +179,11 @@ class Scenario:
                 f"them); it takes {list(accepted or ())}"
             )
 
-    def build(self, duration: float | None = None, **options: Any) -> Built:
+    def build(self, duration: float | None = None, /, **options: Any) -> Built:
         """Build fresh objects (``duration`` overrides the default).
+
+        ``duration`` is positional, so a builder may take an option of that name too (a
+        user builder whose motion depends on it, as ``arm_scenario``'s does).
 
         ``options`` go to the builder: IRIS scenarios take ``derivatives``
         (``"difference"`` or ``"model"``), ``order`` (5 or 9, the reference) and,
