@@ -41,6 +41,7 @@ def _run(
     on_tick=None,
     integrator: str = "auto",
     max_step: float | None = None,
+    tolerances: dict[str, Any] | None = None,
     builder_options=None,
     built=None,
 ):
@@ -58,6 +59,7 @@ def _run(
         built.duration,
         integrator=integrator,
         max_step=max_step,
+        **(tolerances or {}),
         progress=progress,
         metadata=built.metadata,
         on_tick=tick,
@@ -74,7 +76,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
     if args.settle is not None:
         check_settle(args.settle)  # before the run
-    from flexjoint.scenarios.run_options import built_from_args
+    from flexjoint.scenarios.run_options import built_from_args, run_tolerances
 
     built = built_from_args(args)  # bad input: a FlexJointError before the run (exit 2)
 
@@ -95,6 +97,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             on_tick=live,
             integrator=args.integrator,
             max_step=args.max_step,
+            tolerances=run_tolerances(args),
             built=built,
         )
     except (FlexJointError, SimulationInterrupted) as exc:

@@ -221,3 +221,13 @@ def test_reproduce_keeps_the_paper_s_rk4_and_simulate_takes_auto(tmp_path) -> No
     assert main(argv) == 0
     meta = fj.RunLog.load(out).metadata
     assert meta["integrator"] == meta["integrator_choice"]["method"] == "rk8"
+
+
+def test_simulate_takes_the_tolerances_and_refuses_a_bad_one(tmp_path, capsys) -> None:
+    out = tmp_path / "run.npz"
+    base = ["simulate", "--scenario", "iris-known", "--duration", "0.05", "--integrator"]
+    assert main([*base, "dopri5", "--rtol", "1e-6", "--atol", "1e-8", "--out", str(out)]) == 0
+    meta = fj.RunLog.load(out).metadata
+    assert (meta["rtol"], meta["atol"]) == (1e-6, 1e-8)
+    assert main([*base, "dopri5", "--rtol", "0"]) == 2
+    assert "rtol must be finite and > 0, got 0.0" in capsys.readouterr().err

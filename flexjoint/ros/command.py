@@ -178,6 +178,8 @@ def run_sim(args: argparse.Namespace) -> int:
             mode=args.mode,
             integrator=description.options["integrator"],
             max_step=description.options["max_step"],
+            rtol=description.options.get("rtol"),
+            atol=description.options.get("atol"),
             hold_timeout=args.hold_timeout,
             start_timeout=args.start_timeout,
             real_time_factor=args.real_time_factor,

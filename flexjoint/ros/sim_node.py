@@ -28,6 +28,7 @@ from std_msgs.msg import Float64MultiArray, String
 from flexjoint.loop.options import SimulationOptions
 from flexjoint.loop.runlog import RunLog
 from flexjoint.model.sources import urdf_text
+from flexjoint.plant.integrators import ATOL, RTOL
 from flexjoint.plant.plant import Plant
 from flexjoint.ros import messages as m
 from flexjoint.ros.errors import RosError
@@ -49,9 +50,10 @@ class SimNode(Node):
         is the control period). The controller itself is not used here.
     mode
         ``"lockstep"`` or ``"realtime"``.
-    integrator, max_step
+    integrator, max_step, rtol, atol
         How the plant is integrated over a period (as ``simulate``: ``"auto"`` is
-        resolved once, from the start state, the way ``simulate`` resolves it).
+        resolved once, from the start state, the way ``simulate`` resolves it; None:
+        the defaults).
     hold_timeout
         Wall time [s] without a command before the node warns.
     start_timeout
@@ -70,6 +72,8 @@ class SimNode(Node):
         mode: str = "lockstep",
         integrator: str = "auto",
         max_step: float | None = None,
+        rtol: float | None = None,
+        atol: float | None = None,
         hold_timeout: float = 1.0,
         start_timeout: float | None = None,
         real_time_factor: float = 1.0,
@@ -88,9 +92,12 @@ class SimNode(Node):
         self.period = float(built.controller.period)
         self.x = np.array(built.x0, dtype=float)
         # the integrator as simulate resolves it (docs/integrators.md), so both runs agree
-        chosen = SimulationOptions(integrator=integrator, max_step=max_step).resolved(
-            plant, self.x, self.period
-        )
+        chosen = SimulationOptions(
+            integrator=integrator,
+            max_step=max_step,
+            rtol=RTOL if rtol is None else rtol,
+            atol=ATOL if atol is None else atol,
+        ).resolved(plant, self.x, self.period)
         self.integrator, self.max_step = chosen.integrator, chosen.step
         self.rtol, self.atol = chosen.rtol, chosen.atol
         self.hold_timeout = hold_timeout

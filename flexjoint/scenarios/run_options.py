@@ -40,6 +40,13 @@ def add_run_arguments(parser: argparse.ArgumentParser, *, required: bool = True)
         default=None,
         help="largest rk4/rk8 step [s] (default: chosen; rk4 alone: 1e-4 s)",
     )
+    for name, default in (("rtol", 1e-9), ("atol", 1e-11)):
+        parser.add_argument(
+            f"--{name}",
+            type=float,
+            default=None,
+            help=f"dopri5's / adaptive's {name} (default {default:g}; auto's fallback 1e-10/1e-12)",
+        )
     parser.add_argument(
         "--backend",
         default="auto",
@@ -127,6 +134,11 @@ def run_option_types() -> dict[str, type]:
 RUN_OPTIONS: tuple[str, ...] = tuple(run_option_types())
 
 
+def run_tolerances(args: Any) -> dict[str, Any]:
+    """``--rtol`` / ``--atol`` as given (None: the integrator's own), as ``simulate`` keywords."""
+    return {k: getattr(args, k) for k in ("rtol", "atol") if getattr(args, k, None) is not None}
+
+
 def built_from_args(args: argparse.Namespace) -> Built:
     """The plant, controller and start of the parsed run options (see :func:`add_run_arguments`).
 
@@ -153,4 +165,10 @@ def built_from_args(args: argparse.Namespace) -> Built:
     return build(args.scenario, args.duration, **options)
 
 
-__all__ = ["RUN_OPTIONS", "add_run_arguments", "built_from_args", "run_option_types"]
+__all__ = [
+    "RUN_OPTIONS",
+    "add_run_arguments",
+    "built_from_args",
+    "run_option_types",
+    "run_tolerances",
+]
