@@ -24,7 +24,7 @@ from collections.abc import Iterator, Sequence
 from typing import Any
 
 from flexjoint.exceptions import FlexJointError
-from flexjoint.loop.checks import check_settings
+from flexjoint.loop.checks import check_settings, tolerance
 from flexjoint.loop.native_loop import LOOPS
 from flexjoint.scenarios.errors import ScenarioError
 from flexjoint.scenarios.model_error import ModelError
@@ -64,6 +64,8 @@ def check_value(name: str, value: Any) -> None:
             raise SweepSpecError(f"project_start must be true or false, got {value!r}")
         if key in ("integrator", "max_step", "start_tolerance"):
             check_settings(**{key: value})
+        if key in ("rtol", "atol"):
+            tolerance(value, key)
     elif space == "model":
         ModelError(**{key: value})
     elif space == "gains" and (
