@@ -67,15 +67,16 @@ def build_run(
     one has the same scenario, duration and builder keywords, and keep this one.
     """
     builder_kw, sim_kw = run_keywords(params)
+    if not reuse:
+        return scenario_of(scenario, duration).build(duration, **builder_kw), sim_kw
     key = json.dumps([scenario, duration, builder_kw], sort_keys=True, default=repr)
-    if reuse and key in _BUILT:
+    if key in _BUILT:
         _BUILT.move_to_end(key)
         return _BUILT[key], sim_kw
     built = scenario_of(scenario, duration).build(duration, **builder_kw)
-    if reuse:
-        _BUILT[key] = built
-        while len(_BUILT) > BUILT_ENTRIES:
-            _BUILT.popitem(last=False)
+    _BUILT[key] = built
+    while len(_BUILT) > BUILT_ENTRIES:
+        _BUILT.popitem(last=False)
     return built, sim_kw
 
 
